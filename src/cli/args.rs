@@ -1,0 +1,104 @@
+//! Raw command-line arguments (clap). These types stay in the CLI module.
+
+use crate::gearbox::Override;
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+
+/// gearsweep: vibration spectra of planetary gearboxes, and sweeps over their designs.
+#[derive(Debug, Parser)]
+#[command(name = "gearsweep", version, about, long_about = None)]
+pub struct Cli {
+    /// The command.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The commands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// The A/B/C/D group of a planetary set, and why.
+    Classify(ClassifyArgs),
+    /// One design's spectral line table.
+    Spectrum(SpectrumArgs),
+    /// Every parameter path a gearbox file, `--set` or a sweep axis may use.
+    Params,
+}
+
+/// Where the gearbox comes from, and overrides.
+#[derive(Debug, Args)]
+pub struct GearboxArgs {
+    /// A built-in gearbox: feki2017-case1 or feki2017-case2.
+    #[arg(long, conflicts_with = "gearbox", required_unless_present = "gearbox")]
+    pub preset: Option<String>,
+    /// A gearbox TOML file.
+    #[arg(long, value_name = "FILE")]
+    pub gearbox: Option<PathBuf>,
+    /// Override a parameter: PATH=VALUE, VALUE a TOML value (repeatable),
+    /// e.g. --set 'stage1.spacing_deg=[0, 118, 242]'.
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub sets: Vec<Override>,
+}
+
+/// Output range flags.
+#[derive(Debug, Args)]
+pub struct RangeArgs {
+    /// Mesh harmonics k = 1..K.
+    #[arg(long, default_value_t = 3, value_name = "K")]
+    pub harmonics: u32,
+    /// Carrier sidebands q = -Q..Q.
+    #[arg(long, default_value_t = 6, value_name = "Q")]
+    pub sidebands: u32,
+    /// Stage-2 mesh harmonics l = -L..L modulating stage 1.
+    #[arg(long, default_value_t = 3, value_name = "L")]
+    pub intermod: u32,
+}
+
+/// `classify` arguments.
+#[derive(Debug, Args)]
+pub struct ClassifyArgs {
+    /// Ring teeth Zr.
+    #[arg(long, allow_negative_numbers = true)]
+    pub ring_teeth: i64,
+    /// Planet count N.
+    #[arg(long, allow_negative_numbers = true)]
+    pub planets: i64,
+    /// Planet angles in degrees, comma-separated, first 0 (default: equal spacing).
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    pub spacing_deg: Option<Vec<f64>>,
+    /// Sun teeth Zs: also check that the planets can be mounted.
+    #[arg(long, allow_negative_numbers = true)]
+    pub sun_teeth: Option<i64>,
+    /// Largest deviation from equal spacing still called equal, degrees.
+    #[arg(long, default_value_t = 1e-6)]
+    pub spacing_tol_deg: f64,
+    /// Largest distance of gamma from an integer still called an integer.
+    #[arg(long, default_value_t = 1e-6)]
+    pub phase_tol: f64,
+}
+
+/// Which model computes a spectrum.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ModelArg {
+    /// The analytic phenomenological model (paper section 3).
+    Phenomenological,
+}
+
+/// `spectrum` arguments.
+#[derive(Debug, Args)]
+pub struct SpectrumArgs {
+    /// The gearbox.
+    #[command(flatten)]
+    pub gearbox: GearboxArgs,
+    /// The model.
+    #[arg(long, value_enum, default_value_t = ModelArg::Phenomenological)]
+    pub model: ModelArg,
+    /// The output range.
+    #[command(flatten)]
+    pub range: RangeArgs,
+    /// Print CSV (the sidebands columns) instead of a table.
+    #[arg(long)]
+    pub csv: bool,
+    /// Also print lines cancelled by the planet phasing (phasing factor zero to rounding).
+    #[arg(long)]
+    pub all: bool,
+}

@@ -1,0 +1,101 @@
+//! The command line: raw arguments ([`args`]) are turned into library calls; errors map to
+//! the exit codes of engine.md ([`exit`]).
+
+pub mod args;
+mod classify;
+pub mod exit;
+mod params;
+mod spectrum;
+
+use args::{Cli, Command};
+use clap::Parser;
+use std::io::Write;
+
+/// A failure of a command: the exit code and one line for stderr.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct CliError {
+    /// Exit code ([`exit`]).
+    pub code: i32,
+    /// The message, one line.
+    pub message: String,
+}
+
+impl CliError {
+    /// Bad usage or bad input: exit code 2.
+    pub fn usage(message: impl Into<String>) -> Self {
+        CliError {
+            code: exit::USAGE,
+            message: message.into(),
+        }
+    }
+
+    /// The run failed: exit code 1.
+    pub fn failure(message: impl Into<String>) -> Self {
+        CliError {
+            code: exit::FAILURE,
+            message: message.into(),
+        }
+    }
+}
+
+impl From<crate::gearbox::GearboxError> for CliError {
+    fn from(e: crate::gearbox::GearboxError) -> Self {
+        // A missing or unreadable gearbox file is bad input too.
+        CliError::usage(e.to_string())
+    }
+}
+
+/// Writes to stdout; a closed pipe (`| head`) ends the output quietly.
+pub(crate) fn emit(text: &str) -> Result<(), CliError> {
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        Err(e) => Err(CliError::failure(format!("cannot write to stdout: {e}"))),
+    }
+}
+
+fn run(cli: Cli) -> Result<(), CliError> {
+    match cli.command {
+        Command::Classify(a) => classify::run(&a),
+        Command::Spectrum(a) => spectrum::run(&a),
+        Command::Params => params::run(),
+    }
+}
+
+/// Runs the program with the process arguments; returns the exit code.
+pub fn main() -> i32 {
+    std::panic::set_hook(Box::new(|info| {
+        let msg = info
+            .payload()
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| info.payload().downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown panic".into());
+        let at = info
+            .location()
+            .map(|l| format!(" at {}:{}", l.file(), l.line()))
+            .unwrap_or_default();
+        eprintln!("gearsweep: internal error: {msg}{at} (please report)");
+    }));
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() {
+                exit::USAGE
+            } else {
+                exit::SUCCESS
+            };
+            let _ = e.print();
+            return code;
+        }
+    };
+    match std::panic::catch_unwind(|| run(cli)) {
+        Ok(Ok(())) => exit::SUCCESS,
+        Ok(Err(e)) => {
+            eprintln!("gearsweep: error: {}", e.message);
+            e.code
+        }
+        Err(_) => exit::FAILURE,
+    }
+}

@@ -1,0 +1,123 @@
+//! `gearsweep spectrum`: one design's line table.
+
+use super::args::{GearboxArgs, RangeArgs, SpectrumArgs};
+use super::{emit, CliError};
+use crate::gearbox::{load, Design, Source};
+use crate::phenomenological::Model;
+use crate::spectrum::{Line, OutputRange};
+
+/// Loads and validates the gearbox named by the arguments; infeasible designs are refused
+/// under the `require` policy, warnings go to stderr.
+pub(super) fn load_design(a: &GearboxArgs) -> Result<(Design, Source), CliError> {
+    let source = match (&a.preset, &a.gearbox) {
+        (Some(p), _) => Source::Preset(p.clone()),
+        (None, Some(f)) => Source::File(f.clone()),
+        (None, None) => return Err(CliError::usage("give --preset NAME or --gearbox FILE")),
+    };
+    let design = load(&source, &a.sets)?;
+    match design.feasibility() {
+        Ok(warnings) => {
+            for w in warnings {
+                eprintln!("gearsweep: warning: {}: {w}", source.describe());
+            }
+        }
+        Err(e) => {
+            return Err(CliError::usage(format!(
+                "{}: {e} (hint: --set assembly=warn analyses it anyway)",
+                source.describe()
+            )))
+        }
+    }
+    Ok((design, source))
+}
+
+pub(super) fn output_range(r: &RangeArgs) -> Result<OutputRange, CliError> {
+    let range = OutputRange {
+        harmonics: r.harmonics,
+        sidebands: r.sidebands,
+        intermod: r.intermod,
+    };
+    range
+        .validate()
+        .map_err(|e| CliError::usage(format!("--{e}")))?;
+    Ok(range)
+}
+
+fn header(d: &Design) -> String {
+    let mut s = format!(
+        "# {}: input speed {:.4} Hz\n",
+        if d.name.is_empty() {
+            "gearbox"
+        } else {
+            &d.name
+        },
+        d.input_speed_hz
+    );
+    for st in &d.stages {
+        s.push_str(&format!(
+            "# stage {}: Zs/Zp/Zr = {}/{}/{}, N = {}, spacing [{}] deg, group {}, fc = {:.4} Hz, fp = {:.4} Hz\n",
+            st.index,
+            st.sun_teeth,
+            st.planet_teeth,
+            st.ring_teeth,
+            st.planets(),
+            st.spacing_deg
+                .iter()
+                .map(|x| format!("{x:.3}"))
+                .collect::<Vec<_>>()
+                .join(", "),
+            st.classification.group,
+            st.carrier_hz,
+            st.mesh_hz
+        ));
+    }
+    s
+}
+
+pub(super) fn run(a: &SpectrumArgs) -> Result<(), CliError> {
+    let (design, _) = load_design(&a.gearbox)?;
+    let range = output_range(&a.range)?;
+    let model = Model::new(&design, &range);
+    let lines = model.spectrum(a.all);
+    let group = |l: &Line| design.stages[l.stage as usize - 1].classification.group;
+    let mut text = String::new();
+    if a.csv {
+        text.push_str("model,stage,group,k,q,l,freq_hz,amplitude,phase_rad,phasing\n");
+        for l in &lines {
+            text.push_str(&format!(
+                "phenomenological,{},{},{},{},{},{},{},{},{}\n",
+                l.stage,
+                group(l),
+                l.k,
+                l.q,
+                l.l,
+                l.freq_hz,
+                l.amplitude,
+                l.phase_rad,
+                l.phasing
+            ));
+        }
+    } else {
+        text.push_str(&header(&design));
+        text.push_str(&format!(
+            "{:>5} {:>5} {:>4} {:>5} {:>4} {:>14} {:>13} {:>10} {:>8}\n",
+            "stage", "group", "k", "q", "l", "freq_hz", "amplitude", "phase_rad", "phasing"
+        ));
+        for l in &lines {
+            text.push_str(&format!(
+                "{:>5} {:>5} {:>4} {:>5} {:>4} {:>14.6} {:>13.6e} {:>10.6} {:>8.6}\n",
+                l.stage,
+                group(l).as_str(),
+                l.k,
+                l.q,
+                l.l,
+                l.freq_hz,
+                l.amplitude,
+                l.phase_rad,
+                l.phasing
+            ));
+        }
+        text.push_str(&format!("# {} lines\n", lines.len()));
+    }
+    emit(&text)
+}

@@ -1,0 +1,135 @@
+//! A validated gearbox: typed values, SI units, derived kinematics.
+
+use super::model::{AssemblyPolicy, Body, Coupling, PhenomenologicalSettings, Tolerances};
+use crate::group::{classify, Classification};
+
+/// The mesh vibration `v(t)` of a stage (paper eq. 24).
+#[derive(Debug, Clone, PartialEq)]
+pub enum MeshVibration {
+    /// The relative fluctuation of the helical mesh stiffness, `k(tau)/k_mean - 1`
+    /// ([`crate::mesh::HelicalMesh`]).
+    Waveform,
+    /// Explicit harmonics `k = 1..`: single-sided amplitude and phase (rad).
+    Explicit(Vec<(f64, f64)>),
+}
+
+/// One validated stage.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StageDesign {
+    /// 1 or 2.
+    pub index: u8,
+    /// Sun teeth.
+    pub sun_teeth: u32,
+    /// Planet teeth.
+    pub planet_teeth: u32,
+    /// Ring teeth.
+    pub ring_teeth: u32,
+    /// Planet angles, degrees, `psi_1 = 0`.
+    pub spacing_deg: Vec<f64>,
+    /// Planet load shares `W_i`.
+    pub load_share: Vec<f64>,
+    /// Mean sun-planet mesh stiffness, N/m.
+    pub sun_mesh_stiffness: f64,
+    /// Mean ring-planet mesh stiffness, N/m.
+    pub ring_mesh_stiffness: f64,
+    /// Transverse pressure angle, rad.
+    pub pressure_rad: f64,
+    /// Helix angle, rad.
+    pub helix_rad: f64,
+    /// Profile contact ratio.
+    pub profile_contact_ratio: f64,
+    /// Overlap contact ratio.
+    pub overlap_ratio: f64,
+    /// Ring mesh lag behind the sun mesh of planet 1, mesh periods in `[0, 1)`.
+    pub sun_ring_phase: f64,
+    /// Angle of planet 1 from the sensor at `t = 0`, rad.
+    pub sensor_angle_rad: f64,
+    /// Hann window width in units of `Tc / N`.
+    pub window_factor: f64,
+    /// The mesh vibration.
+    pub mesh_vibration: MeshVibration,
+    /// Carrier body.
+    pub carrier: Body,
+    /// Ring body.
+    pub ring: Body,
+    /// Sun body.
+    pub sun: Body,
+    /// Planet body.
+    pub planet: Body,
+    /// Sun rotation frequency, Hz.
+    pub sun_hz: f64,
+    /// Carrier rotation frequency `fc = fs Zs / (Zs + Zr)`, Hz.
+    pub carrier_hz: f64,
+    /// Mesh frequency `fp = Zr fc`, Hz.
+    pub mesh_hz: f64,
+    /// The A/B/C/D group of the stage.
+    pub classification: Classification,
+}
+
+impl StageDesign {
+    /// Planet count `N`.
+    pub fn planets(&self) -> usize {
+        self.spacing_deg.len()
+    }
+
+    /// Planet angle `psi_n / 2 pi` in turns.
+    pub fn spacing_turns(&self, n: usize) -> f64 {
+        self.spacing_deg[n] / 360.0
+    }
+
+    /// Carrier period `Tc`, s.
+    pub fn carrier_period_s(&self) -> f64 {
+        1.0 / self.carrier_hz
+    }
+}
+
+/// A validated gearbox.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Design {
+    /// Name for reports.
+    pub name: String,
+    /// Input (sun 1) speed, Hz.
+    pub input_speed_hz: f64,
+    /// The stages, input first.
+    pub stages: Vec<StageDesign>,
+    /// Assembly policy.
+    pub assembly: AssemblyPolicy,
+    /// Classification tolerances.
+    pub tolerances: Tolerances,
+    /// Phenomenological-model settings.
+    pub phenomenological: PhenomenologicalSettings,
+    /// Stage coupling.
+    pub coupling: Coupling,
+    /// Assembly and geometry problems found (empty when the design can be built).
+    pub problems: Vec<String>,
+}
+
+/// A design that cannot be built under the `require` assembly policy.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("infeasible design: {}", .reasons.join("; "))]
+pub struct Infeasible {
+    /// Every reason, one sentence each.
+    pub reasons: Vec<String>,
+}
+
+impl Design {
+    /// Applies the assembly policy: `Err` for an infeasible design under `require`, otherwise
+    /// the warnings to report (empty under `ignore`).
+    pub fn feasibility(&self) -> Result<Vec<String>, Infeasible> {
+        match self.assembly {
+            AssemblyPolicy::Require if !self.problems.is_empty() => Err(Infeasible {
+                reasons: self.problems.clone(),
+            }),
+            AssemblyPolicy::Ignore => Ok(Vec::new()),
+            _ => Ok(self.problems.clone()),
+        }
+    }
+
+    /// Recomputes the classification of every stage (after a tolerance change).
+    pub fn reclassify(&mut self) {
+        let tol = self.tolerances;
+        for s in &mut self.stages {
+            s.classification = classify(s.ring_teeth, &s.spacing_deg, &tol);
+        }
+    }
+}

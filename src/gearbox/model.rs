@@ -1,0 +1,228 @@
+//! The serde description of a gearbox: what a gearbox TOML file holds.
+//!
+//! Field names are the parameter paths of `engine.md` (`stage1.ring_teeth`, ...). Numbers are
+//! kept in wide raw types (`i64`, `f64`) so that every value a user can write is read and then
+//! rejected by [`crate::gearbox::validate`] with the field and value named, never by a type
+//! error deep in the model.
+
+use serde::{Deserialize, Serialize};
+
+/// What to do with a design that cannot be assembled or whose planets collide.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum AssemblyPolicy {
+    /// The design is infeasible: no spectrum is computed, the reason is reported.
+    #[default]
+    Require,
+    /// The design is analysed; the problems are reported as warnings.
+    Warn,
+    /// The design is analysed; the problems are not reported.
+    Ignore,
+}
+
+/// How planet `i` of stage 1 is paired with a stage-2 planet for the stage-2 mesh modulation
+/// of stage 1 (paper eq. 19, term `u_2(t - tau_i2')`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum IntermodPairing {
+    /// `paired` when both stages have the same planet count, `common` otherwise.
+    #[default]
+    Auto,
+    /// The paper's reading: planet `i` of stage 1 sees the stage-2 mesh vibration delayed by
+    /// planet `i` of stage 2 (`tau_i2' = psi_i2 Tc2 / 2 pi`). Needs `N1 == N2`.
+    Paired,
+    /// The stage-2 mesh vibration reaches every stage-1 planet alike (no per-planet delay),
+    /// as a shaft-borne modulation would.
+    Common,
+}
+
+/// Tolerances of the A/B/C/D classification and of the assembly check.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Tolerances {
+    /// Largest deviation from equal spacing still called equal, degrees.
+    pub spacing_tol_deg: f64,
+    /// Largest distance of `gamma = Zr psi / 2 pi` (or of the assembly number) from an integer
+    /// still called an integer, in tooth pitches.
+    pub phase_tol: f64,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Tolerances {
+            spacing_tol_deg: 1e-6,
+            phase_tol: 1e-6,
+        }
+    }
+}
+
+/// Settings of the phenomenological model that concern the whole gearbox.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PhenomenologicalSettings {
+    /// Depth `d` of the stage-2 mesh modulation of stage 1: `u_2(t) = 1 + d * v_2(t)`, where
+    /// `v_2` is the stage-2 mesh vibration. 0 switches the intermodulation off.
+    pub intermod_depth: f64,
+    /// Which stage-2 planet delay applies to stage-1 planet `i`.
+    pub intermod_pairing: IntermodPairing,
+}
+
+impl Default for PhenomenologicalSettings {
+    fn default() -> Self {
+        PhenomenologicalSettings {
+            intermod_depth: 1.0,
+            intermod_pairing: IntermodPairing::Auto,
+        }
+    }
+}
+
+/// A rigid body of the lumped-parameter model and its support (paper eqs. 6 and 8).
+///
+/// Rotations are base-circle displacements (`rho = R_b * angle`, paper eq. 1), so inertias are
+/// given as `I / R_b^2` and `J / R_b^2` in kg and every stiffness is in N/m. For a planet the
+/// translational stiffnesses are those of its bearing on the carrier pin.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Body {
+    /// Mass, kg.
+    pub mass_kg: f64,
+    /// Diametral inertia over base radius squared `I / R_b^2`, kg.
+    pub i_over_rb2_kg: f64,
+    /// Polar inertia over base radius squared `J / R_b^2`, kg.
+    pub j_over_rb2_kg: f64,
+    /// Radial bearing stiffness (x and y), N/m.
+    pub k_radial: f64,
+    /// Axial bearing stiffness (z), N/m.
+    pub k_axial: f64,
+    /// Tilting stiffness about x and y, N/m (base-circle units).
+    pub k_tilt: f64,
+    /// Torsional stiffness about z, N/m (base-circle units); 0 for a free rotation.
+    pub k_torsion: f64,
+}
+
+/// One planetary stage: teeth, planets, meshes and bodies.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Stage {
+    /// Sun teeth `Zs`.
+    pub sun_teeth: i64,
+    /// Planet teeth `Zp`.
+    pub planet_teeth: i64,
+    /// Ring teeth `Zr`.
+    pub ring_teeth: i64,
+    /// Planet count `N`.
+    pub planets: i64,
+    /// Planet angles `psi_n` in the carrier frame, degrees, `psi_1 = 0`, strictly increasing in
+    /// `[0, 360)`. Absent: equally spaced.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spacing_deg: Option<Vec<f64>>,
+    /// Per-planet load shares `W_i` (any positive scale). Absent: all 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub load_share: Option<Vec<f64>>,
+    /// Mean sun-planet mesh stiffness, N/m.
+    pub sun_mesh_stiffness: f64,
+    /// Mean ring-planet mesh stiffness, N/m.
+    pub ring_mesh_stiffness: f64,
+    /// Transverse pressure angle, degrees.
+    pub pressure_deg: f64,
+    /// Helix angle, degrees (0: spur).
+    pub helix_deg: f64,
+    /// Profile (transverse) contact ratio `eps_alpha` of the meshes.
+    #[serde(default = "default_profile_contact_ratio")]
+    pub profile_contact_ratio: f64,
+    /// Overlap (face) contact ratio `eps_beta` of the meshes (0 for spur gears).
+    #[serde(default = "default_overlap_ratio")]
+    pub overlap_ratio: f64,
+    /// Sun/ring mesh phase of planet 1: the ring-planet mesh lags the sun-planet mesh by this
+    /// fraction of a mesh period (Parker & Lin 2004; common to all planets).
+    #[serde(default)]
+    pub sun_ring_phase: f64,
+    /// Angle of planet 1 from the sensor at `t = 0`, degrees (`theta_1` of paper Fig. 2;
+    /// `t_1 = theta_1 / (2 pi fc)`).
+    #[serde(default)]
+    pub sensor_angle_deg: f64,
+    /// Width of the Hann transmission window in units of `Tc / N` (default 1: `Tc / N`).
+    #[serde(default = "one")]
+    pub window_factor: f64,
+    /// Explicit single-sided amplitudes of the mesh vibration harmonics `k = 1, 2, ...`
+    /// (harmonics beyond the list are zero). Absent: derived from the helical mesh stiffness
+    /// waveform (relative stiffness fluctuation).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mesh_amplitudes: Option<Vec<f64>>,
+    /// Phases of the explicit mesh harmonics, degrees (absent: 0). Needs `mesh_amplitudes`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mesh_phases_deg: Option<Vec<f64>>,
+    /// The carrier (lumped-parameter model).
+    pub carrier: Body,
+    /// The fixed ring (lumped-parameter model).
+    pub ring: Body,
+    /// The sun (lumped-parameter model).
+    pub sun: Body,
+    /// Every planet of the stage (lumped-parameter model).
+    pub planet: Body,
+}
+
+fn default_profile_contact_ratio() -> f64 {
+    1.6
+}
+fn default_overlap_ratio() -> f64 {
+    1.3
+}
+fn one() -> f64 {
+    1.0
+}
+
+/// Coupling of carrier 1 to sun 2 (paper `K_c = diag(0, 0, K_a, 0, 0, K_t)`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Coupling {
+    /// Axial spring between carrier 1 and sun 2, N/m.
+    pub axial_stiffness: f64,
+    /// Torsional spring between carrier 1 and sun 2, N/m in base-circle units.
+    pub torsional_stiffness: f64,
+}
+
+impl Default for Coupling {
+    fn default() -> Self {
+        // Not given by the paper's Table 2; stiff compared with the meshes (~2e8 N/m).
+        Coupling {
+            axial_stiffness: 1e9,
+            torsional_stiffness: 1e9,
+        }
+    }
+}
+
+/// A full gearbox description: one or two stages and the operating point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Gearbox {
+    /// A name for reports.
+    #[serde(default)]
+    pub name: String,
+    /// Input speed: the rotation frequency of sun 1, Hz. Every other frequency follows.
+    pub input_speed_hz: f64,
+    /// What to do with designs that cannot be assembled.
+    #[serde(default)]
+    pub assembly: AssemblyPolicy,
+    /// Tolerances of the classification and assembly checks.
+    #[serde(default)]
+    pub classification: Tolerances,
+    /// Phenomenological-model settings.
+    #[serde(default)]
+    pub phenomenological: PhenomenologicalSettings,
+    /// Stage-coupling springs (two-stage gearboxes).
+    #[serde(default)]
+    pub coupling: Coupling,
+    /// The input stage.
+    pub stage1: Stage,
+    /// The output stage, driven by carrier 1 (`fs2 = fc1`). Absent: a single-stage gearbox.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stage2: Option<Stage>,
+}
+
+impl Gearbox {
+    /// The stages present, in order.
+    pub fn stages(&self) -> impl Iterator<Item = &Stage> {
+        std::iter::once(&self.stage1).chain(self.stage2.as_ref())
+    }
+}

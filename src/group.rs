@@ -1,0 +1,145 @@
+//! The A/B/C/D classification of planetary sets (paper Table 1, after Molina Vicuna 2009).
+//!
+//! - Condition 1, equal spacing: `psi_n = 360 (n - 1) / N` degrees for every planet, within
+//!   [`Tolerances::spacing_tol_deg`].
+//! - Condition 2, in-phase meshing: `gamma_n = Zr psi_n / 360` is an integer for every planet,
+//!   within [`Tolerances::phase_tol`] (in ring-tooth pitches).
+//!
+//! A: equal and in phase; B: equal, out of phase; C: unequal, in phase; D: unequal, out of phase.
+
+use crate::gearbox::Tolerances;
+use std::fmt;
+
+/// The group of a planetary set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Group {
+    /// Equally spaced planets, in-phase meshing: symmetric sidebands.
+    A,
+    /// Equally spaced planets, out-of-phase meshing: asymmetric sidebands, no mesh line.
+    B,
+    /// Unequally spaced planets, in-phase meshing: symmetric sidebands.
+    C,
+    /// Unequally spaced planets, out-of-phase meshing: asymmetric, rich sidebands.
+    D,
+}
+
+impl Group {
+    /// The group's letter.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Group::A => "A",
+            Group::B => "B",
+            Group::C => "C",
+            Group::D => "D",
+        }
+    }
+
+    /// The paper's description of the group (Table 1).
+    pub fn description(self) -> &'static str {
+        match self {
+            Group::A => "equally spaced planets, in-phase meshing: symmetric sidebands",
+            Group::B => {
+                "equally spaced planets, out-of-phase meshing: asymmetric sidebands, no mesh frequency"
+            }
+            Group::C => "unequally spaced planets, in-phase meshing: symmetric sidebands",
+            Group::D => "unequally spaced planets, out-of-phase meshing: asymmetric, rich sidebands",
+        }
+    }
+}
+
+impl fmt::Display for Group {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// The group of a stage and why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Classification {
+    /// The group.
+    pub group: Group,
+    /// Condition 1 holds.
+    pub equal_spacing: bool,
+    /// Condition 2 holds.
+    pub in_phase: bool,
+    /// One sentence per finding: which planet broke which condition and by how much, or
+    /// why a condition holds.
+    pub reasons: Vec<String>,
+}
+
+/// Distance of `x` from the nearest integer.
+pub(crate) fn frac_distance(x: f64) -> f64 {
+    (x - x.round()).abs()
+}
+
+/// Classifies a planetary set with `ring_teeth` ring teeth and planets at `spacing_deg`
+/// (`psi_1 = 0`; the planet count is the slice length, at least 1).
+pub fn classify(ring_teeth: u32, spacing_deg: &[f64], tol: &Tolerances) -> Classification {
+    let n = spacing_deg.len().max(1);
+    let pitch = 360.0 / n as f64;
+    let zr = f64::from(ring_teeth);
+    let mut reasons = Vec::new();
+
+    let mut equal_spacing = true;
+    for (i, &psi) in spacing_deg.iter().enumerate() {
+        let want = pitch * i as f64;
+        if (psi - want).abs() > tol.spacing_tol_deg {
+            equal_spacing = false;
+            reasons.push(format!(
+                "planet {} at {:.3} deg; equal spacing needs {:.3} deg",
+                i + 1,
+                psi,
+                want
+            ));
+        }
+    }
+    if equal_spacing {
+        reasons.push(format!("{n} planets equally spaced every {pitch:.3} deg"));
+    }
+
+    let mut in_phase = true;
+    for (i, &psi) in spacing_deg.iter().enumerate() {
+        let gamma = zr * psi / 360.0;
+        if frac_distance(gamma) > tol.phase_tol {
+            in_phase = false;
+            reasons.push(format!(
+                "planet {}: gamma = Zr psi / 360 = {} * {:.3} / 360 = {:.3} is not an integer (out-of-phase meshing)",
+                i + 1,
+                ring_teeth,
+                psi,
+                gamma
+            ));
+        }
+    }
+    if in_phase {
+        if equal_spacing && n > 1 {
+            reasons.push(format!(
+                "in-phase meshing: Zr / N = {ring_teeth} / {n} is an integer"
+            ));
+        } else {
+            reasons.push(
+                "in-phase meshing: gamma = Zr psi / 360 is an integer for every planet".into(),
+            );
+        }
+    }
+
+    let group = match (equal_spacing, in_phase) {
+        (true, true) => Group::A,
+        (true, false) => Group::B,
+        (false, true) => Group::C,
+        (false, false) => Group::D,
+    };
+    Classification {
+        group,
+        equal_spacing,
+        in_phase,
+        reasons,
+    }
+}
+
+/// Equally spaced planet angles in degrees.
+pub fn equal_spacing_deg(planets: usize) -> Vec<f64> {
+    (0..planets)
+        .map(|i| 360.0 * i as f64 / planets as f64)
+        .collect()
+}

@@ -1,0 +1,36 @@
+//! # gearsweep
+//!
+//! A parallel parameter-sweep engine for the vibration of planetary gearboxes, after
+//! N. Feki, M. Karray, M. T. Khabou, F. Chaari, M. Haddar, "Frequency analysis of a two-stage
+//! planetary gearbox using two different methodologies", C. R. Mecanique 345 (2017).
+//!
+//! ## Conventions (stated once)
+//! - SI units inside (m, kg, s, N, rad); angles at the interface in degrees (`*_deg`),
+//!   frequencies in Hz (`*_hz`).
+//! - Planet `n` of a stage sits at `psi_n` in the carrier frame, `psi_1 = 0`; rings are fixed;
+//!   the sensor sits on the ring at angle 0 of the inertial frame.
+//! - Kinematics: `fc = fs Zs / (Zs + Zr)`, `fp = Zr fc`, and carrier 1 drives sun 2
+//!   (`fs2 = fc1`). The operating point is the input speed of sun 1.
+//! - Spectral lines are single-sided amplitudes `A` and phases `phi` of the real signal
+//!   `A cos(2 pi f t + phi)`, with `t = 0` the moment planet 1 of each stage is at
+//!   `sensor_angle_deg` from the sensor (paper eq. 17). The time-shift theorem is applied with
+//!   its correct sign, `e^{-j (k Zr + q) psi}` (the paper's eq. 23 flips it; its eq. 26 and
+//!   tables do not).
+//!
+//! ## Modules
+//! - [`gearbox`]: descriptions, presets, overrides, validation, assembly.
+//! - [`group`]: the A/B/C/D classification (paper Table 1).
+//! - [`mesh`]: the helical mesh stiffness waveform.
+//! - [`phenomenological`]: the analytic line spectrum (paper section 3) and its time-domain
+//!   synthesis.
+//! - [`spectrum`]: the line type shared by the models.
+//! - [`cli`]: the command line.
+
+#![warn(missing_docs)]
+
+pub mod cli;
+pub mod gearbox;
+pub mod group;
+pub mod mesh;
+pub mod phenomenological;
+pub mod spectrum;

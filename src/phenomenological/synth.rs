@@ -1,0 +1,130 @@
+//! Time-domain synthesis of the phenomenological signal (paper eqs. 18-20) and its spectrum.
+//!
+//! The signal is sampled over exactly one period `1 / f0` of the sensor signal
+//! ([`super::FrequencyGrid`]), so every line falls on an FFT bin: bin `m` of the FFT divided by
+//! the sample count is the two-sided coefficient at `m f0`. Sample phases are reduced with
+//! integer arithmetic (`fp / f0` and `fc / f0` are integers), so long records lose no
+//! precision. The window is evaluated in the time domain (a Hann lobe), so the check against
+//! [`super::Model::coefficient_at`] tests the closed-form coefficients, the planet delays and
+//! the phase conventions independently.
+//!
+//! The window's spectrum decays as `q^-3`; the sample rate is chosen so that carrier
+//! sidebands up to [`SynthesisSettings::alias_sidebands`] are below the Nyquist frequency,
+//! which puts the aliasing error near `1e-12` of the strongest line for the default.
+
+use super::model::{Model, SynthStage};
+use rustfft::num_complex::Complex64;
+use rustfft::FftPlanner;
+use std::f64::consts::TAU;
+
+/// Settings of the synthesis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SynthesisSettings {
+    /// Carrier sideband order resolved without aliasing.
+    pub alias_sidebands: i64,
+}
+
+impl Default for SynthesisSettings {
+    fn default() -> Self {
+        SynthesisSettings {
+            alias_sidebands: 8192,
+        }
+    }
+}
+
+/// A sampled sensor signal over one period.
+#[derive(Debug, Clone)]
+pub struct Synthesis {
+    /// Samples at `t_n = n / (M f0)`.
+    pub samples: Vec<f64>,
+    /// `f0`, Hz.
+    pub base_hz: f64,
+}
+
+fn frac(x: f64) -> f64 {
+    x - x.floor()
+}
+
+/// Samples the sensor signal of `model` over one period `1 / f0`.
+pub fn synthesize(model: &Model, settings: &SynthesisSettings) -> Synthesis {
+    let stages = model.synthesis_view();
+    let k_max = model.range().harmonics as i64;
+    let top = stages
+        .iter()
+        .map(|s| {
+            (k_max * s.zr + settings.alias_sidebands) * s.carrier_units
+                + s.g.len() as i64 * s.mod_mesh_units
+        })
+        .max()
+        .unwrap_or(1);
+    let m = ((2 * top + 2) as usize).next_power_of_two();
+    let mut samples = vec![0.0; m];
+    for s in &stages {
+        add_stage(s, m as i64, &mut samples);
+    }
+    Synthesis {
+        samples,
+        base_hz: model.grid().base_hz,
+    }
+}
+
+fn harmonic_sum(coeffs: &[Complex64], turns: f64) -> f64 {
+    coeffs
+        .iter()
+        .enumerate()
+        .map(|(h, c)| {
+            let a = TAU * frac((h + 1) as f64 * turns);
+            2.0 * (c.re * a.cos() - c.im * a.sin())
+        })
+        .sum()
+}
+
+fn add_stage(s: &SynthStage<'_>, m: i64, out: &mut [f64]) {
+    let theta_turns = s.theta1 / TAU;
+    let mesh_units = s.zr * s.carrier_units;
+    for (n, x) in out.iter_mut().enumerate() {
+        let n = n as i64;
+        let carrier = ((s.carrier_units * n) % m) as f64 / m as f64;
+        let mesh = ((mesh_units * n) % m) as f64 / m as f64;
+        let modm = ((s.mod_mesh_units * n) % m) as f64 / m as f64;
+        for i in 0..s.spacing_deg.len() {
+            let psi = s.spacing_deg[i] / 360.0;
+            let a = s.window.value(carrier - theta_turns - psi);
+            if a == 0.0 {
+                continue;
+            }
+            let v = harmonic_sum(
+                s.beta,
+                frac(mesh - (s.zr as f64 * s.spacing_deg[i] / 360.0)),
+            );
+            let u = if s.g.is_empty() {
+                1.0
+            } else {
+                1.0 + harmonic_sum(
+                    s.g,
+                    frac(modm - (s.mod_zr as f64 * s.mod_spacing_deg[i] / 360.0)),
+                )
+            };
+            *x += s.weights[i] * a * v * u;
+        }
+    }
+}
+
+/// The two-sided Fourier coefficients of a synthesized period (`FFT / M`).
+pub fn fft_coefficients(samples: &[f64]) -> Vec<Complex64> {
+    let m = samples.len();
+    let mut buf: Vec<Complex64> = samples.iter().map(|&x| Complex64::new(x, 0.0)).collect();
+    let fft = FftPlanner::new().plan_fft_forward(m);
+    fft.process(&mut buf);
+    let scale = 1.0 / m as f64;
+    buf.iter_mut().for_each(|c| *c *= scale);
+    buf
+}
+
+/// The line estimator: the two-sided coefficient at `index * f0` read from the FFT bins
+/// (negative indices read the conjugate bin).
+pub fn estimate_line(coeffs: &[Complex64], index: i64) -> Complex64 {
+    let m = coeffs.len() as i64;
+    let i = index.rem_euclid(m) as usize;
+    coeffs[i]
+}
