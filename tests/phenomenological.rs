@@ -325,7 +325,7 @@ fn phase_bookkeeping_of_tables_3_to_5() {
             .collect();
         p.iter().all(|x| {
             let d = (x - p[0]).rem_euclid(1.0);
-            d < 1e-9 || d > 1.0 - 1e-9
+            !(1e-9..=1.0 - 1e-9).contains(&d)
         })
     };
     let mut kq = Vec::new();

@@ -233,13 +233,11 @@ impl Model {
                 let mut tab_k = Vec::with_capacity(n * k_max);
                 let mut tab_q = Vec::with_capacity(n * (2 * q_max as usize + 1));
                 let mut tab_l = Vec::with_capacity(n * (2 * lm as usize + 1));
-                for i in 0..n {
-                    let psi = s.spacing_deg[i];
+                for (&psi, &psi2) in s.spacing_deg.iter().zip(&mod_spacing_deg) {
                     tab_k.extend(
                         (1..=k_max as i64).map(|k| cis_neg_deg(((k * zr) as f64 * psi) % 360.0)),
                     );
                     tab_q.extend((-q_max..=q_max).map(|q| cis_neg_deg(q as f64 * psi)));
-                    let psi2 = mod_spacing_deg[i];
                     tab_l.extend(
                         (-lm..=lm).map(|l| cis_neg_deg(((l * mod_zr) as f64 * psi2) % 360.0)),
                     );
