@@ -32,16 +32,19 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
-    c.bench_function("phenomenological/feki2017-case1/validate+model+lines", |b| {
-        let gb = gearsweep::gearbox::preset("feki2017-case1").unwrap();
-        let mut out = Vec::new();
-        b.iter(|| {
-            out.clear();
-            let d = black_box(&gb).validate().unwrap();
-            Model::new(&d, &range).spectrum_into(false, &mut out);
-            black_box(out.len())
-        })
-    });
+    c.bench_function(
+        "phenomenological/feki2017-case1/validate+model+lines",
+        |b| {
+            let gb = gearsweep::gearbox::preset("feki2017-case1").unwrap();
+            let mut out = Vec::new();
+            b.iter(|| {
+                out.clear();
+                let d = black_box(&gb).validate().unwrap();
+                Model::new(&d, &range).spectrum_into(false, &mut out);
+                black_box(out.len())
+            })
+        },
+    );
 }
 
 criterion_group!(benches, bench);

@@ -3,7 +3,10 @@
 use std::process::{Command, Output};
 
 fn gearsweep(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gearsweep")).args(args).output().unwrap()
+    Command::new(env!("CARGO_BIN_EXE_gearsweep"))
+        .args(args)
+        .output()
+        .unwrap()
 }
 
 fn stderr(o: &Output) -> String {
@@ -20,7 +23,10 @@ fn assert_usage_error(args: &[&str], want: &str) {
     let e = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
     assert!(e.contains(want), "{args:?}: '{e}' should contain '{want}'");
-    assert!(!e.contains("panicked") && !e.contains("internal error"), "{args:?}: {e}");
+    assert!(
+        !e.contains("panicked") && !e.contains("internal error"),
+        "{args:?}: {e}"
+    );
     assert!(stdout(&o).is_empty(), "{args:?}");
 }
 
@@ -30,7 +36,10 @@ fn spectrum_csv_has_the_sidebands_columns_and_parses() {
     assert!(o.status.success(), "{}", stderr(&o));
     let out = stdout(&o);
     let mut rows = out.lines();
-    assert_eq!(rows.next().unwrap(), "model,stage,group,k,q,l,freq_hz,amplitude,phase_rad,phasing");
+    assert_eq!(
+        rows.next().unwrap(),
+        "model,stage,group,k,q,l,freq_hz,amplitude,phase_rad,phasing"
+    );
     let mut n = 0;
     for r in rows {
         let f: Vec<&str> = r.split(',').collect();
@@ -56,7 +65,19 @@ fn spectrum_csv_has_the_sidebands_columns_and_parses() {
 
 #[test]
 fn spectrum_text_table_names_groups_and_frequencies() {
-    let o = gearsweep(&["spectrum", "--preset", "feki2017-case1", "--set", "stage1.spacing_deg=[0, 120, 240]", "--harmonics", "1", "--sidebands", "3", "--intermod", "0"]);
+    let o = gearsweep(&[
+        "spectrum",
+        "--preset",
+        "feki2017-case1",
+        "--set",
+        "stage1.spacing_deg=[0, 120, 240]",
+        "--harmonics",
+        "1",
+        "--sidebands",
+        "3",
+        "--intermod",
+        "0",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let out = stdout(&o);
     assert!(out.contains("group A"), "{out}");
@@ -67,21 +88,58 @@ fn spectrum_text_table_names_groups_and_frequencies() {
 
 #[test]
 fn classify_prints_group_and_reasons() {
-    let o = gearsweep(&["classify", "--ring-teeth", "150", "--planets", "3", "--spacing-deg", "0,118,242"]);
+    let o = gearsweep(&[
+        "classify",
+        "--ring-teeth",
+        "150",
+        "--planets",
+        "3",
+        "--spacing-deg",
+        "0,118,242",
+    ]);
     assert!(o.status.success());
     let out = stdout(&o);
     assert!(out.starts_with("group D"), "{out}");
-    assert!(out.contains("planet 2 at 118.000 deg; equal spacing needs 120.000 deg"), "{out}");
-    let o = gearsweep(&["classify", "--ring-teeth", "152", "--planets", "3", "--sun-teeth", "21"]);
+    assert!(
+        out.contains("planet 2 at 118.000 deg; equal spacing needs 120.000 deg"),
+        "{out}"
+    );
+    let o = gearsweep(&[
+        "classify",
+        "--ring-teeth",
+        "152",
+        "--planets",
+        "3",
+        "--sun-teeth",
+        "21",
+    ]);
     let out = stdout(&o);
-    assert!(out.starts_with("group B") && out.contains("cannot be mounted"), "{out}");
+    assert!(
+        out.starts_with("group B") && out.contains("cannot be mounted"),
+        "{out}"
+    );
 }
 
 #[test]
 fn params_lists_the_contract_paths() {
     let out = stdout(&gearsweep(&["params"]));
-    for p in ["input_speed_hz", "stage1.ring_teeth", "stage2.sun_teeth", "stage1.planet_teeth", "stage1.planets", "stage1.spacing_deg", "stage1.load_share", "stage1.sun_mesh_stiffness", "stage2.ring_mesh_stiffness", "stage1.pressure_deg", "stage2.helix_deg"] {
-        assert!(out.lines().any(|l| l.split_whitespace().next() == Some(p)), "{p} missing");
+    for p in [
+        "input_speed_hz",
+        "stage1.ring_teeth",
+        "stage2.sun_teeth",
+        "stage1.planet_teeth",
+        "stage1.planets",
+        "stage1.spacing_deg",
+        "stage1.load_share",
+        "stage1.sun_mesh_stiffness",
+        "stage2.ring_mesh_stiffness",
+        "stage1.pressure_deg",
+        "stage2.helix_deg",
+    ] {
+        assert!(
+            out.lines().any(|l| l.split_whitespace().next() == Some(p)),
+            "{p} missing"
+        );
     }
 }
 
@@ -92,32 +150,150 @@ fn bad_input_is_exit_2_with_one_line() {
     let bad_toml = dir.join("bad.toml");
     std::fs::write(&bad_toml, "input_speed_hz = = 3\n").unwrap();
     let bad_value = dir.join("value.toml");
-    std::fs::write(&bad_value, "extends = \"feki2017-case1\"\n[stage1]\nplanets = -2\n").unwrap();
+    std::fs::write(
+        &bad_value,
+        "extends = \"feki2017-case1\"\n[stage1]\nplanets = -2\n",
+    )
+    .unwrap();
     let b = |p: &std::path::Path| p.display().to_string();
     assert_usage_error(&["spectrum", "--preset", "nope"], "unknown preset 'nope'");
     assert_usage_error(&["spectrum"], "--preset");
-    assert_usage_error(&["spectrum", "--preset", "feki2017-case1", "--gearbox", "x.toml"], "cannot be used with");
-    assert_usage_error(&["spectrum", "--gearbox", "/no/such/file.toml"], "/no/such/file.toml: cannot read");
-    assert_usage_error(&["spectrum", "--gearbox", &b(&bad_toml)], &format!("{}:1:", b(&bad_toml)));
-    assert_usage_error(&["spectrum", "--gearbox", &b(&bad_value)], "stage1.planets = -2");
-    assert_usage_error(&["spectrum", "--preset", "feki2017-case1", "--set", "stage1.ring_teeth"], "PATH=VALUE");
-    assert_usage_error(&["spectrum", "--preset", "feki2017-case1", "--set", "stage1.ring_teeth=-150"], "stage1.ring_teeth = -150");
-    assert_usage_error(&["spectrum", "--preset", "feki2017-case1", "--set", "stage9.ring_teeth=150"], "unknown parameter path");
-    assert_usage_error(&["spectrum", "--preset", "feki2017-case1", "--set", "stage1.ring_teeth=152"], "infeasible design");
-    assert_usage_error(&["spectrum", "--preset", "feki2017-case1", "--harmonics", "0"], "--harmonics = 0");
-    assert_usage_error(&["spectrum", "--preset", "feki2017-case1", "--sidebands", "-1"], "sidebands");
-    assert_usage_error(&["classify", "--ring-teeth", "0", "--planets", "3"], "--ring-teeth = 0");
-    assert_usage_error(&["classify", "--ring-teeth", "150", "--planets", "3", "--spacing-deg", "0,120"], "--spacing-deg = [0, 120]");
-    assert_usage_error(&["classify", "--ring-teeth", "150", "--planets", "3", "--spacing-deg", "0,x,2"], "spacing-deg");
-    assert_usage_error(&["classify", "--ring-teeth", "150", "--planets", "3", "--phase-tol", "nan"], "--phase-tol");
+    assert_usage_error(
+        &[
+            "spectrum",
+            "--preset",
+            "feki2017-case1",
+            "--gearbox",
+            "x.toml",
+        ],
+        "cannot be used with",
+    );
+    assert_usage_error(
+        &["spectrum", "--gearbox", "/no/such/file.toml"],
+        "/no/such/file.toml: cannot read",
+    );
+    assert_usage_error(
+        &["spectrum", "--gearbox", &b(&bad_toml)],
+        &format!("{}:1:", b(&bad_toml)),
+    );
+    assert_usage_error(
+        &["spectrum", "--gearbox", &b(&bad_value)],
+        "stage1.planets = -2",
+    );
+    assert_usage_error(
+        &[
+            "spectrum",
+            "--preset",
+            "feki2017-case1",
+            "--set",
+            "stage1.ring_teeth",
+        ],
+        "PATH=VALUE",
+    );
+    assert_usage_error(
+        &[
+            "spectrum",
+            "--preset",
+            "feki2017-case1",
+            "--set",
+            "stage1.ring_teeth=-150",
+        ],
+        "stage1.ring_teeth = -150",
+    );
+    assert_usage_error(
+        &[
+            "spectrum",
+            "--preset",
+            "feki2017-case1",
+            "--set",
+            "stage9.ring_teeth=150",
+        ],
+        "unknown parameter path",
+    );
+    assert_usage_error(
+        &[
+            "spectrum",
+            "--preset",
+            "feki2017-case1",
+            "--set",
+            "stage1.ring_teeth=152",
+        ],
+        "infeasible design",
+    );
+    assert_usage_error(
+        &["spectrum", "--preset", "feki2017-case1", "--harmonics", "0"],
+        "--harmonics = 0",
+    );
+    assert_usage_error(
+        &[
+            "spectrum",
+            "--preset",
+            "feki2017-case1",
+            "--sidebands",
+            "-1",
+        ],
+        "sidebands",
+    );
+    assert_usage_error(
+        &["classify", "--ring-teeth", "0", "--planets", "3"],
+        "--ring-teeth = 0",
+    );
+    assert_usage_error(
+        &[
+            "classify",
+            "--ring-teeth",
+            "150",
+            "--planets",
+            "3",
+            "--spacing-deg",
+            "0,120",
+        ],
+        "--spacing-deg = [0, 120]",
+    );
+    assert_usage_error(
+        &[
+            "classify",
+            "--ring-teeth",
+            "150",
+            "--planets",
+            "3",
+            "--spacing-deg",
+            "0,x,2",
+        ],
+        "spacing-deg",
+    );
+    assert_usage_error(
+        &[
+            "classify",
+            "--ring-teeth",
+            "150",
+            "--planets",
+            "3",
+            "--phase-tol",
+            "nan",
+        ],
+        "--phase-tol",
+    );
     assert_usage_error(&["frobnicate"], "frobnicate");
     std::fs::remove_dir_all(dir).ok();
 }
 
 #[test]
 fn infeasible_design_runs_with_a_warning_under_warn() {
-    let o = gearsweep(&["spectrum", "--preset", "feki2017-case1", "--set", "stage1.ring_teeth=152", "--set", "assembly=warn", "--csv"]);
+    let o = gearsweep(&[
+        "spectrum",
+        "--preset",
+        "feki2017-case1",
+        "--set",
+        "stage1.ring_teeth=152",
+        "--set",
+        "assembly=warn",
+        "--csv",
+    ]);
     assert!(o.status.success());
     let e = stderr(&o);
-    assert!(e.contains("warning") && e.contains("cannot be mounted"), "{e}");
+    assert!(
+        e.contains("warning") && e.contains("cannot be mounted"),
+        "{e}"
+    );
 }

@@ -43,13 +43,28 @@ pub struct GearboxArgs {
 #[derive(Debug, Args)]
 pub struct RangeArgs {
     /// Mesh harmonics k = 1..K.
-    #[arg(long, default_value_t = 3, value_name = "K", allow_negative_numbers = true)]
+    #[arg(
+        long,
+        default_value_t = 3,
+        value_name = "K",
+        allow_negative_numbers = true
+    )]
     pub harmonics: u32,
     /// Carrier sidebands q = -Q..Q.
-    #[arg(long, default_value_t = 6, value_name = "Q", allow_negative_numbers = true)]
+    #[arg(
+        long,
+        default_value_t = 6,
+        value_name = "Q",
+        allow_negative_numbers = true
+    )]
     pub sidebands: u32,
     /// Stage-2 mesh harmonics l = -L..L modulating stage 1.
-    #[arg(long, default_value_t = 3, value_name = "L", allow_negative_numbers = true)]
+    #[arg(
+        long,
+        default_value_t = 3,
+        value_name = "L",
+        allow_negative_numbers = true
+    )]
     pub intermod: u32,
 }
 

@@ -1,7 +1,7 @@
 //! A validated gearbox: typed values, SI units, derived kinematics.
 
 use super::model::{AssemblyPolicy, Body, Coupling, PhenomenologicalSettings, Tolerances};
-use crate::group::{classify, Classification};
+use crate::group::Classification;
 
 /// The mesh vibration `v(t)` of a stage (paper eq. 24).
 #[derive(Debug, Clone, PartialEq)]
@@ -122,14 +122,6 @@ impl Design {
             }),
             AssemblyPolicy::Ignore => Ok(Vec::new()),
             _ => Ok(self.problems.clone()),
-        }
-    }
-
-    /// Recomputes the classification of every stage (after a tolerance change).
-    pub fn reclassify(&mut self) {
-        let tol = self.tolerances;
-        for s in &mut self.stages {
-            s.classification = classify(s.ring_teeth, &s.spacing_deg, &tol);
         }
     }
 }

@@ -1,7 +1,7 @@
 //! Shared test designs.
 #![allow(dead_code)]
 
-use gearsweep::gearbox::{self, AssemblyPolicy, Design, Gearbox, Override, Source};
+use gearsweep::gearbox::{self, Design, Gearbox, Override, Source};
 
 /// A preset with `--set`-style overrides, validated.
 pub fn design(preset: &str, sets: &[&str]) -> Design {
@@ -49,9 +49,4 @@ pub fn group_d_unequal() -> Design {
             "assembly=\"ignore\"",
         ],
     )
-}
-
-/// Keeps a helper used.
-pub fn policy(d: &Design) -> AssemblyPolicy {
-    d.assembly
 }
