@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
-# The main job: build gearsweep and reproduce the paper's two cases.
-# Writes out/feki2017-case1.csv and out/feki2017-case2.csv (line tables of both stages).
+# The main job: build gearsweep and run sweeps/feki2017.toml, the paper's two cases with every
+# model available, into out/feki2017 (a Parquet dataset), then print the stage-1 mesh lines
+# of both cases. Re-running resumes (and does nothing once complete).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --quiet
-mkdir -p out
+target/release/gearsweep plan sweeps/feki2017.toml
+target/release/gearsweep run sweeps/feki2017.toml --out out/feki2017 --resume
 for case in feki2017-case1 feki2017-case2; do
-    target/release/gearsweep spectrum --preset "$case" --csv > "out/$case.csv.tmp"
-    mv "out/$case.csv.tmp" "out/$case.csv"
     target/release/gearsweep spectrum --preset "$case" --harmonics 1 --sidebands 6 --intermod 0
 done
-echo "wrote out/feki2017-case1.csv out/feki2017-case2.csv"
+echo "dataset: out/feki2017 (load it with: python scripts/load_results.py out/feki2017)"

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The whole test suite: formatting, lints, the Rust tests (release profile, so the binary the
-# tests use is the one users run and dependencies are compiled once).
+# The whole test suite: formatting, lints, the Rust tests, and the Python loading checks
+# (pandas and polars read a result dataset with the contract's dtypes). Installs what it
+# needs: Python packages go into a local venv (.venv), nothing is installed system-wide.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -11,4 +12,22 @@ echo "== cargo clippy --all-targets -- -D warnings"
 cargo clippy --release --all-targets --quiet -- -D warnings
 
 echo "== cargo test --release"
-cargo test --release 2>&1 | tee target/test-output.txt
+cargo test --release
+
+echo "== python loading checks (pandas, polars)"
+if [ ! -x .venv/bin/python ]; then
+    if ! python3 -m venv .venv 2>/dev/null; then
+        # Debian's python3 needs the venv package.
+        apt-get update -qq && apt-get install -y -qq python3-venv >/dev/null
+        python3 -m venv .venv
+    fi
+fi
+.venv/bin/python -m pip install --quiet --disable-pip-version-check -r scripts/requirements.txt
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+target/release/gearsweep run sweeps/ring-spacing-stiffness.toml --out "$work/study" --quiet
+.venv/bin/python scripts/check_dataset.py "$work/study" 80
+target/release/gearsweep run sweeps/feki2017.toml --out "$work/feki2017" --quiet
+.venv/bin/python scripts/check_dataset.py "$work/feki2017" 2
+.venv/bin/python scripts/load_results.py "$work/feki2017" > "$work/example.txt"
+echo "scripts/load_results.py ran ($(wc -l < "$work/example.txt") lines of output)"

@@ -34,3 +34,5 @@ pub mod group;
 pub mod mesh;
 pub mod phenomenological;
 pub mod spectrum;
+pub mod store;
+pub mod sweep;

@@ -395,8 +395,8 @@ impl Rng {
 #[test]
 fn no_input_panics_and_accepted_designs_give_finite_lines() {
     let paths: Vec<String> = gearbox::overrides::parameter_paths()
-        .into_iter()
-        .map(|(p, _)| p)
+        .iter()
+        .map(|(p, _)| p.clone())
         .collect();
     let values = [
         "0",

@@ -22,6 +22,45 @@ pub enum Command {
     Spectrum(SpectrumArgs),
     /// Every parameter path a gearbox file, `--set` or a sweep axis may use.
     Params,
+    /// Run a sweep spec into a Parquet dataset directory.
+    Run(RunArgs),
+    /// Show what a sweep spec would run: jobs, groups, estimated rows and size.
+    Plan(PlanArgs),
+}
+
+/// `run` arguments.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// The sweep spec (TOML).
+    pub spec: PathBuf,
+    /// The dataset directory (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Worker threads (default: all cores).
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// Continue an interrupted run of the same spec (starts fresh if DIR is empty).
+    #[arg(long, conflicts_with = "overwrite")]
+    pub resume: bool,
+    /// Replace an existing gearsweep dataset in DIR.
+    #[arg(long)]
+    pub overwrite: bool,
+    /// Run shard K of N (0-based K): jobs with id mod N == K.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<crate::sweep::Shard>,
+    /// No progress and no summary.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// `plan` arguments.
+#[derive(Debug, Args)]
+pub struct PlanArgs {
+    /// The sweep spec (TOML).
+    pub spec: PathBuf,
+    /// Show only shard K of N.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<crate::sweep::Shard>,
 }
 
 /// Where the gearbox comes from, and overrides.

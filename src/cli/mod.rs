@@ -5,6 +5,8 @@ pub mod args;
 mod classify;
 pub mod exit;
 mod params;
+mod plan;
+mod run;
 mod spectrum;
 
 use args::{Cli, Command};
@@ -60,6 +62,8 @@ fn run(cli: Cli) -> Result<(), CliError> {
         Command::Classify(a) => classify::run(&a),
         Command::Spectrum(a) => spectrum::run(&a),
         Command::Params => params::run(),
+        Command::Run(a) => run::run(&a),
+        Command::Plan(a) => plan::run(&a),
     }
 }
 

@@ -89,6 +89,7 @@ pub(super) fn run() -> Result<(), CliError> {
         "path", "unit", "type", "default (feki2017-case1)", "meaning"
     );
     for (path, v) in parameter_paths() {
+        let (path, v) = (path.clone(), v.clone());
         let (unit, doc) = describe(&path);
         let default = match (
             &v,

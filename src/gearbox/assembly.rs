@@ -21,7 +21,7 @@ pub fn problems(s: &StageDesign, tol: &Tolerances) -> Vec<String> {
     let zsum = s.sun_teeth + s.ring_teeth;
     let equal = s.classification.equal_spacing;
     if equal && n > 1 {
-        if zsum as usize % n != 0 {
+        if !(zsum as usize).is_multiple_of(n) {
             out.push(format!(
                 "stage {}: {} equally spaced planets cannot be mounted: (Zs + Zr) / N = ({} + {}) / {} = {:.3} is not an integer",
                 s.index,

@@ -11,6 +11,7 @@ mod design;
 mod model;
 pub mod overrides;
 mod presets;
+pub mod set;
 mod validate;
 
 pub use design::{Design, Infeasible, MeshVibration, StageDesign};
@@ -21,7 +22,8 @@ pub use model::{
 pub use overrides::Override;
 pub use presets::{preset, PRESET_NAMES};
 pub use validate::{
-    check_planets, check_spacing, check_teeth, fmt_value, InvalidField, MAX_PLANETS, MAX_TEETH,
+    check_planets, check_spacing, check_teeth, check_value, fmt_value, InvalidField, MAX_PLANETS,
+    MAX_STIFFNESS, MAX_TEETH,
 };
 
 use std::path::{Path, PathBuf};
@@ -78,7 +80,8 @@ pub enum GearboxError {
     },
 }
 
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
+/// Line and column (1-based) of a byte offset in a text.
+pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];
     let line = before.matches('\n').count() + 1;
     let col = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;

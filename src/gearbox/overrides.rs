@@ -62,8 +62,13 @@ pub fn parse_value(raw: &str) -> Result<Value, String> {
 }
 
 /// Every leaf parameter path of a gearbox, with its value in `feki2017-case1` (optional lists
-/// filled with their defaults), in document order.
-pub fn parameter_paths() -> Vec<(String, Value)> {
+/// filled with their defaults), in document order. Computed once.
+pub fn parameter_paths() -> &'static [(String, Value)] {
+    static PATHS: std::sync::OnceLock<Vec<(String, Value)>> = std::sync::OnceLock::new();
+    PATHS.get_or_init(compute_parameter_paths)
+}
+
+fn compute_parameter_paths() -> Vec<(String, Value)> {
     let mut gb = preset("feki2017-case1").expect("preset exists");
     for s in [&mut gb.stage1].into_iter().chain(gb.stage2.as_mut()) {
         let n = s.planets as usize;
@@ -72,9 +77,13 @@ pub fn parameter_paths() -> Vec<(String, Value)> {
         s.mesh_amplitudes = Some(vec![]);
         s.mesh_phases_deg = Some(vec![]);
     }
-    let v = Value::try_from(&gb).expect("a gearbox serializes");
+    leaves(&Value::try_from(&gb).expect("a gearbox serializes"))
+}
+
+/// The leaf paths of a tree (`stage1.ring_teeth`) with their values, in document order.
+pub fn leaves(v: &Value) -> Vec<(String, Value)> {
     let mut out = Vec::new();
-    walk("", &v, &mut out);
+    walk("", v, &mut out);
     out
 }
 
@@ -112,8 +121,8 @@ fn levenshtein(a: &str, b: &str) -> usize {
 /// The valid paths nearest to `path` (at most three).
 pub fn nearest_paths(path: &str) -> Vec<String> {
     let mut all: Vec<(usize, String)> = parameter_paths()
-        .into_iter()
-        .map(|(p, _)| (levenshtein(path, &p), p))
+        .iter()
+        .map(|(p, _)| (levenshtein(path, p), p.clone()))
         .collect();
     all.sort();
     all.into_iter().take(3).map(|(_, p)| p).collect()
@@ -134,6 +143,13 @@ pub fn check_path(path: &str) -> Result<(), String> {
 pub fn apply(tree: &mut Table, overrides: &[Override]) -> Result<(), String> {
     for o in overrides {
         check_path(&o.path)?;
+    }
+    apply_checked(tree, overrides)
+}
+
+/// [`apply`] for overrides whose paths are known to be valid (sweep jobs).
+pub fn apply_checked(tree: &mut Table, overrides: &[Override]) -> Result<(), String> {
+    for o in overrides {
         let parts: Vec<&str> = o.path.split('.').collect();
         if parts[0] == "stage2" && !tree.contains_key("stage2") {
             return Err(format!(
@@ -197,6 +213,29 @@ pub fn preset_tree(name: &str) -> Option<Table> {
     }
 }
 
+/// Merges an overlay tree (a gearbox file's keys, a sweep spec's `[gearbox]` table) onto a
+/// base tree: tables merge, other values replace, and a stage whose `planets` the overlay sets
+/// without its per-planet lists gets default (equal) lists.
+pub fn overlay(base: &mut Table, over: Table) {
+    let given = |s: &str, field: &str| {
+        over.get(s)
+            .and_then(Value::as_table)
+            .is_some_and(|t| t.contains_key(field))
+    };
+    let flags: Vec<(String, bool)> = ["stage1", "stage2"]
+        .iter()
+        .flat_map(|s| {
+            ["planets", "spacing_deg", "load_share"]
+                .iter()
+                .map(move |f| (format!("{s}.{f}"), given(s, f)))
+        })
+        .collect();
+    merge(base, over);
+    reset_planet_lists(base, |s, f| {
+        flags.iter().any(|(p, g)| *g && p == &format!("{s}.{f}"))
+    });
+}
+
 /// Resolves `extends = "PRESET"` in a gearbox file's tree.
 pub fn resolve_extends(mut tree: Table) -> Result<Table, String> {
     let Some(ext) = tree.remove("extends") else {
@@ -211,22 +250,6 @@ pub fn resolve_extends(mut tree: Table) -> Result<Table, String> {
             super::presets::PRESET_NAMES.join(", ")
         )
     })?;
-    let given = |s: &str, field: &str| {
-        tree.get(s)
-            .and_then(Value::as_table)
-            .is_some_and(|t| t.contains_key(field))
-    };
-    let flags: Vec<(String, bool)> = ["stage1", "stage2"]
-        .iter()
-        .flat_map(|s| {
-            ["planets", "spacing_deg", "load_share"]
-                .iter()
-                .map(move |f| (format!("{s}.{f}"), given(s, f)))
-        })
-        .collect();
-    merge(&mut base, tree);
-    reset_planet_lists(&mut base, |s, f| {
-        flags.iter().any(|(p, g)| *g && p == &format!("{s}.{f}"))
-    });
+    overlay(&mut base, tree);
     Ok(base)
 }

@@ -32,6 +32,16 @@ fn fmt_list(xs: &[f64]) -> String {
     format!("[{}]", items.join(", "))
 }
 
+impl InvalidField {
+    /// The same error with its field under `prefix` (`ring_teeth` -> `stage1.ring_teeth`).
+    pub fn prefixed(self, prefix: &str) -> Self {
+        InvalidField {
+            field: format!("{prefix}.{}", self.field),
+            ..self
+        }
+    }
+}
+
 fn bad(field: &str, value: impl Into<String>, reason: impl Into<String>) -> InvalidField {
     InvalidField {
         field: field.to_string(),
@@ -44,6 +54,196 @@ fn bad(field: &str, value: impl Into<String>, reason: impl Into<String>) -> Inva
 pub const MAX_TEETH: i64 = 10_000;
 /// Most planets a stage may have.
 pub const MAX_PLANETS: i64 = 100;
+/// Largest stiffness accepted, N/m.
+pub const MAX_STIFFNESS: f64 = 1e14;
+
+/// The domain of one parameter on its own (cross-field conditions such as "ring larger than
+/// sun" or "one angle per planet" are checked by [`Gearbox::validate`] only). One table serves
+/// gearbox validation and sweep-axis checks, so both say the same thing.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Rule {
+    Teeth,
+    Planets,
+    Number {
+        lo: f64,
+        hi: f64,
+        open_lo: bool,
+        open_hi: bool,
+        unit: &'static str,
+    },
+    Finite(&'static str),
+    Angles,
+    Shares,
+    Amplitudes,
+    Phases,
+    Choice(&'static [&'static str]),
+    Text,
+}
+
+const fn closed(lo: f64, hi: f64, unit: &'static str) -> Rule {
+    Rule::Number {
+        lo,
+        hi,
+        open_lo: false,
+        open_hi: false,
+        unit,
+    }
+}
+const fn above(lo: f64, hi: f64, unit: &'static str) -> Rule {
+    Rule::Number {
+        lo,
+        hi,
+        open_lo: true,
+        open_hi: false,
+        unit,
+    }
+}
+
+/// The rule of a parameter, by the last component of its path.
+pub(crate) fn rule(path: &str) -> Rule {
+    let leaf = path.rsplit('.').next().unwrap_or(path);
+    match leaf {
+        "sun_teeth" | "planet_teeth" | "ring_teeth" => Rule::Teeth,
+        "planets" => Rule::Planets,
+        "input_speed_hz" => above(0.0, 1e5, "Hz"),
+        "spacing_tol_deg" => above(0.0, 1.0, "deg"),
+        "phase_tol" => above(0.0, 0.25, "tooth pitches"),
+        "intermod_depth" => closed(0.0, 1e6, ""),
+        "sun_mesh_stiffness" | "ring_mesh_stiffness" => above(0.0, MAX_STIFFNESS, "N/m"),
+        "axial_stiffness"
+        | "torsional_stiffness"
+        | "k_radial"
+        | "k_axial"
+        | "k_tilt"
+        | "k_torsion" => closed(0.0, MAX_STIFFNESS, "N/m"),
+        "pressure_deg" => above(0.0, 45.0, "deg"),
+        "helix_deg" => Rule::Number {
+            lo: 0.0,
+            hi: 60.0,
+            open_lo: false,
+            open_hi: true,
+            unit: "deg",
+        },
+        "profile_contact_ratio" => above(0.0, 10.0, ""),
+        "overlap_ratio" => closed(0.0, 20.0, ""),
+        "window_factor" => above(0.0, MAX_PLANETS as f64, "Tc/N"),
+        "mass_kg" | "i_over_rb2_kg" | "j_over_rb2_kg" => above(0.0, 1e8, "kg"),
+        "sun_ring_phase" => Rule::Finite("mesh periods"),
+        "sensor_angle_deg" => Rule::Finite("deg"),
+        "spacing_deg" => Rule::Angles,
+        "load_share" => Rule::Shares,
+        "mesh_amplitudes" => Rule::Amplitudes,
+        "mesh_phases_deg" => Rule::Phases,
+        "assembly" => Rule::Choice(&["require", "warn", "ignore"]),
+        "intermod_pairing" => Rule::Choice(&["auto", "paired", "common"]),
+        _ => Rule::Text,
+    }
+}
+
+/// Checks a number against the rule of its field.
+pub(crate) fn num(field: &str, x: f64) -> Result<f64, InvalidField> {
+    match rule(field) {
+        Rule::Number {
+            lo,
+            hi,
+            open_lo,
+            open_hi,
+            unit,
+        } => {
+            let ok = x.is_finite()
+                && (if open_lo { x > lo } else { x >= lo })
+                && (if open_hi { x < hi } else { x <= hi });
+            if ok {
+                return Ok(x);
+            }
+            let lo_s = fmt_value(lo);
+            let hi_s = fmt_value(hi);
+            let lo_w = if open_lo {
+                format!("greater than {lo_s}")
+            } else {
+                format!("at least {lo_s}")
+            };
+            let hi_w = if open_hi {
+                format!("below {hi_s}")
+            } else {
+                format!("at most {hi_s}")
+            };
+            let unit = if unit.is_empty() {
+                String::new()
+            } else {
+                format!(" {unit}")
+            };
+            Err(bad(
+                field,
+                fmt_value(x),
+                format!("must be a finite number {lo_w} and {hi_w}{unit}"),
+            ))
+        }
+        Rule::Finite(unit) if !x.is_finite() => Err(bad(
+            field,
+            fmt_value(x),
+            format!("must be a finite number ({unit})"),
+        )),
+        _ => Ok(x),
+    }
+}
+
+fn list_of_numbers(field: &str, v: &toml::Value) -> Result<Vec<f64>, InvalidField> {
+    let bad_list = || bad(field, v.to_string(), "must be a list of numbers");
+    let arr = v.as_array().ok_or_else(bad_list)?;
+    arr.iter()
+        .map(|x| match x {
+            toml::Value::Integer(i) => Ok(*i as f64),
+            toml::Value::Float(f) => Ok(*f),
+            _ => Err(bad_list()),
+        })
+        .collect()
+}
+
+/// Checks one parameter value on its own: type and domain (no cross-field conditions). Used
+/// for sweep axes, so that an impossible value is refused before anything runs.
+pub fn check_value(path: &str, v: &toml::Value) -> Result<(), InvalidField> {
+    let int = || match v {
+        toml::Value::Integer(i) => Ok(*i),
+        _ => Err(bad(path, v.to_string(), "must be an integer")),
+    };
+    let number = || match v {
+        toml::Value::Integer(i) => Ok(*i as f64),
+        toml::Value::Float(f) => Ok(*f),
+        _ => Err(bad(path, v.to_string(), "must be a number")),
+    };
+    match rule(path) {
+        Rule::Teeth => check_teeth(path, int()?).map(drop),
+        Rule::Planets => check_planets(path, int()?).map(drop),
+        Rule::Number { .. } | Rule::Finite(_) => num(path, number()?).map(drop),
+        Rule::Angles => {
+            let xs = list_of_numbers(path, v)?;
+            let n = xs.len().max(1);
+            check_spacing(path, &xs, n, &Tolerances::default()).map(drop)
+        }
+        Rule::Shares => check_shares(path, &list_of_numbers(path, v)?, None).map(drop),
+        Rule::Amplitudes => check_amplitudes(path, &list_of_numbers(path, v)?).map(drop),
+        Rule::Phases => {
+            let xs = list_of_numbers(path, v)?;
+            if xs.iter().any(|x| !x.is_finite()) {
+                return Err(bad(path, fmt_list(&xs), "phases must be finite"));
+            }
+            Ok(())
+        }
+        Rule::Choice(options) => match v.as_str() {
+            Some(s) if options.contains(&s) => Ok(()),
+            _ => Err(bad(
+                path,
+                v.to_string(),
+                format!("must be one of {}", options.join(", ")),
+            )),
+        },
+        Rule::Text => match v {
+            toml::Value::String(_) => Ok(()),
+            _ => Err(bad(path, v.to_string(), "must be a string")),
+        },
+    }
+}
 
 /// Checks a planet count (1 to [`MAX_PLANETS`]).
 pub fn check_planets(field: &str, n: i64) -> Result<usize, InvalidField> {
@@ -120,139 +320,97 @@ pub fn check_teeth(field: &str, z: i64) -> Result<u32, InvalidField> {
     Ok(z as u32)
 }
 
-/// A finite number in `[lo, hi]` (or `(lo, hi]` when `open_lo`).
-fn ranged(
-    field: &str,
-    x: f64,
-    lo: f64,
-    hi: f64,
-    open_lo: bool,
-    unit: &str,
-) -> Result<f64, InvalidField> {
-    let ok = x.is_finite() && (if open_lo { x > lo } else { x >= lo }) && x <= hi;
-    if ok {
-        return Ok(x);
+fn check_shares(field: &str, v: &[f64], n: Option<usize>) -> Result<Vec<f64>, InvalidField> {
+    if let Some(n) = n {
+        if v.len() != n {
+            return Err(bad(
+                field,
+                fmt_list(v),
+                format!(
+                    "needs one share per planet: {} given, planets = {n}",
+                    v.len()
+                ),
+            ));
+        }
     }
-    let lo_s = fmt_value(lo);
-    let hi_s = fmt_value(hi);
-    let range = if open_lo {
-        format!("greater than {lo_s} and at most {hi_s}")
-    } else {
-        format!("from {lo_s} to {hi_s}")
-    };
-    let unit = if unit.is_empty() {
-        String::new()
-    } else {
-        format!(" {unit}")
-    };
-    Err(bad(
-        field,
-        fmt_value(x),
-        format!("must be a finite number {range}{unit}"),
-    ))
+    if v.iter().any(|x| !x.is_finite() || *x < 0.0) || v.iter().sum::<f64>() <= 0.0 {
+        return Err(bad(
+            field,
+            fmt_list(v),
+            "shares must be finite, non-negative and not all zero",
+        ));
+    }
+    Ok(v.to_vec())
 }
 
-fn positive(field: &str, x: f64, hi: f64, unit: &str) -> Result<f64, InvalidField> {
-    ranged(field, x, 0.0, hi, true, unit)
+fn check_amplitudes(field: &str, a: &[f64]) -> Result<(), InvalidField> {
+    if a.is_empty() || a.len() > 1000 || a.iter().any(|x| !x.is_finite() || *x < 0.0) {
+        return Err(bad(
+            field,
+            fmt_list(a),
+            "needs 1 to 1000 finite, non-negative amplitudes",
+        ));
+    }
+    Ok(())
 }
-
-fn non_negative(field: &str, x: f64, hi: f64, unit: &str) -> Result<f64, InvalidField> {
-    ranged(field, x, 0.0, hi, false, unit)
-}
-
-/// Largest stiffness accepted, N/m.
-pub const MAX_STIFFNESS: f64 = 1e14;
 
 fn body(prefix: &str, b: &Body) -> Result<Body, InvalidField> {
-    let f = |name: &str| format!("{prefix}.{name}");
-    positive(&f("mass_kg"), b.mass_kg, 1e8, "kg")?;
-    positive(&f("i_over_rb2_kg"), b.i_over_rb2_kg, 1e8, "kg")?;
-    positive(&f("j_over_rb2_kg"), b.j_over_rb2_kg, 1e8, "kg")?;
-    non_negative(&f("k_radial"), b.k_radial, MAX_STIFFNESS, "N/m")?;
-    non_negative(&f("k_axial"), b.k_axial, MAX_STIFFNESS, "N/m")?;
-    non_negative(&f("k_tilt"), b.k_tilt, MAX_STIFFNESS, "N/m")?;
-    non_negative(&f("k_torsion"), b.k_torsion, MAX_STIFFNESS, "N/m")?;
+    body_fields(b).map_err(|e| e.prefixed(prefix))
+}
+
+fn body_fields(b: &Body) -> Result<Body, InvalidField> {
+    num("mass_kg", b.mass_kg)?;
+    num("i_over_rb2_kg", b.i_over_rb2_kg)?;
+    num("j_over_rb2_kg", b.j_over_rb2_kg)?;
+    num("k_radial", b.k_radial)?;
+    num("k_axial", b.k_axial)?;
+    num("k_tilt", b.k_tilt)?;
+    num("k_torsion", b.k_torsion)?;
     Ok(*b)
 }
 
 fn stage(index: u8, s: &Stage, sun_hz: f64, gb: &Gearbox) -> Result<StageDesign, InvalidField> {
-    let p = format!("stage{index}");
-    let f = |name: &str| format!("{p}.{name}");
+    stage_fields(index, s, sun_hz, gb)
+        .map_err(|e| e.prefixed(if index == 1 { "stage1" } else { "stage2" }))
+}
+
+/// Field names are leaves here (no allocation); [`stage`] prefixes them on error.
+fn stage_fields(
+    index: u8,
+    s: &Stage,
+    sun_hz: f64,
+    gb: &Gearbox,
+) -> Result<StageDesign, InvalidField> {
     let tol = gb.classification;
 
-    let zs = check_teeth(&f("sun_teeth"), s.sun_teeth)?;
-    let zp = check_teeth(&f("planet_teeth"), s.planet_teeth)?;
-    let zr = check_teeth(&f("ring_teeth"), s.ring_teeth)?;
+    let zs = check_teeth("sun_teeth", s.sun_teeth)?;
+    let zp = check_teeth("planet_teeth", s.planet_teeth)?;
+    let zr = check_teeth("ring_teeth", s.ring_teeth)?;
     if zr <= zs || zr <= zp {
         return Err(bad(
-            &f("ring_teeth"),
+            "ring_teeth",
             zr.to_string(),
             format!("the ring must have more teeth than the sun ({zs}) and the planets ({zp})"),
         ));
     }
-    let n = check_planets(&f("planets"), s.planets)?;
-
+    let n = check_planets("planets", s.planets)?;
     let spacing_deg = match &s.spacing_deg {
         None => equal_spacing_deg(n),
-        Some(v) => check_spacing(&f("spacing_deg"), v, n, &tol)?,
+        Some(v) => check_spacing("spacing_deg", v, n, &tol)?,
     };
-
     let load_share = match &s.load_share {
         None => vec![1.0; n],
-        Some(v) => {
-            let field = f("load_share");
-            if v.len() != n {
-                return Err(bad(
-                    &field,
-                    fmt_list(v),
-                    format!(
-                        "needs one share per planet: {} given, planets = {n}",
-                        v.len()
-                    ),
-                ));
-            }
-            if v.iter().any(|x| !x.is_finite() || *x < 0.0) || v.iter().sum::<f64>() <= 0.0 {
-                return Err(bad(
-                    &field,
-                    fmt_list(v),
-                    "shares must be finite, non-negative and not all zero",
-                ));
-            }
-            v.clone()
-        }
+        Some(v) => check_shares("load_share", v, Some(n))?,
     };
-
-    let sun_mesh_stiffness = positive(
-        &f("sun_mesh_stiffness"),
-        s.sun_mesh_stiffness,
-        MAX_STIFFNESS,
-        "N/m",
-    )?;
-    let ring_mesh_stiffness = positive(
-        &f("ring_mesh_stiffness"),
-        s.ring_mesh_stiffness,
-        MAX_STIFFNESS,
-        "N/m",
-    )?;
-    let pressure = ranged(&f("pressure_deg"), s.pressure_deg, 0.0, 45.0, true, "deg")?;
-    let helix = ranged(&f("helix_deg"), s.helix_deg, 0.0, 60.0, false, "deg")?;
-    if helix >= 60.0 {
-        return Err(bad(
-            &f("helix_deg"),
-            fmt_value(helix),
-            "must be below 60 deg",
-        ));
-    }
-    let ea = positive(
-        &f("profile_contact_ratio"),
-        s.profile_contact_ratio,
-        10.0,
-        "",
-    )?;
-    let eb = non_negative(&f("overlap_ratio"), s.overlap_ratio, 20.0, "")?;
+    let sun_mesh_stiffness = num("sun_mesh_stiffness", s.sun_mesh_stiffness)?;
+    let ring_mesh_stiffness = num("ring_mesh_stiffness", s.ring_mesh_stiffness)?;
+    let pressure = num("pressure_deg", s.pressure_deg)?;
+    let helix = num("helix_deg", s.helix_deg)?;
+    let ea = num("profile_contact_ratio", s.profile_contact_ratio)?;
+    let eb = num("overlap_ratio", s.overlap_ratio)?;
     if ea + eb < 1.0 {
         return Err(bad(
-            &f("profile_contact_ratio"),
+            "profile_contact_ratio",
             fmt_value(ea),
             format!(
                 "the total contact ratio {} + {} is below 1: the mesh would lose contact",
@@ -261,68 +419,39 @@ fn stage(index: u8, s: &Stage, sun_hz: f64, gb: &Gearbox) -> Result<StageDesign,
             ),
         ));
     }
-    if !s.sun_ring_phase.is_finite() {
+    num("sun_ring_phase", s.sun_ring_phase)?;
+    num("sensor_angle_deg", s.sensor_angle_deg)?;
+    let window_factor = num("window_factor", s.window_factor)?;
+    if window_factor > n as f64 {
         return Err(bad(
-            &f("sun_ring_phase"),
-            fmt_value(s.sun_ring_phase),
-            "must be a finite number of mesh periods",
+            "window_factor",
+            fmt_value(window_factor),
+            format!("the window (Tc/N) * factor must fit in one carrier period: at most N = {n}"),
         ));
     }
-    if !s.sensor_angle_deg.is_finite() {
-        return Err(bad(
-            &f("sensor_angle_deg"),
-            fmt_value(s.sensor_angle_deg),
-            "must be a finite angle in degrees",
-        ));
-    }
-    let window_factor = ranged(
-        &f("window_factor"),
-        s.window_factor,
-        0.0,
-        n as f64,
-        true,
-        "",
-    )
-    .map_err(|e| InvalidField {
-        reason: format!(
-            "{} (the window Tc/N * factor must fit in one carrier period)",
-            e.reason
-        ),
-        ..e
-    })?;
-
     let mesh_vibration = match (&s.mesh_amplitudes, &s.mesh_phases_deg) {
         (None, None) => MeshVibration::Waveform,
         (None, Some(ph)) => {
             return Err(bad(
-                &f("mesh_phases_deg"),
+                "mesh_phases_deg",
                 fmt_list(ph),
                 "needs mesh_amplitudes as well",
             ));
         }
         (Some(a), ph) => {
-            let field = f("mesh_amplitudes");
-            if a.is_empty() || a.len() > 1000 || a.iter().any(|x| !x.is_finite() || *x < 0.0) {
-                return Err(bad(
-                    &field,
-                    fmt_list(a),
-                    "needs 1 to 1000 finite, non-negative amplitudes",
-                ));
-            }
+            check_amplitudes("mesh_amplitudes", a)?;
             let phases = match ph {
                 None => vec![0.0; a.len()],
+                Some(ph) if ph.len() == a.len() && ph.iter().all(|x| x.is_finite()) => ph.clone(),
                 Some(ph) => {
-                    if ph.len() != a.len() || ph.iter().any(|x| !x.is_finite()) {
-                        return Err(bad(
-                            &f("mesh_phases_deg"),
-                            fmt_list(ph),
-                            format!(
-                                "needs one finite phase per amplitude ({} amplitudes)",
-                                a.len()
-                            ),
-                        ));
-                    }
-                    ph.clone()
+                    return Err(bad(
+                        "mesh_phases_deg",
+                        fmt_list(ph),
+                        format!(
+                            "needs one finite phase per amplitude ({} amplitudes)",
+                            a.len()
+                        ),
+                    ))
                 }
             };
             MeshVibration::Explicit(
@@ -353,10 +482,10 @@ fn stage(index: u8, s: &Stage, sun_hz: f64, gb: &Gearbox) -> Result<StageDesign,
         sensor_angle_rad: s.sensor_angle_deg.to_radians(),
         window_factor,
         mesh_vibration,
-        carrier: body(&f("carrier"), &s.carrier)?,
-        ring: body(&f("ring"), &s.ring)?,
-        sun: body(&f("sun"), &s.sun)?,
-        planet: body(&f("planet"), &s.planet)?,
+        carrier: body("carrier", &s.carrier)?,
+        ring: body("ring", &s.ring)?,
+        sun: body("sun", &s.sun)?,
+        planet: body("planet", &s.planet)?,
         sun_hz,
         carrier_hz,
         mesh_hz: f64::from(zr) * carrier_hz,
@@ -366,42 +495,16 @@ fn stage(index: u8, s: &Stage, sun_hz: f64, gb: &Gearbox) -> Result<StageDesign,
 impl Gearbox {
     /// Validates every field and derives the kinematics (physics.md section 1).
     pub fn validate(&self) -> Result<Design, InvalidField> {
-        let input = positive("input_speed_hz", self.input_speed_hz, 1e5, "Hz")?;
+        let input = num("input_speed_hz", self.input_speed_hz)?;
         let tol = self.classification;
-        ranged(
-            "classification.spacing_tol_deg",
-            tol.spacing_tol_deg,
-            0.0,
-            1.0,
-            true,
-            "deg",
-        )?;
-        ranged(
-            "classification.phase_tol",
-            tol.phase_tol,
-            0.0,
-            0.25,
-            true,
-            "tooth pitches",
-        )?;
+        num("classification.spacing_tol_deg", tol.spacing_tol_deg)?;
+        num("classification.phase_tol", tol.phase_tol)?;
         let ph = self.phenomenological;
-        non_negative(
-            "phenomenological.intermod_depth",
-            ph.intermod_depth,
-            1e6,
-            "",
-        )?;
-        non_negative(
-            "coupling.axial_stiffness",
-            self.coupling.axial_stiffness,
-            MAX_STIFFNESS,
-            "N/m",
-        )?;
-        non_negative(
+        num("phenomenological.intermod_depth", ph.intermod_depth)?;
+        num("coupling.axial_stiffness", self.coupling.axial_stiffness)?;
+        num(
             "coupling.torsional_stiffness",
             self.coupling.torsional_stiffness,
-            MAX_STIFFNESS,
-            "N/m",
         )?;
 
         let s1 = stage(1, &self.stage1, input, self)?;

@@ -381,6 +381,7 @@ impl Model {
             let lm = s.l_max();
             let nl = 2 * lm as usize + 1;
             let inv_w = 1.0 / s.weight_sum;
+            let zero2 = (ZERO_PHASING * s.weight_sum).powi(2);
             for k in 1..=k_max {
                 let beta = s.beta[k - 1];
                 for (qi, q) in (-q_max..=q_max).enumerate() {
@@ -392,10 +393,12 @@ impl Model {
                                 * (s.tab_k[i * k_max + k - 1] * s.tab_q[i * nq + qi])
                                 * s.tab_l[i * nl + li];
                         }
-                        let phasing = sum.norm() * inv_w;
-                        if phasing <= ZERO_PHASING && !keep_cancelled {
+                        // |sum| without hypot; cancelled lines stop at the squared test.
+                        let sum2 = sum.re * sum.re + sum.im * sum.im;
+                        if sum2 <= zero2 && !keep_cancelled {
                             continue;
                         }
+                        let phasing = sum2.sqrt() * inv_w;
                         let c = aqb * s.g(l) * sum;
                         let k = k as i64;
                         let idx = (k * s.zr + q) * s.carrier_units + l * s.mod_zr * self.grid.r;
@@ -406,7 +409,7 @@ impl Model {
                             q: q as i32,
                             l: l as i32,
                             freq_hz: freq,
-                            amplitude: 2.0 * c.norm(),
+                            amplitude: 2.0 * (c.re * c.re + c.im * c.im).sqrt(),
                             phase_rad: phase,
                             phasing,
                         });

@@ -1,0 +1,75 @@
+#!/usr/bin/env python3
+"""Checks that pandas and polars load a gearsweep dataset with the contract's dtypes
+(engine.md), and that the content is consistent. Prints 'N passed, M failed'."""
+import json
+import sys
+
+import pandas as pd
+import polars as pl
+import pyarrow.parquet as pq
+
+passed = 0
+failed = 0
+
+
+def check(name, cond, detail=""):
+    global passed, failed
+    if cond:
+        passed += 1
+    else:
+        failed += 1
+        print(f"FAIL {name} {detail}")
+
+
+def main(dataset: str, expect_jobs: int) -> None:
+    sb = pd.read_parquet(f"{dataset}/sidebands")
+    jobs = pd.read_parquet(f"{dataset}/jobs")
+    want = {
+        "job_id": "uint64", "model": "category", "stage": "uint8", "group": "category",
+        "k": "int32", "q": "int32", "l": "int32", "freq_hz": "float64",
+        "amplitude": "float64", "phase_rad": "float64", "phasing": "float64",
+    }
+    for col, dt in want.items():
+        check(f"pandas sidebands.{col}", col in sb and str(sb[col].dtype) == dt,
+              str(sb[col].dtype) if col in sb else "missing")
+    check("pandas jobs.job_id", str(jobs["job_id"].dtype) == "uint64")
+    check("pandas jobs.status", str(jobs["status"].dtype) == "category")
+    check("pandas jobs.stage1_group", str(jobs["stage1_group"].dtype) == "category")
+    for col in ["elapsed_s", "stage1_carrier_hz", "stage1_mesh_hz"]:
+        check(f"pandas jobs.{col}", str(jobs[col].dtype) == "float64", str(jobs[col].dtype))
+    check("every job once", len(jobs) == expect_jobs and jobs["job_id"].is_unique,
+          f"{len(jobs)} rows")
+    check("groups are A-D", set(sb["group"].astype(str)) <= {"A", "B", "C", "D"})
+    check("phasing in [0, 1]", sb["phasing"].between(0, 1 + 1e-12).all())
+    check("lines belong to jobs", set(sb["job_id"]) <= set(jobs["job_id"]))
+
+    psb = pl.read_parquet(f"{dataset}/sidebands/*.parquet")
+    pj = pl.read_parquet(f"{dataset}/jobs/*.parquet")
+    pw = {"job_id": pl.UInt64, "model": pl.Categorical, "stage": pl.UInt8,
+          "group": pl.Categorical, "k": pl.Int32, "q": pl.Int32, "l": pl.Int32,
+          "freq_hz": pl.Float64, "amplitude": pl.Float64}
+    for col, dt in pw.items():
+        check(f"polars sidebands.{col}", psb.schema[col] == dt, str(psb.schema[col]))
+    check("polars jobs.status", pj.schema["status"] == pl.Categorical, str(pj.schema["status"]))
+    if "stage1_spacing_deg" in pj.columns:
+        check("polars jobs.stage1_spacing_deg", pj.schema["stage1_spacing_deg"] == pl.List(pl.Float64),
+              str(pj.schema["stage1_spacing_deg"]))
+    check("polars and pandas agree", psb.height == len(sb) and pj.height == len(jobs))
+
+    meta = pq.ParquetFile(next(__import__("pathlib").Path(dataset, "sidebands").glob("*.parquet"))).metadata.metadata
+    manifest = json.load(open(f"{dataset}/manifest.json"))
+    check("footer spec hash", meta.get(b"gearsweep.spec_hash", b"").decode() == manifest["spec_hash"])
+    check("footer format version", meta.get(b"gearsweep.format_version") == b"1")
+
+    # Physics spot check: group A stage-1 lines obey the selection rule (k Zr + q + l Zr2) mod N = 0.
+    a = sb[(sb["stage"] == 1) & (sb["group"] == "A")].merge(jobs[["job_id", "stage1_ring_teeth", "stage2_ring_teeth", "stage1_planets"]], on="job_id")
+    if len(a):
+        rule = (a["k"] * a["stage1_ring_teeth"] + a["q"] + a["l"] * a["stage2_ring_teeth"]) % a["stage1_planets"]
+        check("group A selection rule in the data", (rule == 0).all())
+
+    print(f"python dataset checks: {passed} passed, {failed} failed")
+    sys.exit(1 if failed else 0)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1], int(sys.argv[2]))

@@ -1,0 +1,70 @@
+//! `gearsweep run`: a sweep into a dataset directory.
+
+use super::args::RunArgs;
+use super::CliError;
+use crate::store::dataset::{DatasetError, OpenMode};
+use crate::sweep::progress::ProgressMode;
+use crate::sweep::{self, RunError, RunOptions, Spec};
+
+/// Bytes as MiB.
+pub(super) fn mib(b: u64) -> f64 {
+    b as f64 / (1024.0 * 1024.0)
+}
+
+pub(super) fn run(a: &RunArgs) -> Result<(), CliError> {
+    if let Some(t) = a.threads {
+        if !(1..=1024).contains(&t) {
+            return Err(CliError::usage(format!(
+                "--threads {t}: must be from 1 to 1024"
+            )));
+        }
+    }
+    let spec = Spec::load(&a.spec).map_err(|e| CliError::usage(e.to_string()))?;
+    let opts = RunOptions {
+        threads: a.threads,
+        mode: if a.resume {
+            OpenMode::Resume
+        } else if a.overwrite {
+            OpenMode::Overwrite
+        } else {
+            OpenMode::Fresh
+        },
+        shard: a.shard.unwrap_or_default(),
+        progress: if a.quiet {
+            ProgressMode::Quiet
+        } else {
+            ProgressMode::Auto
+        },
+    };
+    let summary = sweep::run(&spec, &a.out, &opts).map_err(|e| match e {
+        RunError::Dataset(DatasetError::Refused(m)) => CliError::usage(m),
+        e => CliError::failure(e.to_string()),
+    })?;
+    let w = summary.written;
+    let [ok, failed, infeasible] = w.statuses;
+    if !a.quiet {
+        let done = summary.already_done + w.jobs;
+        eprintln!(
+            "gearsweep: {} jobs this run ({ok} ok, {failed} failed, {infeasible} infeasible), {} rows in {} part(s), {:.2} s ({:.0} jobs/s, {:.0} rows/s){}; shard {} has {done}/{} jobs",
+            w.jobs,
+            w.rows,
+            w.parts,
+            summary.elapsed.as_secs_f64(),
+            w.jobs as f64 / summary.elapsed.as_secs_f64().max(1e-9),
+            w.rows as f64 / summary.elapsed.as_secs_f64().max(1e-9),
+            summary
+                .peak_rss_bytes
+                .map(|b| format!(", peak RSS {:.1} MiB", mib(b)))
+                .unwrap_or_default(),
+            opts.shard,
+            summary.shard_jobs
+        );
+    }
+    if w.jobs > 0 && failed == w.jobs {
+        return Err(CliError::failure(format!(
+            "every job failed; see the error column of {}/jobs",
+            a.out.display()
+        )));
+    }
+    Ok(())
+}

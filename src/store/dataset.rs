@@ -1,0 +1,387 @@
+//! The dataset directory: manifest, per-shard lock, committed parts, resume.
+//!
+//! ```text
+//! DIR/manifest.json                         spec (given and resolved), hash, version, counts
+//! DIR/jobs/part-KKKKKofNNNNN-SSSSSS.parquet      one row per job
+//! DIR/sidebands/part-KKKKKofNNNNN-SSSSSS.parquet one row per line
+//! DIR/.lock-KKKKKofNNNNN                    held while shard K of N runs
+//! ```
+//!
+//! A part pair shares its name. The sidebands part is renamed into place first and the jobs
+//! part second: a jobs part is the commit record of its jobs. On start, a shard removes its own
+//! `.tmp` leftovers and any sidebands part without a jobs twin (written by a run killed between
+//! the two renames), then reads `job_id` of its committed jobs parts to skip finished jobs.
+
+use super::part::{sync_dir, StoreError};
+use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use parquet::arrow::ProjectionMask;
+use serde::{Deserialize, Serialize};
+use std::fs::{self, File};
+use std::path::{Path, PathBuf};
+
+/// Footer key of the format version.
+pub const KEY_FORMAT: &str = "gearsweep.format_version";
+/// Footer key of the spec hash.
+pub const KEY_SPEC_HASH: &str = "gearsweep.spec_hash";
+
+/// `DIR/manifest.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    /// Dataset format version.
+    pub format_version: u32,
+    /// gearsweep version that created the dataset.
+    pub gearsweep_version: String,
+    /// Sweep name.
+    pub name: String,
+    /// Hash of the resolved spec.
+    pub spec_hash: String,
+    /// The spec file as named.
+    pub spec_file: String,
+    /// The spec text as given.
+    pub spec_text: String,
+    /// The resolved spec.
+    pub spec_resolved: serde_json::Value,
+    /// Jobs in the whole plan.
+    pub job_count: u64,
+    /// Number of shards the plan is cut into.
+    pub shards: u64,
+    /// Creation time (UTC, RFC 3339).
+    pub created: String,
+}
+
+/// Why a dataset directory cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum DatasetError {
+    /// The directory is not ours to write, or the flags do not allow it (exit code 2).
+    #[error("{0}")]
+    Refused(String),
+    /// Another process holds the shard (exit code 1).
+    #[error("{0}")]
+    Locked(String),
+    /// I/O failure (exit code 1).
+    #[error(transparent)]
+    Store(#[from] StoreError),
+}
+
+/// What to do with an existing dataset.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OpenMode {
+    /// Start; refuse if this shard already has parts.
+    Fresh,
+    /// Continue this shard (or start it if there is nothing yet).
+    Resume,
+    /// Remove the dataset's files and start again.
+    Overwrite,
+}
+
+/// The part name stem of shard `k` of `n`.
+pub fn shard_prefix(k: u64, n: u64) -> String {
+    format!("part-{k:05}of{n:05}-")
+}
+
+/// The name (without `.parquet`) of part `seq` of shard `k` of `n`.
+pub fn part_name(k: u64, n: u64, seq: u64) -> String {
+    format!("{}{seq:06}", shard_prefix(k, n))
+}
+
+/// Finished jobs of a plan, one bit per job.
+#[derive(Debug, Clone, Default)]
+pub struct DoneSet {
+    words: Vec<u64>,
+    count: u64,
+}
+
+impl DoneSet {
+    /// An empty set for `total` jobs.
+    pub fn new(total: u64) -> Self {
+        DoneSet {
+            words: vec![0; total.div_ceil(64) as usize],
+            count: 0,
+        }
+    }
+
+    /// Marks a job; false when it was marked already (or is out of range).
+    pub fn insert(&mut self, id: u64) -> bool {
+        let (w, b) = ((id / 64) as usize, id % 64);
+        match self.words.get_mut(w) {
+            Some(word) if *word & (1 << b) == 0 => {
+                *word |= 1 << b;
+                self.count += 1;
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// Whether a job is marked.
+    pub fn contains(&self, id: u64) -> bool {
+        self.words
+            .get((id / 64) as usize)
+            .is_some_and(|w| w & (1 << (id % 64)) != 0)
+    }
+
+    /// Marked jobs.
+    pub fn len(&self) -> u64 {
+        self.count
+    }
+
+    /// Whether nothing is marked.
+    pub fn is_empty(&self) -> bool {
+        self.count == 0
+    }
+}
+
+/// A dataset directory opened for one shard's run.
+#[derive(Debug)]
+pub struct Opened {
+    /// The directory.
+    pub dir: PathBuf,
+    /// Finished jobs of this shard.
+    pub done: DoneSet,
+    /// Next part sequence number of this shard.
+    pub next_seq: u64,
+    /// Held for the run.
+    _lock: File,
+}
+
+fn io(path: &Path, what: &str, e: std::io::Error) -> StoreError {
+    StoreError::new(path, format!("{what}: {e}"))
+}
+
+/// Writes a file atomically (temporary file, fsync, rename, directory fsync).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let tmp = dir.join(format!(
+        ".{}.tmp",
+        path.file_name().unwrap_or_default().to_string_lossy()
+    ));
+    {
+        use std::io::Write;
+        let mut f = File::create(&tmp).map_err(|e| io(&tmp, "cannot create", e))?;
+        f.write_all(bytes)
+            .map_err(|e| io(&tmp, "cannot write", e))?;
+        f.sync_all().map_err(|e| io(&tmp, "cannot sync", e))?;
+    }
+    fs::rename(&tmp, path).map_err(|e| io(path, "cannot rename into place", e))?;
+    sync_dir(dir)
+}
+
+/// Reads `DIR/manifest.json`, if there is one.
+pub fn read_manifest(dir: &Path) -> Result<Option<Manifest>, StoreError> {
+    let p = dir.join("manifest.json");
+    match fs::read_to_string(&p) {
+        Ok(text) => serde_json::from_str(&text)
+            .map(Some)
+            .map_err(|e| StoreError::new(&p, format!("not a gearsweep manifest: {e}"))),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(io(&p, "cannot read", e)),
+    }
+}
+
+fn is_empty_dir(dir: &Path) -> Result<bool, StoreError> {
+    match fs::read_dir(dir) {
+        Ok(mut it) => Ok(it.next().is_none()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(true),
+        Err(e) => Err(io(dir, "cannot read directory", e)),
+    }
+}
+
+/// Files of a table directory whose names start with `prefix` and end with `suffix`.
+fn files(dir: &Path, prefix: &str, suffix: &str) -> Result<Vec<PathBuf>, StoreError> {
+    let mut out = Vec::new();
+    let rd = match fs::read_dir(dir) {
+        Ok(rd) => rd,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(out),
+        Err(e) => return Err(io(dir, "cannot read directory", e)),
+    };
+    for entry in rd {
+        let entry = entry.map_err(|e| io(dir, "cannot read directory", e))?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if name.starts_with(prefix) && name.ends_with(suffix) {
+            out.push(entry.path());
+        }
+    }
+    out.sort();
+    Ok(out)
+}
+
+/// The committed jobs parts of shard `k` of `n` (sorted).
+pub fn jobs_parts(dir: &Path, k: u64, n: u64) -> Result<Vec<PathBuf>, StoreError> {
+    files(&dir.join("jobs"), &shard_prefix(k, n), ".parquet")
+}
+
+/// Reads the `job_id` column of a jobs part, checking its spec hash.
+pub fn read_job_ids(path: &Path, spec_hash: &str) -> Result<Vec<u64>, StoreError> {
+    let file = File::open(path).map_err(|e| io(path, "cannot open", e))?;
+    let builder =
+        ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| StoreError::new(path, e))?;
+    let kv = builder.metadata().file_metadata().key_value_metadata();
+    let hash = kv
+        .and_then(|kv| kv.iter().find(|k| k.key == KEY_SPEC_HASH))
+        .and_then(|k| k.value.clone());
+    if hash.as_deref() != Some(spec_hash) {
+        return Err(StoreError::new(
+            path,
+            format!(
+                "part of another sweep (spec hash {}, expected {spec_hash})",
+                hash.unwrap_or_default()
+            ),
+        ));
+    }
+    let mask = ProjectionMask::columns(builder.parquet_schema(), ["job_id"]);
+    let reader = builder
+        .with_projection(mask)
+        .build()
+        .map_err(|e| StoreError::new(path, e))?;
+    let mut ids = Vec::new();
+    for batch in reader {
+        let batch = batch.map_err(|e| StoreError::new(path, e))?;
+        let col = batch
+            .column(0)
+            .as_any()
+            .downcast_ref::<arrow_array::UInt64Array>()
+            .ok_or_else(|| StoreError::new(path, "job_id is not uint64"))?;
+        ids.extend(col.values().iter().copied());
+    }
+    Ok(ids)
+}
+
+fn seq_of(path: &Path, prefix: &str) -> Option<u64> {
+    let name = path.file_name()?.to_string_lossy().into_owned();
+    name.strip_prefix(prefix)?
+        .strip_suffix(".parquet")?
+        .parse()
+        .ok()
+}
+
+/// Opens `dir` for shard `k` of `n` of the sweep described by `manifest`.
+pub fn open(
+    dir: &Path,
+    manifest: &Manifest,
+    k: u64,
+    mode: OpenMode,
+) -> Result<Opened, DatasetError> {
+    let n = manifest.shards;
+    let shown = dir.display();
+    let existing = read_manifest(dir).map_err(|e| {
+        DatasetError::Refused(format!(
+            "{shown} is not a gearsweep dataset ({e}); refusing to write there"
+        ))
+    })?;
+    match (&existing, mode) {
+        (None, _) => {
+            if !is_empty_dir(dir)? {
+                return Err(DatasetError::Refused(format!(
+                    "{shown} is not empty and holds no gearsweep manifest.json; refusing to write there (choose an empty or new --out)"
+                )));
+            }
+        }
+        (Some(m), OpenMode::Overwrite) => {
+            // A gearsweep dataset (any spec): remove exactly its own files.
+            let _ = m;
+            for sub in ["jobs", "sidebands"] {
+                let p = dir.join(sub);
+                if p.exists() {
+                    fs::remove_dir_all(&p).map_err(|e| io(&p, "cannot remove", e))?;
+                }
+            }
+            let p = dir.join("manifest.json");
+            fs::remove_file(&p).map_err(|e| io(&p, "cannot remove", e))?;
+        }
+        (Some(m), _) if m.spec_hash != manifest.spec_hash => {
+            return Err(DatasetError::Refused(format!(
+                "{shown} holds another sweep ('{}', spec hash {}; this spec {}); choose another --out, or --overwrite to replace it",
+                m.name, m.spec_hash, manifest.spec_hash
+            )));
+        }
+        (Some(m), _) if m.shards != n => {
+            return Err(DatasetError::Refused(format!(
+                "{shown} was started with {} shard(s); this run uses {n}: run every shard with --shard K/{}",
+                m.shards, m.shards
+            )));
+        }
+        (Some(_), _) => {}
+    }
+    fs::create_dir_all(dir.join("jobs")).map_err(|e| io(dir, "cannot create", e))?;
+    fs::create_dir_all(dir.join("sidebands")).map_err(|e| io(dir, "cannot create", e))?;
+
+    let lock_path = dir.join(format!(".lock-{k:05}of{n:05}"));
+    let lock = File::create(&lock_path).map_err(|e| io(&lock_path, "cannot create", e))?;
+    if lock.try_lock().is_err() {
+        return Err(DatasetError::Locked(format!(
+            "{shown}: another gearsweep process is running shard {k}/{n} there (lock {} held)",
+            lock_path.display()
+        )));
+    }
+    if existing.is_none() || mode == OpenMode::Overwrite {
+        let text = serde_json::to_string_pretty(manifest).expect("manifest serializes");
+        write_atomic(&dir.join("manifest.json"), text.as_bytes())?;
+    }
+
+    // Leftovers of killed runs of this shard.
+    let prefix = shard_prefix(k, n);
+    for sub in ["jobs", "sidebands"] {
+        for tmp in files(&dir.join(sub), &format!(".{prefix}"), ".tmp")? {
+            fs::remove_file(&tmp).map_err(|e| io(&tmp, "cannot remove", e))?;
+        }
+    }
+    let jobs = jobs_parts(dir, k, n)?;
+    let job_names: Vec<_> = jobs
+        .iter()
+        .filter_map(|p| p.file_name().map(|s| s.to_owned()))
+        .collect();
+    for sb in files(&dir.join("sidebands"), &prefix, ".parquet")? {
+        if !job_names
+            .iter()
+            .any(|j| Some(j.as_os_str()) == sb.file_name())
+        {
+            fs::remove_file(&sb).map_err(|e| io(&sb, "cannot remove uncommitted part", e))?;
+        }
+    }
+    let mut done = DoneSet::new(manifest.job_count);
+    let mut next_seq = 0;
+    for p in &jobs {
+        if mode == OpenMode::Fresh {
+            return Err(DatasetError::Refused(format!(
+                "{shown} already holds results of this sweep (shard {k}/{n}); use --resume to continue or --overwrite to start again"
+            )));
+        }
+        for id in read_job_ids(p, &manifest.spec_hash)? {
+            done.insert(id);
+        }
+        if let Some(s) = seq_of(p, &prefix) {
+            next_seq = next_seq.max(s + 1);
+        }
+    }
+    Ok(Opened {
+        dir: dir.to_path_buf(),
+        done,
+        next_seq,
+        _lock: lock,
+    })
+}
+
+/// UTC time now in RFC 3339 (seconds).
+pub fn now_rfc3339() -> String {
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs() as i64)
+        .unwrap_or(0);
+    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
+    // Civil from days (H. Hinnant).
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!(
+        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z",
+        rem / 3600,
+        rem % 3600 / 60,
+        rem % 60
+    )
+}

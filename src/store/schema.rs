@@ -1,0 +1,404 @@
+//! The two tables of the dataset (engine.md, contract) and their column buffers.
+//!
+//! `sidebands`: `job_id uint64, model dict<string>, stage uint8, group dict<string>,
+//! k int32, q int32, l int32, freq_hz float64, amplitude float64, phase_rad float64,
+//! phasing float64`.
+//!
+//! `jobs`: `job_id uint64, status dict<string>, error string (null when ok), warnings string,
+//! elapsed_s float64`, one column per swept parameter (path with `.` -> `_`: int64, float64,
+//! string or list<float64>), then per stage of the base gearbox `stageS_group dict<string>,
+//! stageS_planets int64, stageS_ring_teeth int64, stageS_carrier_hz float64,
+//! stageS_mesh_hz float64` (null where the design could not be built). A swept parameter
+//! whose column name is one of these is written once.
+//!
+//! Dictionary columns are `Dictionary(Int32, Utf8)` over fixed value lists, so they load as
+//! pandas `category` and polars `Categorical`.
+
+use crate::group::Group;
+use crate::spectrum::Line;
+use crate::sweep::spec::ParamKind;
+use arrow_array::builder::{Float64Builder, ListBuilder};
+use arrow_array::types::Int32Type;
+use arrow_array::{
+    ArrayRef, DictionaryArray, Float64Array, Int32Array, Int64Array, RecordBatch, StringArray,
+    UInt64Array, UInt8Array,
+};
+use arrow_schema::{ArrowError, DataType, Field, Schema, SchemaRef};
+use std::sync::Arc;
+use toml::Value;
+
+/// Values of the `model` column.
+pub const MODELS: [&str; 2] = ["phenomenological", "lumped"];
+/// Values of the `group` columns.
+pub const GROUPS: [&str; 4] = ["A", "B", "C", "D"];
+/// Values of the `status` column.
+pub const STATUSES: [&str; 3] = ["ok", "failed", "infeasible"];
+
+fn dict_type() -> DataType {
+    DataType::Dictionary(Box::new(DataType::Int32), Box::new(DataType::Utf8))
+}
+
+fn dict(keys: Int32Array, values: &[&str]) -> Result<ArrayRef, ArrowError> {
+    let values: ArrayRef = Arc::new(StringArray::from(values.to_vec()));
+    Ok(Arc::new(DictionaryArray::<Int32Type>::try_new(
+        keys, values,
+    )?))
+}
+
+/// The group's key in [`GROUPS`].
+pub fn group_key(g: Group) -> i32 {
+    match g {
+        Group::A => 0,
+        Group::B => 1,
+        Group::C => 2,
+        Group::D => 3,
+    }
+}
+
+/// The schema of the `sidebands` table.
+pub fn sidebands_schema() -> SchemaRef {
+    Arc::new(Schema::new(vec![
+        Field::new("job_id", DataType::UInt64, false),
+        Field::new("model", dict_type(), false),
+        Field::new("stage", DataType::UInt8, false),
+        Field::new("group", dict_type(), false),
+        Field::new("k", DataType::Int32, false),
+        Field::new("q", DataType::Int32, false),
+        Field::new("l", DataType::Int32, false),
+        Field::new("freq_hz", DataType::Float64, false),
+        Field::new("amplitude", DataType::Float64, false),
+        Field::new("phase_rad", DataType::Float64, false),
+        Field::new("phasing", DataType::Float64, false),
+    ]))
+}
+
+/// Column buffers of `sidebands` rows.
+#[derive(Debug, Default, Clone)]
+pub struct SidebandColumns {
+    job_id: Vec<u64>,
+    model: Vec<i32>,
+    stage: Vec<u8>,
+    group: Vec<i32>,
+    k: Vec<i32>,
+    q: Vec<i32>,
+    l: Vec<i32>,
+    freq_hz: Vec<f64>,
+    amplitude: Vec<f64>,
+    phase_rad: Vec<f64>,
+    phasing: Vec<f64>,
+}
+
+impl SidebandColumns {
+    /// Empty buffers with room for `rows` rows.
+    pub fn with_capacity(rows: usize) -> Self {
+        SidebandColumns {
+            job_id: Vec::with_capacity(rows),
+            model: Vec::with_capacity(rows),
+            stage: Vec::with_capacity(rows),
+            group: Vec::with_capacity(rows),
+            k: Vec::with_capacity(rows),
+            q: Vec::with_capacity(rows),
+            l: Vec::with_capacity(rows),
+            freq_hz: Vec::with_capacity(rows),
+            amplitude: Vec::with_capacity(rows),
+            phase_rad: Vec::with_capacity(rows),
+            phasing: Vec::with_capacity(rows),
+        }
+    }
+
+    /// Rows held.
+    pub fn len(&self) -> usize {
+        self.job_id.len()
+    }
+
+    /// Whether no row is held.
+    pub fn is_empty(&self) -> bool {
+        self.job_id.is_empty()
+    }
+
+    /// Appends one line; `model` is the index in [`MODELS`].
+    pub fn push(&mut self, job_id: u64, model: i32, group: Group, line: &Line) {
+        self.job_id.push(job_id);
+        self.model.push(model);
+        self.stage.push(line.stage);
+        self.group.push(group_key(group));
+        self.k.push(line.k);
+        self.q.push(line.q);
+        self.l.push(line.l);
+        self.freq_hz.push(line.freq_hz);
+        self.amplitude.push(line.amplitude);
+        self.phase_rad.push(line.phase_rad);
+        self.phasing.push(line.phasing);
+    }
+
+    /// Drops rows beyond `len` (a job that failed half-way).
+    pub fn truncate(&mut self, len: usize) {
+        self.job_id.truncate(len);
+        self.model.truncate(len);
+        self.stage.truncate(len);
+        self.group.truncate(len);
+        self.k.truncate(len);
+        self.q.truncate(len);
+        self.l.truncate(len);
+        self.freq_hz.truncate(len);
+        self.amplitude.truncate(len);
+        self.phase_rad.truncate(len);
+        self.phasing.truncate(len);
+    }
+
+    /// Moves the rows into a record batch.
+    pub fn take_batch(&mut self, schema: &SchemaRef) -> Result<RecordBatch, ArrowError> {
+        let s = std::mem::take(self);
+        RecordBatch::try_new(
+            schema.clone(),
+            vec![
+                Arc::new(UInt64Array::from(s.job_id)),
+                dict(Int32Array::from(s.model), &MODELS)?,
+                Arc::new(UInt8Array::from(s.stage)),
+                dict(Int32Array::from(s.group), &GROUPS)?,
+                Arc::new(Int32Array::from(s.k)),
+                Arc::new(Int32Array::from(s.q)),
+                Arc::new(Int32Array::from(s.l)),
+                Arc::new(Float64Array::from(s.freq_hz)),
+                Arc::new(Float64Array::from(s.amplitude)),
+                Arc::new(Float64Array::from(s.phase_rad)),
+                Arc::new(Float64Array::from(s.phasing)),
+            ],
+        )
+    }
+}
+
+/// The job status.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Status {
+    /// Every model ran.
+    Ok,
+    /// A model failed (numerical error, panic): `error` says where.
+    Failed,
+    /// The design cannot be built: `error` says why.
+    Infeasible,
+}
+
+impl Status {
+    /// Key in [`STATUSES`].
+    pub fn key(self) -> i32 {
+        match self {
+            Status::Ok => 0,
+            Status::Failed => 1,
+            Status::Infeasible => 2,
+        }
+    }
+
+    /// Name in the `status` column.
+    pub fn as_str(self) -> &'static str {
+        STATUSES[self.key() as usize]
+    }
+}
+
+/// What a `jobs` row says about one stage.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StageRow {
+    /// Group.
+    pub group: Group,
+    /// Planet count.
+    pub planets: i64,
+    /// Ring teeth.
+    pub ring_teeth: i64,
+    /// Carrier frequency, Hz.
+    pub carrier_hz: f64,
+    /// Mesh frequency, Hz.
+    pub mesh_hz: f64,
+}
+
+/// One `jobs` row.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JobRow {
+    /// Job id.
+    pub job_id: u64,
+    /// Status.
+    pub status: Status,
+    /// Failure or infeasibility reason.
+    pub error: Option<String>,
+    /// Warnings (assembly problems under `assembly = "warn"`).
+    pub warnings: Option<String>,
+    /// Time spent on the job, s.
+    pub elapsed_s: f64,
+    /// Swept parameter values, in axis order.
+    pub params: Vec<Value>,
+    /// Per stage of the base (None where the design could not be built).
+    pub stages: Vec<Option<StageRow>>,
+}
+
+/// The layout of the `jobs` table of one sweep.
+#[derive(Debug, Clone)]
+pub struct JobsLayout {
+    /// Swept parameters: column name and kind.
+    pub params: Vec<(String, ParamKind)>,
+    /// Stages of the base gearbox.
+    pub stages: usize,
+    schema: SchemaRef,
+    /// Per swept parameter: whether its column is written (false when a stage column has
+    /// the same name).
+    param_written: Vec<bool>,
+    /// Per stage column set: which of `planets`, `ring_teeth` come from a swept column.
+    stage_fixed: Vec<[bool; 2]>,
+}
+
+impl JobsLayout {
+    /// The layout for swept parameters `params` and a base of `stages` stages.
+    pub fn new(params: Vec<(String, ParamKind)>, stages: usize) -> Self {
+        let mut fields = vec![
+            Field::new("job_id", DataType::UInt64, false),
+            Field::new("status", dict_type(), false),
+            Field::new("error", DataType::Utf8, true),
+            Field::new("warnings", DataType::Utf8, true),
+            Field::new("elapsed_s", DataType::Float64, false),
+        ];
+        let stage_cols: Vec<String> = (1..=stages)
+            .flat_map(|s| {
+                ["group", "planets", "ring_teeth", "carrier_hz", "mesh_hz"]
+                    .map(|c| format!("stage{s}_{c}"))
+            })
+            .collect();
+        let mut param_written = Vec::new();
+        for (name, kind) in &params {
+            let clash = stage_cols.contains(name);
+            param_written.push(!clash);
+            if !clash {
+                let dt = match kind {
+                    ParamKind::Integer => DataType::Int64,
+                    ParamKind::Float => DataType::Float64,
+                    ParamKind::String => DataType::Utf8,
+                    ParamKind::FloatList => {
+                        DataType::List(Arc::new(Field::new("item", DataType::Float64, true)))
+                    }
+                };
+                fields.push(Field::new(name, dt, true));
+            }
+        }
+        for s in 1..=stages {
+            fields.push(Field::new(format!("stage{s}_group"), dict_type(), true));
+            fields.push(Field::new(
+                format!("stage{s}_planets"),
+                DataType::Int64,
+                true,
+            ));
+            fields.push(Field::new(
+                format!("stage{s}_ring_teeth"),
+                DataType::Int64,
+                true,
+            ));
+            fields.push(Field::new(
+                format!("stage{s}_carrier_hz"),
+                DataType::Float64,
+                true,
+            ));
+            fields.push(Field::new(
+                format!("stage{s}_mesh_hz"),
+                DataType::Float64,
+                true,
+            ));
+        }
+        let stage_fixed = (1..=stages)
+            .map(|s| {
+                let swept = |c: &str| params.iter().any(|(n, _)| n == &format!("stage{s}_{c}"));
+                [swept("planets"), swept("ring_teeth")]
+            })
+            .collect();
+        JobsLayout {
+            params,
+            stages,
+            schema: Arc::new(Schema::new(fields)),
+            param_written,
+            stage_fixed,
+        }
+    }
+
+    /// The schema.
+    pub fn schema(&self) -> &SchemaRef {
+        &self.schema
+    }
+
+    /// Builds a record batch of rows.
+    pub fn batch(&self, rows: &[JobRow]) -> Result<RecordBatch, ArrowError> {
+        let mut cols: Vec<ArrayRef> = vec![
+            Arc::new(UInt64Array::from_iter_values(rows.iter().map(|r| r.job_id))),
+            dict(
+                rows.iter().map(|r| Some(r.status.key())).collect(),
+                &STATUSES,
+            )?,
+            Arc::new(StringArray::from_iter(
+                rows.iter().map(|r| r.error.as_deref()),
+            )),
+            Arc::new(StringArray::from_iter(
+                rows.iter().map(|r| r.warnings.as_deref()),
+            )),
+            Arc::new(Float64Array::from_iter_values(
+                rows.iter().map(|r| r.elapsed_s),
+            )),
+        ];
+        for (a, (_, kind)) in self.params.iter().enumerate() {
+            if !self.param_written[a] {
+                continue;
+            }
+            let vals = rows.iter().map(|r| &r.params[a]);
+            let col: ArrayRef = match kind {
+                ParamKind::Integer => Arc::new(Int64Array::from_iter(vals.map(Value::as_integer))),
+                ParamKind::Float => Arc::new(Float64Array::from_iter(vals.map(Value::as_float))),
+                ParamKind::String => Arc::new(StringArray::from_iter(vals.map(Value::as_str))),
+                ParamKind::FloatList => {
+                    let mut b = ListBuilder::new(Float64Builder::new());
+                    for v in vals {
+                        match v.as_array() {
+                            Some(xs) => {
+                                for x in xs {
+                                    b.values().append_option(x.as_float());
+                                }
+                                b.append(true);
+                            }
+                            None => b.append(false),
+                        }
+                    }
+                    Arc::new(b.finish())
+                }
+            };
+            cols.push(col);
+        }
+        for s in 0..self.stages {
+            let st = |r: &JobRow| r.stages.get(s).copied().flatten();
+            let swept_int = |r: &JobRow, name: &str| {
+                self.params
+                    .iter()
+                    .position(|(n, _)| n == &format!("stage{}_{name}", s + 1))
+                    .and_then(|a| r.params[a].as_integer())
+            };
+            cols.push(dict(
+                rows.iter()
+                    .map(|r| st(r).map(|x| group_key(x.group)))
+                    .collect(),
+                &GROUPS,
+            )?);
+            cols.push(Arc::new(Int64Array::from_iter(rows.iter().map(|r| {
+                if self.stage_fixed[s][0] {
+                    swept_int(r, "planets")
+                } else {
+                    st(r).map(|x| x.planets)
+                }
+            }))));
+            cols.push(Arc::new(Int64Array::from_iter(rows.iter().map(|r| {
+                if self.stage_fixed[s][1] {
+                    swept_int(r, "ring_teeth")
+                } else {
+                    st(r).map(|x| x.ring_teeth)
+                }
+            }))));
+            cols.push(Arc::new(Float64Array::from_iter(
+                rows.iter().map(|r| st(r).map(|x| x.carrier_hz)),
+            )));
+            cols.push(Arc::new(Float64Array::from_iter(
+                rows.iter().map(|r| st(r).map(|x| x.mesh_hz)),
+            )));
+        }
+        RecordBatch::try_new(self.schema.clone(), cols)
+    }
+}

@@ -1,0 +1,160 @@
+//! The writer: the only code that writes parts. It receives finished chunks (record batches
+//! built by the workers) and rolls part pairs over by size and age.
+
+use super::dataset::{part_name, KEY_FORMAT, KEY_SPEC_HASH};
+use super::part::{sync_dir, writer_properties, PartWriter, StoreError};
+use arrow_array::RecordBatch;
+use arrow_schema::SchemaRef;
+use parquet::file::properties::WriterProperties;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+/// The results of a run of consecutive jobs, ready to write.
+#[derive(Debug, Clone)]
+pub struct Chunk {
+    /// `jobs` rows.
+    pub jobs: RecordBatch,
+    /// `sidebands` rows.
+    pub sidebands: RecordBatch,
+    /// Jobs by status: ok, failed, infeasible.
+    pub statuses: [u64; 3],
+}
+
+/// Settings of the writer.
+#[derive(Debug, Clone)]
+pub struct WriterConfig {
+    /// Dataset directory.
+    pub dir: PathBuf,
+    /// Shard index and count.
+    pub shard: (u64, u64),
+    /// First part sequence number.
+    pub first_seq: u64,
+    /// Schema of `jobs`.
+    pub jobs_schema: SchemaRef,
+    /// Schema of `sidebands`.
+    pub sidebands_schema: SchemaRef,
+    /// Spec hash (footer metadata).
+    pub spec_hash: String,
+    /// Commit a part once it holds this many sideband rows...
+    pub part_rows: u64,
+    /// ... or has been open this long.
+    pub part_age: Duration,
+    /// Rows per row group.
+    pub row_group_rows: usize,
+}
+
+/// Totals written.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct WriterStats {
+    /// Jobs rows.
+    pub jobs: u64,
+    /// Sideband rows.
+    pub rows: u64,
+    /// Part pairs committed.
+    pub parts: u64,
+    /// Jobs by status.
+    pub statuses: [u64; 3],
+}
+
+struct Open {
+    jobs: PartWriter,
+    sidebands: PartWriter,
+    since: Instant,
+    statuses: [u64; 3],
+}
+
+/// Writes chunks into part pairs.
+pub struct Writer {
+    cfg: WriterConfig,
+    jobs_props: WriterProperties,
+    sb_props: WriterProperties,
+    seq: u64,
+    open: Option<Open>,
+    stats: WriterStats,
+}
+
+impl Writer {
+    /// A writer for a dataset opened for one shard.
+    pub fn new(cfg: WriterConfig) -> Self {
+        let meta = vec![
+            (KEY_FORMAT.to_string(), super::FORMAT_VERSION.to_string()),
+            (KEY_SPEC_HASH.to_string(), cfg.spec_hash.clone()),
+        ];
+        let jobs_props = writer_properties(&cfg.jobs_schema, cfg.row_group_rows, &meta);
+        let sb_props = writer_properties(&cfg.sidebands_schema, cfg.row_group_rows, &meta);
+        Writer {
+            seq: cfg.first_seq,
+            cfg,
+            jobs_props,
+            sb_props,
+            open: None,
+            stats: WriterStats::default(),
+        }
+    }
+
+    /// Appends a chunk; commits the part pair when it is full or old.
+    pub fn write(&mut self, chunk: &Chunk) -> Result<(), StoreError> {
+        if self.open.is_none() {
+            let name = part_name(self.cfg.shard.0, self.cfg.shard.1, self.seq);
+            self.open = Some(Open {
+                jobs: PartWriter::create(
+                    &self.cfg.dir.join("jobs"),
+                    &name,
+                    &self.cfg.jobs_schema,
+                    self.jobs_props.clone(),
+                )?,
+                sidebands: PartWriter::create(
+                    &self.cfg.dir.join("sidebands"),
+                    &name,
+                    &self.cfg.sidebands_schema,
+                    self.sb_props.clone(),
+                )?,
+                since: Instant::now(),
+                statuses: [0; 3],
+            });
+        }
+        let open = self.open.as_mut().expect("opened above");
+        open.sidebands.write(&chunk.sidebands)?;
+        open.jobs.write(&chunk.jobs)?;
+        for (a, b) in open.statuses.iter_mut().zip(chunk.statuses) {
+            *a += b;
+        }
+        if open.sidebands.rows() >= self.cfg.part_rows || open.since.elapsed() >= self.cfg.part_age
+        {
+            self.commit()?;
+        }
+        Ok(())
+    }
+
+    /// Commits the open part pair, if any: sidebands first, then jobs (the commit record).
+    pub fn commit(&mut self) -> Result<(), StoreError> {
+        let Some(open) = self.open.take() else {
+            return Ok(());
+        };
+        let jobs = open.jobs.rows();
+        let rows = open.sidebands.rows();
+        open.sidebands.commit()?;
+        sync_dir(&self.cfg.dir.join("sidebands"))?;
+        open.jobs.commit()?;
+        sync_dir(&self.cfg.dir.join("jobs"))?;
+        self.seq += 1;
+        self.stats.jobs += jobs;
+        self.stats.rows += rows;
+        self.stats.parts += 1;
+        for (a, b) in self.stats.statuses.iter_mut().zip(open.statuses) {
+            *a += b;
+        }
+        Ok(())
+    }
+
+    /// Commits what is open and returns the totals.
+    pub fn finish(mut self) -> Result<WriterStats, StoreError> {
+        self.commit()?;
+        Ok(self.stats)
+    }
+
+    /// Totals committed so far.
+    pub fn stats(&self) -> WriterStats {
+        self.stats
+    }
+}

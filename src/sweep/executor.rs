@@ -1,0 +1,301 @@
+//! The executor: jobs on a rayon pool, results to one writer thread over a bounded channel.
+//!
+//! Pending job ids (this shard's, minus the finished ones when resuming) are cut into chunks of
+//! consecutive ids; waves of chunks run on the pool, each worker owning its buffers
+//! (`map_init`); a wave's chunks go to the writer in order through a bounded channel, so
+//! memory is flat in the job count and the rows are the same for any thread count.
+
+use super::job::{self, JobContext, Workspace};
+use super::plan::{Plan, Shard};
+use super::progress::{Progress, ProgressMode};
+use super::spec::Spec;
+use crate::store::dataset::{self, DatasetError, Manifest, OpenMode};
+use crate::store::schema::{sidebands_schema, JobsLayout, SidebandColumns};
+use crate::store::writer::{Chunk, Writer, WriterConfig, WriterStats};
+use crate::store::StoreError;
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::sync::mpsc::sync_channel;
+use std::time::{Duration, Instant};
+
+/// How to run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RunOptions {
+    /// Worker threads (None: all cores).
+    pub threads: Option<usize>,
+    /// Fresh, resume or overwrite.
+    pub mode: OpenMode,
+    /// The slice of the plan to run.
+    pub shard: Shard,
+    /// Progress reporting.
+    pub progress: ProgressMode,
+}
+
+/// What a run did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Summary {
+    /// Jobs of this shard.
+    pub shard_jobs: u64,
+    /// Jobs found finished when the run started.
+    pub already_done: u64,
+    /// What this run wrote.
+    pub written: WriterStats,
+    /// Wall time.
+    pub elapsed: Duration,
+    /// Peak resident memory of the process, bytes (Linux).
+    pub peak_rss_bytes: Option<u64>,
+}
+
+/// Why a run stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The output directory cannot be used.
+    #[error(transparent)]
+    Dataset(#[from] DatasetError),
+    /// Writing failed; committed parts are intact and the run can be resumed.
+    #[error("{0} (committed parts are intact: fix the cause and run again with --resume)")]
+    Store(#[from] StoreError),
+    /// The thread pool could not start.
+    #[error("cannot start {0}")]
+    Pool(String),
+}
+
+/// The shared queue of pending jobs.
+struct Work<'a> {
+    pending: Box<dyn Iterator<Item = u64> + Send + 'a>,
+    next_seq: u64,
+    stop: bool,
+}
+
+/// A counting semaphore whose waiters sleep.
+struct Semaphore {
+    count: std::sync::Mutex<usize>,
+    cv: std::sync::Condvar,
+}
+
+impl Semaphore {
+    fn new(n: usize) -> Self {
+        Semaphore {
+            count: std::sync::Mutex::new(n),
+            cv: std::sync::Condvar::new(),
+        }
+    }
+
+    fn acquire(&self) {
+        let mut c = self.count.lock().unwrap_or_else(|e| e.into_inner());
+        while *c == 0 {
+            c = self.cv.wait(c).unwrap_or_else(|e| e.into_inner());
+        }
+        *c -= 1;
+    }
+
+    fn release(&self) {
+        *self.count.lock().unwrap_or_else(|e| e.into_inner()) += 1;
+        self.cv.notify_one();
+    }
+}
+
+/// Jobs per chunk: about 10 ms of work for the phenomenological model.
+pub const CHUNK_JOBS: usize = 256;
+
+/// Peak resident set size of this process (`VmHWM`), bytes.
+pub fn peak_rss_bytes() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+/// The manifest of a spec's dataset.
+pub fn manifest(spec: &Spec, plan: &Plan, shards: u64) -> Manifest {
+    Manifest {
+        format_version: crate::store::FORMAT_VERSION,
+        gearsweep_version: env!("CARGO_PKG_VERSION").to_string(),
+        name: spec.name.clone(),
+        spec_hash: spec.hash(),
+        spec_file: spec.file.display().to_string(),
+        spec_text: spec.text.clone(),
+        spec_resolved: spec.resolved_json(),
+        job_count: plan.len(),
+        shards,
+        created: dataset::now_rfc3339(),
+    }
+}
+
+/// The `jobs` layout of a spec.
+pub fn jobs_layout(spec: &Spec) -> JobsLayout {
+    let params = spec.axes.iter().map(|a| (a.column(), a.kind)).collect();
+    let stages = if spec.base_tree.contains_key("stage2") {
+        2
+    } else {
+        1
+    };
+    JobsLayout::new(params, stages)
+}
+
+fn run_chunk(
+    ctx: &JobContext<'_>,
+    layout: &JobsLayout,
+    ws: &mut Workspace,
+    ids: &[u64],
+) -> Result<Chunk, StoreError> {
+    let mut sb = SidebandColumns::default();
+    let mut rows = Vec::with_capacity(ids.len());
+    let mut statuses = [0u64; 3];
+    for &id in ids {
+        let row = job::run(ctx, id, ws, &mut sb);
+        statuses[row.status.key() as usize] += 1;
+        rows.push(row);
+    }
+    ws.rows_hint = sb.len();
+    let enc = |e: arrow_schema::ArrowError| StoreError {
+        path: "(batch)".into(),
+        message: e.to_string(),
+    };
+    Ok(Chunk {
+        jobs: layout.batch(&rows).map_err(enc)?,
+        sidebands: sb.take_batch(&sidebands_schema()).map_err(enc)?,
+        statuses,
+    })
+}
+
+/// Runs (this shard of) a sweep into `out`.
+pub fn run(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Summary, RunError> {
+    let start = Instant::now();
+    let plan = Plan::new(spec);
+    let shard = opts.shard;
+    let manifest = manifest(spec, &plan, shard.count);
+    let opened = dataset::open(out, &manifest, shard.index, opts.mode)?;
+    let shard_jobs = shard.len(plan.len());
+    let already_done = opened.done.len();
+    let layout = jobs_layout(spec);
+    let ctx = JobContext::new(spec, &plan);
+
+    let threads = opts
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .thread_name(|i| format!("gearsweep-worker-{i}"))
+        .build()
+        .map_err(|e| RunError::Pool(format!("{threads} worker threads: {e}")))?;
+
+    let mut writer = Writer::new(WriterConfig {
+        dir: opened.dir.clone(),
+        shard: (shard.index, shard.count),
+        first_seq: opened.next_seq,
+        jobs_schema: layout.schema().clone(),
+        sidebands_schema: sidebands_schema(),
+        spec_hash: manifest.spec_hash.clone(),
+        part_rows: spec.output.part_rows,
+        part_age: Duration::from_secs_f64(spec.output.part_seconds),
+        row_group_rows: spec.output.row_group_rows as usize,
+    });
+    let pending_total = shard_jobs - already_done;
+    let mut progress = Progress::new(opts.progress, pending_total);
+    // Chunks computed ahead of the writer: enough to keep it busy, few enough for flat memory.
+    let max_in_flight = threads * 4;
+    let (tx, rx) = sync_channel::<Chunk>(max_in_flight);
+
+    let stats = std::thread::scope(|scope| -> Result<WriterStats, RunError> {
+        let writer_thread = scope.spawn(move || -> Result<WriterStats, StoreError> {
+            for chunk in rx {
+                writer.write(&chunk)?;
+            }
+            writer.finish()
+        });
+        let done = &opened.done;
+        let pending = shard.indices(plan.len()).filter(|id| !done.contains(*id));
+        let work = std::sync::Mutex::new(Work {
+            pending: Box::new(pending),
+            next_seq: 0,
+            stop: false,
+        });
+        let permits = Semaphore::new(max_in_flight);
+        let mut failure: Option<StoreError> = None;
+        let (res_tx, res_rx) =
+            std::sync::mpsc::channel::<(u64, usize, Result<Chunk, StoreError>)>();
+        // One long-lived task per pool thread pulls chunks of consecutive ids until none are
+        // left. Waiting (for a permit, for the writer) sleeps instead of spinning, so the
+        // writer keeps its core. At most `max_in_flight` chunks are computed ahead of the
+        // writer; they are forwarded in chunk order, so parts hold the same rows for any
+        // thread count.
+        pool.in_place_scope(|s| {
+            for _ in 0..threads {
+                let (res_tx, work, permits, ctx, layout) =
+                    (res_tx.clone(), &work, &permits, &ctx, &layout);
+                s.spawn(move |_| {
+                    let mut ws = Workspace::default();
+                    loop {
+                        permits.acquire();
+                        let (seq, ids) = {
+                            let mut w = work.lock().unwrap_or_else(|e| e.into_inner());
+                            let ids: Vec<u64> = if w.stop {
+                                Vec::new()
+                            } else {
+                                w.pending.by_ref().take(CHUNK_JOBS).collect()
+                            };
+                            if ids.is_empty() {
+                                permits.release();
+                                return;
+                            }
+                            w.next_seq += 1;
+                            (w.next_seq - 1, ids)
+                        };
+                        let r = run_chunk(ctx, layout, &mut ws, &ids);
+                        if res_tx.send((seq, ids.len(), r)).is_err() {
+                            return;
+                        }
+                    }
+                });
+            }
+            drop(res_tx);
+            let mut next_send = 0u64;
+            let mut ready: BTreeMap<u64, (usize, Result<Chunk, StoreError>)> = BTreeMap::new();
+            for (seq, n, r) in res_rx.iter() {
+                ready.insert(seq, (n, r));
+                while let Some((n, r)) = ready.remove(&next_send) {
+                    next_send += 1;
+                    match r {
+                        Ok(chunk) if failure.is_none() => {
+                            if tx.send(chunk).is_err() {
+                                // The writer stopped: its error is reported below.
+                                failure = Some(StoreError {
+                                    path: out.display().to_string(),
+                                    message: "the writer stopped".into(),
+                                });
+                            } else {
+                                progress.inc(n as u64);
+                            }
+                        }
+                        Ok(_) => {}
+                        Err(e) => failure = failure.take().or(Some(e)),
+                    }
+                    if failure.is_some() {
+                        work.lock().unwrap_or_else(|e| e.into_inner()).stop = true;
+                    }
+                    permits.release();
+                }
+            }
+        });
+        drop(tx);
+        progress.finish();
+        let written = writer_thread.join().unwrap_or_else(|_| {
+            Err(StoreError {
+                path: out.display().to_string(),
+                message: "the writer thread panicked".into(),
+            })
+        })?;
+        if let Some(e) = failure {
+            return Err(e.into());
+        }
+        Ok(written)
+    })?;
+    Ok(Summary {
+        shard_jobs,
+        already_done,
+        written: stats,
+        elapsed: start.elapsed(),
+        peak_rss_bytes: peak_rss_bytes(),
+    })
+}

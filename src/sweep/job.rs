@@ -1,0 +1,217 @@
+//! One job: parameters -> gearbox -> design -> every model's lines.
+//!
+//! A job never fails the sweep: a design that cannot be built (invalid combination of
+//! parameters, assembly under `require`) is `infeasible` with the reason; a model error or a
+//! panic is `failed` with the message; either way the job is a row.
+
+use super::plan::Plan;
+use super::spec::{ModelKind, Spec};
+use crate::gearbox::{self, overrides, Design, Gearbox};
+use crate::phenomenological::Model;
+use crate::spectrum::{Line, OutputRange};
+use crate::store::schema::{JobRow, SidebandColumns, StageRow, Status};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::time::Instant;
+use toml::Table;
+
+/// What every job of a sweep shares.
+#[derive(Debug)]
+pub struct JobContext<'a> {
+    /// The base gearbox tree.
+    pub base: &'a Table,
+    /// The base gearbox, typed (jobs clone it and set their parameters).
+    pub base_gearbox: Gearbox,
+    /// The plan.
+    pub plan: &'a Plan,
+    /// Models to run.
+    pub models: &'a [ModelKind],
+    /// Output range.
+    pub range: OutputRange,
+    /// Write cancelled lines too.
+    pub keep_cancelled: bool,
+    /// Stages of the base gearbox.
+    pub stages: usize,
+    /// Where the base comes from (for messages).
+    pub origin: String,
+}
+
+impl<'a> JobContext<'a> {
+    /// The context of a spec's jobs.
+    pub fn new(spec: &'a Spec, plan: &'a Plan) -> Self {
+        JobContext {
+            base: &spec.base_tree,
+            base_gearbox: gearbox::from_tree(spec.base_tree.clone(), &spec.base)
+                .expect("a checked spec has a valid base"),
+            plan,
+            models: &spec.models,
+            range: spec.output.range,
+            keep_cancelled: spec.output.keep_cancelled,
+            stages: if spec.base_tree.contains_key("stage2") {
+                2
+            } else {
+                1
+            },
+            origin: format!("base {}", spec.base),
+        }
+    }
+}
+
+/// A worker's reusable buffers.
+#[derive(Debug, Default)]
+pub struct Workspace {
+    lines: Vec<Line>,
+    /// Sideband rows of the worker's previous chunk (a capacity hint).
+    pub rows_hint: usize,
+}
+
+/// Builds job `id`'s design (typed overrides on the base gearbox).
+pub fn design(ctx: &JobContext<'_>, id: u64) -> Result<Design, String> {
+    let job = ctx.plan.job(id);
+    let mut gb = ctx.base_gearbox.clone();
+    gearbox::set::apply(&mut gb, &ctx.plan.overrides(&job))?;
+    gb.validate().map_err(|e| e.to_string())
+}
+
+/// Builds job `id`'s design through the TOML tree, as `--set` does (the reference for
+/// [`design`]).
+pub fn design_via_tree(ctx: &JobContext<'_>, id: u64) -> Result<Design, String> {
+    let job = ctx.plan.job(id);
+    let mut tree = ctx.base.clone();
+    overrides::apply_checked(&mut tree, &ctx.plan.overrides(&job))?;
+    let gb = gearbox::from_tree(tree, &ctx.origin).map_err(|e| e.to_string())?;
+    gb.validate().map_err(|e| e.to_string())
+}
+
+fn stage_rows(d: &Design, stages: usize) -> Vec<Option<StageRow>> {
+    (0..stages)
+        .map(|s| {
+            d.stages.get(s).map(|st| StageRow {
+                group: st.classification.group,
+                planets: st.planets() as i64,
+                ring_teeth: i64::from(st.ring_teeth),
+                carrier_hz: st.carrier_hz,
+                mesh_hz: st.mesh_hz,
+            })
+        })
+        .collect()
+}
+
+fn model_index(m: ModelKind) -> i32 {
+    match m {
+        ModelKind::Phenomenological => 0,
+    }
+}
+
+/// Runs job `id`, appending its lines to `out`; returns its `jobs` row.
+pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut SidebandColumns) -> JobRow {
+    let start = Instant::now();
+    let job = ctx.plan.job(id);
+    let mut row = JobRow {
+        job_id: id,
+        status: Status::Ok,
+        error: None,
+        warnings: None,
+        elapsed_s: 0.0,
+        params: job.values.clone(),
+        stages: vec![None; ctx.stages],
+    };
+    let rows_before = out.len();
+    let result = catch_unwind(AssertUnwindSafe(|| -> Result<(), (Status, String)> {
+        let d = design(ctx, id).map_err(|e| (Status::Infeasible, e))?;
+        #[cfg(test)]
+        tests::maybe_panic(id, out);
+        row.stages = stage_rows(&d, ctx.stages);
+        match d.feasibility() {
+            Ok(w) if !w.is_empty() => row.warnings = Some(w.join("; ")),
+            Ok(_) => {}
+            Err(e) => return Err((Status::Infeasible, e.reasons.join("; "))),
+        }
+        for &m in ctx.models {
+            match m {
+                ModelKind::Phenomenological => {
+                    ws.lines.clear();
+                    Model::new(&d, &ctx.range).spectrum_into(ctx.keep_cancelled, &mut ws.lines);
+                    for l in &ws.lines {
+                        let g = d.stages[l.stage as usize - 1].classification.group;
+                        out.push(id, model_index(m), g, l);
+                    }
+                }
+            }
+        }
+        Ok(())
+    }));
+    match result {
+        Ok(Ok(())) => {}
+        Ok(Err((status, msg))) => {
+            out.truncate(rows_before);
+            row.status = status;
+            row.error = Some(msg);
+        }
+        Err(panic) => {
+            out.truncate(rows_before);
+            let msg = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".into());
+            row.status = Status::Failed;
+            row.error = Some(format!("internal error (panic): {msg}"));
+        }
+    }
+    row.elapsed_s = start.elapsed().as_secs_f64();
+    row
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sweep::Spec;
+    use std::sync::atomic::{AtomicU64, Ordering};
+
+    static PANIC_JOB: AtomicU64 = AtomicU64::new(u64::MAX);
+
+    /// Test hook: job `PANIC_JOB` writes a line, then panics half-way.
+    pub(super) fn maybe_panic(id: u64, out: &mut SidebandColumns) {
+        if id == PANIC_JOB.load(Ordering::SeqCst) {
+            let l = Line {
+                stage: 1,
+                k: 1,
+                q: 0,
+                l: 0,
+                freq_hz: 1.0,
+                amplitude: 1.0,
+                phase_rad: 0.0,
+                phasing: 1.0,
+            };
+            out.push(id, 0, crate::group::Group::A, &l);
+            panic!("injected failure in job {id}");
+        }
+    }
+
+    #[test]
+    fn a_panicking_job_is_a_failed_row_and_leaves_no_lines() {
+        let spec = Spec::parse(
+            std::path::Path::new("t.toml"),
+            "base = \"feki2017-case1\"\n[[axis]]\nparam = \"input_speed_hz\"\nvalues = [6.0, 7.0, 8.0]\n",
+        )
+        .unwrap();
+        let plan = Plan::new(&spec);
+        let ctx = JobContext::new(&spec, &plan);
+        let mut ws = Workspace::default();
+        let mut out = SidebandColumns::default();
+        PANIC_JOB.store(1, Ordering::SeqCst);
+        let rows: Vec<JobRow> = (0..3).map(|id| run(&ctx, id, &mut ws, &mut out)).collect();
+        PANIC_JOB.store(u64::MAX, Ordering::SeqCst);
+        assert_eq!(rows[0].status, Status::Ok);
+        assert_eq!(rows[1].status, Status::Failed);
+        assert!(rows[1]
+            .error
+            .as_deref()
+            .unwrap()
+            .contains("injected failure in job 1"));
+        assert_eq!(rows[2].status, Status::Ok);
+        // Jobs 0 and 2 wrote their lines; job 1's half-written line was dropped.
+        let per_job = out.len() / 2;
+        assert!(per_job > 0 && out.len() == 2 * per_job);
+    }
+}

@@ -1,0 +1,15 @@
+//! The sweep engine: specs, the lazy plan, jobs, and the parallel executor.
+//!
+//! `spec.toml -> Spec -> Plan (job index -> parameters) -> executor (rayon pool) -> chunks of
+//! rows -> one writer thread -> Parquet dataset` ([`crate::store`]).
+
+pub mod executor;
+pub mod job;
+pub mod plan;
+pub mod progress;
+pub mod sampling;
+pub mod spec;
+
+pub use executor::{run, RunError, RunOptions, Summary};
+pub use plan::{Plan, Shard};
+pub use spec::{Spec, SpecError};

@@ -1,0 +1,879 @@
+//! Sweep specs: the TOML file of engine.md, parsed, checked and normalised.
+//!
+//! ```toml
+//! name = "ring-teeth-vs-spacing"
+//! base = "feki2017-case1"          # preset, or a gearbox TOML path (relative to the spec)
+//! models = ["phenomenological"]
+//! design = "grid"                  # grid | zip | random | lhs | sobol
+//! samples = 1000                   # random / lhs / sobol only
+//! seed = 7
+//!
+//! [gearbox]                        # optional: fixed overrides of the base for every job
+//! assembly = "warn"
+//!
+//! [[axis]]
+//! param = "stage1.ring_teeth"
+//! values = [150, 151, 152, 153]
+//!
+//! [[axis]]
+//! param = "stage1.ring_mesh_stiffness"
+//! range = { from = 1.0e8, to = 5.0e8, steps = 5, scale = "log" }
+//!
+//! [output]
+//! harmonics = 3
+//! sidebands = 6
+//! intermod = 3
+//! keep_cancelled = false           # also write lines the planet phasing cancels
+//! ```
+//!
+//! Checks made before anything runs (each error names the file, the field and the value):
+//! unknown keys; unknown parameter paths (with the nearest valid ones); value types; each
+//! axis value's own domain (teeth 3..10000, positive stiffness, angles in [0, 360), ...);
+//! ranges (`steps` needed by grid and zip, positive bounds for `scale = "log"`, integer
+//! parameters landing on integers); zip axes of equal length; `samples` for sampled designs.
+//! Conditions that involve several parameters (ring larger than sun, one angle per planet,
+//! assembly) are checked per job: such jobs are `infeasible`, with the reason.
+//!
+//! Sampled designs map a point `u` of the unit cube to each axis: a `values` axis takes
+//! `values[floor(u len)]`; a `range` axis with `steps` takes one of its steps the same way;
+//! a `range` axis without `steps` is continuous (uniform, or log-uniform with
+//! `scale = "log"`; integer parameters uniform over the integers of `[from, to]`).
+
+use crate::gearbox::{self, check_value, overrides, Source};
+use crate::spectrum::OutputRange;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+use toml::{Table, Value};
+
+/// A spec error: file, field path, value and what is wrong.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{file}: {field}{}: {message}", value.as_ref().map(|v| format!(" = {v}")).unwrap_or_default())]
+pub struct SpecError {
+    /// The spec file.
+    pub file: String,
+    /// Field path in the spec (`axis[1].range.steps`).
+    pub field: String,
+    /// The offending value, when there is one.
+    pub value: Option<String>,
+    /// What is wrong, with a hint.
+    pub message: String,
+}
+
+/// How axes combine into jobs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DesignKind {
+    /// The cartesian product of the axes (the last axis varies fastest).
+    Grid,
+    /// Axes advance together (all of one length).
+    Zip,
+    /// Independent uniform samples.
+    Random,
+    /// Latin hypercube samples (one sample per stratum of every axis).
+    Lhs,
+    /// Scrambled Sobol points (at most 16 axes).
+    Sobol,
+}
+
+impl DesignKind {
+    /// Whether the design samples the unit cube.
+    pub fn sampled(self) -> bool {
+        matches!(
+            self,
+            DesignKind::Random | DesignKind::Lhs | DesignKind::Sobol
+        )
+    }
+}
+
+/// A model a sweep runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ModelKind {
+    /// The analytic phenomenological model.
+    Phenomenological,
+}
+
+impl ModelKind {
+    /// The name used in specs and in the `model` column.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ModelKind::Phenomenological => "phenomenological",
+        }
+    }
+}
+
+/// The value type of a parameter.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ParamKind {
+    /// An integer (`int64` column).
+    Integer,
+    /// A float (`float64` column).
+    Float,
+    /// A string (dictionary column).
+    String,
+    /// A list of floats (`list<float64>` column).
+    FloatList,
+}
+
+/// The levels of an axis.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Levels {
+    /// Explicit values, already of the parameter's type.
+    Values(Vec<Value>),
+    /// A numeric range.
+    Range {
+        /// First value.
+        from: f64,
+        /// Last value (inclusive).
+        to: f64,
+        /// Number of values (absent: continuous, sampled designs only).
+        steps: Option<u64>,
+        /// Geometric spacing.
+        log: bool,
+    },
+}
+
+/// One axis of a sweep.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Axis {
+    /// Parameter path.
+    pub param: String,
+    /// The parameter's type.
+    pub kind: ParamKind,
+    /// Its levels.
+    pub levels: Levels,
+}
+
+impl Axis {
+    /// Number of discrete levels (`None` for a continuous range).
+    pub fn len(&self) -> Option<u64> {
+        match &self.levels {
+            Levels::Values(v) => Some(v.len() as u64),
+            Levels::Range { steps, .. } => *steps,
+        }
+    }
+
+    /// Whether the axis has no level (never true for a checked spec).
+    pub fn is_empty(&self) -> bool {
+        self.len() == Some(0)
+    }
+
+    /// Column name of the parameter (`.` replaced by `_`).
+    pub fn column(&self) -> String {
+        self.param.replace('.', "_")
+    }
+
+    fn number(&self, x: f64) -> Value {
+        match self.kind {
+            ParamKind::Integer => Value::Integer(x.round() as i64),
+            _ => Value::Float(x),
+        }
+    }
+
+    /// Level `j` of a discrete axis.
+    pub fn level(&self, j: u64) -> Value {
+        match &self.levels {
+            Levels::Values(v) => v[j as usize].clone(),
+            Levels::Range {
+                from,
+                to,
+                steps,
+                log,
+            } => {
+                let steps = steps.unwrap_or(1);
+                let t = if steps <= 1 {
+                    0.0
+                } else {
+                    j as f64 / (steps - 1) as f64
+                };
+                let x = if j + 1 == steps {
+                    *to
+                } else if *log {
+                    from * (to / from).powf(t)
+                } else {
+                    from + (to - from) * t
+                };
+                self.number(if steps <= 1 { *from } else { x })
+            }
+        }
+    }
+
+    /// The value at unit-cube coordinate `u` in `[0, 1)` (sampled designs).
+    pub fn sample(&self, u: f64) -> Value {
+        match (&self.levels, self.len()) {
+            (_, Some(n)) => self.level(((u * n as f64) as u64).min(n - 1)),
+            (Levels::Range { from, to, log, .. }, None) => {
+                if self.kind == ParamKind::Integer {
+                    let (lo, hi) = (from.ceil(), to.floor());
+                    let x = (lo + (u * (hi - lo + 1.0)).floor()).min(hi);
+                    Value::Integer(x as i64)
+                } else if *log {
+                    Value::Float(from * (to / from).powf(u))
+                } else {
+                    Value::Float(from + (to - from) * u)
+                }
+            }
+            (Levels::Values(_), None) => unreachable!("values axes are discrete"),
+        }
+    }
+}
+
+/// Output settings.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct OutputSpec {
+    /// Which lines.
+    #[serde(skip)]
+    pub range: OutputRange,
+    /// Also write lines whose phasing factor is zero to rounding.
+    pub keep_cancelled: bool,
+    /// A part file is committed once it holds this many sideband rows...
+    pub part_rows: u64,
+    /// ... or has been open this long (seconds), whichever comes first.
+    pub part_seconds: f64,
+    /// Rows per Parquet row group.
+    pub row_group_rows: u64,
+}
+
+/// A checked sweep spec.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Spec {
+    /// The spec file, as named by the user.
+    pub file: PathBuf,
+    /// The spec text as given.
+    pub text: String,
+    /// Sweep name.
+    pub name: String,
+    /// The base as written (preset name or path).
+    pub base: String,
+    /// The base gearbox tree with the spec's `[gearbox]` overrides merged in.
+    pub base_tree: Table,
+    /// Models to run.
+    pub models: Vec<ModelKind>,
+    /// How axes combine.
+    pub design: DesignKind,
+    /// Sample count (sampled designs).
+    pub samples: Option<u64>,
+    /// Seed of sampled designs.
+    pub seed: u64,
+    /// The axes.
+    pub axes: Vec<Axis>,
+    /// Output settings.
+    pub output: OutputSpec,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSpec {
+    #[serde(default)]
+    name: Option<String>,
+    base: String,
+    #[serde(default)]
+    models: Option<Vec<String>>,
+    #[serde(default)]
+    design: Option<DesignKind>,
+    #[serde(default)]
+    samples: Option<i64>,
+    #[serde(default)]
+    seed: Option<i64>,
+    #[serde(default)]
+    gearbox: Option<Table>,
+    #[serde(default)]
+    axis: Vec<RawAxis>,
+    #[serde(default)]
+    output: RawOutput,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawAxis {
+    param: String,
+    #[serde(default)]
+    values: Option<Vec<Value>>,
+    #[serde(default)]
+    range: Option<RawRange>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRange {
+    from: f64,
+    to: f64,
+    #[serde(default)]
+    steps: Option<i64>,
+    #[serde(default)]
+    scale: Option<String>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct RawOutput {
+    harmonics: i64,
+    sidebands: i64,
+    intermod: i64,
+    keep_cancelled: bool,
+    part_rows: i64,
+    part_seconds: f64,
+    row_group_rows: i64,
+}
+
+impl Default for RawOutput {
+    fn default() -> Self {
+        RawOutput {
+            harmonics: 3,
+            sidebands: 6,
+            intermod: 3,
+            keep_cancelled: false,
+            part_rows: 4_000_000,
+            part_seconds: 60.0,
+            row_group_rows: 1_000_000,
+        }
+    }
+}
+
+/// Most jobs a plan may have.
+pub const MAX_JOBS: u64 = 1 << 40;
+
+struct Ctx<'a> {
+    file: &'a str,
+}
+
+impl Ctx<'_> {
+    fn err(
+        &self,
+        field: impl Into<String>,
+        value: Option<String>,
+        message: impl Into<String>,
+    ) -> SpecError {
+        SpecError {
+            file: self.file.to_string(),
+            field: field.into(),
+            value,
+            message: message.into(),
+        }
+    }
+}
+
+/// The kind of every parameter path.
+fn param_kind(path: &str) -> Option<ParamKind> {
+    overrides::parameter_paths()
+        .iter()
+        .find(|(p, _)| p == path)
+        .map(|(_, v)| match v {
+            Value::Integer(_) => ParamKind::Integer,
+            Value::Float(_) => ParamKind::Float,
+            Value::Array(_) => ParamKind::FloatList,
+            _ => ParamKind::String,
+        })
+}
+
+/// Converts a value to the parameter's type (integers are accepted for floats).
+fn normalise(kind: ParamKind, v: &Value) -> Option<Value> {
+    match (kind, v) {
+        (ParamKind::Integer, Value::Integer(_)) => Some(v.clone()),
+        (ParamKind::Float, Value::Integer(i)) => Some(Value::Float(*i as f64)),
+        (ParamKind::Float, Value::Float(_)) => Some(v.clone()),
+        (ParamKind::String, Value::String(_)) => Some(v.clone()),
+        (ParamKind::FloatList, Value::Array(a)) => a
+            .iter()
+            .map(|x| match x {
+                Value::Integer(i) => Some(Value::Float(*i as f64)),
+                Value::Float(_) => Some(x.clone()),
+                _ => None,
+            })
+            .collect::<Option<Vec<_>>>()
+            .map(Value::Array),
+        _ => None,
+    }
+}
+
+fn kind_name(k: ParamKind) -> &'static str {
+    match k {
+        ParamKind::Integer => "an integer",
+        ParamKind::Float => "a number",
+        ParamKind::String => "a string",
+        ParamKind::FloatList => "a list of numbers",
+    }
+}
+
+impl Spec {
+    /// Reads and checks a spec file.
+    pub fn load(path: &Path) -> Result<Spec, SpecError> {
+        let file = path.display().to_string();
+        let ctx = Ctx { file: &file };
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ctx.err("", None, format!("cannot read: {e}")))?;
+        Spec::parse(path, &text)
+    }
+
+    /// Parses and checks spec text; `path` names it and anchors relative base paths.
+    pub fn parse(path: &Path, text: &str) -> Result<Spec, SpecError> {
+        let file = path.display().to_string();
+        let ctx = Ctx { file: &file };
+        let tree: Table = text.parse().map_err(|e: toml::de::Error| {
+            let at = e
+                .span()
+                .map(|s| {
+                    let (l, c) = gearbox::line_col(text, s.start);
+                    format!("line {l}, column {c}")
+                })
+                .unwrap_or_default();
+            ctx.err(at, None, format!("invalid TOML: {}", e.message().trim()))
+        })?;
+        let raw: RawSpec = serde_path_to_error::deserialize(Value::Table(tree)).map_err(|e| {
+            let field = e.path().to_string();
+            let msg = e.into_inner().message().trim().to_string();
+            ctx.err(if field == "." { String::new() } else { field }, None, msg)
+        })?;
+
+        // Base gearbox.
+        let base_tree = base_tree(&ctx, path, &raw.base, raw.gearbox)?;
+
+        // Models.
+        let models = match raw.models {
+            None => vec![ModelKind::Phenomenological],
+            Some(ms) => {
+                if ms.is_empty() {
+                    return Err(ctx.err(
+                        "models",
+                        Some("[]".into()),
+                        "name at least one model: phenomenological",
+                    ));
+                }
+                let mut out = Vec::new();
+                for (i, m) in ms.iter().enumerate() {
+                    let kind =
+                        match m.as_str() {
+                            "phenomenological" => ModelKind::Phenomenological,
+                            "lumped" => return Err(ctx.err(
+                                format!("models[{i}]"),
+                                Some(format!("\"{m}\"")),
+                                "the lumped-parameter model is not available in this version yet",
+                            )),
+                            _ => {
+                                return Err(ctx.err(
+                                    format!("models[{i}]"),
+                                    Some(format!("\"{m}\"")),
+                                    "unknown model; models: phenomenological, lumped",
+                                ))
+                            }
+                        };
+                    if out.contains(&kind) {
+                        return Err(ctx.err(
+                            format!("models[{i}]"),
+                            Some(format!("\"{m}\"")),
+                            "listed twice",
+                        ));
+                    }
+                    out.push(kind);
+                }
+                out
+            }
+        };
+
+        let design = raw.design.unwrap_or(DesignKind::Grid);
+        let samples = match (design.sampled(), raw.samples) {
+            (true, None) => {
+                return Err(ctx.err(
+                    "samples",
+                    None,
+                    format!("design \"{}\" needs samples = N", design_name(design)),
+                ))
+            }
+            (true, Some(n)) if !(1..=MAX_JOBS as i64).contains(&n) => {
+                return Err(ctx.err(
+                    "samples",
+                    Some(n.to_string()),
+                    format!("must be from 1 to {MAX_JOBS}"),
+                ))
+            }
+            (true, Some(n)) => Some(n as u64),
+            (false, Some(n)) => {
+                return Err(ctx.err(
+                    "samples",
+                    Some(n.to_string()),
+                    format!(
+                        "only random, lhs and sobol designs take samples (design is \"{}\")",
+                        design_name(design)
+                    ),
+                ))
+            }
+            (false, None) => None,
+        };
+        let seed = match raw.seed {
+            Some(s) if s < 0 => {
+                return Err(ctx.err(
+                    "seed",
+                    Some(s.to_string()),
+                    "must be a non-negative integer",
+                ))
+            }
+            Some(s) => s as u64,
+            None => 0,
+        };
+
+        // Axes.
+        let mut axes: Vec<Axis> = Vec::new();
+        for (i, a) in raw.axis.into_iter().enumerate() {
+            let axis = check_axis(&ctx, i, a, design)?;
+            if axes.iter().any(|b| b.param == axis.param) {
+                return Err(ctx.err(
+                    format!("axis[{i}].param"),
+                    Some(format!("\"{}\"", axis.param)),
+                    "this parameter already has an axis",
+                ));
+            }
+            axes.push(axis);
+        }
+        match design {
+            DesignKind::Zip => {
+                if let Some(first) = axes.first() {
+                    for (i, a) in axes.iter().enumerate() {
+                        if a.len() != first.len() {
+                            return Err(ctx.err(
+                                format!("axis[{i}]"),
+                                None,
+                                format!(
+                                    "zip needs axes of one length: axis[0] ({}) has {}, axis[{i}] ({}) has {}",
+                                    first.param,
+                                    first.len().unwrap_or(0),
+                                    a.param,
+                                    a.len().unwrap_or(0)
+                                ),
+                            ));
+                        }
+                    }
+                }
+            }
+            DesignKind::Sobol if axes.len() > super::sampling::SOBOL_DIMENSIONS => {
+                return Err(ctx.err(
+                    "axis",
+                    None,
+                    format!(
+                        "sobol supports at most {} axes ({} given); use lhs or random",
+                        super::sampling::SOBOL_DIMENSIONS,
+                        axes.len()
+                    ),
+                ))
+            }
+            _ => {}
+        }
+        if design == DesignKind::Grid {
+            let mut count: u64 = 1;
+            for a in &axes {
+                count = count.saturating_mul(a.len().unwrap_or(1));
+            }
+            if count > MAX_JOBS {
+                return Err(ctx.err(
+                    "axis",
+                    None,
+                    format!("the grid has more than {MAX_JOBS} jobs"),
+                ));
+            }
+        }
+
+        // Output.
+        let o = raw.output;
+        let order = |name: &str, v: i64, lo: i64| -> Result<u32, SpecError> {
+            if v < lo || v > i64::from(crate::spectrum::MAX_ORDER) {
+                return Err(ctx.err(
+                    format!("output.{name}"),
+                    Some(v.to_string()),
+                    format!("must be from {lo} to {}", crate::spectrum::MAX_ORDER),
+                ));
+            }
+            Ok(v as u32)
+        };
+        let range = OutputRange {
+            harmonics: order("harmonics", o.harmonics, 1)?,
+            sidebands: order("sidebands", o.sidebands, 0)?,
+            intermod: order("intermod", o.intermod, 0)?,
+        };
+        if !(1000..=1_000_000_000).contains(&o.part_rows) {
+            return Err(ctx.err(
+                "output.part_rows",
+                Some(o.part_rows.to_string()),
+                "must be from 1000 to 1e9",
+            ));
+        }
+        if !(1000..=100_000_000).contains(&o.row_group_rows) {
+            return Err(ctx.err(
+                "output.row_group_rows",
+                Some(o.row_group_rows.to_string()),
+                "must be from 1000 to 1e8",
+            ));
+        }
+        if !(o.part_seconds.is_finite() && o.part_seconds >= 0.1) {
+            return Err(ctx.err(
+                "output.part_seconds",
+                Some(o.part_seconds.to_string()),
+                "must be at least 0.1 s",
+            ));
+        }
+        let output = OutputSpec {
+            range,
+            keep_cancelled: o.keep_cancelled,
+            part_rows: o.part_rows as u64,
+            part_seconds: o.part_seconds,
+            row_group_rows: o.row_group_rows as u64,
+        };
+        Ok(Spec {
+            file: path.to_path_buf(),
+            text: text.to_string(),
+            name: raw.name.unwrap_or_else(|| {
+                path.file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_default()
+            }),
+            base: raw.base,
+            base_tree,
+            models,
+            design,
+            samples,
+            seed,
+            axes,
+            output,
+        })
+    }
+
+    /// The resolved spec as JSON: everything that decides the jobs and their results.
+    pub fn resolved_json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "name": self.name,
+            "base": self.base,
+            "base_gearbox": serde_json::to_value(&self.base_tree).unwrap_or_default(),
+            "models": self.models,
+            "design": self.design,
+            "samples": self.samples,
+            "seed": self.seed,
+            "axes": self.axes,
+            "output": {
+                "harmonics": self.output.range.harmonics,
+                "sidebands": self.output.range.sidebands,
+                "intermod": self.output.range.intermod,
+                "keep_cancelled": self.output.keep_cancelled,
+            },
+            "gearsweep_version": env!("CARGO_PKG_VERSION"),
+            "format_version": crate::store::FORMAT_VERSION,
+        })
+    }
+
+    /// A stable hash of [`Spec::resolved_json`] (FNV-1a 64, hex): a resumed or sharded run
+    /// must have the same.
+    pub fn hash(&self) -> String {
+        let text = self.resolved_json().to_string();
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        for b in text.as_bytes() {
+            h ^= u64::from(*b);
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+        format!("{h:016x}")
+    }
+}
+
+/// The name of a design in specs.
+pub fn design_name(d: DesignKind) -> &'static str {
+    match d {
+        DesignKind::Grid => "grid",
+        DesignKind::Zip => "zip",
+        DesignKind::Random => "random",
+        DesignKind::Lhs => "lhs",
+        DesignKind::Sobol => "sobol",
+    }
+}
+
+fn base_tree(
+    ctx: &Ctx<'_>,
+    spec_path: &Path,
+    base: &str,
+    fixed: Option<Table>,
+) -> Result<Table, SpecError> {
+    let source = if gearbox::preset(base).is_some() {
+        Source::Preset(base.to_string())
+    } else {
+        let p = spec_path.parent().unwrap_or(Path::new(".")).join(base);
+        if !p.is_file() {
+            return Err(ctx.err(
+                "base",
+                Some(format!("\"{base}\"")),
+                format!(
+                    "neither a preset ({}) nor a gearbox file ({} not found)",
+                    gearbox::PRESET_NAMES.join(", "),
+                    p.display()
+                ),
+            ));
+        }
+        Source::File(p)
+    };
+    let mut tree = gearbox::source_tree(&source)
+        .map_err(|e| ctx.err("base", Some(format!("\"{base}\"")), e.to_string()))?;
+    if let Some(fixed) = fixed {
+        for (p, _) in overrides::leaves(&Value::Table(fixed.clone())) {
+            overrides::check_path(&p).map_err(|m| ctx.err(format!("gearbox.{p}"), None, m))?;
+        }
+        overrides::overlay(&mut tree, fixed);
+    }
+    let gb = gearbox::from_tree(tree.clone(), &source.describe())
+        .map_err(|e| ctx.err("base", Some(format!("\"{base}\"")), e.to_string()))?;
+    gb.validate().map_err(|e| {
+        ctx.err(
+            "base",
+            Some(format!("\"{base}\"")),
+            format!("the base gearbox is invalid: {e}"),
+        )
+    })?;
+    Ok(tree)
+}
+
+fn check_axis(ctx: &Ctx<'_>, i: usize, a: RawAxis, design: DesignKind) -> Result<Axis, SpecError> {
+    let f = |name: &str| format!("axis[{i}].{name}");
+    overrides::check_path(&a.param)
+        .map_err(|m| ctx.err(f("param"), Some(format!("\"{}\"", a.param)), m))?;
+    let kind = param_kind(&a.param).expect("checked path has a kind");
+    let levels = match (a.values, a.range) {
+        (Some(_), Some(_)) | (None, None) => {
+            return Err(ctx.err(
+                format!("axis[{i}]"),
+                None,
+                format!("give either values or range for {}", a.param),
+            ))
+        }
+        (Some(values), None) => {
+            if values.is_empty() {
+                return Err(ctx.err(f("values"), Some("[]".into()), "needs at least one value"));
+            }
+            let mut out = Vec::with_capacity(values.len());
+            for (j, v) in values.iter().enumerate() {
+                let field = format!("axis[{i}].values[{j}]");
+                let nv = normalise(kind, v).ok_or_else(|| {
+                    ctx.err(
+                        &field,
+                        Some(v.to_string()),
+                        format!("{} takes {}", a.param, kind_name(kind)),
+                    )
+                })?;
+                check_value(&a.param, &nv).map_err(|e| {
+                    ctx.err(
+                        &field,
+                        Some(e.value.clone()),
+                        format!("{}: {}", a.param, e.reason),
+                    )
+                })?;
+                out.push(nv);
+            }
+            Levels::Values(out)
+        }
+        (None, Some(r)) => {
+            if !matches!(kind, ParamKind::Integer | ParamKind::Float) {
+                return Err(ctx.err(
+                    f("range"),
+                    None,
+                    format!("{} takes {}: use values", a.param, kind_name(kind)),
+                ));
+            }
+            if !(r.from.is_finite() && r.to.is_finite()) || r.to < r.from {
+                return Err(ctx.err(
+                    f("range"),
+                    Some(format!("{{ from = {}, to = {} }}", r.from, r.to)),
+                    "from and to must be finite with from <= to",
+                ));
+            }
+            let log = match r.scale.as_deref() {
+                None | Some("linear") => false,
+                Some("log") => true,
+                Some(s) => {
+                    return Err(ctx.err(
+                        f("range.scale"),
+                        Some(format!("\"{s}\"")),
+                        "must be \"linear\" or \"log\"",
+                    ))
+                }
+            };
+            if log && r.from <= 0.0 {
+                return Err(ctx.err(
+                    f("range.from"),
+                    Some(r.from.to_string()),
+                    "scale = \"log\" needs from > 0",
+                ));
+            }
+            let steps = match r.steps {
+                Some(s) if !(1..=MAX_JOBS as i64).contains(&s) => {
+                    return Err(ctx.err(
+                        f("range.steps"),
+                        Some(s.to_string()),
+                        "must be a positive integer",
+                    ))
+                }
+                Some(s) => Some(s as u64),
+                None if design.sampled() => None,
+                None => {
+                    return Err(ctx.err(
+                        f("range.steps"),
+                        None,
+                        format!(
+                        "design \"{}\" needs steps (only sampled designs take continuous ranges)",
+                        design_name(design)
+                    ),
+                    ))
+                }
+            };
+            for (name, x) in [("from", r.from), ("to", r.to)] {
+                let v = if kind == ParamKind::Integer {
+                    Value::Integer(x.round() as i64)
+                } else {
+                    Value::Float(x)
+                };
+                check_value(&a.param, &v).map_err(|e| {
+                    ctx.err(
+                        f(&format!("range.{name}")),
+                        Some(x.to_string()),
+                        format!("{}: {}", a.param, e.reason),
+                    )
+                })?;
+            }
+            let axis = Axis {
+                param: a.param.clone(),
+                kind,
+                levels: Levels::Range {
+                    from: r.from,
+                    to: r.to,
+                    steps,
+                    log,
+                },
+            };
+            if kind == ParamKind::Integer {
+                if let Some(n) = steps {
+                    let limit = n.min(100_000);
+                    for j in 0..limit {
+                        let t = if n <= 1 {
+                            0.0
+                        } else {
+                            j as f64 / (n - 1) as f64
+                        };
+                        let x = if log {
+                            r.from * (r.to / r.from).powf(t)
+                        } else {
+                            r.from + (r.to - r.from) * t
+                        };
+                        if (x - x.round()).abs() > 1e-9 * x.abs().max(1.0) {
+                            return Err(ctx.err(f("range"), Some(format!("{{ from = {}, to = {}, steps = {n} }}", r.from, r.to)), format!("{} takes integers, but step {j} is {x}; choose steps that land on integers, or use values", a.param)));
+                        }
+                    }
+                } else if r.from.ceil() > r.to.floor() {
+                    return Err(ctx.err(
+                        f("range"),
+                        None,
+                        format!("no integer lies in [{}, {}]", r.from, r.to),
+                    ));
+                }
+            }
+            return Ok(axis);
+        }
+    };
+    Ok(Axis {
+        param: a.param,
+        kind,
+        levels,
+    })
+}

@@ -1,0 +1,640 @@
+//! The sweep engine end to end: plans, specs, runs, resume, refusals.
+
+use arrow_array::cast::AsArray;
+use arrow_array::types::{Float64Type, Int32Type, UInt64Type, UInt8Type};
+use arrow_array::{Array, RecordBatch};
+use gearsweep::gearbox::{self, Override, Source};
+use gearsweep::phenomenological::Model;
+use gearsweep::store::dataset::OpenMode;
+use gearsweep::sweep::job::{design, design_via_tree, JobContext};
+use gearsweep::sweep::progress::ProgressMode;
+use gearsweep::sweep::{Plan, RunOptions, Shard, Spec};
+use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("gearsweep-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn spec(text: &str) -> Spec {
+    Spec::parse(Path::new("test.toml"), text).unwrap()
+}
+
+fn spec_err(text: &str) -> String {
+    Spec::parse(Path::new("test.toml"), text)
+        .unwrap_err()
+        .to_string()
+}
+
+fn read_table(dir: &Path) -> Vec<RecordBatch> {
+    let mut files: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "parquet"))
+        .collect();
+    files.sort();
+    files
+        .into_iter()
+        .flat_map(|f| {
+            ParquetRecordBatchReaderBuilder::try_new(std::fs::File::open(f).unwrap())
+                .unwrap()
+                .build()
+                .unwrap()
+                .map(|b| b.unwrap())
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+/// Sideband rows as comparable tuples, sorted: (job, model, stage, group, k, q, l, bits of
+/// freq, amplitude, phase, phasing).
+type Row = (u64, String, u8, String, i32, i32, i32, u64, u64, u64, u64);
+
+fn dict_str(col: &dyn Array, i: usize) -> String {
+    let d = col.as_dictionary::<Int32Type>();
+    let keys = d.keys();
+    let values = d.values().as_string::<i32>();
+    values.value(keys.value(i) as usize).to_string()
+}
+
+fn sideband_rows(out: &Path) -> Vec<Row> {
+    let mut rows = Vec::new();
+    for b in read_table(&out.join("sidebands")) {
+        for i in 0..b.num_rows() {
+            let f = |c: usize| b.column(c).as_primitive::<Float64Type>().value(i).to_bits();
+            rows.push((
+                b.column(0).as_primitive::<UInt64Type>().value(i),
+                dict_str(b.column(1), i),
+                b.column(2).as_primitive::<UInt8Type>().value(i),
+                dict_str(b.column(3), i),
+                b.column(4).as_primitive::<Int32Type>().value(i),
+                b.column(5).as_primitive::<Int32Type>().value(i),
+                b.column(6).as_primitive::<Int32Type>().value(i),
+                f(7),
+                f(8),
+                f(9),
+                f(10),
+            ));
+        }
+    }
+    rows.sort();
+    rows
+}
+
+/// Jobs rows (id, status, error) sorted.
+fn job_rows(out: &Path) -> Vec<(u64, String, Option<String>)> {
+    let mut rows = Vec::new();
+    for b in read_table(&out.join("jobs")) {
+        let err = b.column_by_name("error").unwrap().as_string::<i32>();
+        for i in 0..b.num_rows() {
+            rows.push((
+                b.column(0).as_primitive::<UInt64Type>().value(i),
+                dict_str(b.column_by_name("status").unwrap(), i),
+                (!err.is_null(i)).then(|| err.value(i).to_string()),
+            ));
+        }
+    }
+    rows.sort();
+    rows
+}
+
+fn opts(threads: usize, mode: OpenMode) -> RunOptions {
+    RunOptions {
+        threads: Some(threads),
+        mode,
+        shard: Shard::default(),
+        progress: ProgressMode::Quiet,
+    }
+}
+
+const STUDY: &str = r#"
+base = "feki2017-case1"
+design = "grid"
+[gearbox]
+assembly = "warn"
+[[axis]]
+param = "stage1.ring_teeth"
+values = [150, 151, 152, 153]
+[[axis]]
+param = "stage1.spacing_deg"
+values = [[0, 120, 240], [0, 118, 242]]
+[[axis]]
+param = "stage1.ring_mesh_stiffness"
+range = { from = 1.0e8, to = 4.0e8, steps = 4, scale = "log" }
+"#;
+
+#[test]
+fn grid_plan_enumerates_the_cartesian_product_last_axis_fastest() {
+    let s = spec(STUDY);
+    let plan = Plan::new(&s);
+    assert_eq!(plan.len(), 4 * 2 * 4);
+    let j = plan.job(0);
+    assert_eq!(j.values[0].as_integer(), Some(150));
+    let x1 = plan.job(1).values[2].as_float().unwrap();
+    assert!(
+        (x1 - 1.0e8 * 4f64.powf(1.0 / 3.0)).abs() < 1e-3,
+        "log spacing: {x1}"
+    );
+    assert_eq!(plan.job(3).values[2].as_float(), Some(4.0e8));
+    assert_eq!(
+        plan.job(4).values[1].as_array().unwrap()[1].as_float(),
+        Some(118.0)
+    );
+    assert_eq!(plan.job(31).values[0].as_integer(), Some(153));
+    // Every combination exactly once.
+    let mut seen = std::collections::HashSet::new();
+    for id in 0..plan.len() {
+        assert!(seen.insert(format!("{:?}", plan.job(id).values)));
+    }
+}
+
+#[test]
+fn sampled_designs_are_seeded_and_stratified() {
+    let text = |design: &str, seed: u64| {
+        format!(
+            "base = \"feki2017-case1\"\ndesign = \"{design}\"\nsamples = 64\nseed = {seed}\n[[axis]]\nparam = \"input_speed_hz\"\nrange = {{ from = 5.0, to = 10.0 }}\n[[axis]]\nparam = \"stage1.ring_mesh_stiffness\"\nrange = {{ from = 1e8, to = 2e8 }}\n"
+        )
+    };
+    for design in ["random", "lhs", "sobol"] {
+        let a = Plan::new(&spec(&text(design, 7)));
+        let b = Plan::new(&spec(&text(design, 7)));
+        let c = Plan::new(&spec(&text(design, 8)));
+        let va: Vec<_> = (0..64).map(|i| a.job(i).values).collect();
+        let vb: Vec<_> = (0..64).map(|i| b.job(i).values).collect();
+        let vc: Vec<_> = (0..64).map(|i| c.job(i).values).collect();
+        assert_eq!(va, vb, "{design}: same spec, same jobs");
+        assert_ne!(va, vc, "{design}: the seed matters");
+        for v in &va {
+            let x = v[0].as_float().unwrap();
+            assert!((5.0..10.0).contains(&x));
+        }
+        if design != "random" {
+            // LHS and Sobol: 64 points put exactly one in each of 64 strata of every axis.
+            for axis in 0..2 {
+                let (lo, hi) = if axis == 0 { (5.0, 10.0) } else { (1e8, 2e8) };
+                let mut hits = [0; 64];
+                for v in &va {
+                    let x = v[axis].as_float().unwrap();
+                    hits[((x - lo) / (hi - lo) * 64.0) as usize] += 1;
+                }
+                assert!(
+                    hits.iter().all(|&h| h == 1),
+                    "{design} axis {axis}: {hits:?}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn typed_job_overrides_match_the_toml_path() {
+    for text in [
+        STUDY,
+        &std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/nightly.toml"))
+            .unwrap(),
+    ] {
+        let s = Spec::parse(
+            Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/x.toml")),
+            text,
+        )
+        .unwrap();
+        let plan = Plan::new(&s);
+        let ctx = JobContext::new(&s, &plan);
+        for id in (0..plan.len()).step_by((plan.len() / 200).max(1) as usize) {
+            assert_eq!(design(&ctx, id), design_via_tree(&ctx, id), "job {id}");
+        }
+    }
+    // The planet-count rule: changing planets alone resets spacing and loads.
+    let s = spec("base = \"feki2017-case1\"\n[[axis]]\nparam = \"stage1.planets\"\nvalues = [4, 5]\n[gearbox]\nassembly = \"ignore\"\n[gearbox.stage1]\nload_share = [1, 2, 3]\n");
+    let plan = Plan::new(&s);
+    let ctx = JobContext::new(&s, &plan);
+    let d = design(&ctx, 1).unwrap();
+    assert_eq!(d.stages[0].spacing_deg.len(), 5);
+    assert_eq!(d.stages[0].load_share, vec![1.0; 5]);
+    assert_eq!(design_via_tree(&ctx, 1).unwrap(), d);
+}
+
+#[test]
+fn spec_mistakes_name_the_file_field_and_value() {
+    let base = "base = \"feki2017-case1\"\n";
+    let cases: Vec<(String, &str)> = vec![
+        ("base = \"nope\"\n".into(), "base = \"nope\": neither a preset"),
+        (format!("{base}colour = 3\n"), "unknown field `colour`"),
+        (format!("{base}design = \"magic\"\n"), "design: unknown variant `magic`"),
+        (format!("{base}design = \"random\"\n"), "samples: design \"random\" needs samples"),
+        (format!("{base}samples = 10\n"), "samples = 10: only random"),
+        (format!("{base}design = \"lhs\"\nsamples = 0\n"), "samples = 0"),
+        (format!("{base}seed = -1\n"), "seed = -1"),
+        (format!("{base}models = []\n"), "models = []"),
+        (format!("{base}models = [\"fem\"]\n"), "models[0] = \"fem\": unknown model"),
+        (format!("{base}[[axis]]\nparam = \"stage1.rign_teeth\"\nvalues = [1]\n"), "axis[0].param = \"stage1.rign_teeth\": unknown parameter path 'stage1.rign_teeth'; nearest: stage1.ring_teeth"),
+        (format!("{base}[[axis]]\nparam = \"stage1.ring_teeth\"\nvalues = [150, -3]\n"), "axis[0].values[1] = -3: stage1.ring_teeth: teeth must be"),
+        (format!("{base}[[axis]]\nparam = \"stage1.ring_teeth\"\nvalues = [150.5]\n"), "axis[0].values[0] = 150.5: stage1.ring_teeth takes an integer"),
+        (format!("{base}[[axis]]\nparam = \"stage1.ring_teeth\"\nvalues = []\n"), "axis[0].values = []"),
+        (format!("{base}[[axis]]\nparam = \"stage1.ring_teeth\"\n"), "axis[0]: give either values or range"),
+        (format!("{base}[[axis]]\nparam = \"stage1.ring_mesh_stiffness\"\nvalues = [-1e8]\n"), "axis[0].values[0] = -1e8"),
+        (format!("{base}[[axis]]\nparam = \"stage1.ring_mesh_stiffness\"\nrange = {{ from = 1e8, to = 2e8 }}\n"), "axis[0].range.steps: design \"grid\" needs steps"),
+        (format!("{base}[[axis]]\nparam = \"stage1.ring_mesh_stiffness\"\nrange = {{ from = 2e8, to = 1e8, steps = 3 }}\n"), "from <= to"),
+        (format!("{base}[[axis]]\nparam = \"stage1.ring_mesh_stiffness\"\nrange = {{ from = 0, to = 1e8, steps = 3, scale = \"log\" }}\n"), "axis[0].range.from = 0"),
+        (format!("{base}[[axis]]\nparam = \"stage1.ring_mesh_stiffness\"\nrange = {{ from = 1, to = 2, steps = 3, scale = \"cubic\" }}\n"), "axis[0].range.scale = \"cubic\""),
+        (format!("{base}[[axis]]\nparam = \"stage1.ring_teeth\"\nrange = {{ from = 150, to = 151, steps = 3 }}\n"), "takes integers, but step 1 is 150.5"),
+        (format!("{base}[[axis]]\nparam = \"stage1.spacing_deg\"\nrange = {{ from = 0, to = 1, steps = 2 }}\n"), "use values"),
+        (format!("{base}[[axis]]\nparam = \"stage1.spacing_deg\"\nvalues = [[0, 240, 120]]\n"), "strictly increasing"),
+        (format!("{base}[[axis]]\nparam = \"stage1.ring_teeth\"\nvalues = [150]\n[[axis]]\nparam = \"stage1.ring_teeth\"\nvalues = [151]\n"), "already has an axis"),
+        (format!("{base}design = \"zip\"\n[[axis]]\nparam = \"stage1.ring_teeth\"\nvalues = [150, 151]\n[[axis]]\nparam = \"stage1.sun_teeth\"\nvalues = [21]\n"), "zip needs axes of one length"),
+        (format!("{base}[output]\nharmonics = 0\n"), "output.harmonics = 0"),
+        (format!("{base}[output]\nsidebands = 5000\n"), "output.sidebands = 5000"),
+        (format!("{base}[output]\nformat = \"csv\"\n"), "output.format: unknown field `format`"),
+        (format!("{base}[gearbox]\nstage1 = {{ ring_tooth = 3 }}\n"), "gearbox.stage1.ring_tooth"),
+        (format!("{base}[gearbox.stage1]\nring_teeth = -2\n"), "the base gearbox is invalid: stage1.ring_teeth = -2"),
+        (format!("{base}[[axis]]\nparam = \"stage1.ring_teeth\"\nvalues = [150]\n[[axis]\n"), "test.toml: line 5, column 8: invalid TOML"),
+    ];
+    for (text, want) in cases {
+        let e = spec_err(&text);
+        assert!(e.starts_with("test.toml: "), "{e}");
+        assert!(
+            e.contains(want),
+            "spec:\n{text}\nerror '{e}' should contain '{want}'"
+        );
+        assert!(!e.contains('\n'), "one line: {e}");
+    }
+}
+
+#[test]
+fn results_equal_the_model_computed_directly() {
+    let out = tmp("direct");
+    let s = spec(STUDY);
+    gearsweep::sweep::run(&s, &out, &opts(2, OpenMode::Fresh)).unwrap();
+    let rows = sideband_rows(&out);
+    let plan = Plan::new(&s);
+    let ctx = JobContext::new(&s, &plan);
+    let mut expect: Vec<Row> = Vec::new();
+    for id in 0..plan.len() {
+        let d = design(&ctx, id).unwrap();
+        for l in Model::new(&d, &s.output.range).spectrum(false) {
+            let g = d.stages[l.stage as usize - 1]
+                .classification
+                .group
+                .as_str()
+                .to_string();
+            expect.push((
+                id,
+                "phenomenological".into(),
+                l.stage,
+                g,
+                l.k,
+                l.q,
+                l.l,
+                l.freq_hz.to_bits(),
+                l.amplitude.to_bits(),
+                l.phase_rad.to_bits(),
+                l.phasing.to_bits(),
+            ));
+        }
+    }
+    expect.sort();
+    assert_eq!(rows, expect);
+    let jobs = job_rows(&out);
+    assert_eq!(jobs.len() as u64, plan.len());
+    assert!(jobs.iter().all(|(_, s, _)| s == "ok"));
+    std::fs::remove_dir_all(out).ok();
+}
+
+#[test]
+fn results_are_identical_for_one_and_two_threads() {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/nightly.toml"))
+        .unwrap()
+        .replace("samples = 20000", "samples = 3000");
+    let s = Spec::parse(
+        Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/n.toml")),
+        &text,
+    )
+    .unwrap();
+    let (a, b) = (tmp("t1"), tmp("t2"));
+    gearsweep::sweep::run(&s, &a, &opts(1, OpenMode::Fresh)).unwrap();
+    gearsweep::sweep::run(&s, &b, &opts(2, OpenMode::Fresh)).unwrap();
+    let ra = sideband_rows(&a);
+    assert!(ra.len() > 100_000);
+    assert_eq!(ra, sideband_rows(&b));
+    assert_eq!(job_rows(&a), job_rows(&b));
+    std::fs::remove_dir_all(a).ok();
+    std::fs::remove_dir_all(b).ok();
+}
+
+#[test]
+fn infeasible_designs_are_rows_with_reasons_and_no_lines() {
+    let out = tmp("infeasible");
+    let s = spec("base = \"feki2017-case1\"\n[[axis]]\nparam = \"stage1.ring_teeth\"\nvalues = [150, 152, 20]\n");
+    let sum = gearsweep::sweep::run(&s, &out, &opts(2, OpenMode::Fresh)).unwrap();
+    assert_eq!(sum.written.statuses, [1, 0, 2]);
+    let jobs = job_rows(&out);
+    assert_eq!(jobs[0].1, "ok");
+    assert_eq!(jobs[1].1, "infeasible");
+    assert!(
+        jobs[1]
+            .2
+            .as_ref()
+            .unwrap()
+            .contains("(Zs + Zr) / N = (21 + 152) / 3"),
+        "{jobs:?}"
+    );
+    assert!(
+        jobs[2]
+            .2
+            .as_ref()
+            .unwrap()
+            .contains("stage1.ring_teeth = 20"),
+        "{jobs:?}"
+    );
+    let rows = sideband_rows(&out);
+    assert!(rows.iter().all(|r| r.0 == 0));
+    std::fs::remove_dir_all(out).ok();
+}
+
+fn many_parts_spec(jobs: u64) -> Spec {
+    spec(&format!(
+        "base = \"feki2017-case2\"\ndesign = \"random\"\nsamples = {jobs}\nseed = 3\n[[axis]]\nparam = \"input_speed_hz\"\nrange = {{ from = 5.0, to = 10.0 }}\n[output]\npart_rows = 1000\n"
+    ))
+}
+
+#[test]
+fn resume_after_losing_uncommitted_parts_gives_every_job_once() {
+    let s = many_parts_spec(2000);
+    let (full, cut) = (tmp("full"), tmp("cut"));
+    gearsweep::sweep::run(&s, &full, &opts(2, OpenMode::Fresh)).unwrap();
+    gearsweep::sweep::run(&s, &cut, &opts(2, OpenMode::Fresh)).unwrap();
+    // Simulate a kill: the newest jobs parts never committed (their sidebands twins remain,
+    // as after a kill between the two renames), plus a half-written temporary file.
+    let mut parts: Vec<_> = std::fs::read_dir(cut.join("jobs"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    parts.sort();
+    assert!(parts.len() > 4, "{} parts", parts.len());
+    for p in &parts[parts.len() - 3..] {
+        std::fs::remove_file(p).unwrap();
+    }
+    std::fs::write(
+        cut.join("sidebands/.part-00000of00001-000999.tmp"),
+        b"garbage",
+    )
+    .unwrap();
+    // A fresh run refuses: this shard already has results.
+    let e = gearsweep::sweep::run(&s, &cut, &opts(2, OpenMode::Fresh))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("--resume"), "{e}");
+    let sum = gearsweep::sweep::run(&s, &cut, &opts(2, OpenMode::Resume)).unwrap();
+    assert!(
+        sum.already_done > 0 && sum.written.jobs > 0 && sum.already_done + sum.written.jobs == 2000
+    );
+    assert_eq!(job_rows(&cut), job_rows(&full));
+    assert_eq!(sideband_rows(&cut), sideband_rows(&full));
+    assert!(!cut.join("sidebands/.part-00000of00001-000999.tmp").exists());
+    // Resuming a finished sweep does nothing.
+    let sum = gearsweep::sweep::run(&s, &cut, &opts(2, OpenMode::Resume)).unwrap();
+    assert_eq!(sum.written.jobs, 0);
+    // A different spec is refused, by resume too.
+    let other = many_parts_spec(2001);
+    let e = gearsweep::sweep::run(&other, &cut, &opts(2, OpenMode::Resume))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("holds another sweep"), "{e}");
+    // --overwrite replaces it.
+    gearsweep::sweep::run(&other, &cut, &opts(2, OpenMode::Overwrite)).unwrap();
+    assert_eq!(job_rows(&cut).len(), 2001);
+    std::fs::remove_dir_all(full).ok();
+    std::fs::remove_dir_all(cut).ok();
+}
+
+#[test]
+fn a_foreign_directory_is_refused_untouched() {
+    let out = tmp("foreign");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("thesis.tex"), "precious").unwrap();
+    for mode in [OpenMode::Fresh, OpenMode::Resume, OpenMode::Overwrite] {
+        let e = gearsweep::sweep::run(&spec(STUDY), &out, &opts(1, mode))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("not a gearsweep dataset") || e.contains("not empty"),
+            "{e}"
+        );
+    }
+    let names: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(names, vec![std::ffi::OsString::from("thesis.tex")]);
+    assert_eq!(
+        std::fs::read_to_string(out.join("thesis.tex")).unwrap(),
+        "precious"
+    );
+    std::fs::remove_dir_all(out).ok();
+}
+
+fn gearsweep(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_gearsweep"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn cli_run_bad_spec_is_exit_2_and_writes_nothing() {
+    let dir = tmp("cli-bad");
+    std::fs::create_dir_all(&dir).unwrap();
+    let specf = dir.join("bad.toml");
+    std::fs::write(
+        &specf,
+        "base = \"feki2017-case1\"\n[[axis]]\nparam = \"stage1.ring_teeth\"\nvalues = [0]\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = gearsweep(&[
+        "run",
+        specf.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("bad.toml: axis[0].values[0] = 0"), "{e}");
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(!out.exists());
+    for args in [
+        vec!["run", "/no/spec.toml", "--out", out.to_str().unwrap()],
+        vec!["run", specf.to_str().unwrap()],
+        vec![
+            "run",
+            specf.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--threads",
+            "0",
+        ],
+        vec![
+            "run",
+            specf.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--shard",
+            "4/4",
+        ],
+        vec![
+            "run",
+            specf.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--resume",
+            "--overwrite",
+        ],
+        vec!["plan", "/no/spec.toml"],
+    ] {
+        let o = gearsweep(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(!out.exists());
+    }
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn cli_run_prints_a_summary_and_refuses_a_second_fresh_run() {
+    let out = tmp("cli-run");
+    let spec = concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/feki2017.toml");
+    let o = gearsweep(&["run", spec, "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("2 jobs this run (2 ok, 0 failed, 0 infeasible)"),
+        "{e}"
+    );
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(manifest["job_count"], 2);
+    assert_eq!(manifest["format_version"], 1);
+    let o = gearsweep(&["run", spec, "--out", out.to_str().unwrap(), "--quiet"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--resume"));
+    let o = gearsweep(&[
+        "run",
+        spec,
+        "--out",
+        out.to_str().unwrap(),
+        "--resume",
+        "--quiet",
+    ]);
+    assert!(o.status.success());
+    assert!(o.stderr.is_empty(), "--quiet prints nothing");
+    // The case-2 job has no stage-1 mesh line (group B); case 1 has it.
+    let rows = sideband_rows(&out);
+    let mesh = |job: u64| {
+        rows.iter()
+            .any(|r| r.0 == job && r.2 == 1 && r.4 == 1 && r.5 == 0 && r.6 == 0)
+    };
+    assert!(mesh(0) && !mesh(1));
+    // Two processes on one shard: the second is refused while the first holds the lock.
+    let s = Spec::load(Path::new(spec)).unwrap();
+    let plan = Plan::new(&s);
+    let m = gearsweep::sweep::executor::manifest(&s, &plan, 1);
+    let held = gearsweep::store::dataset::open(&out, &m, 0, OpenMode::Resume).unwrap();
+    let o = gearsweep(&["run", spec, "--out", out.to_str().unwrap(), "--resume"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("another gearsweep process"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    drop(held);
+    std::fs::remove_dir_all(out).ok();
+}
+
+#[test]
+fn sigkill_then_resume_equals_an_uninterrupted_run() {
+    let dir = tmp("kill");
+    std::fs::create_dir_all(&dir).unwrap();
+    let specf = dir.join("s.toml");
+    std::fs::write(&specf, "base = \"feki2017-case1\"\ndesign = \"random\"\nsamples = 60000\nseed = 9\n[[axis]]\nparam = \"input_speed_hz\"\nrange = { from = 5.0, to = 10.0 }\n[output]\npart_rows = 20000\n").unwrap();
+    let (full, cut) = (dir.join("full"), dir.join("cut"));
+    let s = specf.to_str().unwrap();
+    assert!(
+        gearsweep(&["run", s, "--out", full.to_str().unwrap(), "--quiet"])
+            .status
+            .success()
+    );
+    let mut child = Command::new(env!("CARGO_BIN_EXE_gearsweep"))
+        .args([
+            "run",
+            s,
+            "--out",
+            cut.to_str().unwrap(),
+            "--quiet",
+            "--threads",
+            "1",
+        ])
+        .spawn()
+        .unwrap();
+    // Kill once a few parts are committed.
+    let t = std::time::Instant::now();
+    loop {
+        let n = std::fs::read_dir(cut.join("jobs"))
+            .map(|d| d.count())
+            .unwrap_or(0);
+        if n >= 3 || t.elapsed().as_secs() > 60 {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    let status = child.wait().unwrap();
+    let o = gearsweep(&[
+        "run",
+        s,
+        "--out",
+        cut.to_str().unwrap(),
+        "--resume",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(job_rows(&cut), job_rows(&full), "killed: {status:?}");
+    assert_eq!(sideband_rows(&cut), sideband_rows(&full));
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn plan_reports_jobs_groups_and_rows() {
+    let o = gearsweep(&[
+        "plan",
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/sweeps/ring-spacing-stiffness.toml"
+        ),
+    ]);
+    assert!(o.status.success());
+    let t = String::from_utf8_lossy(&o.stdout);
+    assert!(t.contains("jobs: 80 in the plan"), "{t}");
+    for g in ["A/A: 10", "B/A: 10", "C/A: 5", "D/A: 55"] {
+        assert!(t.contains(g), "{g} in {t}");
+    }
+    // The estimate equals the rows a run writes (small plans are not sampled).
+    let out = tmp("plan-rows");
+    let s = Spec::load(Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/sweeps/ring-spacing-stiffness.toml"
+    )))
+    .unwrap();
+    let sum = gearsweep::sweep::run(&s, &out, &opts(2, OpenMode::Fresh)).unwrap();
+    assert!(
+        t.contains(&format!("sidebands rows: {}", sum.written.rows)),
+        "{t}"
+    );
+    std::fs::remove_dir_all(out).ok();
+    // Unused import guard.
+    let _ = gearbox::load(
+        &Source::Preset("feki2017-case1".into()),
+        &Vec::<Override>::new(),
+    );
+}
