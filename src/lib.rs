@@ -31,6 +31,7 @@
 pub mod cli;
 pub mod gearbox;
 pub mod group;
+pub mod lumped;
 pub mod mesh;
 pub mod phenomenological;
 pub mod spectrum;

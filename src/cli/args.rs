@@ -26,6 +26,19 @@ pub enum Command {
     Run(RunArgs),
     /// Show what a sweep spec would run: jobs, groups, estimated rows and size.
     Plan(PlanArgs),
+    /// Natural frequencies, multiplicities and mode families of the lumped model.
+    Modes(ModesArgs),
+}
+
+/// `modes` arguments.
+#[derive(Debug, Args)]
+pub struct ModesArgs {
+    /// The gearbox.
+    #[command(flatten)]
+    pub gearbox: GearboxArgs,
+    /// Print CSV (mode,frequency_hz,family).
+    #[arg(long)]
+    pub csv: bool,
 }
 
 /// `run` arguments.
@@ -135,6 +148,8 @@ pub struct ClassifyArgs {
 pub enum ModelArg {
     /// The analytic phenomenological model (paper section 3).
     Phenomenological,
+    /// The lumped-parameter model (paper section 2): Newmark integration, sensor transfer.
+    Lumped,
 }
 
 /// `spectrum` arguments.

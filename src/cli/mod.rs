@@ -4,6 +4,7 @@
 pub mod args;
 mod classify;
 pub mod exit;
+mod modes;
 mod params;
 mod plan;
 mod run;
@@ -64,6 +65,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
         Command::Params => params::run(),
         Command::Run(a) => run::run(&a),
         Command::Plan(a) => plan::run(&a),
+        Command::Modes(a) => modes::run(&a),
     }
 }
 

@@ -61,6 +61,16 @@ pub fn describe(path: &str) -> (&'static str, &'static str) {
             "explicit mesh-vibration harmonic amplitudes (default: stiffness waveform)",
         ),
         "mesh_phases_deg" => ("deg", "phases of the explicit mesh harmonics"),
+        "input_force_n" => (
+            "N",
+            "lumped: tangential input force on the sun-1 base circle",
+        ),
+        "damping_ratio" => ("", "lumped: modal damping ratio (Rayleigh)"),
+        "dt_s" => ("s", "lumped: Newmark time step (0: automatic)"),
+        "transient_s" => (
+            "s",
+            "lumped: transient discarded before the record (0: automatic)",
+        ),
         "mass_kg" => ("kg", "body mass"),
         "i_over_rb2_kg" => ("kg", "diametral inertia over base radius squared"),
         "j_over_rb2_kg" => ("kg", "polar inertia over base radius squared"),

@@ -1,6 +1,6 @@
 //! `gearsweep spectrum`: one design's line table.
 
-use super::args::{GearboxArgs, RangeArgs, SpectrumArgs};
+use super::args::{GearboxArgs, ModelArg, RangeArgs, SpectrumArgs};
 use super::{emit, CliError};
 use crate::gearbox::{load, Design, Source};
 use crate::phenomenological::Model;
@@ -77,15 +77,29 @@ fn header(d: &Design) -> String {
 pub(super) fn run(a: &SpectrumArgs) -> Result<(), CliError> {
     let (design, _) = load_design(&a.gearbox)?;
     let range = output_range(&a.range)?;
-    let model = Model::new(&design, &range);
-    let lines = model.spectrum(a.all);
+    let (model_name, lines, note) = match a.model {
+        ModelArg::Phenomenological => (
+            "phenomenological",
+            Model::new(&design, &range).spectrum(a.all),
+            String::new(),
+        ),
+        ModelArg::Lumped => {
+            let o = crate::lumped::run::run(&design, &range)
+                .map_err(|e| CliError::failure(e.to_string()))?;
+            let note = format!(
+                "# lumped: {} DOF, {} Newmark steps, dt = {:.4e} s, transient {} steps, record {} steps; every line written (phasing is the geometric factor)\n",
+                o.dof, o.steps, o.plan.dt, o.plan.transient_steps, o.plan.record_steps
+            );
+            ("lumped", o.lines, note)
+        }
+    };
     let group = |l: &Line| design.stages[l.stage as usize - 1].classification.group;
     let mut text = String::new();
     if a.csv {
         text.push_str("model,stage,group,k,q,l,freq_hz,amplitude,phase_rad,phasing\n");
         for l in &lines {
             text.push_str(&format!(
-                "phenomenological,{},{},{},{},{},{},{},{},{}\n",
+                "{model_name},{},{},{},{},{},{},{},{},{}\n",
                 l.stage,
                 group(l),
                 l.k,
@@ -99,6 +113,7 @@ pub(super) fn run(a: &SpectrumArgs) -> Result<(), CliError> {
         }
     } else {
         text.push_str(&header(&design));
+        text.push_str(&note);
         text.push_str(&format!(
             "{:>5} {:>5} {:>4} {:>5} {:>4} {:>14} {:>13} {:>10} {:>8}\n",
             "stage", "group", "k", "q", "l", "freq_hz", "amplitude", "phase_rad", "phasing"

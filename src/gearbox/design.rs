@@ -1,6 +1,8 @@
 //! A validated gearbox: typed values, SI units, derived kinematics.
 
-use super::model::{AssemblyPolicy, Body, Coupling, PhenomenologicalSettings, Tolerances};
+use super::model::{
+    AssemblyPolicy, Body, Coupling, LumpedSettings, PhenomenologicalSettings, Tolerances,
+};
 use crate::group::Classification;
 
 /// The mesh vibration `v(t)` of a stage (paper eq. 24).
@@ -100,6 +102,8 @@ pub struct Design {
     pub phenomenological: PhenomenologicalSettings,
     /// Stage coupling.
     pub coupling: Coupling,
+    /// Lumped-parameter-model settings.
+    pub lumped: LumpedSettings,
     /// Assembly and geometry problems found (empty when the design can be built).
     pub problems: Vec<String>,
 }

@@ -16,8 +16,8 @@ mod validate;
 
 pub use design::{Design, Infeasible, MeshVibration, StageDesign};
 pub use model::{
-    AssemblyPolicy, Body, Coupling, Gearbox, IntermodPairing, PhenomenologicalSettings, Stage,
-    Tolerances,
+    AssemblyPolicy, Body, Coupling, Gearbox, IntermodPairing, LumpedSettings,
+    PhenomenologicalSettings, Stage, Tolerances,
 };
 pub use overrides::Override;
 pub use presets::{preset, PRESET_NAMES};

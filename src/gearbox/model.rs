@@ -192,6 +192,35 @@ impl Default for Coupling {
     }
 }
 
+/// Settings of the lumped-parameter model (paper section 2, physics.md section 4).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LumpedSettings {
+    /// Input load: tangential force on the sun-1 base circle (input torque / `R_bs1`), N. The
+    /// model is linear: every dynamic amplitude scales with it.
+    pub input_force_n: f64,
+    /// Modal damping ratio of the Rayleigh damping, matched at the lowest elastic natural
+    /// frequency and at the highest output mesh harmonic of stage 1.
+    pub damping_ratio: f64,
+    /// Newmark time step, s; 0: automatic (20 samples per period of the highest output mesh
+    /// harmonic, adjusted to divide the record into whole steps).
+    pub dt_s: f64,
+    /// Transient discarded before the record, s; 0: automatic (ten decay times of the
+    /// lowest elastic mode).
+    pub transient_s: f64,
+}
+
+impl Default for LumpedSettings {
+    fn default() -> Self {
+        LumpedSettings {
+            input_force_n: 1e4,
+            damping_ratio: 0.05,
+            dt_s: 0.0,
+            transient_s: 0.0,
+        }
+    }
+}
+
 /// A full gearbox description: one or two stages and the operating point.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -213,6 +242,9 @@ pub struct Gearbox {
     /// Stage-coupling springs (two-stage gearboxes).
     #[serde(default)]
     pub coupling: Coupling,
+    /// Lumped-parameter-model settings.
+    #[serde(default)]
+    pub lumped: LumpedSettings,
     /// The input stage.
     pub stage1: Stage,
     /// The output stage, driven by carrier 1 (`fs2 = fc1`). Absent: a single-stage gearbox.

@@ -123,6 +123,7 @@ pub fn preset(name: &str) -> Option<Gearbox> {
         classification: Tolerances::default(),
         phenomenological: PhenomenologicalSettings::default(),
         coupling: Coupling::default(),
+        lumped: LumpedSettings::default(),
         stage1,
         stage2: Some(stage2()),
     })

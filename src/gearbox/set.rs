@@ -124,6 +124,10 @@ pub fn set(gb: &mut Gearbox, path: &str, v: &Value) -> Result<(), String> {
         }
         ["coupling", "axial_stiffness"] => gb.coupling.axial_stiffness = float(path, v)?,
         ["coupling", "torsional_stiffness"] => gb.coupling.torsional_stiffness = float(path, v)?,
+        ["lumped", "input_force_n"] => gb.lumped.input_force_n = float(path, v)?,
+        ["lumped", "damping_ratio"] => gb.lumped.damping_ratio = float(path, v)?,
+        ["lumped", "dt_s"] => gb.lumped.dt_s = float(path, v)?,
+        ["lumped", "transient_s"] => gb.lumped.transient_s = float(path, v)?,
         ["stage1", rest @ ..] => set_stage(&mut gb.stage1, path, rest, v)?,
         ["stage2", rest @ ..] => match gb.stage2.as_mut() {
             Some(s) => set_stage(s, path, rest, v)?,

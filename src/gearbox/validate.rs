@@ -129,6 +129,10 @@ pub(crate) fn rule(path: &str) -> Rule {
         "window_factor" => above(0.0, MAX_PLANETS as f64, "Tc/N"),
         "mass_kg" | "i_over_rb2_kg" | "j_over_rb2_kg" => above(0.0, 1e8, "kg"),
         "sun_ring_phase" => Rule::Finite("mesh periods"),
+        "input_force_n" => above(0.0, 1e9, "N"),
+        "damping_ratio" => closed(0.001, 0.5, ""),
+        "dt_s" => closed(0.0, 1.0, "s (0: automatic)"),
+        "transient_s" => closed(0.0, 1e4, "s (0: automatic)"),
         "sensor_angle_deg" => Rule::Finite("deg"),
         "spacing_deg" => Rule::Angles,
         "load_share" => Rule::Shares,
@@ -539,6 +543,7 @@ impl Gearbox {
             tolerances: tol,
             phenomenological: ph,
             coupling: self.coupling,
+            lumped: self.lumped,
             problems,
         })
     }

@@ -30,5 +30,5 @@ mod model;
 pub mod synth;
 pub mod window;
 
-pub use model::{FrequencyGrid, Model};
+pub use model::{fold as fold_line, FrequencyGrid, Model};
 pub use window::HannWindow;

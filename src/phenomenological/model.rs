@@ -15,7 +15,7 @@ fn cis_neg_deg(angle_deg: f64) -> Complex64 {
 
 /// Frequency `|index| f0` and phase in `(-pi, pi]` of the single-sided line of a term with
 /// two-sided coefficient `c` at `index f0` (a negative frequency folds with its phase negated).
-pub(crate) fn fold(index: i64, c: Complex64, f0: f64) -> (f64, f64) {
+pub fn fold(index: i64, c: Complex64, f0: f64) -> (f64, f64) {
     let (freq, phase) = if index < 0 {
         (-(index as f64) * f0, -c.arg())
     } else {
@@ -51,7 +51,8 @@ fn gcd(a: i64, b: i64) -> i64 {
 }
 
 impl FrequencyGrid {
-    fn new(design: &Design) -> Self {
+    /// The grid of a design.
+    pub fn new(design: &Design) -> Self {
         let fc1 = design.stages[0].carrier_hz;
         match design.stages.get(1) {
             None => FrequencyGrid {

@@ -8,8 +8,9 @@
 //! elapsed_s float64`, one column per swept parameter (path with `.` -> `_`: int64, float64,
 //! string or list<float64>), then per stage of the base gearbox `stageS_group dict<string>,
 //! stageS_planets int64, stageS_ring_teeth int64, stageS_carrier_hz float64,
-//! stageS_mesh_hz float64` (null where the design could not be built). A swept parameter
-//! whose column name is one of these is written once.
+//! stageS_mesh_hz float64` (null where the design could not be built), and for sweeps with the
+//! lumped model `lumped_steps uint64, lumped_dof uint64`. A swept parameter whose column name
+//! is one of these is written once.
 //!
 //! Dictionary columns are `Dictionary(Int32, Utf8)` over fixed value lists, so they load as
 //! pandas `category` and polars `Categorical`.
@@ -227,6 +228,8 @@ pub struct JobRow {
     pub params: Vec<Value>,
     /// Per stage of the base (None where the design could not be built).
     pub stages: Vec<Option<StageRow>>,
+    /// Lumped-model Newmark steps and DOF count (lumped jobs only).
+    pub lumped: Option<(u64, u64)>,
 }
 
 /// The layout of the `jobs` table of one sweep.
@@ -236,6 +239,8 @@ pub struct JobsLayout {
     pub params: Vec<(String, ParamKind)>,
     /// Stages of the base gearbox.
     pub stages: usize,
+    /// Whether the sweep runs the lumped model (adds `lumped_steps`, `lumped_dof`).
+    pub lumped: bool,
     schema: SchemaRef,
     /// Per swept parameter: whether its column is written (false when a stage column has
     /// the same name).
@@ -246,7 +251,7 @@ pub struct JobsLayout {
 
 impl JobsLayout {
     /// The layout for swept parameters `params` and a base of `stages` stages.
-    pub fn new(params: Vec<(String, ParamKind)>, stages: usize) -> Self {
+    pub fn new(params: Vec<(String, ParamKind)>, stages: usize, lumped: bool) -> Self {
         let mut fields = vec![
             Field::new("job_id", DataType::UInt64, false),
             Field::new("status", dict_type(), false),
@@ -299,6 +304,10 @@ impl JobsLayout {
                 true,
             ));
         }
+        if lumped {
+            fields.push(Field::new("lumped_steps", DataType::UInt64, true));
+            fields.push(Field::new("lumped_dof", DataType::UInt64, true));
+        }
         let stage_fixed = (1..=stages)
             .map(|s| {
                 let swept = |c: &str| params.iter().any(|(n, _)| n == &format!("stage{s}_{c}"));
@@ -308,6 +317,7 @@ impl JobsLayout {
         JobsLayout {
             params,
             stages,
+            lumped,
             schema: Arc::new(Schema::new(fields)),
             param_written,
             stage_fixed,
@@ -397,6 +407,14 @@ impl JobsLayout {
             )));
             cols.push(Arc::new(Float64Array::from_iter(
                 rows.iter().map(|r| st(r).map(|x| x.mesh_hz)),
+            )));
+        }
+        if self.lumped {
+            cols.push(Arc::new(UInt64Array::from_iter(
+                rows.iter().map(|r| r.lumped.map(|x| x.0)),
+            )));
+            cols.push(Arc::new(UInt64Array::from_iter(
+                rows.iter().map(|r| r.lumped.map(|x| x.1)),
             )));
         }
         RecordBatch::try_new(self.schema.clone(), cols)

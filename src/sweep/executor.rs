@@ -130,7 +130,11 @@ pub fn jobs_layout(spec: &Spec) -> JobsLayout {
     } else {
         1
     };
-    JobsLayout::new(params, stages)
+    JobsLayout::new(
+        params,
+        stages,
+        spec.models.contains(&super::spec::ModelKind::Lumped),
+    )
 }
 
 fn run_chunk(
@@ -212,6 +216,12 @@ pub fn run(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Summary, RunErr
             stop: false,
         });
         let permits = Semaphore::new(max_in_flight);
+        // Lumped jobs take about a second: one per chunk, so parts commit often.
+        let chunk_jobs = if spec.models.contains(&super::spec::ModelKind::Lumped) {
+            1
+        } else {
+            CHUNK_JOBS
+        };
         let mut failure: Option<StoreError> = None;
         let (res_tx, res_rx) =
             std::sync::mpsc::channel::<(u64, usize, Result<Chunk, StoreError>)>();
@@ -233,7 +243,7 @@ pub fn run(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Summary, RunErr
                             let ids: Vec<u64> = if w.stop {
                                 Vec::new()
                             } else {
-                                w.pending.by_ref().take(CHUNK_JOBS).collect()
+                                w.pending.by_ref().take(chunk_jobs).collect()
                             };
                             if ids.is_empty() {
                                 permits.release();

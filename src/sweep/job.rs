@@ -99,6 +99,7 @@ fn stage_rows(d: &Design, stages: usize) -> Vec<Option<StageRow>> {
 fn model_index(m: ModelKind) -> i32 {
     match m {
         ModelKind::Phenomenological => 0,
+        ModelKind::Lumped => 1,
     }
 }
 
@@ -114,6 +115,7 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
         elapsed_s: 0.0,
         params: job.values.clone(),
         stages: vec![None; ctx.stages],
+        lumped: None,
     };
     let rows_before = out.len();
     let result = catch_unwind(AssertUnwindSafe(|| -> Result<(), (Status, String)> {
@@ -132,6 +134,15 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
                     ws.lines.clear();
                     Model::new(&d, &ctx.range).spectrum_into(ctx.keep_cancelled, &mut ws.lines);
                     for l in &ws.lines {
+                        let g = d.stages[l.stage as usize - 1].classification.group;
+                        out.push(id, model_index(m), g, l);
+                    }
+                }
+                ModelKind::Lumped => {
+                    let o = crate::lumped::run::run(&d, &ctx.range)
+                        .map_err(|e| (Status::Failed, e.to_string()))?;
+                    row.lumped = Some((o.steps, o.dof as u64));
+                    for l in &o.lines {
                         let g = d.stages[l.stage as usize - 1].classification.group;
                         out.push(id, model_index(m), g, l);
                     }

@@ -91,6 +91,8 @@ impl DesignKind {
 pub enum ModelKind {
     /// The analytic phenomenological model.
     Phenomenological,
+    /// The lumped-parameter model (Newmark integration, sensor transfer).
+    Lumped,
 }
 
 impl ModelKind {
@@ -98,6 +100,7 @@ impl ModelKind {
     pub fn as_str(self) -> &'static str {
         match self {
             ModelKind::Phenomenological => "phenomenological",
+            ModelKind::Lumped => "lumped",
         }
     }
 }

@@ -1,0 +1,41 @@
+//! Time per Newmark step of the 72-DOF case-1 model on one core: the fast integrator (one
+//! factorisation, rank-one mesh updates) beside the plain one (dense refactorisation every
+//! step). Targets: fast at most 5 us per step and at least 20x the plain one.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use gearsweep::gearbox::{load, Source};
+use gearsweep::lumped::newmark::{rayleigh, static_solution, Fast, Plain, State};
+use gearsweep::lumped::{modes::rigid_mode, Assembly};
+use std::hint::black_box;
+
+fn bench(c: &mut Criterion) {
+    let d = load(&Source::Preset("feki2017-case1".into()), &[]).unwrap();
+    let asm = Assembly::new(&d);
+    let damping = rayleigh(&asm, &asm.k_mean(), 9.0, 1.8e-5);
+    let dt = 1.263e-4;
+    let q0 = static_solution(&asm, 0.0, rigid_mode(&asm).as_deref()).unwrap();
+    let n = asm.n;
+    let start = State {
+        t: 0.0,
+        q: q0,
+        v: vec![0.0; n],
+        a: vec![0.0; n],
+    };
+    let mut fast = Fast::new(&asm, damping.clone(), dt).unwrap();
+    let mut s = start.clone();
+    c.bench_function("newmark/case1-72dof/fast-step", |b| {
+        b.iter(|| {
+            fast.step(black_box(&mut s)).unwrap();
+        })
+    });
+    let mut plain = Plain::new(&asm, damping, dt);
+    let mut s = start;
+    c.bench_function("newmark/case1-72dof/plain-step", |b| {
+        b.iter(|| {
+            plain.step(black_box(&mut s)).unwrap();
+        })
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

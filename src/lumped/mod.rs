@@ -1,0 +1,16 @@
+//! The lumped-parameter model (paper section 2, physics.md section 4).
+//!
+//! - [`assembly`]: `M`, the bearing and coupling stiffness, the mesh contact points as rank-one
+//!   springs with their time-varying stiffness, the balanced load.
+//! - [`modes`]: natural frequencies and mode families of the mean system.
+//! - [`newmark`]: implicit Newmark integration, fast (one factorisation, rank-one updates) and
+//!   plain (refactorising every step).
+//! - [`run`]: one job: time plan, integration, the sensor signal and its lines.
+
+pub mod assembly;
+pub mod modes;
+pub mod newmark;
+pub mod run;
+
+pub use assembly::Assembly;
+pub use modes::{modes, Family, Mode};

@@ -1,0 +1,427 @@
+//! Newmark integration, average acceleration (`gamma = 1/2`, `beta = 1/4`), of
+//! `M q'' + C q' + K(t) q = F` with `K(t) = K_s + sum_m k_m(t) w_m w_m^T`.
+//!
+//! Each step solves `K_eff(t_{n+1}) q_{n+1} = F_{n+1} + M (a0 q + a2 v + a) + C (a1 q + v)`
+//! with `K_eff(t) = K(t) + a0 M + a1 C`, `a0 = 4 / dt^2`, `a1 = 2 / dt`, `a2 = 4 / dt`, then
+//! `a_{n+1} = a0 (q_{n+1} - q) - a2 v - a` and `v_{n+1} = v + dt (a + a_{n+1}) / 2`. The
+//! stiffness and the force are those of `t_{n+1}` (not lagged by a step).
+//!
+//! - [`Fast`]: `K_eff(t) = K0 + W D(t) W^T` with `K0` at the mean mesh stiffness and
+//!   `D = diag(k_m(t) - k_mean_m)`; `K0` is factorised once (Cholesky) and each step solves
+//!   the small `r x r` capacitance system of the Woodbury identity
+//!   `x = y - Z (I + D G)^-1 D W^T y`, `y = K0^-1 b`, `Z = K0^-1 W`, `G = W^T Z`.
+//! - [`Plain`]: assembles and factorises the dense `K_eff(t)` every step (the reference).
+
+// Dense numerical kernels read best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
+use super::assembly::Assembly;
+use nalgebra::{Cholesky, DMatrix, DVector};
+
+/// A numerical failure, with where it happened.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum NewmarkError {
+    /// The state stopped being finite or grew without bound.
+    #[error("the integration diverged at t = {time:.6} s (step {step})")]
+    Diverged {
+        /// Time of the failing step, s.
+        time: f64,
+        /// Step number.
+        step: u64,
+    },
+    /// The effective stiffness is not positive definite.
+    #[error("the effective stiffness is not positive definite at t = {time:.6} s (step {step})")]
+    NotPositiveDefinite {
+        /// Time, s.
+        time: f64,
+        /// Step number.
+        step: u64,
+    },
+}
+
+/// Integration statistics.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Stats {
+    /// Steps taken.
+    pub steps: u64,
+    /// Factorisations of an `n x n` matrix.
+    pub factorizations: u64,
+}
+
+/// Displacement, velocity and acceleration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct State {
+    /// Time, s.
+    pub t: f64,
+    /// Displacements.
+    pub q: Vec<f64>,
+    /// Velocities.
+    pub v: Vec<f64>,
+    /// Accelerations.
+    pub a: Vec<f64>,
+}
+
+/// Rayleigh damping `C = alpha M + beta K` (dense row-major).
+pub fn rayleigh(asm: &Assembly, k: &[f64], alpha: f64, beta: f64) -> Vec<f64> {
+    let n = asm.n;
+    let mut c: Vec<f64> = k.iter().map(|x| beta * x).collect();
+    for i in 0..n {
+        c[i * n + i] += alpha * asm.mass[i];
+    }
+    c
+}
+
+/// A sparse matrix in compressed rows.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Csr {
+    start: Vec<usize>,
+    col: Vec<usize>,
+    val: Vec<f64>,
+}
+
+impl Csr {
+    /// The non-zeros of a dense row-major `n x n` matrix.
+    pub fn from_dense(a: &[f64], n: usize) -> Self {
+        let mut start = vec![0];
+        let mut col = Vec::new();
+        let mut val = Vec::new();
+        for i in 0..n {
+            for j in 0..n {
+                if a[i * n + j] != 0.0 {
+                    col.push(j);
+                    val.push(a[i * n + j]);
+                }
+            }
+            start.push(col.len());
+        }
+        Csr { start, col, val }
+    }
+
+    /// Row `i` times `x`.
+    fn row_dot(&self, i: usize, x: &[f64]) -> f64 {
+        let (a, b) = (self.start[i], self.start[i + 1]);
+        self.col[a..b]
+            .iter()
+            .zip(&self.val[a..b])
+            .map(|(&j, v)| v * x[j])
+            .sum()
+    }
+}
+
+/// The common right-hand side `F + M (a0 q + a2 v + a) + C (a1 q + v)`.
+fn rhs(asm: &Assembly, c: &Csr, dt: f64, s: &State, scratch: &mut [f64], out: &mut [f64]) {
+    let n = asm.n;
+    let (a0, a1, a2) = (4.0 / (dt * dt), 2.0 / dt, 4.0 / dt);
+    for i in 0..n {
+        scratch[i] = a1 * s.q[i] + s.v[i];
+    }
+    for i in 0..n {
+        out[i] = asm.force[i]
+            + asm.mass[i] * (a0 * s.q[i] + a2 * s.v[i] + s.a[i])
+            + c.row_dot(i, scratch);
+    }
+}
+
+fn finish_step(dt: f64, s: &mut State, q1: &[f64], t1: f64, step: u64) -> Result<(), NewmarkError> {
+    let (a0, a2) = (4.0 / (dt * dt), 4.0 / dt);
+    let mut ok = true;
+    for i in 0..s.q.len() {
+        let a1 = a0 * (q1[i] - s.q[i]) - a2 * s.v[i] - s.a[i];
+        s.v[i] += 0.5 * dt * (s.a[i] + a1);
+        s.a[i] = a1;
+        s.q[i] = q1[i];
+        ok &= q1[i].is_finite() && q1[i].abs() < 1e6;
+    }
+    s.t = t1;
+    if ok {
+        Ok(())
+    } else {
+        Err(NewmarkError::Diverged { time: t1, step })
+    }
+}
+
+/// The reference integrator: a dense factorisation per step.
+#[derive(Debug, Clone)]
+pub struct Plain<'a> {
+    asm: &'a Assembly,
+    c: Vec<f64>,
+    c_sparse: Csr,
+    dt: f64,
+    /// Statistics.
+    pub stats: Stats,
+    scratch: Vec<f64>,
+    b: Vec<f64>,
+}
+
+impl<'a> Plain<'a> {
+    /// An integrator with damping `c` and step `dt`.
+    pub fn new(asm: &'a Assembly, c: Vec<f64>, dt: f64) -> Self {
+        let n = asm.n;
+        Plain {
+            asm,
+            c_sparse: Csr::from_dense(&c, n),
+            c,
+            dt,
+            stats: Stats::default(),
+            scratch: vec![0.0; n],
+            b: vec![0.0; n],
+        }
+    }
+
+    /// Advances `s` by one step.
+    pub fn step(&mut self, s: &mut State) -> Result<(), NewmarkError> {
+        let (n, dt) = (self.asm.n, self.dt);
+        let t1 = s.t + dt;
+        rhs(
+            self.asm,
+            &self.c_sparse,
+            dt,
+            s,
+            &mut self.scratch,
+            &mut self.b,
+        );
+        let mut k = self.asm.k_at(t1);
+        let (a0, a1) = (4.0 / (dt * dt), 2.0 / dt);
+        for i in 0..n {
+            for j in 0..n {
+                k[i * n + j] += a1 * self.c[i * n + j];
+            }
+            k[i * n + i] += a0 * self.asm.mass[i];
+        }
+        let step = self.stats.steps + 1;
+        let chol = Cholesky::new(DMatrix::from_row_slice(n, n, &k))
+            .ok_or(NewmarkError::NotPositiveDefinite { time: t1, step })?;
+        let x = chol.solve(&DVector::from_column_slice(&self.b));
+        self.stats.steps = step;
+        self.stats.factorizations += 1;
+        finish_step(dt, s, x.as_slice(), t1, step)
+    }
+}
+
+/// The fast integrator: one factorisation, a small capacitance solve per step.
+#[derive(Debug, Clone)]
+pub struct Fast<'a> {
+    asm: &'a Assembly,
+    c: Csr,
+    dt: f64,
+    /// Statistics.
+    pub stats: Stats,
+    /// Lower Cholesky factor of `K0`, row-major.
+    l: Vec<f64>,
+    /// Its transpose, row-major.
+    lt: Vec<f64>,
+    /// `Z^T = (K0^-1 W)^T`, row-major `r x n`.
+    zt: Vec<f64>,
+    /// `G = W^T Z`, `r x r`.
+    g: Vec<f64>,
+    scratch: Vec<f64>,
+    b: Vec<f64>,
+    y: Vec<f64>,
+    h: Vec<f64>,
+    rhs_r: Vec<f64>,
+    dk: Vec<f64>,
+    k_now: Vec<f64>,
+    piv: Vec<usize>,
+}
+
+/// `b <- L^-1 b` with `lt = L^T` row-major (column sweeps: vectorisable axpys).
+fn solve_lower(lt: &[f64], n: usize, b: &mut [f64]) {
+    for j in 0..n {
+        let x = b[j] / lt[j * n + j];
+        b[j] = x;
+        let col = &lt[j * n + j + 1..(j + 1) * n];
+        for (bi, lij) in b[j + 1..].iter_mut().zip(col) {
+            *bi -= lij * x;
+        }
+    }
+}
+
+/// `b <- L^-T b` with `l` row-major (row sweeps: vectorisable axpys).
+fn solve_upper_t(l: &[f64], n: usize, b: &mut [f64]) {
+    for i in (0..n).rev() {
+        let x = b[i] / l[i * n + i];
+        b[i] = x;
+        let row = &l[i * n..i * n + i];
+        for (bj, lij) in b[..i].iter_mut().zip(row) {
+            *bj -= lij * x;
+        }
+    }
+}
+
+impl<'a> Fast<'a> {
+    /// An integrator with damping `c` and step `dt`; factorises `K0`.
+    pub fn new(asm: &'a Assembly, c: Vec<f64>, dt: f64) -> Result<Self, NewmarkError> {
+        let n = asm.n;
+        let r = asm.contacts.len();
+        let mut k0 = asm.k_mean();
+        let (a0, a1) = (4.0 / (dt * dt), 2.0 / dt);
+        for i in 0..n {
+            for j in 0..n {
+                k0[i * n + j] += a1 * c[i * n + j];
+            }
+            k0[i * n + i] += a0 * asm.mass[i];
+        }
+        let chol = Cholesky::new(DMatrix::from_row_slice(n, n, &k0))
+            .ok_or(NewmarkError::NotPositiveDefinite { time: 0.0, step: 0 })?;
+        let lm = chol.l();
+        let mut l = vec![0.0; n * n];
+        let mut lt = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..=i {
+                l[i * n + j] = lm[(i, j)];
+                lt[j * n + i] = lm[(i, j)];
+            }
+        }
+        // Z = K0^-1 W column by column, stored transposed.
+        let mut zt = vec![0.0; n * r];
+        for (m, cont) in asm.contacts.iter().enumerate() {
+            let col = &mut zt[m * n..(m + 1) * n];
+            for (&i, &w) in cont.dofs.iter().zip(&cont.w) {
+                col[i] += w;
+            }
+            solve_lower(&lt, n, col);
+            solve_upper_t(&l, n, col);
+        }
+        let mut g = vec![0.0; r * r];
+        for (a, ca) in asm.contacts.iter().enumerate() {
+            for b in 0..r {
+                g[a * r + b] = ca
+                    .dofs
+                    .iter()
+                    .zip(&ca.w)
+                    .map(|(&i, &w)| w * zt[b * n + i])
+                    .sum();
+            }
+        }
+        Ok(Fast {
+            asm,
+            c: Csr::from_dense(&c, n),
+            dt,
+            stats: Stats {
+                steps: 0,
+                factorizations: 1,
+            },
+            l,
+            lt,
+            zt,
+            g,
+            scratch: vec![0.0; n],
+            b: vec![0.0; n],
+            y: vec![0.0; n],
+            h: vec![0.0; r * r],
+            rhs_r: vec![0.0; r],
+            dk: vec![0.0; r],
+            k_now: asm.contacts.iter().map(|c| c.stiffness(0.0)).collect(),
+            piv: vec![0; r],
+        })
+    }
+
+    /// Contact stiffnesses at the time of the last step.
+    pub fn contact_stiffness(&self) -> &[f64] {
+        &self.k_now
+    }
+
+    /// Advances `s` by one step. Allocates nothing.
+    pub fn step(&mut self, s: &mut State) -> Result<(), NewmarkError> {
+        let (n, dt) = (self.asm.n, self.dt);
+        let r = self.asm.contacts.len();
+        let t1 = s.t + dt;
+        let step = self.stats.steps + 1;
+        rhs(self.asm, &self.c, dt, s, &mut self.scratch, &mut self.b);
+        self.y.copy_from_slice(&self.b);
+        solve_lower(&self.lt, n, &mut self.y);
+        solve_upper_t(&self.l, n, &mut self.y);
+        // Capacitance system (I + D G) c = D W^T y.
+        for (m, cont) in self.asm.contacts.iter().enumerate() {
+            self.k_now[m] = cont.stiffness(t1);
+            self.dk[m] = self.k_now[m] - cont.k_mean;
+            self.rhs_r[m] = self.dk[m] * cont.deflection(&self.y);
+        }
+        for a in 0..r {
+            for b in 0..r {
+                self.h[a * r + b] = self.dk[a] * self.g[a * r + b] + if a == b { 1.0 } else { 0.0 };
+            }
+        }
+        if !lu_solve(&mut self.h, r, &mut self.piv, &mut self.rhs_r) {
+            return Err(NewmarkError::NotPositiveDefinite { time: t1, step });
+        }
+        // q1 = y - Z c (in place in y), column by column.
+        for (m, &cm) in self.rhs_r.iter().enumerate() {
+            let col = &self.zt[m * n..(m + 1) * n];
+            for (yi, z) in self.y.iter_mut().zip(col) {
+                *yi -= z * cm;
+            }
+        }
+        self.stats.steps = step;
+        let q1 = std::mem::take(&mut self.y);
+        let res = finish_step(dt, s, &q1, t1, step);
+        self.y = q1;
+        res
+    }
+}
+
+/// Solves `h x = b` in place (LU with partial pivoting); false if singular.
+fn lu_solve(h: &mut [f64], r: usize, piv: &mut [usize], b: &mut [f64]) -> bool {
+    for k in 0..r {
+        let mut p = k;
+        let mut best = h[k * r + k].abs();
+        for i in k + 1..r {
+            let v = h[i * r + k].abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if best == 0.0 || !best.is_finite() {
+            return false;
+        }
+        piv[k] = p;
+        if p != k {
+            for j in 0..r {
+                h.swap(k * r + j, p * r + j);
+            }
+            b.swap(k, p);
+        }
+        let d = h[k * r + k];
+        for i in k + 1..r {
+            let f = h[i * r + k] / d;
+            if f != 0.0 {
+                h[i * r + k] = f;
+                for j in k + 1..r {
+                    h[i * r + j] -= f * h[k * r + j];
+                }
+                b[i] -= f * b[k];
+            }
+        }
+    }
+    for k in (0..r).rev() {
+        let mut acc = b[k];
+        for j in k + 1..r {
+            acc -= h[k * r + j] * b[j];
+        }
+        b[k] = acc / h[k * r + k];
+    }
+    true
+}
+
+/// Static solution of `K(t) q = F` for a drivetrain with a rigid-body mode `phi` (or none):
+/// solved as `(K + M phi phi^T M mu) q = F` with `F` free of the rigid component, so the
+/// solution has none either.
+pub fn static_solution(asm: &Assembly, t: f64, phi: Option<&[f64]>) -> Option<Vec<f64>> {
+    let n = asm.n;
+    let mut k = asm.k_at(t);
+    if let Some(phi) = phi {
+        let mu = k.iter().step_by(n + 1).cloned().fold(0.0, f64::max);
+        for i in 0..n {
+            for j in 0..n {
+                k[i * n + j] += mu * asm.mass[i] * phi[i] * asm.mass[j] * phi[j];
+            }
+        }
+    }
+    let chol = Cholesky::new(DMatrix::from_row_slice(n, n, &k))?;
+    Some(
+        chol.solve(&DVector::from_column_slice(&asm.force))
+            .as_slice()
+            .to_vec(),
+    )
+}
