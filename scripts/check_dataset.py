@@ -62,11 +62,20 @@ def main(dataset: str, expect_jobs: int) -> None:
     check("footer format version", meta.get(b"gearsweep.format_version") == b"1")
 
     # Physics spot check: group A stage-1 lines obey the selection rule (k Zr + q + l Zr2) mod N = 0.
-    a = sb[(sb["stage"] == 1) & (sb["group"] == "A")].merge(jobs[["job_id", "stage1_ring_teeth", "stage2_ring_teeth", "stage1_planets"]], on="job_id")
+    a = sb[(sb["stage"] == 1) & (sb["group"] == "A") & (sb["model"] == "phenomenological")].merge(jobs[["job_id", "stage1_ring_teeth", "stage2_ring_teeth", "stage1_planets"]], on="job_id")
     if len(a):
         rule = (a["k"] * a["stage1_ring_teeth"] + a["q"] + a["l"] * a["stage2_ring_teeth"]) % a["stage1_planets"]
         check("group A selection rule in the data", (rule == 0).all())
 
+    if "lumped" in set(sb["model"].astype(str)):
+        check("pandas jobs.lumped_steps", str(jobs["lumped_steps"].dtype) in ("uint64", "UInt64"), str(jobs["lumped_steps"].dtype))
+        ok = jobs[jobs["status"] == "ok"]
+        check("lumped jobs record their steps and DOF", (ok["lumped_steps"] > 0).all() and (ok["lumped_dof"] > 0).all())
+        lum = sb[sb["model"] == "lumped"]
+        phe = sb[sb["model"] == "phenomenological"]
+        # Lumped rows hold every line of the output range; phenomenological ones only the
+        # lines the planet phasing does not cancel.
+        check("lumped rows are a superset of phenomenological lines", len(lum) >= len(phe) and len(phe) > 0)
     print(f"python dataset checks: {passed} passed, {failed} failed")
     sys.exit(1 if failed else 0)
 

@@ -297,3 +297,49 @@ fn infeasible_design_runs_with_a_warning_under_warn() {
         "{e}"
     );
 }
+
+#[test]
+fn modes_csv_and_lumped_spectrum() {
+    let o = gearsweep(&["modes", "--preset", "feki2017-case1", "--csv"]);
+    assert!(o.status.success());
+    let out = stdout(&o);
+    let mut lines = out.lines();
+    assert_eq!(lines.next(), Some("mode,frequency_hz,family"));
+    let rows: Vec<Vec<String>> = lines
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    assert_eq!(rows.len(), 72);
+    assert_eq!(rows[0][2], "rigid");
+    let families = [
+        "rigid",
+        "rotational-axial",
+        "translational-tilting",
+        "planet",
+        "mixed",
+    ];
+    assert!(rows.iter().all(|r| families.contains(&r[2].as_str())));
+    let text = stdout(&gearsweep(&["modes", "--preset", "feki2017-case2"]));
+    assert!(
+        text.contains("translational-tilting") && text.contains("multiplicity"),
+        "{text}"
+    );
+    let o = gearsweep(&[
+        "spectrum",
+        "--preset",
+        "feki2017-case1",
+        "--model",
+        "lumped",
+        "--csv",
+        "--harmonics",
+        "1",
+        "--sidebands",
+        "3",
+        "--intermod",
+        "0",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    // k = 1, q = -3..3, l = 0: 7 stage-1 and 7 stage-2 lines, all written.
+    assert_eq!(out.lines().count(), 1 + 14);
+    assert!(out.lines().skip(1).all(|l| l.starts_with("lumped,")));
+}

@@ -401,3 +401,32 @@ fn parker_mesh_phasing_rule_on_the_dynamic_response() {
         }
     }
 }
+
+#[test]
+fn a_diverging_integration_reports_time_and_step() {
+    let mut asm = sdof(1.0, 100.0);
+    asm.force = vec![f64::NAN];
+    let mut nm = Fast::new(&asm, vec![0.1], 1e-3).unwrap();
+    let mut s = State {
+        t: 0.0,
+        q: vec![0.0],
+        v: vec![0.0],
+        a: vec![0.0],
+    };
+    for _ in 0..3 {
+        let _ = nm.step(&mut s);
+    }
+    let e = Fast::new(&asm, vec![0.1], 1e-3)
+        .unwrap()
+        .step(&mut State {
+            t: 0.5,
+            q: vec![0.0],
+            v: vec![0.0],
+            a: vec![0.0],
+        })
+        .unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "the integration diverged at t = 0.501000 s (step 1)"
+    );
+}

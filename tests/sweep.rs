@@ -532,8 +532,9 @@ fn cli_run_prints_a_summary_and_refuses_a_second_fresh_run() {
     // The case-2 job has no stage-1 mesh line (group B); case 1 has it.
     let rows = sideband_rows(&out);
     let mesh = |job: u64| {
-        rows.iter()
-            .any(|r| r.0 == job && r.2 == 1 && r.4 == 1 && r.5 == 0 && r.6 == 0)
+        rows.iter().any(|r| {
+            r.0 == job && r.1 == "phenomenological" && r.2 == 1 && r.4 == 1 && r.5 == 0 && r.6 == 0
+        })
     };
     assert!(mesh(0) && !mesh(1));
     // Two processes on one shard: the second is refused while the first holds the lock.
@@ -637,4 +638,34 @@ fn plan_reports_jobs_groups_and_rows() {
         &Source::Preset("feki2017-case1".into()),
         &Vec::<Override>::new(),
     );
+}
+
+#[test]
+fn lumped_sweeps_write_every_line_and_their_step_counts() {
+    let out = tmp("lumped");
+    let s = spec("base = \"feki2017-case1\"\nmodels = [\"phenomenological\", \"lumped\"]\n[[axis]]\nparam = \"stage1.ring_teeth\"\nvalues = [150, 152]\n[output]\nharmonics = 1\nsidebands = 3\nintermod = 1\n");
+    let sum = gearsweep::sweep::run(&s, &out, &opts(2, OpenMode::Fresh)).unwrap();
+    // Ring 152 cannot be assembled with Zs = 21 (require): infeasible, no lines.
+    assert_eq!(sum.written.statuses, [1, 0, 1]);
+    let rows = sideband_rows(&out);
+    let lumped: Vec<_> = rows.iter().filter(|r| r.1 == "lumped").collect();
+    let range = s.output.range;
+    assert_eq!(lumped.len(), range.line_count(2));
+    assert!(rows.iter().filter(|r| r.1 == "phenomenological").count() < lumped.len());
+    let b = &read_table(&out.join("jobs"))[0];
+    let steps = b
+        .column_by_name("lumped_steps")
+        .unwrap()
+        .as_primitive::<UInt64Type>();
+    let dof = b
+        .column_by_name("lumped_dof")
+        .unwrap()
+        .as_primitive::<UInt64Type>();
+    assert!(steps.value(0) > 10_000, "{}", steps.value(0));
+    assert_eq!(dof.value(0), 72);
+    assert!(
+        steps.is_null(1) && dof.is_null(1),
+        "infeasible job has no lumped run"
+    );
+    std::fs::remove_dir_all(out).ok();
 }

@@ -111,6 +111,7 @@ impl Contact {
     }
 
     /// `w . q`.
+    #[inline(always)]
     pub fn deflection(&self, q: &[f64]) -> f64 {
         self.dofs.iter().zip(&self.w).map(|(&i, &w)| w * q[i]).sum()
     }

@@ -46,6 +46,10 @@ pub struct Stats {
     pub steps: u64,
     /// Factorisations of an `n x n` matrix.
     pub factorizations: u64,
+    /// Fixed-point iterations of the capacitance system (fast integrator).
+    pub capacitance_iterations: u64,
+    /// Steps whose capacitance system was solved by LU instead.
+    pub capacitance_fallbacks: u64,
 }
 
 /// Displacement, velocity and acceleration.
@@ -98,6 +102,7 @@ impl Csr {
     }
 
     /// Row `i` times `x`.
+    #[inline(always)]
     fn row_dot(&self, i: usize, x: &[f64]) -> f64 {
         let (a, b) = (self.start[i], self.start[i + 1]);
         self.col[a..b]
@@ -109,6 +114,7 @@ impl Csr {
 }
 
 /// The common right-hand side `F + M (a0 q + a2 v + a) + C (a1 q + v)`.
+#[inline(always)]
 fn rhs(asm: &Assembly, c: &Csr, dt: f64, s: &State, scratch: &mut [f64], out: &mut [f64]) {
     let n = asm.n;
     let (a0, a1, a2) = (4.0 / (dt * dt), 2.0 / dt, 4.0 / dt);
@@ -122,6 +128,7 @@ fn rhs(asm: &Assembly, c: &Csr, dt: f64, s: &State, scratch: &mut [f64], out: &m
     }
 }
 
+#[inline(always)]
 fn finish_step(dt: f64, s: &mut State, q1: &[f64], t1: f64, step: u64) -> Result<(), NewmarkError> {
     let (a0, a2) = (4.0 / (dt * dt), 4.0 / dt);
     let mut ok = true;
@@ -221,10 +228,16 @@ pub struct Fast<'a> {
     rhs_r: Vec<f64>,
     dk: Vec<f64>,
     k_now: Vec<f64>,
+    /// Contact `m` shares the mesh (and stiffness) of contact `m - 1`.
+    twin: Vec<bool>,
+    c_prev: Vec<f64>,
+    c_iter: Vec<f64>,
     piv: Vec<usize>,
+    avx2: bool,
 }
 
 /// `b <- L^-1 b` with `lt = L^T` row-major (column sweeps: vectorisable axpys).
+#[inline(always)]
 fn solve_lower(lt: &[f64], n: usize, b: &mut [f64]) {
     for j in 0..n {
         let x = b[j] / lt[j * n + j];
@@ -237,6 +250,7 @@ fn solve_lower(lt: &[f64], n: usize, b: &mut [f64]) {
 }
 
 /// `b <- L^-T b` with `l` row-major (row sweeps: vectorisable axpys).
+#[inline(always)]
 fn solve_upper_t(l: &[f64], n: usize, b: &mut [f64]) {
     for i in (0..n).rev() {
         let x = b[i] / l[i * n + i];
@@ -298,8 +312,8 @@ impl<'a> Fast<'a> {
             c: Csr::from_dense(&c, n),
             dt,
             stats: Stats {
-                steps: 0,
                 factorizations: 1,
+                ..Stats::default()
             },
             l,
             lt,
@@ -312,8 +326,76 @@ impl<'a> Fast<'a> {
             rhs_r: vec![0.0; r],
             dk: vec![0.0; r],
             k_now: asm.contacts.iter().map(|c| c.stiffness(0.0)).collect(),
+            twin: (0..r)
+                .map(|m| {
+                    m > 0 && {
+                        let (a, b) = (&asm.contacts[m - 1], &asm.contacts[m]);
+                        a.stage == b.stage
+                            && a.planet == b.planet
+                            && a.kind == b.kind
+                            && a.k_mean == b.k_mean
+                            && a.lag == b.lag
+                    }
+                })
+                .collect(),
+            c_prev: vec![0.0; r],
+            c_iter: vec![0.0; r],
+            #[cfg(target_arch = "x86_64")]
+            avx2: std::is_x86_feature_detected!("avx2"),
+            #[cfg(not(target_arch = "x86_64"))]
+            avx2: false,
             piv: vec![0; r],
         })
+    }
+
+    /// Solves `(I + D G) c = D W^T y` (in `rhs_r`): fixed-point iterations
+    /// `c <- D s - D G c`, which converge fast because `|D G|` is small (the mesh stiffness
+    /// variation against `K0`, dominated by `4 M / dt^2`); LU with pivoting when they do not.
+    #[inline(always)]
+    fn capacitance_solve(&mut self, r: usize) -> bool {
+        let (g, dk) = (&self.g, &self.dk);
+        self.c_prev.copy_from_slice(&self.rhs_r);
+        let ds = &self.c_prev;
+        let c = &mut self.c_iter;
+        c.copy_from_slice(ds);
+        for _ in 0..12 {
+            let mut delta: f64 = 0.0;
+            let mut size: f64 = 0.0;
+            for a in 0..r {
+                let row = &g[a * r..(a + 1) * r];
+                let mut acc = [0.0; 4];
+                let mut j = 0;
+                while j + 4 <= r {
+                    for u in 0..4 {
+                        acc[u] += row[j + u] * c[j + u];
+                    }
+                    j += 4;
+                }
+                let mut dot = acc[0] + acc[1] + acc[2] + acc[3];
+                while j < r {
+                    dot += row[j] * c[j];
+                    j += 1;
+                }
+                let new = ds[a] - dk[a] * dot;
+                delta = delta.max((new - self.rhs_r[a]).abs());
+                size = size.max(new.abs());
+                self.rhs_r[a] = new;
+            }
+            c.copy_from_slice(&self.rhs_r);
+            self.stats.capacitance_iterations += 1;
+            if delta <= 1e-15 * size {
+                return true;
+            }
+        }
+        // Not converged: solve directly.
+        self.stats.capacitance_fallbacks += 1;
+        for a in 0..r {
+            for b in 0..r {
+                self.h[a * r + b] = dk[a] * g[a * r + b] + if a == b { 1.0 } else { 0.0 };
+            }
+        }
+        self.rhs_r.copy_from_slice(&self.c_prev);
+        lu_solve(&mut self.h, r, &mut self.piv, &mut self.rhs_r)
     }
 
     /// Contact stiffnesses at the time of the last step.
@@ -321,8 +403,28 @@ impl<'a> Fast<'a> {
         &self.k_now
     }
 
-    /// Advances `s` by one step. Allocates nothing.
+    /// Advances `s` by one step. Allocates nothing. Uses AVX2 code where the processor has
+    /// it (detected at run time; the same arithmetic otherwise).
     pub fn step(&mut self, s: &mut State) -> Result<(), NewmarkError> {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if self.avx2 {
+                // SAFETY: `avx2` is true only when the processor supports AVX2 (checked in
+                // `new` with `is_x86_feature_detected!`).
+                return unsafe { self.step_avx2(s) };
+            }
+        }
+        self.step_impl(s)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn step_avx2(&mut self, s: &mut State) -> Result<(), NewmarkError> {
+        self.step_impl(s)
+    }
+
+    #[inline(always)]
+    fn step_impl(&mut self, s: &mut State) -> Result<(), NewmarkError> {
         let (n, dt) = (self.asm.n, self.dt);
         let r = self.asm.contacts.len();
         let t1 = s.t + dt;
@@ -331,18 +433,18 @@ impl<'a> Fast<'a> {
         self.y.copy_from_slice(&self.b);
         solve_lower(&self.lt, n, &mut self.y);
         solve_upper_t(&self.l, n, &mut self.y);
-        // Capacitance system (I + D G) c = D W^T y.
+        // Capacitance system (I + D G) c = D W^T y. The two contact points of a mesh share
+        // its stiffness: evaluate the waveform once per mesh.
         for (m, cont) in self.asm.contacts.iter().enumerate() {
-            self.k_now[m] = cont.stiffness(t1);
+            self.k_now[m] = if self.twin[m] {
+                self.k_now[m - 1]
+            } else {
+                cont.stiffness(t1)
+            };
             self.dk[m] = self.k_now[m] - cont.k_mean;
             self.rhs_r[m] = self.dk[m] * cont.deflection(&self.y);
         }
-        for a in 0..r {
-            for b in 0..r {
-                self.h[a * r + b] = self.dk[a] * self.g[a * r + b] + if a == b { 1.0 } else { 0.0 };
-            }
-        }
-        if !lu_solve(&mut self.h, r, &mut self.piv, &mut self.rhs_r) {
+        if !self.capacitance_solve(r) {
             return Err(NewmarkError::NotPositiveDefinite { time: t1, step });
         }
         // q1 = y - Z c (in place in y), column by column.
@@ -361,6 +463,7 @@ impl<'a> Fast<'a> {
 }
 
 /// Solves `h x = b` in place (LU with partial pivoting); false if singular.
+#[inline(always)]
 fn lu_solve(h: &mut [f64], r: usize, piv: &mut [usize], b: &mut [f64]) -> bool {
     for k in 0..r {
         let mut p = k;

@@ -446,22 +446,17 @@ impl Spec {
                 }
                 let mut out = Vec::new();
                 for (i, m) in ms.iter().enumerate() {
-                    let kind =
-                        match m.as_str() {
-                            "phenomenological" => ModelKind::Phenomenological,
-                            "lumped" => return Err(ctx.err(
+                    let kind = match m.as_str() {
+                        "phenomenological" => ModelKind::Phenomenological,
+                        "lumped" => ModelKind::Lumped,
+                        _ => {
+                            return Err(ctx.err(
                                 format!("models[{i}]"),
                                 Some(format!("\"{m}\"")),
-                                "the lumped-parameter model is not available in this version yet",
-                            )),
-                            _ => {
-                                return Err(ctx.err(
-                                    format!("models[{i}]"),
-                                    Some(format!("\"{m}\"")),
-                                    "unknown model; models: phenomenological, lumped",
-                                ))
-                            }
-                        };
+                                "unknown model; models: phenomenological, lumped",
+                            ))
+                        }
+                    };
                     if out.contains(&kind) {
                         return Err(ctx.err(
                             format!("models[{i}]"),
