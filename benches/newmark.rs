@@ -12,6 +12,7 @@ fn bench(c: &mut Criterion) {
     let d = load(&Source::Preset("feki2017-case1".into()), &[]).unwrap();
     let asm = Assembly::new(&d);
     let damping = rayleigh(&asm, &asm.k_mean(), 9.0, 1.8e-5);
+    let rayleigh_coefficients = (9.0, 1.8e-5);
     let dt = 1.263e-4;
     let q0 = static_solution(&asm, 0.0, rigid_mode(&asm).as_deref()).unwrap();
     let n = asm.n;
@@ -21,7 +22,7 @@ fn bench(c: &mut Criterion) {
         v: vec![0.0; n],
         a: vec![0.0; n],
     };
-    let mut fast = Fast::new(&asm, damping.clone(), dt).unwrap();
+    let mut fast = Fast::new(&asm, rayleigh_coefficients, dt).unwrap();
     let mut s = start.clone();
     c.bench_function("newmark/case1-72dof/fast-step", |b| {
         b.iter(|| {

@@ -143,6 +143,7 @@ fn sdof(m: f64, k: f64) -> Assembly {
         mass: vec![m],
         k_static: vec![k],
         contacts: vec![],
+        twists: vec![],
         force: vec![0.0],
     }
 }
@@ -152,7 +153,7 @@ fn sdof_error(dt: f64) -> f64 {
     let w = (k / m).sqrt();
     let c = 2.0 * zeta * w * m;
     let asm = sdof(m, k);
-    let mut nm = Fast::new(&asm, vec![c], dt).unwrap();
+    let mut nm = Fast::new(&asm, (c / m, 0.0), dt).unwrap();
     let x0 = 1e-3;
     let mut s = State {
         t: 0.0,
@@ -208,8 +209,7 @@ fn newmark_settles_on_the_static_solution() {
         let r: f64 = (0..n).map(|j| k[i * n + j] * qs[j]).sum::<f64>() - asm.force[i];
         assert!(r.abs() < 1e-6 * fmax, "residual {r}");
     }
-    let c = rayleigh(&asm, &asm.k_mean(), 20.0, 1e-4);
-    let mut nm = Fast::new(&asm, c, 2e-4).unwrap();
+    let mut nm = Fast::new(&asm, (20.0, 1e-4), 2e-4).unwrap();
     let mut s = State {
         t: 0.0,
         q: vec![0.0; n],
@@ -246,7 +246,7 @@ fn fast_newmark_equals_the_plain_one() {
             a: vec![0.0; n],
         };
         let (mut a, mut b) = (start.clone(), start);
-        let mut fast = Fast::new(&asm, c.clone(), 1.26e-4).unwrap();
+        let mut fast = Fast::new(&asm, (9.0, 1.8e-5), 1.26e-4).unwrap();
         let mut plain = Plain::new(&asm, c, 1.26e-4);
         let mut worst = 0.0_f64;
         for _ in 0..1500 {
@@ -331,7 +331,7 @@ fn parker_mesh_phasing_rule_on_the_dynamic_response() {
         );
         let s = &d.stages[0];
         let asm = Assembly::new(&d);
-        let c = rayleigh(&asm, &asm.k_mean(), 15.0, 2e-5);
+        let c = (15.0, 2e-5);
         // Steps per mesh period divisible by N: the planet-to-planet mesh delay (a multiple of
         // Tp / N) is a whole number of steps, so the discrete system keeps the symmetry.
         let per = 60usize;
@@ -406,7 +406,7 @@ fn parker_mesh_phasing_rule_on_the_dynamic_response() {
 fn a_diverging_integration_reports_time_and_step() {
     let mut asm = sdof(1.0, 100.0);
     asm.force = vec![f64::NAN];
-    let mut nm = Fast::new(&asm, vec![0.1], 1e-3).unwrap();
+    let mut nm = Fast::new(&asm, (0.1, 0.0), 1e-3).unwrap();
     let mut s = State {
         t: 0.0,
         q: vec![0.0],
@@ -416,7 +416,7 @@ fn a_diverging_integration_reports_time_and_step() {
     for _ in 0..3 {
         let _ = nm.step(&mut s);
     }
-    let e = Fast::new(&asm, vec![0.1], 1e-3)
+    let e = Fast::new(&asm, (0.1, 0.0), 1e-3)
         .unwrap()
         .step(&mut State {
             t: 0.5,

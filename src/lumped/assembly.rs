@@ -21,7 +21,12 @@
 //! `z = +-b/4` of the face width `b`, each carrying half the mesh stiffness (the two-point
 //! reduction of the contact line spread over the face). A single point on the line of centres
 //! at mid-face would leave each planet's tilt about its own radial axis uncoupled and create
-//! false degenerate modes. Only ratios of lengths enter (`rho` units): `|P - O| / R_b =
+//! false degenerate modes. With `w+-` the two points' vectors,
+//! `(k/2)(w+ w+^T + w- w-^T) = k (w w^T + t t^T)`, `w = (w+ + w-)/2` (the mean contact),
+//! `t = (w+ - w-)/2` (the face twist). The time-varying stiffness `k(t)` acts on `w`; the
+//! face-twist term keeps the mean stiffness (the contact-length variation is taken to change the
+//! mesh's normal stiffness, not its twist stiffness), so each mesh is one rank-one varying term
+//! and the mean stiffness is exactly that of the two-point contact. Only ratios of lengths enter (`rho` units): `|P - O| / R_b =
 //! 1 / cos(alpha)` at the pitch point, and `b / R_b = 2 (b / m_n) cos(beta) / (Z cos(alpha))`
 //! with `b / m_n = pi eps_beta / sin(beta)` from the overlap ratio (10 for spur gears).
 //!
@@ -135,10 +140,12 @@ pub struct Assembly {
     pub bodies: Vec<BodyIndex>,
     /// Diagonal of `M`.
     pub mass: Vec<f64>,
-    /// Time-invariant stiffness (bearings, coupling), dense row-major.
+    /// Bearing and coupling stiffness, dense row-major (the mesh terms are kept apart).
     pub k_static: Vec<f64>,
-    /// Mesh contact points.
+    /// Mesh contacts whose stiffness varies (`k(t) w w^T`).
     pub contacts: Vec<Contact>,
+    /// Constant rank-one mesh terms (face twist, `k_mean t t^T`).
+    pub twists: Vec<Contact>,
     /// External load.
     pub force: Vec<f64>,
 }
@@ -201,6 +208,7 @@ impl Assembly {
         let mut mass = vec![0.0; n];
         let mut k = vec![0.0; n * n];
         let mut contacts = Vec::new();
+        let mut twists = Vec::new();
         for (si, s) in d.stages.iter().enumerate() {
             let bodies_of_stage = [
                 (BodyKind::Carrier, s.carrier),
@@ -299,35 +307,60 @@ impl Assembly {
                         MeshKind::Sun => scale(er, -arm),
                         MeshKind::Ring => scale(er, arm),
                     };
-                    for side in [-1.0, 1.0] {
-                        let za_off = side * half_face(za);
-                        let zp_off = side * half_face(s.planet_teeth);
-                        let mom_a = cross(add(ra, [0.0, 0.0, za_off]), nrm);
-                        let mom_p = cross(add(rp, [0.0, 0.0, zp_off]), nrm);
-                        let mut dofs = [0usize; 12];
+                    let side_vector = |side: f64| {
+                        let mom_a = cross(add(ra, [0.0, 0.0, side * half_face(za)]), nrm);
+                        let mom_p =
+                            cross(add(rp, [0.0, 0.0, side * half_face(s.planet_teeth)]), nrm);
                         let mut w = [0.0; 12];
                         for i in 0..3 {
-                            dofs[i] = oa + i;
                             w[i] = nrm[i];
-                            dofs[3 + i] = oa + 3 + i;
                             w[3 + i] = mom_a[i];
-                            dofs[6 + i] = op + i;
                             w[6 + i] = -nrm[i];
-                            dofs[9 + i] = op + 3 + i;
                             w[9 + i] = -mom_p[i];
                         }
-                        contacts.push(Contact {
-                            stage: si,
-                            planet: p,
-                            kind,
-                            dofs,
-                            w,
-                            k_mean: 0.5 * k_mean,
-                            lag,
-                            mesh_hz: s.mesh_hz,
-                            waveform: mesh,
-                        });
+                        w
+                    };
+                    let (wp, wm) = (side_vector(1.0), side_vector(-1.0));
+                    let mut dofs = [0usize; 12];
+                    for i in 0..3 {
+                        dofs[i] = oa + i;
+                        dofs[3 + i] = oa + 3 + i;
+                        dofs[6 + i] = op + i;
+                        dofs[9 + i] = op + 3 + i;
                     }
+                    let mut w = [0.0; 12];
+                    let mut twist = [0.0; 12];
+                    for i in 0..12 {
+                        w[i] = 0.5 * (wp[i] + wm[i]);
+                        twist[i] = 0.5 * (wp[i] - wm[i]);
+                    }
+                    // (k/2)(w+ w+^T + w- w-^T) = k (w w^T + t t^T): the face-twist term t keeps
+                    // the mean stiffness, the mean-contact term w carries k(t).
+                    twists.push(Contact {
+                        stage: si,
+                        planet: p,
+                        kind,
+                        dofs,
+                        w: twist,
+                        k_mean,
+                        lag,
+                        mesh_hz: s.mesh_hz,
+                        waveform: HelicalMesh {
+                            profile: 1.0,
+                            overlap: 1.0,
+                        },
+                    });
+                    contacts.push(Contact {
+                        stage: si,
+                        planet: p,
+                        kind,
+                        dofs,
+                        w,
+                        k_mean,
+                        lag,
+                        mesh_hz: s.mesh_hz,
+                        waveform: mesh,
+                    });
                 }
             }
         }
@@ -351,6 +384,7 @@ impl Assembly {
             mass,
             k_static: k,
             contacts,
+            twists,
             force: vec![0.0; n],
         };
         a.force = a.balanced_load(d);
@@ -360,7 +394,7 @@ impl Assembly {
     /// The mean stiffness `K_s + sum k_mean w w^T`, dense row-major.
     pub fn k_mean(&self) -> Vec<f64> {
         let mut k = self.k_static.clone();
-        for c in &self.contacts {
+        for c in self.contacts.iter().chain(&self.twists) {
             c.add_to(c.k_mean, &mut k, self.n);
         }
         k
@@ -369,6 +403,9 @@ impl Assembly {
     /// The stiffness at time `t`.
     pub fn k_at(&self, t: f64) -> Vec<f64> {
         let mut k = self.k_static.clone();
+        for c in &self.twists {
+            c.add_to(c.k_mean, &mut k, self.n);
+        }
         for c in &self.contacts {
             c.add_to(c.stiffness(t), &mut k, self.n);
         }

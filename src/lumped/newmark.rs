@@ -113,6 +113,60 @@ impl Csr {
     }
 }
 
+/// Rayleigh damping kept as its parts, `C w = alpha M w + beta (K_b w + sum_m k_m (w_m . w) w_m)`
+/// with the bearing stiffness `K_b` sparse and the mesh terms rank one: far fewer operations
+/// than a dense or even a compressed `C`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Damping {
+    alpha: f64,
+    beta: f64,
+    bearings: Csr,
+}
+
+impl Damping {
+    /// `C = alpha M + beta K_mean` of an assembly.
+    pub fn rayleigh(asm: &Assembly, alpha: f64, beta: f64) -> Self {
+        Damping {
+            alpha,
+            beta,
+            bearings: Csr::from_dense(&asm.k_static, asm.n),
+        }
+    }
+
+    /// `out += C w`.
+    #[inline(always)]
+    fn apply_add(&self, asm: &Assembly, w: &[f64], out: &mut [f64]) {
+        for i in 0..asm.n {
+            out[i] += self.alpha * asm.mass[i] * w[i] + self.beta * self.bearings.row_dot(i, w);
+        }
+        for c in asm.contacts.iter().chain(&asm.twists) {
+            let d = self.beta * c.k_mean * c.deflection(w);
+            for (&i, &x) in c.dofs.iter().zip(&c.w) {
+                out[i] += d * x;
+            }
+        }
+    }
+}
+
+/// The common right-hand side `F + M (a0 q + a2 v + a) + C (a1 q + v)`.
+#[inline(always)]
+fn rhs_structured(
+    asm: &Assembly,
+    c: &Damping,
+    dt: f64,
+    s: &State,
+    scratch: &mut [f64],
+    out: &mut [f64],
+) {
+    let n = asm.n;
+    let (a0, a1, a2) = (4.0 / (dt * dt), 2.0 / dt, 4.0 / dt);
+    for i in 0..n {
+        scratch[i] = a1 * s.q[i] + s.v[i];
+        out[i] = asm.force[i] + asm.mass[i] * (a0 * s.q[i] + a2 * s.v[i] + s.a[i]);
+    }
+    c.apply_add(asm, scratch, out);
+}
+
 /// The common right-hand side `F + M (a0 q + a2 v + a) + C (a1 q + v)`.
 #[inline(always)]
 fn rhs(asm: &Assembly, c: &Csr, dt: f64, s: &State, scratch: &mut [f64], out: &mut [f64]) {
@@ -209,7 +263,7 @@ impl<'a> Plain<'a> {
 #[derive(Debug, Clone)]
 pub struct Fast<'a> {
     asm: &'a Assembly,
-    c: Csr,
+    c: Damping,
     dt: f64,
     /// Statistics.
     pub stats: Stats,
@@ -228,8 +282,6 @@ pub struct Fast<'a> {
     rhs_r: Vec<f64>,
     dk: Vec<f64>,
     k_now: Vec<f64>,
-    /// Contact `m` shares the mesh (and stiffness) of contact `m - 1`.
-    twin: Vec<bool>,
     c_prev: Vec<f64>,
     c_iter: Vec<f64>,
     piv: Vec<usize>,
@@ -263,8 +315,9 @@ fn solve_upper_t(l: &[f64], n: usize, b: &mut [f64]) {
 }
 
 impl<'a> Fast<'a> {
-    /// An integrator with damping `c` and step `dt`; factorises `K0`.
-    pub fn new(asm: &'a Assembly, c: Vec<f64>, dt: f64) -> Result<Self, NewmarkError> {
+    /// An integrator with Rayleigh damping `(alpha, beta)` and step `dt`; factorises `K0`.
+    pub fn new(asm: &'a Assembly, damping: (f64, f64), dt: f64) -> Result<Self, NewmarkError> {
+        let c = rayleigh(asm, &asm.k_mean(), damping.0, damping.1);
         let n = asm.n;
         let r = asm.contacts.len();
         let mut k0 = asm.k_mean();
@@ -309,7 +362,7 @@ impl<'a> Fast<'a> {
         }
         Ok(Fast {
             asm,
-            c: Csr::from_dense(&c, n),
+            c: Damping::rayleigh(asm, damping.0, damping.1),
             dt,
             stats: Stats {
                 factorizations: 1,
@@ -326,18 +379,7 @@ impl<'a> Fast<'a> {
             rhs_r: vec![0.0; r],
             dk: vec![0.0; r],
             k_now: asm.contacts.iter().map(|c| c.stiffness(0.0)).collect(),
-            twin: (0..r)
-                .map(|m| {
-                    m > 0 && {
-                        let (a, b) = (&asm.contacts[m - 1], &asm.contacts[m]);
-                        a.stage == b.stage
-                            && a.planet == b.planet
-                            && a.kind == b.kind
-                            && a.k_mean == b.k_mean
-                            && a.lag == b.lag
-                    }
-                })
-                .collect(),
+
             c_prev: vec![0.0; r],
             c_iter: vec![0.0; r],
             #[cfg(target_arch = "x86_64")]
@@ -429,18 +471,13 @@ impl<'a> Fast<'a> {
         let r = self.asm.contacts.len();
         let t1 = s.t + dt;
         let step = self.stats.steps + 1;
-        rhs(self.asm, &self.c, dt, s, &mut self.scratch, &mut self.b);
+        rhs_structured(self.asm, &self.c, dt, s, &mut self.scratch, &mut self.b);
         self.y.copy_from_slice(&self.b);
         solve_lower(&self.lt, n, &mut self.y);
         solve_upper_t(&self.l, n, &mut self.y);
-        // Capacitance system (I + D G) c = D W^T y. The two contact points of a mesh share
-        // its stiffness: evaluate the waveform once per mesh.
+        // Capacitance system (I + D G) c = D W^T y.
         for (m, cont) in self.asm.contacts.iter().enumerate() {
-            self.k_now[m] = if self.twin[m] {
-                self.k_now[m - 1]
-            } else {
-                cont.stiffness(t1)
-            };
+            self.k_now[m] = cont.stiffness(t1);
             self.dk[m] = self.k_now[m] - cont.k_mean;
             self.rhs_r[m] = self.dk[m] * cont.deflection(&self.y);
         }

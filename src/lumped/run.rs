@@ -25,7 +25,7 @@
 
 use super::assembly::{Assembly, MeshKind};
 use super::modes::{modes, rigid_mode, Family};
-use super::newmark::{rayleigh, static_solution, Fast, NewmarkError, State};
+use super::newmark::{static_solution, Fast, NewmarkError, State};
 use crate::gearbox::Design;
 use crate::phenomenological::{FrequencyGrid, HannWindow, Model};
 use crate::spectrum::{Line, OutputRange};
@@ -136,8 +136,6 @@ pub fn plan(d: &Design, asm: &Assembly, range: &OutputRange) -> Result<Plan, Lum
 pub fn run(d: &Design, range: &OutputRange) -> Result<Outcome, LumpedError> {
     let asm = Assembly::new(d);
     let p = plan(d, &asm, range)?;
-    let k_mean = asm.k_mean();
-    let c = rayleigh(&asm, &k_mean, p.rayleigh.0, p.rayleigh.1);
     let phi = rigid_mode(&asm);
     let q0 = static_solution(&asm, 0.0, phi.as_deref()).ok_or(LumpedError::Singular)?;
     // Static ring forces per (stage, planet), subtracted from the record.
@@ -151,7 +149,7 @@ pub fn run(d: &Design, range: &OutputRange) -> Result<Outcome, LumpedError> {
         v: vec![0.0; n],
         a: vec![0.0; n],
     };
-    let mut nm = Fast::new(&asm, c, p.dt)?;
+    let mut nm = Fast::new(&asm, p.rayleigh, p.dt)?;
     for _ in 0..p.transient_steps {
         nm.step(&mut state)?;
     }
