@@ -24,7 +24,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::assembly::{Assembly, MeshKind};
-use super::modes::{modes, rigid_mode, Family};
+use super::modes::{modes, Family, Mode};
 use super::newmark::{static_solution, Fast, NewmarkError, State};
 use crate::gearbox::Design;
 use crate::phenomenological::{FrequencyGrid, HannWindow, Model};
@@ -87,9 +87,9 @@ pub struct Outcome {
     pub plan: Plan,
 }
 
-/// Chooses the step, record and damping of a design.
-pub fn plan(d: &Design, asm: &Assembly, range: &OutputRange) -> Result<Plan, LumpedError> {
-    let first = modes(asm)
+/// Chooses the step, record and damping of a design whose modes are `ms`.
+pub fn plan(d: &Design, ms: &[Mode], range: &OutputRange) -> Result<Plan, LumpedError> {
+    let first = ms
         .iter()
         .find(|m| m.family != Family::Rigid && m.frequency_hz > 0.0)
         .map_or(1.0, |m| m.frequency_hz);
@@ -135,12 +135,20 @@ pub fn plan(d: &Design, asm: &Assembly, range: &OutputRange) -> Result<Plan, Lum
 /// Runs the lumped-parameter model of a design and returns its lines.
 pub fn run(d: &Design, range: &OutputRange) -> Result<Outcome, LumpedError> {
     let asm = Assembly::new(d);
-    let p = plan(d, &asm, range)?;
-    let phi = rigid_mode(&asm);
-    let q0 = static_solution(&asm, 0.0, phi.as_deref()).ok_or(LumpedError::Singular)?;
+    let ms = modes(&asm);
+    let p = plan(d, &ms, range)?;
+    let phi = ms
+        .iter()
+        .find(|m| m.family == Family::Rigid)
+        .map(|m| m.shape.as_slice());
+    let q0 = static_solution(&asm, 0.0, phi).ok_or(LumpedError::Singular)?;
     // Static ring forces per (stage, planet), subtracted from the record.
     let ring: Vec<usize> = (0..asm.contacts.len())
         .filter(|&m| asm.contacts[m].kind == MeshKind::Ring)
+        .collect();
+    let static_force: Vec<f64> = ring
+        .iter()
+        .map(|&m| asm.contacts[m].k_mean * asm.contacts[m].deflection(&q0))
         .collect();
     let n = asm.n;
     let mut state = State {
@@ -162,12 +170,6 @@ pub fn run(d: &Design, range: &OutputRange) -> Result<Outcome, LumpedError> {
             rho: s.window_factor / s.planets() as f64,
         })
         .collect();
-    let static_force: Vec<f64> = {
-        let qs = static_solution(&asm, 0.0, phi.as_deref()).ok_or(LumpedError::Singular)?;
-        ring.iter()
-            .map(|&m| asm.contacts[m].k_mean * asm.contacts[m].deflection(&qs))
-            .collect()
-    };
     let mut x = vec![Complex64::new(0.0, 0.0); p.record_steps as usize];
     for sample in x.iter_mut() {
         nm.step(&mut state)?;
