@@ -3,6 +3,7 @@
 //! `spec.toml -> Spec -> Plan (job index -> parameters) -> executor (rayon pool) -> chunks of
 //! rows -> one writer thread -> Parquet dataset` ([`crate::store`]).
 
+pub mod axis;
 pub mod executor;
 pub mod job;
 pub mod plan;

@@ -39,7 +39,9 @@
 //! a `range` axis without `steps` is continuous (uniform, or log-uniform with
 //! `scale = "log"`; integer parameters uniform over the integers of `[from, to]`).
 
-use crate::gearbox::{self, check_value, overrides, Source};
+use super::axis::{check_axis, RawAxis};
+pub use super::axis::{Axis, Levels, ParamKind};
+use crate::gearbox::{self, overrides, Source};
 use crate::spectrum::OutputRange;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -101,124 +103,6 @@ impl ModelKind {
         match self {
             ModelKind::Phenomenological => "phenomenological",
             ModelKind::Lumped => "lumped",
-        }
-    }
-}
-
-/// The value type of a parameter.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum ParamKind {
-    /// An integer (`int64` column).
-    Integer,
-    /// A float (`float64` column).
-    Float,
-    /// A string (dictionary column).
-    String,
-    /// A list of floats (`list<float64>` column).
-    FloatList,
-}
-
-/// The levels of an axis.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Levels {
-    /// Explicit values, already of the parameter's type.
-    Values(Vec<Value>),
-    /// A numeric range.
-    Range {
-        /// First value.
-        from: f64,
-        /// Last value (inclusive).
-        to: f64,
-        /// Number of values (absent: continuous, sampled designs only).
-        steps: Option<u64>,
-        /// Geometric spacing.
-        log: bool,
-    },
-}
-
-/// One axis of a sweep.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct Axis {
-    /// Parameter path.
-    pub param: String,
-    /// The parameter's type.
-    pub kind: ParamKind,
-    /// Its levels.
-    pub levels: Levels,
-}
-
-impl Axis {
-    /// Number of discrete levels (`None` for a continuous range).
-    pub fn len(&self) -> Option<u64> {
-        match &self.levels {
-            Levels::Values(v) => Some(v.len() as u64),
-            Levels::Range { steps, .. } => *steps,
-        }
-    }
-
-    /// Whether the axis has no level (never true for a checked spec).
-    pub fn is_empty(&self) -> bool {
-        self.len() == Some(0)
-    }
-
-    /// Column name of the parameter (`.` replaced by `_`).
-    pub fn column(&self) -> String {
-        self.param.replace('.', "_")
-    }
-
-    fn number(&self, x: f64) -> Value {
-        match self.kind {
-            ParamKind::Integer => Value::Integer(x.round() as i64),
-            _ => Value::Float(x),
-        }
-    }
-
-    /// Level `j` of a discrete axis.
-    pub fn level(&self, j: u64) -> Value {
-        match &self.levels {
-            Levels::Values(v) => v[j as usize].clone(),
-            Levels::Range {
-                from,
-                to,
-                steps,
-                log,
-            } => {
-                let steps = steps.unwrap_or(1);
-                let t = if steps <= 1 {
-                    0.0
-                } else {
-                    j as f64 / (steps - 1) as f64
-                };
-                let x = if j + 1 == steps {
-                    *to
-                } else if *log {
-                    from * (to / from).powf(t)
-                } else {
-                    from + (to - from) * t
-                };
-                self.number(if steps <= 1 { *from } else { x })
-            }
-        }
-    }
-
-    /// The value at unit-cube coordinate `u` in `[0, 1)` (sampled designs).
-    pub fn sample(&self, u: f64) -> Value {
-        match (&self.levels, self.len()) {
-            (_, Some(n)) => self.level(((u * n as f64) as u64).min(n - 1)),
-            (Levels::Range { from, to, log, .. }, None) => {
-                if self.kind == ParamKind::Integer {
-                    let (lo, hi) = (from.ceil(), to.floor());
-                    let x = (lo + (u * (hi - lo + 1.0)).floor()).min(hi);
-                    Value::Integer(x as i64)
-                } else if *log {
-                    Value::Float(from * (to / from).powf(u))
-                } else {
-                    Value::Float(from + (to - from) * u)
-                }
-            }
-            (Levels::Values(_), None) => unreachable!("values axes are discrete"),
         }
     }
 }
@@ -289,27 +173,6 @@ struct RawSpec {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RawAxis {
-    param: String,
-    #[serde(default)]
-    values: Option<Vec<Value>>,
-    #[serde(default)]
-    range: Option<RawRange>,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RawRange {
-    from: f64,
-    to: f64,
-    #[serde(default)]
-    steps: Option<i64>,
-    #[serde(default)]
-    scale: Option<String>,
-}
-
-#[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 struct RawOutput {
     harmonics: i64,
@@ -338,12 +201,12 @@ impl Default for RawOutput {
 /// Most jobs a plan may have.
 pub const MAX_JOBS: u64 = 1 << 40;
 
-struct Ctx<'a> {
-    file: &'a str,
+pub(super) struct Ctx<'a> {
+    pub(super) file: &'a str,
 }
 
 impl Ctx<'_> {
-    fn err(
+    pub(super) fn err(
         &self,
         field: impl Into<String>,
         value: Option<String>,
@@ -355,48 +218,6 @@ impl Ctx<'_> {
             value,
             message: message.into(),
         }
-    }
-}
-
-/// The kind of every parameter path.
-fn param_kind(path: &str) -> Option<ParamKind> {
-    overrides::parameter_paths()
-        .iter()
-        .find(|(p, _)| p == path)
-        .map(|(_, v)| match v {
-            Value::Integer(_) => ParamKind::Integer,
-            Value::Float(_) => ParamKind::Float,
-            Value::Array(_) => ParamKind::FloatList,
-            _ => ParamKind::String,
-        })
-}
-
-/// Converts a value to the parameter's type (integers are accepted for floats).
-fn normalise(kind: ParamKind, v: &Value) -> Option<Value> {
-    match (kind, v) {
-        (ParamKind::Integer, Value::Integer(_)) => Some(v.clone()),
-        (ParamKind::Float, Value::Integer(i)) => Some(Value::Float(*i as f64)),
-        (ParamKind::Float, Value::Float(_)) => Some(v.clone()),
-        (ParamKind::String, Value::String(_)) => Some(v.clone()),
-        (ParamKind::FloatList, Value::Array(a)) => a
-            .iter()
-            .map(|x| match x {
-                Value::Integer(i) => Some(Value::Float(*i as f64)),
-                Value::Float(_) => Some(x.clone()),
-                _ => None,
-            })
-            .collect::<Option<Vec<_>>>()
-            .map(Value::Array),
-        _ => None,
-    }
-}
-
-fn kind_name(k: ParamKind) -> &'static str {
-    match k {
-        ParamKind::Integer => "an integer",
-        ParamKind::Float => "a number",
-        ParamKind::String => "a string",
-        ParamKind::FloatList => "a list of numbers",
     }
 }
 
@@ -722,156 +543,4 @@ fn base_tree(
         )
     })?;
     Ok(tree)
-}
-
-fn check_axis(ctx: &Ctx<'_>, i: usize, a: RawAxis, design: DesignKind) -> Result<Axis, SpecError> {
-    let f = |name: &str| format!("axis[{i}].{name}");
-    overrides::check_path(&a.param)
-        .map_err(|m| ctx.err(f("param"), Some(format!("\"{}\"", a.param)), m))?;
-    let kind = param_kind(&a.param).expect("checked path has a kind");
-    let levels = match (a.values, a.range) {
-        (Some(_), Some(_)) | (None, None) => {
-            return Err(ctx.err(
-                format!("axis[{i}]"),
-                None,
-                format!("give either values or range for {}", a.param),
-            ))
-        }
-        (Some(values), None) => {
-            if values.is_empty() {
-                return Err(ctx.err(f("values"), Some("[]".into()), "needs at least one value"));
-            }
-            let mut out = Vec::with_capacity(values.len());
-            for (j, v) in values.iter().enumerate() {
-                let field = format!("axis[{i}].values[{j}]");
-                let nv = normalise(kind, v).ok_or_else(|| {
-                    ctx.err(
-                        &field,
-                        Some(v.to_string()),
-                        format!("{} takes {}", a.param, kind_name(kind)),
-                    )
-                })?;
-                check_value(&a.param, &nv).map_err(|e| {
-                    ctx.err(
-                        &field,
-                        Some(e.value.clone()),
-                        format!("{}: {}", a.param, e.reason),
-                    )
-                })?;
-                out.push(nv);
-            }
-            Levels::Values(out)
-        }
-        (None, Some(r)) => {
-            if !matches!(kind, ParamKind::Integer | ParamKind::Float) {
-                return Err(ctx.err(
-                    f("range"),
-                    None,
-                    format!("{} takes {}: use values", a.param, kind_name(kind)),
-                ));
-            }
-            if !(r.from.is_finite() && r.to.is_finite()) || r.to < r.from {
-                return Err(ctx.err(
-                    f("range"),
-                    Some(format!("{{ from = {}, to = {} }}", r.from, r.to)),
-                    "from and to must be finite with from <= to",
-                ));
-            }
-            let log = match r.scale.as_deref() {
-                None | Some("linear") => false,
-                Some("log") => true,
-                Some(s) => {
-                    return Err(ctx.err(
-                        f("range.scale"),
-                        Some(format!("\"{s}\"")),
-                        "must be \"linear\" or \"log\"",
-                    ))
-                }
-            };
-            if log && r.from <= 0.0 {
-                return Err(ctx.err(
-                    f("range.from"),
-                    Some(r.from.to_string()),
-                    "scale = \"log\" needs from > 0",
-                ));
-            }
-            let steps = match r.steps {
-                Some(s) if !(1..=MAX_JOBS as i64).contains(&s) => {
-                    return Err(ctx.err(
-                        f("range.steps"),
-                        Some(s.to_string()),
-                        "must be a positive integer",
-                    ))
-                }
-                Some(s) => Some(s as u64),
-                None if design.sampled() => None,
-                None => {
-                    return Err(ctx.err(
-                        f("range.steps"),
-                        None,
-                        format!(
-                        "design \"{}\" needs steps (only sampled designs take continuous ranges)",
-                        design_name(design)
-                    ),
-                    ))
-                }
-            };
-            for (name, x) in [("from", r.from), ("to", r.to)] {
-                let v = if kind == ParamKind::Integer {
-                    Value::Integer(x.round() as i64)
-                } else {
-                    Value::Float(x)
-                };
-                check_value(&a.param, &v).map_err(|e| {
-                    ctx.err(
-                        f(&format!("range.{name}")),
-                        Some(x.to_string()),
-                        format!("{}: {}", a.param, e.reason),
-                    )
-                })?;
-            }
-            let axis = Axis {
-                param: a.param.clone(),
-                kind,
-                levels: Levels::Range {
-                    from: r.from,
-                    to: r.to,
-                    steps,
-                    log,
-                },
-            };
-            if kind == ParamKind::Integer {
-                if let Some(n) = steps {
-                    let limit = n.min(100_000);
-                    for j in 0..limit {
-                        let t = if n <= 1 {
-                            0.0
-                        } else {
-                            j as f64 / (n - 1) as f64
-                        };
-                        let x = if log {
-                            r.from * (r.to / r.from).powf(t)
-                        } else {
-                            r.from + (r.to - r.from) * t
-                        };
-                        if (x - x.round()).abs() > 1e-9 * x.abs().max(1.0) {
-                            return Err(ctx.err(f("range"), Some(format!("{{ from = {}, to = {}, steps = {n} }}", r.from, r.to)), format!("{} takes integers, but step {j} is {x}; choose steps that land on integers, or use values", a.param)));
-                        }
-                    }
-                } else if r.from.ceil() > r.to.floor() {
-                    return Err(ctx.err(
-                        f("range"),
-                        None,
-                        format!("no integer lies in [{}, {}]", r.from, r.to),
-                    ));
-                }
-            }
-            return Ok(axis);
-        }
-    };
-    Ok(Axis {
-        param: a.param,
-        kind,
-        levels,
-    })
 }
