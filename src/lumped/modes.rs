@@ -140,22 +140,10 @@ pub fn modes(a: &Assembly) -> Vec<Mode> {
 
 /// The drivetrain's rigid-body mode (mass-normalised), if the supports leave one.
 pub fn rigid_mode(a: &Assembly) -> Option<Vec<f64>> {
-    let eig = SymmetricEigen::new(symmetric(a, &a.k_mean()));
-    let lmax = eig
-        .eigenvalues
-        .iter()
-        .cloned()
-        .fold(0.0, f64::max)
-        .max(1e-300);
-    let (c, lam) = eig
-        .eigenvalues
-        .iter()
-        .enumerate()
-        .min_by(|x, y| x.1.abs().total_cmp(&y.1.abs()))?;
-    (lam.abs() <= 1e-10 * lmax).then(|| {
-        let v = eig.eigenvectors.column(c);
-        (0..a.n).map(|i| v[i] / a.mass[i].sqrt()).collect()
-    })
+    modes(a)
+        .into_iter()
+        .find(|m| m.family == Family::Rigid)
+        .map(|m| m.shape)
 }
 
 /// Groups sorted frequencies into distinct values with multiplicities (relative tolerance).
