@@ -7,8 +7,28 @@
 //!
 //! A: equal and in phase; B: equal, out of phase; C: unequal, in phase; D: unequal, out of phase.
 
-use crate::gearbox::Tolerances;
+use serde::{Deserialize, Serialize};
 use std::fmt;
+
+/// Tolerances of the A/B/C/D classification and of the assembly check.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Tolerances {
+    /// Largest deviation from equal spacing still called equal, degrees.
+    pub spacing_tol_deg: f64,
+    /// Largest distance of `gamma = Zr psi / 2 pi` (or of the assembly number) from an integer
+    /// still called an integer, in tooth pitches.
+    pub phase_tol: f64,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Tolerances {
+            spacing_tol_deg: 1e-6,
+            phase_tol: 1e-6,
+        }
+    }
+}
 
 /// The group of a planetary set.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]

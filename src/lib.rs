@@ -33,6 +33,7 @@ pub mod gearbox;
 pub mod group;
 pub mod lumped;
 pub mod mesh;
+pub mod param;
 pub mod phenomenological;
 pub mod plot;
 pub mod spectrum;

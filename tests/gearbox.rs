@@ -292,12 +292,9 @@ fn invalid_values_name_the_field_and_the_value() {
     assert!(load_err("no-such-preset", &[]).contains("feki2017-case1"));
     let mut gb = gearbox("feki2017-case1");
     gb.stage2 = None;
-    let mut tree = match toml::Value::try_from(&gb).unwrap() {
-        toml::Value::Table(t) => t,
-        _ => unreachable!(),
-    };
-    let e =
-        gearbox::overrides::apply(&mut tree, &["stage2.planets=4".parse().unwrap()]).unwrap_err();
+    let e = gearbox::overrides::apply(&mut gb, &["stage2.planets=4".parse().unwrap()])
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("no stage 2"), "{e}");
 }
 
@@ -394,9 +391,9 @@ impl Rng {
 /// panic, and every accepted design yields finite spectra.
 #[test]
 fn no_input_panics_and_accepted_designs_give_finite_lines() {
-    let paths: Vec<String> = gearbox::overrides::parameter_paths()
+    let paths: Vec<String> = gearbox::registry::all()
         .iter()
-        .map(|(p, _)| p.clone())
+        .map(|p| p.path().to_string())
         .collect();
     let values = [
         "0",

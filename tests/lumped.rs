@@ -15,20 +15,13 @@ fn design(preset: &str, single: bool, sets: &[&str]) -> Design {
     if single {
         gb.stage2 = None;
     }
-    let mut tree = match toml::Value::try_from(&gb).unwrap() {
-        toml::Value::Table(t) => t,
-        _ => unreachable!(),
-    };
     let sets: Vec<Override> = sets
         .iter()
         .map(|s| s.parse().unwrap())
         .chain(["assembly=\"ignore\"".parse().unwrap()])
         .collect();
-    gearbox::overrides::apply(&mut tree, &sets).unwrap();
-    gearbox::from_tree(tree, "test")
-        .unwrap()
-        .validate()
-        .unwrap()
+    gearbox::overrides::apply(&mut gb, &sets).unwrap();
+    gb.validate().unwrap()
 }
 
 /// Family -> multiplicities of its distinct frequencies.

@@ -6,7 +6,7 @@ use arrow_array::{Array, RecordBatch};
 use gearsweep::gearbox::{self, Override, Source};
 use gearsweep::phenomenological::Model;
 use gearsweep::store::dataset::OpenMode;
-use gearsweep::sweep::job::{design, design_via_tree, JobContext};
+use gearsweep::sweep::job::{design, JobContext};
 use gearsweep::sweep::progress::ProgressMode;
 use gearsweep::sweep::{Plan, RunOptions, Shard, Spec};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
@@ -132,18 +132,18 @@ fn grid_plan_enumerates_the_cartesian_product_last_axis_fastest() {
     let plan = Plan::new(&s);
     assert_eq!(plan.len(), 4 * 2 * 4);
     let j = plan.job(0);
-    assert_eq!(j.values[0].as_integer(), Some(150));
-    let x1 = plan.job(1).values[2].as_float().unwrap();
+    assert_eq!(j.values[0].as_int(), Some(150));
+    let x1 = plan.job(1).values[2].as_f64().unwrap();
     assert!(
         (x1 - 1.0e8 * 4f64.powf(1.0 / 3.0)).abs() < 1e-3,
         "log spacing: {x1}"
     );
-    assert_eq!(plan.job(3).values[2].as_float(), Some(4.0e8));
+    assert_eq!(plan.job(3).values[2].as_f64(), Some(4.0e8));
     assert_eq!(
-        plan.job(4).values[1].as_array().unwrap()[1].as_float(),
+        plan.job(4).values[1].as_list().unwrap().get(1).copied(),
         Some(118.0)
     );
-    assert_eq!(plan.job(31).values[0].as_integer(), Some(153));
+    assert_eq!(plan.job(31).values[0].as_int(), Some(153));
     // Every combination exactly once.
     let mut seen = std::collections::HashSet::new();
     for id in 0..plan.len() {
@@ -168,7 +168,7 @@ fn sampled_designs_are_seeded_and_stratified() {
         assert_eq!(va, vb, "{design}: same spec, same jobs");
         assert_ne!(va, vc, "{design}: the seed matters");
         for v in &va {
-            let x = v[0].as_float().unwrap();
+            let x = v[0].as_f64().unwrap();
             assert!((5.0..10.0).contains(&x));
         }
         if design != "random" {
@@ -177,7 +177,7 @@ fn sampled_designs_are_seeded_and_stratified() {
                 let (lo, hi) = if axis == 0 { (5.0, 10.0) } else { (1e8, 2e8) };
                 let mut hits = [0; 64];
                 for v in &va {
-                    let x = v[axis].as_float().unwrap();
+                    let x = v[axis].as_f64().unwrap();
                     hits[((x - lo) / (hi - lo) * 64.0) as usize] += 1;
                 }
                 assert!(
@@ -189,8 +189,44 @@ fn sampled_designs_are_seeded_and_stratified() {
     }
 }
 
+/// Job `id`'s design built the way a gearbox file is read: the job's values written into the
+/// base gearbox's TOML tree, the planet-count rule applied by hand, then serde and validation.
+/// Independent of the registry's setters that [`design`] uses.
+fn design_via_file_format(
+    s: &Spec,
+    plan: &Plan,
+    id: u64,
+) -> Result<gearsweep::gearbox::Design, String> {
+    let job = plan.job(id);
+    let mut tree = gearbox::to_tree(&s.base_gearbox);
+    let paths: Vec<&str> = s.axes.iter().map(|a| a.param.as_str()).collect();
+    for (path, v) in paths.iter().zip(&job.values) {
+        let parts: Vec<&str> = path.split('.').collect();
+        let mut t = &mut tree;
+        for p in &parts[..parts.len() - 1] {
+            t = t.get_mut(*p).and_then(toml::Value::as_table_mut).unwrap();
+        }
+        t.insert(parts[parts.len() - 1].to_string(), v.to_toml());
+    }
+    for st in ["stage1", "stage2"] {
+        if paths.contains(&format!("{st}.planets").as_str()) {
+            let t = tree
+                .get_mut(st)
+                .and_then(toml::Value::as_table_mut)
+                .unwrap();
+            for list in ["spacing_deg", "load_share"] {
+                if !paths.contains(&format!("{st}.{list}").as_str()) {
+                    t.remove(list);
+                }
+            }
+        }
+    }
+    let gb = gearbox::from_tree(tree, "test").map_err(|e| e.to_string())?;
+    gb.validate().map_err(|e| e.to_string())
+}
+
 #[test]
-fn typed_job_overrides_match_the_toml_path() {
+fn job_designs_match_the_gearbox_file_format() {
     for text in [
         STUDY,
         &std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/nightly.toml"))
@@ -204,7 +240,11 @@ fn typed_job_overrides_match_the_toml_path() {
         let plan = Plan::new(&s);
         let ctx = JobContext::new(&s, &plan);
         for id in (0..plan.len()).step_by((plan.len() / 200).max(1) as usize) {
-            assert_eq!(design(&ctx, id), design_via_tree(&ctx, id), "job {id}");
+            assert_eq!(
+                design(&ctx, id),
+                design_via_file_format(&s, &plan, id),
+                "job {id}"
+            );
         }
     }
     // The planet-count rule: changing planets alone resets spacing and loads.
@@ -214,7 +254,7 @@ fn typed_job_overrides_match_the_toml_path() {
     let d = design(&ctx, 1).unwrap();
     assert_eq!(d.stages[0].spacing_deg.len(), 5);
     assert_eq!(d.stages[0].load_share, vec![1.0; 5]);
-    assert_eq!(design_via_tree(&ctx, 1).unwrap(), d);
+    assert_eq!(design_via_file_format(&s, &plan, 1).unwrap(), d);
 }
 
 #[test]

@@ -45,9 +45,24 @@ impl CliError {
 }
 
 impl From<crate::gearbox::GearboxError> for CliError {
+    /// The library's error with the flag named where the value came from `--set`. A missing
+    /// or unreadable gearbox file is bad input too (exit 2).
     fn from(e: crate::gearbox::GearboxError) -> Self {
-        // A missing or unreadable gearbox file is bad input too.
-        CliError::usage(e.to_string())
+        use crate::gearbox::{GearboxError, ParamError};
+        let message = match e {
+            GearboxError::Invalid {
+                origin,
+                error,
+                from_set: true,
+            } => format!("{origin} (--set): {error}"),
+            GearboxError::Override {
+                origin,
+                error: error @ (ParamError::NoStage { .. } | ParamError::WrongType { .. }),
+                from_set: true,
+            } => format!("{origin}: --set {error}"),
+            e => e.to_string(),
+        };
+        CliError::usage(message)
     }
 }
 

@@ -3,7 +3,8 @@
 //!
 //! A gearbox comes from a preset (`feki2017-case1`, `feki2017-case2`) or a TOML file whose
 //! keys are the parameter paths of engine.md; `--set PATH=VALUE` overrides apply on top
-//! ([`overrides`]). [`Gearbox::validate`] turns it into a [`Design`] with SI units and the
+//! ([`overrides`]). Every parameter path has one entry in [`registry`], from which `params`,
+//! validation, sweep axes, setters and column types are derived. [`Gearbox::validate`] turns it into a [`Design`] with SI units and the
 //! kinematics of physics.md section 1: `fc = fs Zs / (Zs + Zr)`, `fp = Zr fc`, `fs2 = fc1`.
 
 mod assembly;
@@ -11,7 +12,7 @@ mod design;
 mod model;
 pub mod overrides;
 mod presets;
-pub mod set;
+pub mod registry;
 mod validate;
 
 pub use design::{Design, Infeasible, MeshVibration, StageDesign};
@@ -21,6 +22,7 @@ pub use model::{
 };
 pub use overrides::Override;
 pub use presets::{preset, PRESET_NAMES};
+pub use registry::{Param, ParamError};
 pub use validate::{
     check_planets, check_spacing, check_teeth, check_value, fmt_value, InvalidField, MAX_PLANETS,
     MAX_STIFFNESS, MAX_TEETH,
@@ -71,12 +73,25 @@ pub enum GearboxError {
         message: String,
     },
     /// A field has a value that is not allowed.
-    #[error("{origin}: {error}")]
+    #[error("{origin}{}: {error}", if *from_set { " (override)" } else { "" })]
     Invalid {
-        /// File, preset or `--set`.
+        /// File or preset.
         origin: String,
         /// The field, value and reason.
         error: InvalidField,
+        /// Whether the value came from an override rather than from the source.
+        from_set: bool,
+    },
+    /// An override (or a key of a file that extends a preset) names no parameter, or has a
+    /// value of the wrong type.
+    #[error("{origin}: {error}")]
+    Override {
+        /// File or preset the override applies to.
+        origin: String,
+        /// What is wrong.
+        error: ParamError,
+        /// Whether it was an override given with the source (rather than a file's key).
+        from_set: bool,
     },
 }
 
@@ -88,14 +103,15 @@ pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
     (line, col)
 }
 
-/// Reads a gearbox TOML file into its tree (with `extends` resolved).
-pub fn read_tree(path: &Path) -> Result<Table, GearboxError> {
+/// Reads a gearbox TOML file: a whole gearbox, or `extends = "PRESET"` and the keys that
+/// change it (applied through the registry, with the planet-count rule).
+pub fn read_file(path: &Path) -> Result<Gearbox, GearboxError> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|source| GearboxError::Io {
         file: file.clone(),
         source,
     })?;
-    let tree: Table = text.parse().map_err(|e: toml::de::Error| {
+    let mut tree: Table = text.parse().map_err(|e: toml::de::Error| {
         let origin = match e.span() {
             Some(span) => {
                 let (l, c) = line_col(&text, span.start);
@@ -108,19 +124,37 @@ pub fn read_tree(path: &Path) -> Result<Table, GearboxError> {
             message: format!("invalid TOML: {}", e.message().trim()),
         }
     })?;
-    overrides::resolve_extends(tree).map_err(|message| GearboxError::Parse {
-        origin: file,
+    let Some(ext) = tree.remove("extends") else {
+        return from_tree(tree, &file);
+    };
+    let parse = |message: String| GearboxError::Parse {
+        origin: file.clone(),
         message,
-    })
+    };
+    let name = ext
+        .as_str()
+        .ok_or_else(|| parse(format!("extends = {ext}: must be a preset name (a string)")))?;
+    let mut gb = preset(name).ok_or_else(|| {
+        parse(format!(
+            "extends = \"{name}\": unknown preset; presets: {}",
+            PRESET_NAMES.join(", ")
+        ))
+    })?;
+    overrides::apply(&mut gb, &overrides::table_overrides(&tree)).map_err(|error| {
+        GearboxError::Override {
+            origin: file.clone(),
+            error,
+            from_set: false,
+        }
+    })?;
+    Ok(gb)
 }
 
-/// The tree of a source.
-pub fn source_tree(source: &Source) -> Result<Table, GearboxError> {
+/// The typed gearbox of a source (not validated).
+pub fn source_gearbox(source: &Source) -> Result<Gearbox, GearboxError> {
     match source {
-        Source::Preset(n) => {
-            overrides::preset_tree(n).ok_or_else(|| GearboxError::UnknownPreset(n.clone()))
-        }
-        Source::File(p) => read_tree(p),
+        Source::Preset(n) => preset(n).ok_or_else(|| GearboxError::UnknownPreset(n.clone())),
+        Source::File(p) => read_file(p),
     }
 }
 
@@ -141,22 +175,27 @@ pub fn from_tree(tree: Table, origin: &str) -> Result<Gearbox, GearboxError> {
     })
 }
 
+/// A gearbox as a TOML tree (what a gearbox file of it would hold).
+pub fn to_tree(gb: &Gearbox) -> Table {
+    match Value::try_from(gb) {
+        Ok(Value::Table(t)) => t,
+        _ => unreachable!("a gearbox serialises to a table"),
+    }
+}
+
 /// Loads a gearbox from a source with overrides, validated. Errors say whether the bad value
-/// came from the source or from `--set`.
+/// came from the source or from an override.
 pub fn load(source: &Source, sets: &[Override]) -> Result<Design, GearboxError> {
-    let mut tree = source_tree(source)?;
+    let mut gb = source_gearbox(source)?;
     let origin = source.describe();
-    overrides::apply(&mut tree, sets).map_err(|message| GearboxError::Parse {
+    overrides::apply(&mut gb, sets).map_err(|error| GearboxError::Override {
         origin: origin.clone(),
-        message,
+        error,
+        from_set: true,
     })?;
-    let gb = from_tree(tree, &origin)?;
     gb.validate().map_err(|error| GearboxError::Invalid {
-        origin: if sets.iter().any(|s| s.path == error.field) {
-            format!("{origin} (--set)")
-        } else {
-            origin
-        },
+        from_set: sets.iter().any(|s| s.path == error.field),
+        origin,
         error,
     })
 }

@@ -5,6 +5,7 @@
 //! rejected by [`crate::gearbox::validate`] with the field and value named, never by a type
 //! error deep in the model.
 
+pub use crate::group::Tolerances;
 use serde::{Deserialize, Serialize};
 
 /// What to do with a design that cannot be assembled or whose planets collide.
@@ -34,26 +35,6 @@ pub enum IntermodPairing {
     /// The stage-2 mesh vibration reaches every stage-1 planet alike (no per-planet delay),
     /// as a shaft-borne modulation would.
     Common,
-}
-
-/// Tolerances of the A/B/C/D classification and of the assembly check.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Tolerances {
-    /// Largest deviation from equal spacing still called equal, degrees.
-    pub spacing_tol_deg: f64,
-    /// Largest distance of `gamma = Zr psi / 2 pi` (or of the assembly number) from an integer
-    /// still called an integer, in tooth pitches.
-    pub phase_tol: f64,
-}
-
-impl Default for Tolerances {
-    fn default() -> Self {
-        Tolerances {
-            spacing_tol_deg: 1e-6,
-            phase_tol: 1e-6,
-        }
-    }
 }
 
 /// Settings of the phenomenological model that concern the whole gearbox.

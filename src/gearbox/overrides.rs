@@ -1,4 +1,5 @@
-//! Gearbox sources and `--set PATH=VALUE` overrides, applied on the TOML tree before typing.
+//! `--set PATH=VALUE` overrides and partial gearbox tables (`extends`, a spec's `[gearbox]`),
+//! applied to a typed [`Gearbox`] through the parameter registry ([`super::registry`]).
 //!
 //! Rules:
 //! - `PATH` is a parameter path (`stage1.ring_teeth`); `VALUE` is a TOML value
@@ -9,10 +10,15 @@
 //!   in the same set of overrides resets that list to its default (equal spacing, equal loads),
 //!   as engine.md asks.
 //! - A gearbox file may start from a preset with `extends = "feki2017-case1"`; its keys then
-//!   override the preset's, with the same planet-count rule.
+//!   override the preset's, with the same planet-count rule. A spec's `[gearbox]` table does
+//!   the same on the sweep's base.
+//!
+//! Everything goes through [`super::registry::apply`]: one setter per parameter and one copy of
+//! the planet-count rule, for `--set`, files, specs and sweep jobs alike.
 
 use super::model::Gearbox;
-use super::presets::preset;
+use super::registry::{self, Param, ParamError};
+use crate::param::ParamValue;
 use std::str::FromStr;
 use toml::{Table, Value};
 
@@ -61,25 +67,6 @@ pub fn parse_value(raw: &str) -> Result<Value, String> {
     }
 }
 
-/// Every leaf parameter path of a gearbox, with its value in `feki2017-case1` (optional lists
-/// filled with their defaults), in document order. Computed once.
-pub fn parameter_paths() -> &'static [(String, Value)] {
-    static PATHS: std::sync::OnceLock<Vec<(String, Value)>> = std::sync::OnceLock::new();
-    PATHS.get_or_init(compute_parameter_paths)
-}
-
-fn compute_parameter_paths() -> Vec<(String, Value)> {
-    let mut gb = preset("feki2017-case1").expect("preset exists");
-    for s in [&mut gb.stage1].into_iter().chain(gb.stage2.as_mut()) {
-        let n = s.planets as usize;
-        s.spacing_deg = Some(crate::group::equal_spacing_deg(n));
-        s.load_share = Some(vec![1.0; n]);
-        s.mesh_amplitudes = Some(vec![]);
-        s.mesh_phases_deg = Some(vec![]);
-    }
-    leaves(&Value::try_from(&gb).expect("a gearbox serializes"))
-}
-
 /// The leaf paths of a tree (`stage1.ring_teeth`) with their values, in document order.
 pub fn leaves(v: &Value) -> Vec<(String, Value)> {
     let mut out = Vec::new();
@@ -103,153 +90,29 @@ fn walk(prefix: &str, v: &Value, out: &mut Vec<(String, Value)>) {
     }
 }
 
-/// Edit distance, for suggestions.
-fn levenshtein(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut cur = vec![i + 1];
-        for (j, cb) in b.iter().enumerate() {
-            let sub = prev[j] + usize::from(ca != *cb);
-            cur.push(sub.min(prev[j + 1] + 1).min(cur[j] + 1));
-        }
-        prev = cur;
-    }
-    prev[b.len()]
-}
-
-/// The valid paths nearest to `path` (at most three).
-pub fn nearest_paths(path: &str) -> Vec<String> {
-    let mut all: Vec<(usize, String)> = parameter_paths()
+/// Resolves overrides against the registry and converts their values to the parameters'
+/// kinds.
+pub fn resolve(overrides: &[Override]) -> Result<Vec<(Param, ParamValue)>, ParamError> {
+    overrides
         .iter()
-        .map(|(p, _)| (levenshtein(path, p), p.clone()))
-        .collect();
-    all.sort();
-    all.into_iter().take(3).map(|(_, p)| p).collect()
-}
-
-/// Checks that `path` names a parameter; the error names the nearest valid ones.
-pub fn check_path(path: &str) -> Result<(), String> {
-    if parameter_paths().iter().any(|(p, _)| p == path) {
-        return Ok(());
-    }
-    Err(format!(
-        "unknown parameter path '{path}'; nearest: {} (gearsweep params lists all)",
-        nearest_paths(path).join(", ")
-    ))
-}
-
-/// Applies overrides to a gearbox tree. Errors name the override.
-pub fn apply(tree: &mut Table, overrides: &[Override]) -> Result<(), String> {
-    for o in overrides {
-        check_path(&o.path)?;
-    }
-    apply_checked(tree, overrides)
-}
-
-/// [`apply`] for overrides whose paths are known to be valid (sweep jobs).
-pub fn apply_checked(tree: &mut Table, overrides: &[Override]) -> Result<(), String> {
-    for o in overrides {
-        let parts: Vec<&str> = o.path.split('.').collect();
-        if parts[0] == "stage2" && !tree.contains_key("stage2") {
-            return Err(format!(
-                "--set {}: this gearbox has no stage 2 (a single-stage design)",
-                o.path
-            ));
-        }
-        let mut t: &mut Table = tree;
-        for p in &parts[..parts.len() - 1] {
-            let entry = t
-                .entry(p.to_string())
-                .or_insert_with(|| Value::Table(Table::new()));
-            t = entry
-                .as_table_mut()
-                .ok_or_else(|| format!("--set {}: '{p}' is not a table in this gearbox", o.path))?;
-        }
-        t.insert(parts[parts.len() - 1].to_string(), o.value.clone());
-    }
-    let set: Vec<&str> = overrides.iter().map(|o| o.path.as_str()).collect();
-    reset_planet_lists(tree, |s, field| {
-        set.contains(&format!("{s}.{field}").as_str())
-    });
-    Ok(())
-}
-
-/// Where `stageS.planets` was given but a per-planet list was not, the list is removed (it
-/// takes its default for the new planet count).
-fn reset_planet_lists(tree: &mut Table, given: impl Fn(&str, &str) -> bool) {
-    for s in ["stage1", "stage2"] {
-        if !given(s, "planets") {
-            continue;
-        }
-        if let Some(Value::Table(st)) = tree.get_mut(s) {
-            for list in ["spacing_deg", "load_share"] {
-                if !given(s, list) {
-                    st.remove(list);
-                }
-            }
-        }
-    }
-}
-
-/// Deep-merges `overlay` onto `base` (tables merge, other values replace).
-fn merge(base: &mut Table, overlay: Table) {
-    for (k, v) in overlay {
-        match (base.get_mut(&k), v) {
-            (Some(Value::Table(b)), Value::Table(o)) => merge(b, o),
-            (_, v) => {
-                base.insert(k, v);
-            }
-        }
-    }
-}
-
-/// The TOML tree of a preset.
-pub fn preset_tree(name: &str) -> Option<Table> {
-    let gb: Gearbox = preset(name)?;
-    match Value::try_from(&gb).expect("a gearbox serializes") {
-        Value::Table(t) => Some(t),
-        _ => unreachable!("a struct serializes to a table"),
-    }
-}
-
-/// Merges an overlay tree (a gearbox file's keys, a sweep spec's `[gearbox]` table) onto a
-/// base tree: tables merge, other values replace, and a stage whose `planets` the overlay sets
-/// without its per-planet lists gets default (equal) lists.
-pub fn overlay(base: &mut Table, over: Table) {
-    let given = |s: &str, field: &str| {
-        over.get(s)
-            .and_then(Value::as_table)
-            .is_some_and(|t| t.contains_key(field))
-    };
-    let flags: Vec<(String, bool)> = ["stage1", "stage2"]
-        .iter()
-        .flat_map(|s| {
-            ["planets", "spacing_deg", "load_share"]
-                .iter()
-                .map(move |f| (format!("{s}.{f}"), given(s, f)))
+        .map(|o| {
+            let p = registry::resolve(&o.path)?;
+            let v = p.value_from_toml(&o.value)?;
+            Ok((p, v))
         })
-        .collect();
-    merge(base, over);
-    reset_planet_lists(base, |s, f| {
-        flags.iter().any(|(p, g)| *g && p == &format!("{s}.{f}"))
-    });
+        .collect()
 }
 
-/// Resolves `extends = "PRESET"` in a gearbox file's tree.
-pub fn resolve_extends(mut tree: Table) -> Result<Table, String> {
-    let Some(ext) = tree.remove("extends") else {
-        return Ok(tree);
-    };
-    let name = ext
-        .as_str()
-        .ok_or_else(|| format!("extends = {ext}: must be a preset name (a string)"))?;
-    let mut base = preset_tree(name).ok_or_else(|| {
-        format!(
-            "extends = \"{name}\": unknown preset; presets: {}",
-            super::presets::PRESET_NAMES.join(", ")
-        )
-    })?;
-    overlay(&mut base, tree);
-    Ok(base)
+/// Applies overrides to a typed gearbox (with the planet-count rule).
+pub fn apply(gb: &mut Gearbox, overrides: &[Override]) -> Result<(), ParamError> {
+    let resolved = resolve(overrides)?;
+    registry::apply(gb, resolved.iter().map(|(p, v)| (p, v)))
+}
+
+/// The overrides a partial gearbox table stands for (its leaf paths and values).
+pub fn table_overrides(table: &Table) -> Vec<Override> {
+    leaves(&Value::Table(table.clone()))
+        .into_iter()
+        .map(|(path, value)| Override { path, value })
+        .collect()
 }

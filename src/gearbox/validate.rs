@@ -3,8 +3,10 @@
 
 use super::assembly;
 use super::design::{Design, MeshVibration, StageDesign};
-use super::model::{Body, Gearbox, IntermodPairing, Stage, Tolerances};
-use crate::group::{classify, equal_spacing_deg};
+use super::model::{Body, Gearbox, IntermodPairing, Stage};
+use super::registry::{self, Param, Rule};
+use crate::group::{classify, equal_spacing_deg, Tolerances};
+use crate::param::ParamValue;
 
 /// A gearbox value that is not allowed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -57,184 +59,46 @@ pub const MAX_PLANETS: i64 = 100;
 /// Largest stiffness accepted, N/m.
 pub const MAX_STIFFNESS: f64 = 1e14;
 
-/// The domain of one parameter on its own (cross-field conditions such as "ring larger than
-/// sun" or "one angle per planet" are checked by [`Gearbox::validate`] only). One table serves
-/// gearbox validation and sweep-axis checks, so both say the same thing.
-#[derive(Debug, Clone, Copy)]
-pub(crate) enum Rule {
-    Teeth,
-    Planets,
-    Number {
-        lo: f64,
-        hi: f64,
-        open_lo: bool,
-        open_hi: bool,
-        unit: &'static str,
-    },
-    Finite(&'static str),
-    Angles,
-    Shares,
-    Amplitudes,
-    Phases,
-    Choice(&'static [&'static str]),
-    Text,
-}
-
-const fn closed(lo: f64, hi: f64, unit: &'static str) -> Rule {
-    Rule::Number {
-        lo,
-        hi,
-        open_lo: false,
-        open_hi: false,
-        unit,
-    }
-}
-const fn above(lo: f64, hi: f64, unit: &'static str) -> Rule {
-    Rule::Number {
-        lo,
-        hi,
-        open_lo: true,
-        open_hi: false,
-        unit,
-    }
-}
-
-/// The rule of a parameter, by the last component of its path.
-pub(crate) fn rule(path: &str) -> Rule {
-    let leaf = path.rsplit('.').next().unwrap_or(path);
-    match leaf {
-        "sun_teeth" | "planet_teeth" | "ring_teeth" => Rule::Teeth,
-        "planets" => Rule::Planets,
-        "input_speed_hz" => above(0.0, 1e5, "Hz"),
-        "spacing_tol_deg" => above(0.0, 1.0, "deg"),
-        "phase_tol" => above(0.0, 0.25, "tooth pitches"),
-        "intermod_depth" => closed(0.0, 1e6, ""),
-        "sun_mesh_stiffness" | "ring_mesh_stiffness" => above(0.0, MAX_STIFFNESS, "N/m"),
-        "axial_stiffness"
-        | "torsional_stiffness"
-        | "k_radial"
-        | "k_axial"
-        | "k_tilt"
-        | "k_torsion" => closed(0.0, MAX_STIFFNESS, "N/m"),
-        "pressure_deg" => above(0.0, 45.0, "deg"),
-        "helix_deg" => Rule::Number {
-            lo: 0.0,
-            hi: 60.0,
-            open_lo: false,
-            open_hi: true,
-            unit: "deg",
-        },
-        "profile_contact_ratio" => above(0.0, 10.0, ""),
-        "overlap_ratio" => closed(0.0, 20.0, ""),
-        "window_factor" => above(0.0, MAX_PLANETS as f64, "Tc/N"),
-        "mass_kg" | "i_over_rb2_kg" | "j_over_rb2_kg" => above(0.0, 1e8, "kg"),
-        "sun_ring_phase" => Rule::Finite("mesh periods"),
-        "input_force_n" => above(0.0, 1e9, "N"),
-        "damping_ratio" => closed(0.001, 0.5, ""),
-        "dt_s" => closed(0.0, 1.0, "s (0: automatic)"),
-        "transient_s" => closed(0.0, 1e4, "s (0: automatic)"),
-        "sensor_angle_deg" => Rule::Finite("deg"),
-        "spacing_deg" => Rule::Angles,
-        "load_share" => Rule::Shares,
-        "mesh_amplitudes" => Rule::Amplitudes,
-        "mesh_phases_deg" => Rule::Phases,
-        "assembly" => Rule::Choice(&["require", "warn", "ignore"]),
-        "intermod_pairing" => Rule::Choice(&["auto", "paired", "common"]),
-        _ => Rule::Text,
-    }
-}
-
-/// Checks a number against the rule of its field.
+/// Checks a number against the domain its registry entry gives (`field` is the leaf name,
+/// prefixed by the caller on error).
 pub(crate) fn num(field: &str, x: f64) -> Result<f64, InvalidField> {
-    match rule(field) {
-        Rule::Number {
-            lo,
-            hi,
-            open_lo,
-            open_hi,
-            unit,
-        } => {
-            let ok = x.is_finite()
-                && (if open_lo { x > lo } else { x >= lo })
-                && (if open_hi { x < hi } else { x <= hi });
-            if ok {
-                return Ok(x);
-            }
-            let lo_s = fmt_value(lo);
-            let hi_s = fmt_value(hi);
-            let lo_w = if open_lo {
-                format!("greater than {lo_s}")
-            } else {
-                format!("at least {lo_s}")
-            };
-            let hi_w = if open_hi {
-                format!("below {hi_s}")
-            } else {
-                format!("at most {hi_s}")
-            };
-            let unit = if unit.is_empty() {
-                String::new()
-            } else {
-                format!(" {unit}")
-            };
-            Err(bad(
-                field,
-                fmt_value(x),
-                format!("must be a finite number {lo_w} and {hi_w}{unit}"),
-            ))
-        }
-        Rule::Finite(unit) if !x.is_finite() => Err(bad(
-            field,
-            fmt_value(x),
-            format!("must be a finite number ({unit})"),
-        )),
-        _ => Ok(x),
-    }
-}
-
-fn list_of_numbers(field: &str, v: &toml::Value) -> Result<Vec<f64>, InvalidField> {
-    let bad_list = || bad(field, v.to_string(), "must be a list of numbers");
-    let arr = v.as_array().ok_or_else(bad_list)?;
-    arr.iter()
-        .map(|x| match x {
-            toml::Value::Integer(i) => Ok(*i as f64),
-            toml::Value::Float(f) => Ok(*f),
-            _ => Err(bad_list()),
-        })
-        .collect()
+    let leaf = field.rsplit('.').next().unwrap_or(field);
+    let info = registry::by_leaf(leaf).expect("validated fields are registry leaves");
+    registry::check_number(info, field, x)
 }
 
 /// Checks one parameter value on its own: type and domain (no cross-field conditions). Used
 /// for sweep axes, so that an impossible value is refused before anything runs.
-pub fn check_value(path: &str, v: &toml::Value) -> Result<(), InvalidField> {
-    let int = || match v {
-        toml::Value::Integer(i) => Ok(*i),
-        _ => Err(bad(path, v.to_string(), "must be an integer")),
-    };
-    let number = || match v {
-        toml::Value::Integer(i) => Ok(*i as f64),
-        toml::Value::Float(f) => Ok(*f),
-        _ => Err(bad(path, v.to_string(), "must be a number")),
-    };
-    match rule(path) {
-        Rule::Teeth => check_teeth(path, int()?).map(drop),
-        Rule::Planets => check_planets(path, int()?).map(drop),
-        Rule::Number { .. } | Rule::Finite(_) => num(path, number()?).map(drop),
-        Rule::Angles => {
-            let xs = list_of_numbers(path, v)?;
-            let n = xs.len().max(1);
-            check_spacing(path, &xs, n, &Tolerances::default()).map(drop)
+pub fn check_value(param: &Param, v: &ParamValue) -> Result<(), InvalidField> {
+    let path = param.path();
+    let wrong = |what: &str| bad(path, v.to_string(), format!("must be {what}"));
+    let list = || v.as_list().ok_or_else(|| wrong("a list of numbers"));
+    match param.info().rule {
+        Rule::Teeth => check_teeth(path, v.as_int().ok_or_else(|| wrong("an integer"))?).map(drop),
+        Rule::Planets => {
+            check_planets(path, v.as_int().ok_or_else(|| wrong("an integer"))?).map(drop)
         }
-        Rule::Shares => check_shares(path, &list_of_numbers(path, v)?, None).map(drop),
-        Rule::Amplitudes => check_amplitudes(path, &list_of_numbers(path, v)?).map(drop),
+        Rule::Number { .. } | Rule::Finite => registry::check_number(
+            param.info(),
+            path,
+            v.as_f64().ok_or_else(|| wrong("a number"))?,
+        )
+        .map(drop),
+        Rule::Angles => {
+            let xs = list()?;
+            let n = xs.len().max(1);
+            check_spacing(path, xs, n, &Tolerances::default()).map(drop)
+        }
+        Rule::Shares => check_shares(path, list()?, None).map(drop),
+        Rule::Amplitudes => check_amplitudes(path, list()?).map(drop),
         Rule::Phases => {
-            let xs = list_of_numbers(path, v)?;
+            let xs = list()?;
             if xs.iter().any(|x| !x.is_finite()) {
-                return Err(bad(path, fmt_list(&xs), "phases must be finite"));
+                return Err(bad(path, fmt_list(xs), "phases must be finite"));
             }
             Ok(())
         }
-        Rule::Choice(options) => match v.as_str() {
+        Rule::Choice(options) => match v.as_text() {
             Some(s) if options.contains(&s) => Ok(()),
             _ => Err(bad(
                 path,
@@ -242,10 +106,7 @@ pub fn check_value(path: &str, v: &toml::Value) -> Result<(), InvalidField> {
                 format!("must be one of {}", options.join(", ")),
             )),
         },
-        Rule::Text => match v {
-            toml::Value::String(_) => Ok(()),
-            _ => Err(bad(path, v.to_string(), "must be a string")),
-        },
+        Rule::Text => v.as_text().map(drop).ok_or_else(|| wrong("a string")),
     }
 }
 

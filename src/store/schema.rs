@@ -16,8 +16,8 @@
 //! pandas `category` and polars `Categorical`.
 
 use crate::group::Group;
+use crate::param::{ParamKind, ParamValue};
 use crate::spectrum::Line;
-use crate::sweep::spec::ParamKind;
 use arrow_array::builder::{Float64Builder, ListBuilder};
 use arrow_array::types::Int32Type;
 use arrow_array::{
@@ -26,7 +26,6 @@ use arrow_array::{
 };
 use arrow_schema::{ArrowError, DataType, Field, Schema, SchemaRef};
 use std::sync::Arc;
-use toml::Value;
 
 /// Values of the `model` column.
 pub const MODELS: [&str; 2] = ["phenomenological", "lumped"];
@@ -225,7 +224,7 @@ pub struct JobRow {
     /// Time spent on the job, s.
     pub elapsed_s: f64,
     /// Swept parameter values, in axis order.
-    pub params: Vec<Value>,
+    pub params: Vec<ParamValue>,
     /// Per stage of the base (None where the design could not be built).
     pub stages: Vec<Option<StageRow>>,
     /// Lumped-model Newmark steps and DOF count (lumped jobs only).
@@ -353,17 +352,17 @@ impl JobsLayout {
             }
             let vals = rows.iter().map(|r| &r.params[a]);
             let col: ArrayRef = match kind {
-                ParamKind::Integer => Arc::new(Int64Array::from_iter(vals.map(Value::as_integer))),
-                ParamKind::Float => Arc::new(Float64Array::from_iter(vals.map(Value::as_float))),
-                ParamKind::String => Arc::new(StringArray::from_iter(vals.map(Value::as_str))),
+                ParamKind::Integer => Arc::new(Int64Array::from_iter(vals.map(ParamValue::as_int))),
+                ParamKind::Float => Arc::new(Float64Array::from_iter(vals.map(ParamValue::as_f64))),
+                ParamKind::String => {
+                    Arc::new(StringArray::from_iter(vals.map(ParamValue::as_text)))
+                }
                 ParamKind::FloatList => {
                     let mut b = ListBuilder::new(Float64Builder::new());
                     for v in vals {
-                        match v.as_array() {
+                        match v.as_list() {
                             Some(xs) => {
-                                for x in xs {
-                                    b.values().append_option(x.as_float());
-                                }
+                                b.values().append_slice(xs);
                                 b.append(true);
                             }
                             None => b.append(false),
@@ -380,7 +379,7 @@ impl JobsLayout {
                 self.params
                     .iter()
                     .position(|(n, _)| n == &format!("stage{}_{name}", s + 1))
-                    .and_then(|a| r.params[a].as_integer())
+                    .and_then(|a| r.params[a].as_int())
             };
             cols.push(dict(
                 rows.iter()

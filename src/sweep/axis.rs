@@ -2,30 +2,17 @@
 //! checks of an axis as written in a spec.
 
 use super::spec::{design_name, Ctx, DesignKind, SpecError, MAX_JOBS};
-use crate::gearbox::{check_value, overrides};
+use crate::gearbox::{check_value, registry, Param};
+use crate::param::{ParamKind, ParamValue};
 use serde::Deserialize;
 use toml::Value;
-
-/// The value type of a parameter.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum ParamKind {
-    /// An integer (`int64` column).
-    Integer,
-    /// A float (`float64` column).
-    Float,
-    /// A string (dictionary column).
-    String,
-    /// A list of floats (`list<float64>` column).
-    FloatList,
-}
 
 /// The levels of an axis.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Levels {
     /// Explicit values, already of the parameter's type.
-    Values(Vec<Value>),
+    Values(Vec<ParamValue>),
     /// A numeric range.
     Range {
         /// First value.
@@ -44,10 +31,13 @@ pub enum Levels {
 pub struct Axis {
     /// Parameter path.
     pub param: String,
-    /// The parameter's type.
+    /// The parameter's type (from the registry).
     pub kind: ParamKind,
     /// Its levels.
     pub levels: Levels,
+    /// The parameter, resolved once for the whole sweep.
+    #[serde(skip)]
+    resolved: Param,
 }
 
 impl Axis {
@@ -66,18 +56,23 @@ impl Axis {
 
     /// Column name of the parameter (`.` replaced by `_`).
     pub fn column(&self) -> String {
-        self.param.replace('.', "_")
+        self.resolved.column()
     }
 
-    fn number(&self, x: f64) -> Value {
+    /// The parameter, resolved against the registry.
+    pub fn resolved(&self) -> &Param {
+        &self.resolved
+    }
+
+    fn number(&self, x: f64) -> ParamValue {
         match self.kind {
-            ParamKind::Integer => Value::Integer(x.round() as i64),
-            _ => Value::Float(x),
+            ParamKind::Integer => ParamValue::Int(x.round() as i64),
+            _ => ParamValue::Float(x),
         }
     }
 
     /// Level `j` of a discrete axis.
-    pub fn level(&self, j: u64) -> Value {
+    pub fn level(&self, j: u64) -> ParamValue {
         match &self.levels {
             Levels::Values(v) => v[j as usize].clone(),
             Levels::Range {
@@ -105,18 +100,18 @@ impl Axis {
     }
 
     /// The value at unit-cube coordinate `u` in `[0, 1)` (sampled designs).
-    pub fn sample(&self, u: f64) -> Value {
+    pub fn sample(&self, u: f64) -> ParamValue {
         match (&self.levels, self.len()) {
             (_, Some(n)) => self.level(((u * n as f64) as u64).min(n - 1)),
             (Levels::Range { from, to, log, .. }, None) => {
                 if self.kind == ParamKind::Integer {
                     let (lo, hi) = (from.ceil(), to.floor());
                     let x = (lo + (u * (hi - lo + 1.0)).floor()).min(hi);
-                    Value::Integer(x as i64)
+                    ParamValue::Int(x as i64)
                 } else if *log {
-                    Value::Float(from * (to / from).powf(u))
+                    ParamValue::Float(from * (to / from).powf(u))
                 } else {
-                    Value::Float(from + (to - from) * u)
+                    ParamValue::Float(from + (to - from) * u)
                 }
             }
             (Levels::Values(_), None) => unreachable!("values axes are discrete"),
@@ -145,48 +140,6 @@ struct RawRange {
     scale: Option<String>,
 }
 
-/// The kind of every parameter path.
-fn param_kind(path: &str) -> Option<ParamKind> {
-    overrides::parameter_paths()
-        .iter()
-        .find(|(p, _)| p == path)
-        .map(|(_, v)| match v {
-            Value::Integer(_) => ParamKind::Integer,
-            Value::Float(_) => ParamKind::Float,
-            Value::Array(_) => ParamKind::FloatList,
-            _ => ParamKind::String,
-        })
-}
-
-/// Converts a value to the parameter's type (integers are accepted for floats).
-fn normalise(kind: ParamKind, v: &Value) -> Option<Value> {
-    match (kind, v) {
-        (ParamKind::Integer, Value::Integer(_)) => Some(v.clone()),
-        (ParamKind::Float, Value::Integer(i)) => Some(Value::Float(*i as f64)),
-        (ParamKind::Float, Value::Float(_)) => Some(v.clone()),
-        (ParamKind::String, Value::String(_)) => Some(v.clone()),
-        (ParamKind::FloatList, Value::Array(a)) => a
-            .iter()
-            .map(|x| match x {
-                Value::Integer(i) => Some(Value::Float(*i as f64)),
-                Value::Float(_) => Some(x.clone()),
-                _ => None,
-            })
-            .collect::<Option<Vec<_>>>()
-            .map(Value::Array),
-        _ => None,
-    }
-}
-
-fn kind_name(k: ParamKind) -> &'static str {
-    match k {
-        ParamKind::Integer => "an integer",
-        ParamKind::Float => "a number",
-        ParamKind::String => "a string",
-        ParamKind::FloatList => "a list of numbers",
-    }
-}
-
 pub(super) fn check_axis(
     ctx: &Ctx<'_>,
     i: usize,
@@ -194,9 +147,9 @@ pub(super) fn check_axis(
     design: DesignKind,
 ) -> Result<Axis, SpecError> {
     let f = |name: &str| format!("axis[{i}].{name}");
-    overrides::check_path(&a.param)
-        .map_err(|m| ctx.err(f("param"), Some(format!("\"{}\"", a.param)), m))?;
-    let kind = param_kind(&a.param).expect("checked path has a kind");
+    let resolved = registry::resolve(&a.param)
+        .map_err(|m| ctx.err(f("param"), Some(format!("\"{}\"", a.param)), m.to_string()))?;
+    let kind = resolved.kind();
     let levels = match (a.values, a.range) {
         (Some(_), Some(_)) | (None, None) => {
             return Err(ctx.err(
@@ -212,14 +165,14 @@ pub(super) fn check_axis(
             let mut out = Vec::with_capacity(values.len());
             for (j, v) in values.iter().enumerate() {
                 let field = format!("axis[{i}].values[{j}]");
-                let nv = normalise(kind, v).ok_or_else(|| {
+                let nv = kind.from_toml(v).ok_or_else(|| {
                     ctx.err(
                         &field,
                         Some(v.to_string()),
-                        format!("{} takes {}", a.param, kind_name(kind)),
+                        format!("{} takes {}", a.param, kind.article_name()),
                     )
                 })?;
-                check_value(&a.param, &nv).map_err(|e| {
+                check_value(&resolved, &nv).map_err(|e| {
                     ctx.err(
                         &field,
                         Some(e.value.clone()),
@@ -235,7 +188,7 @@ pub(super) fn check_axis(
                 return Err(ctx.err(
                     f("range"),
                     None,
-                    format!("{} takes {}: use values", a.param, kind_name(kind)),
+                    format!("{} takes {}: use values", a.param, kind.article_name()),
                 ));
             }
             if !(r.from.is_finite() && r.to.is_finite()) || r.to < r.from {
@@ -286,11 +239,11 @@ pub(super) fn check_axis(
             };
             for (name, x) in [("from", r.from), ("to", r.to)] {
                 let v = if kind == ParamKind::Integer {
-                    Value::Integer(x.round() as i64)
+                    ParamValue::Int(x.round() as i64)
                 } else {
-                    Value::Float(x)
+                    ParamValue::Float(x)
                 };
-                check_value(&a.param, &v).map_err(|e| {
+                check_value(&resolved, &v).map_err(|e| {
                     ctx.err(
                         f(&format!("range.{name}")),
                         Some(x.to_string()),
@@ -307,6 +260,7 @@ pub(super) fn check_axis(
                     steps,
                     log,
                 },
+                resolved,
             };
             if kind == ParamKind::Integer {
                 if let Some(n) = steps {
@@ -341,5 +295,6 @@ pub(super) fn check_axis(
         param: a.param,
         kind,
         levels,
+        resolved,
     })
 }

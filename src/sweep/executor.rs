@@ -140,11 +140,7 @@ pub fn manifest(spec: &Spec, plan: &Plan, shards: u64) -> Manifest {
 /// The `jobs` layout of a spec.
 pub fn jobs_layout(spec: &Spec) -> JobsLayout {
     let params = spec.axes.iter().map(|a| (a.column(), a.kind)).collect();
-    let stages = if spec.base_tree.contains_key("stage2") {
-        2
-    } else {
-        1
-    };
+    let stages = spec.base_gearbox.stages().count();
     JobsLayout::new(
         params,
         stages,

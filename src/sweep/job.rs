@@ -6,21 +6,18 @@
 
 use super::plan::Plan;
 use super::spec::{ModelKind, Spec};
-use crate::gearbox::{self, overrides, Design, Gearbox};
+use crate::gearbox::{self, Design, Gearbox};
 use crate::phenomenological::Model;
 use crate::spectrum::{Line, OutputRange};
 use crate::store::schema::{JobRow, SidebandColumns, StageRow, Status};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::time::Instant;
-use toml::Table;
 
 /// What every job of a sweep shares.
 #[derive(Debug)]
 pub struct JobContext<'a> {
-    /// The base gearbox tree.
-    pub base: &'a Table,
     /// The base gearbox, typed (jobs clone it and set their parameters).
-    pub base_gearbox: Gearbox,
+    pub base_gearbox: &'a Gearbox,
     /// The plan.
     pub plan: &'a Plan,
     /// Models to run.
@@ -31,27 +28,18 @@ pub struct JobContext<'a> {
     pub keep_cancelled: bool,
     /// Stages of the base gearbox.
     pub stages: usize,
-    /// Where the base comes from (for messages).
-    pub origin: String,
 }
 
 impl<'a> JobContext<'a> {
     /// The context of a spec's jobs.
     pub fn new(spec: &'a Spec, plan: &'a Plan) -> Self {
         JobContext {
-            base: &spec.base_tree,
-            base_gearbox: gearbox::from_tree(spec.base_tree.clone(), &spec.base)
-                .expect("a checked spec has a valid base"),
+            base_gearbox: &spec.base_gearbox,
             plan,
             models: &spec.models,
             range: spec.output.range,
             keep_cancelled: spec.output.keep_cancelled,
-            stages: if spec.base_tree.contains_key("stage2") {
-                2
-            } else {
-                1
-            },
-            origin: format!("base {}", spec.base),
+            stages: spec.base_gearbox.stages().count(),
         }
     }
 }
@@ -64,21 +52,12 @@ pub struct Workspace {
     pub rows_hint: usize,
 }
 
-/// Builds job `id`'s design (typed overrides on the base gearbox).
+/// Builds job `id`'s design: its parameters set on the base gearbox through the registry
+/// (the same setters and planet-count rule as `--set`), then validated.
 pub fn design(ctx: &JobContext<'_>, id: u64) -> Result<Design, String> {
     let job = ctx.plan.job(id);
     let mut gb = ctx.base_gearbox.clone();
-    gearbox::set::apply(&mut gb, &ctx.plan.overrides(&job))?;
-    gb.validate().map_err(|e| e.to_string())
-}
-
-/// Builds job `id`'s design through the TOML tree, as `--set` does (the reference for
-/// [`design`]).
-pub fn design_via_tree(ctx: &JobContext<'_>, id: u64) -> Result<Design, String> {
-    let job = ctx.plan.job(id);
-    let mut tree = ctx.base.clone();
-    overrides::apply_checked(&mut tree, &ctx.plan.overrides(&job))?;
-    let gb = gearbox::from_tree(tree, &ctx.origin).map_err(|e| e.to_string())?;
+    gearbox::registry::apply(&mut gb, ctx.plan.assignments(&job)).map_err(|e| e.to_string())?;
     gb.validate().map_err(|e| e.to_string())
 }
 

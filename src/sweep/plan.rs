@@ -13,9 +13,9 @@
 
 use super::sampling::{self, Permutation};
 use super::spec::{Axis, DesignKind, Spec};
-use crate::gearbox::Override;
+use crate::gearbox::Param;
+use crate::param::ParamValue;
 use std::str::FromStr;
-use toml::Value;
 
 /// A deterministic slice of a plan: jobs `i` with `i mod count == index` (0-based index,
 /// matching `SLURM_ARRAY_TASK_ID`).
@@ -97,8 +97,8 @@ pub struct Plan {
 pub struct Job {
     /// Job id (= plan index).
     pub id: u64,
-    /// One value per axis, in axis order.
-    pub values: Vec<Value>,
+    /// One value per axis, in axis order, of the axis parameter's kind.
+    pub values: Vec<ParamValue>,
 }
 
 impl Plan {
@@ -146,7 +146,7 @@ impl Plan {
         let values = match self.design {
             DesignKind::Grid => {
                 let mut rest = id;
-                let mut vals = vec![Value::Integer(0); self.axes.len()];
+                let mut vals = vec![ParamValue::Int(0); self.axes.len()];
                 for (a, axis) in self.axes.iter().enumerate().rev() {
                     let n = axis.len().unwrap_or(1);
                     vals[a] = axis.level(rest % n);
@@ -181,15 +181,11 @@ impl Plan {
         Job { id, values }
     }
 
-    /// The overrides of job `id`.
-    pub fn overrides(&self, job: &Job) -> Vec<Override> {
-        self.axes
-            .iter()
-            .zip(&job.values)
-            .map(|(a, v)| Override {
-                path: a.param.clone(),
-                value: v.clone(),
-            })
-            .collect()
+    /// The job's parameters with their values, in axis order (resolved once per sweep).
+    pub fn assignments<'a>(
+        &'a self,
+        job: &'a Job,
+    ) -> impl Iterator<Item = (&'a Param, &'a ParamValue)> + Clone {
+        self.axes.iter().map(Axis::resolved).zip(&job.values)
     }
 }

@@ -40,8 +40,8 @@
 //! `scale = "log"`; integer parameters uniform over the integers of `[from, to]`).
 
 use super::axis::{check_axis, RawAxis};
-pub use super::axis::{Axis, Levels, ParamKind};
-use crate::gearbox::{self, overrides, Source};
+pub use super::axis::{Axis, Levels};
+use crate::gearbox::{self, overrides, Gearbox, Source};
 use crate::spectrum::OutputRange;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -134,7 +134,9 @@ pub struct Spec {
     pub name: String,
     /// The base as written (preset name or path).
     pub base: String,
-    /// The base gearbox tree with the spec's `[gearbox]` overrides merged in.
+    /// The base gearbox with the spec's `[gearbox]` overrides applied (checked: it validates).
+    pub base_gearbox: Gearbox,
+    /// [`Spec::base_gearbox`] as a TOML tree (part of the resolved spec and its hash).
     pub base_tree: Table,
     /// Models to run.
     pub models: Vec<ModelKind>,
@@ -252,7 +254,8 @@ impl Spec {
         })?;
 
         // Base gearbox.
-        let base_tree = base_tree(&ctx, path, &raw.base, raw.gearbox)?;
+        let base_gearbox = base_gearbox(&ctx, path, &raw.base, raw.gearbox)?;
+        let base_tree = gearbox::to_tree(&base_gearbox);
 
         // Models.
         let models = match raw.models {
@@ -446,6 +449,7 @@ impl Spec {
                     .unwrap_or_default()
             }),
             base: raw.base,
+            base_gearbox,
             base_tree,
             models,
             design,
@@ -502,12 +506,12 @@ pub fn design_name(d: DesignKind) -> &'static str {
     }
 }
 
-fn base_tree(
+fn base_gearbox(
     ctx: &Ctx<'_>,
     spec_path: &Path,
     base: &str,
     fixed: Option<Table>,
-) -> Result<Table, SpecError> {
+) -> Result<Gearbox, SpecError> {
     let source = if gearbox::preset(base).is_some() {
         Source::Preset(base.to_string())
     } else {
@@ -525,16 +529,24 @@ fn base_tree(
         }
         Source::File(p)
     };
-    let mut tree = gearbox::source_tree(&source)
+    let mut gb = gearbox::source_gearbox(&source)
         .map_err(|e| ctx.err("base", Some(format!("\"{base}\"")), e.to_string()))?;
     if let Some(fixed) = fixed {
-        for (p, _) in overrides::leaves(&Value::Table(fixed.clone())) {
-            overrides::check_path(&p).map_err(|m| ctx.err(format!("gearbox.{p}"), None, m))?;
+        let sets = overrides::table_overrides(&fixed);
+        for o in &sets {
+            gearbox::registry::resolve(&o.path)
+                .map_err(|m| ctx.err(format!("gearbox.{}", o.path), None, m.to_string()))?;
         }
-        overrides::overlay(&mut tree, fixed);
+        overrides::apply(&mut gb, &sets).map_err(|e| {
+            let field = match &e {
+                gearbox::ParamError::WrongType { path, .. }
+                | gearbox::ParamError::BadChoice { path, .. }
+                | gearbox::ParamError::NoStage { path }
+                | gearbox::ParamError::Unknown { path, .. } => format!("gearbox.{path}"),
+            };
+            ctx.err(field, None, e.to_string())
+        })?;
     }
-    let gb = gearbox::from_tree(tree.clone(), &source.describe())
-        .map_err(|e| ctx.err("base", Some(format!("\"{base}\"")), e.to_string()))?;
     gb.validate().map_err(|e| {
         ctx.err(
             "base",
@@ -542,5 +554,5 @@ fn base_tree(
             format!("the base gearbox is invalid: {e}"),
         )
     })?;
-    Ok(tree)
+    Ok(gb)
 }
