@@ -33,6 +33,8 @@ pub mod gearbox;
 pub mod group;
 pub mod lumped;
 pub mod mesh;
+pub mod models;
+pub mod panics;
 pub mod param;
 pub mod phenomenological;
 pub mod plot;

@@ -727,3 +727,40 @@ fn chunks_shrink_with_the_lines_per_job() {
     let lumped = spec("base = \"feki2017-case1\"\nmodels = [\"lumped\"]\n");
     assert_eq!(chunk_jobs(&lumped), 1);
 }
+
+/// A panic inside a job becomes that job's `failed` row and nothing else: the binary prints
+/// no "internal error" line for it (only its summary), and exits 0 since other jobs ran.
+#[test]
+fn a_panicking_job_is_only_its_failed_row() {
+    let dir = tmp("panic-row");
+    std::fs::create_dir_all(&dir).unwrap();
+    let spec = dir.join("s.toml");
+    std::fs::write(
+        &spec,
+        "base = \"feki2017-case1\"\n[[axis]]\nparam = \"input_speed_hz\"\nvalues = [6.0, 7.0, 8.0]\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_gearsweep"))
+        .args([
+            "run",
+            spec.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .env(gearsweep::sweep::job::INJECT_PANIC_ENV, "1")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(!stderr.contains("internal error"), "{stderr}");
+    assert!(!stderr.contains("injected"), "{stderr}");
+    assert!(stderr.contains("2 ok, 1 failed"), "{stderr}");
+    let status = gearsweep(&["status", out.to_str().unwrap(), "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&status.stdout).unwrap();
+    assert_eq!(v["failures"][0]["job_id"], 1);
+    assert!(v["failures"][0]["error"]
+        .as_str()
+        .unwrap()
+        .contains("injected failure in job 1"));
+}

@@ -345,6 +345,15 @@ pub enum ModelArg {
     Lumped,
 }
 
+impl From<ModelArg> for crate::models::ModelKind {
+    fn from(m: ModelArg) -> Self {
+        match m {
+            ModelArg::Phenomenological => crate::models::ModelKind::Phenomenological,
+            ModelArg::Lumped => crate::models::ModelKind::Lumped,
+        }
+    }
+}
+
 /// `spectrum` arguments.
 #[derive(Debug, Args)]
 pub struct SpectrumArgs {

@@ -93,12 +93,11 @@ fn run(cli: Cli) -> Result<(), CliError> {
 /// Runs the program with the process arguments; returns the exit code.
 pub fn main() -> i32 {
     std::panic::set_hook(Box::new(|info| {
-        let msg = info
-            .payload()
-            .downcast_ref::<&str>()
-            .map(|s| s.to_string())
-            .or_else(|| info.payload().downcast_ref::<String>().cloned())
-            .unwrap_or_else(|| "unknown panic".into());
+        if crate::panics::in_job() {
+            // The job's `failed` row carries the message.
+            return;
+        }
+        let msg = crate::panics::message(info.payload());
         let at = info
             .location()
             .map(|l| format!(" at {}:{}", l.file(), l.line()))

@@ -3,6 +3,7 @@
 use super::args::{GearboxArgs, ModelArg, RangeArgs, SpectrumArgs};
 use super::{emit, CliError};
 use crate::gearbox::{load, Design, Source};
+use crate::models::ModelKind;
 use crate::phenomenological::Model;
 use crate::spectrum::{Line, OutputRange};
 
@@ -79,7 +80,7 @@ pub(super) fn run(a: &SpectrumArgs) -> Result<(), CliError> {
     let range = output_range(&a.range)?;
     let (model_name, lines, note) = match a.model {
         ModelArg::Phenomenological => (
-            "phenomenological",
+            ModelKind::Phenomenological.as_str(),
             Model::new(&design, &range).spectrum(a.all),
             String::new(),
         ),
@@ -90,7 +91,7 @@ pub(super) fn run(a: &SpectrumArgs) -> Result<(), CliError> {
                 "# lumped: {} DOF, {} Newmark steps, dt = {:.4e} s, transient {} steps, record {} steps; every line written (phasing is the geometric factor)\n",
                 o.dof, o.steps, o.plan.dt, o.plan.transient_steps, o.plan.record_steps
             );
-            ("lumped", o.lines, note)
+            (ModelKind::Lumped.as_str(), o.lines, note)
         }
     };
     let group = |l: &Line| design.stages[l.stage as usize - 1].classification.group;

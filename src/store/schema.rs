@@ -16,6 +16,7 @@
 //! pandas `category` and polars `Categorical`.
 
 use crate::group::Group;
+use crate::models::ModelKind;
 use crate::param::{ParamKind, ParamValue};
 use crate::spectrum::Line;
 use arrow_array::builder::{Float64Builder, ListBuilder};
@@ -27,8 +28,8 @@ use arrow_array::{
 use arrow_schema::{ArrowError, DataType, Field, Schema, SchemaRef};
 use std::sync::Arc;
 
-/// Values of the `model` column.
-pub const MODELS: [&str; 2] = ["phenomenological", "lumped"];
+/// Values of the `model` column ([`ModelKind::ALL`] order).
+pub const MODELS: [&str; 2] = [ModelKind::ALL[0].as_str(), ModelKind::ALL[1].as_str()];
 /// Values of the `group` columns.
 pub const GROUPS: [&str; 4] = ["A", "B", "C", "D"];
 /// Values of the `status` column.
@@ -116,10 +117,10 @@ impl SidebandColumns {
         self.job_id.is_empty()
     }
 
-    /// Appends one line; `model` is the index in [`MODELS`].
-    pub fn push(&mut self, job_id: u64, model: i32, group: Group, line: &Line) {
+    /// Appends one line of a model.
+    pub fn push(&mut self, job_id: u64, model: ModelKind, group: Group, line: &Line) {
         self.job_id.push(job_id);
-        self.model.push(model);
+        self.model.push(model.index());
         self.stage.push(line.stage);
         self.group.push(group_key(group));
         self.k.push(line.k);

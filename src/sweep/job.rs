@@ -10,7 +10,6 @@ use crate::gearbox::{self, Design, Gearbox};
 use crate::phenomenological::Model;
 use crate::spectrum::{Line, OutputRange};
 use crate::store::schema::{JobRow, SidebandColumns, StageRow, Status};
-use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::time::Instant;
 
 /// What every job of a sweep shares.
@@ -28,7 +27,15 @@ pub struct JobContext<'a> {
     pub keep_cancelled: bool,
     /// Stages of the base gearbox.
     pub stages: usize,
+    /// Fault injection for tests of the failure path: the job with this id writes a line
+    /// and then panics half-way. Read once per sweep from the environment variable
+    /// [`INJECT_PANIC_ENV`]; `None` in normal use.
+    pub inject_panic: Option<u64>,
 }
+
+/// Environment variable naming a job id that panics on purpose (tests of the failure path,
+/// through the real binary).
+pub const INJECT_PANIC_ENV: &str = "GEARSWEEP_INJECT_PANIC_JOB";
 
 impl<'a> JobContext<'a> {
     /// The context of a spec's jobs.
@@ -40,6 +47,9 @@ impl<'a> JobContext<'a> {
             range: spec.output.range,
             keep_cancelled: spec.output.keep_cancelled,
             stages: spec.base_gearbox.stages().count(),
+            inject_panic: std::env::var(INJECT_PANIC_ENV)
+                .ok()
+                .and_then(|v| v.parse().ok()),
         }
     }
 }
@@ -75,13 +85,6 @@ fn stage_rows(d: &Design, stages: usize) -> Vec<Option<StageRow>> {
         .collect()
 }
 
-fn model_index(m: ModelKind) -> i32 {
-    match m {
-        ModelKind::Phenomenological => 0,
-        ModelKind::Lumped => 1,
-    }
-}
-
 /// Runs job `id`, appending its lines to `out`; returns its `jobs` row.
 pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut SidebandColumns) -> JobRow {
     let start = Instant::now();
@@ -97,10 +100,11 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
         lumped: None,
     };
     let rows_before = out.len();
-    let result = catch_unwind(AssertUnwindSafe(|| -> Result<(), (Status, String)> {
+    let result = crate::panics::catch_in_job(|| -> Result<(), (Status, String)> {
         let d = design(ctx, id).map_err(|e| (Status::Infeasible, e))?;
-        #[cfg(test)]
-        tests::maybe_panic(id, out);
+        if ctx.inject_panic == Some(id) {
+            injected_panic(id, out);
+        }
         row.stages = stage_rows(&d, ctx.stages);
         match d.feasibility() {
             Ok(w) if !w.is_empty() => row.warnings = Some(w.join("; ")),
@@ -114,7 +118,7 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
                     Model::new(&d, &ctx.range).spectrum_into(ctx.keep_cancelled, &mut ws.lines);
                     for l in &ws.lines {
                         let g = d.stages[l.stage as usize - 1].classification.group;
-                        out.push(id, model_index(m), g, l);
+                        out.push(id, m, g, l);
                     }
                 }
                 ModelKind::Lumped => {
@@ -123,13 +127,13 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
                     row.lumped = Some((o.steps, o.dof as u64));
                     for l in &o.lines {
                         let g = d.stages[l.stage as usize - 1].classification.group;
-                        out.push(id, model_index(m), g, l);
+                        out.push(id, m, g, l);
                     }
                 }
             }
         }
         Ok(())
-    }));
+    });
     match result {
         Ok(Ok(())) => {}
         Ok(Err((status, msg))) => {
@@ -137,13 +141,8 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
             row.status = status;
             row.error = Some(msg);
         }
-        Err(panic) => {
+        Err(msg) => {
             out.truncate(rows_before);
-            let msg = panic
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| panic.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".into());
             row.status = Status::Failed;
             row.error = Some(format!("internal error (panic): {msg}"));
         }
@@ -152,32 +151,26 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
     row
 }
 
+/// The injected failure: a line written, then a panic (the line must not reach the table).
+fn injected_panic(id: u64, out: &mut SidebandColumns) {
+    let l = Line {
+        stage: 1,
+        k: 1,
+        q: 0,
+        l: 0,
+        freq_hz: 1.0,
+        amplitude: 1.0,
+        phase_rad: 0.0,
+        phasing: 1.0,
+    };
+    out.push(id, ModelKind::Phenomenological, crate::group::Group::A, &l);
+    panic!("injected failure in job {id}");
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::sweep::Spec;
-    use std::sync::atomic::{AtomicU64, Ordering};
-
-    static PANIC_JOB: AtomicU64 = AtomicU64::new(u64::MAX);
-
-    /// Test hook: job `PANIC_JOB` writes a line, then panics half-way.
-    pub(super) fn maybe_panic(id: u64, out: &mut SidebandColumns) {
-        if id == PANIC_JOB.load(Ordering::SeqCst) {
-            let l = Line {
-                stage: 1,
-                k: 1,
-                q: 0,
-                l: 0,
-                freq_hz: 1.0,
-                amplitude: 1.0,
-                phase_rad: 0.0,
-                phasing: 1.0,
-            };
-            out.push(id, 0, crate::group::Group::A, &l);
-            panic!("injected failure in job {id}");
-        }
-    }
-
     #[test]
     fn a_panicking_job_is_a_failed_row_and_leaves_no_lines() {
         let spec = Spec::parse(
@@ -189,9 +182,11 @@ mod tests {
         let ctx = JobContext::new(&spec, &plan);
         let mut ws = Workspace::default();
         let mut out = SidebandColumns::default();
-        PANIC_JOB.store(1, Ordering::SeqCst);
+        let ctx = JobContext {
+            inject_panic: Some(1),
+            ..ctx
+        };
         let rows: Vec<JobRow> = (0..3).map(|id| run(&ctx, id, &mut ws, &mut out)).collect();
-        PANIC_JOB.store(u64::MAX, Ordering::SeqCst);
         assert_eq!(rows[0].status, Status::Ok);
         assert_eq!(rows[1].status, Status::Failed);
         assert!(rows[1]

@@ -87,25 +87,7 @@ impl DesignKind {
     }
 }
 
-/// A model a sweep runs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum ModelKind {
-    /// The analytic phenomenological model.
-    Phenomenological,
-    /// The lumped-parameter model (Newmark integration, sensor transfer).
-    Lumped,
-}
-
-impl ModelKind {
-    /// The name used in specs and in the `model` column.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            ModelKind::Phenomenological => "phenomenological",
-            ModelKind::Lumped => "lumped",
-        }
-    }
-}
+pub use crate::models::ModelKind;
 
 /// Output settings.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -270,17 +252,13 @@ impl Spec {
                 }
                 let mut out = Vec::new();
                 for (i, m) in ms.iter().enumerate() {
-                    let kind = match m.as_str() {
-                        "phenomenological" => ModelKind::Phenomenological,
-                        "lumped" => ModelKind::Lumped,
-                        _ => {
-                            return Err(ctx.err(
-                                format!("models[{i}]"),
-                                Some(format!("\"{m}\"")),
-                                "unknown model; models: phenomenological, lumped",
-                            ))
-                        }
-                    };
+                    let kind = ModelKind::from_name(m).ok_or_else(|| {
+                        ctx.err(
+                            format!("models[{i}]"),
+                            Some(format!("\"{m}\"")),
+                            format!("unknown model; models: {}", ModelKind::names()),
+                        )
+                    })?;
                     if out.contains(&kind) {
                         return Err(ctx.err(
                             format!("models[{i}]"),
