@@ -44,6 +44,9 @@ pub(super) fn run(a: &RunArgs) -> Result<(), CliError> {
     };
     let summary = sweep::run(&spec, &a.out, &opts).map_err(|e| match e {
         RunError::Dataset(DatasetError::Refused(m)) => CliError::usage(m),
+        RunError::Store(e) => CliError::failure(format!(
+            "{e} (committed parts are intact: fix the cause and run again with --resume)"
+        )),
         e => CliError::failure(e.to_string()),
     })?;
     let w = summary.written;

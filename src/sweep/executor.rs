@@ -53,7 +53,7 @@ pub enum RunError {
     #[error(transparent)]
     Dataset(#[from] DatasetError),
     /// Writing failed; committed parts are intact and the run can be resumed.
-    #[error("{0} (committed parts are intact: fix the cause and run again with --resume)")]
+    #[error("{0} (committed parts are intact: fix the cause and resume the run)")]
     Store(#[from] StoreError),
     /// The thread pool could not start.
     #[error("cannot start {0}")]

@@ -38,17 +38,17 @@ impl FromStr for Shard {
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         let (k, n) = s
             .split_once('/')
-            .ok_or_else(|| format!("--shard {s}: expected K/N, e.g. 0/4"))?;
+            .ok_or_else(|| "expected K/N, e.g. 0/4".to_string())?;
         let k: u64 = k
             .trim()
             .parse()
-            .map_err(|_| format!("--shard {s}: K is not a non-negative integer"))?;
+            .map_err(|_| "K is not a non-negative integer".to_string())?;
         let n: u64 = n
             .trim()
             .parse()
-            .map_err(|_| format!("--shard {s}: N is not a positive integer"))?;
+            .map_err(|_| "N is not a positive integer".to_string())?;
         if n == 0 || k >= n {
-            return Err(format!("--shard {s}: need 0 <= K < N"));
+            return Err("need 0 <= K < N".to_string());
         }
         Ok(Shard { index: k, count: n })
     }
