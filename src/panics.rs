@@ -14,7 +14,7 @@ thread_local! {
 }
 
 /// The message a panic was raised with (`panic!("...")` payloads are `&str` or `String`).
-pub fn message(payload: &(dyn Any + Send)) -> String {
+pub(crate) fn message(payload: &(dyn Any + Send)) -> String {
     payload
         .downcast_ref::<&str>()
         .map(|s| s.to_string())
@@ -23,13 +23,13 @@ pub fn message(payload: &(dyn Any + Send)) -> String {
 }
 
 /// Whether the current thread is inside [`catch_in_job`] (the panic hook stays silent there).
-pub fn in_job() -> bool {
+pub(crate) fn in_job() -> bool {
     IN_JOB.with(|c| c.get() > 0)
 }
 
 /// Runs `f`, turning a panic into its message. While `f` runs, the panic hook of the CLI
 /// prints nothing for this thread: the caller reports the message (as a `failed` row).
-pub fn catch_in_job<R>(f: impl FnOnce() -> R) -> Result<R, String> {
+pub(crate) fn catch_in_job<R>(f: impl FnOnce() -> R) -> Result<R, String> {
     struct Scope;
     impl Drop for Scope {
         fn drop(&mut self) {

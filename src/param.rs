@@ -24,7 +24,7 @@ pub enum ParamKind {
 
 impl ParamKind {
     /// How the kind is named in messages ("an integer", "a number", ...).
-    pub fn article_name(self) -> &'static str {
+    pub(crate) fn article_name(self) -> &'static str {
         match self {
             ParamKind::Integer => "an integer",
             ParamKind::Float => "a number",

@@ -1,7 +1,7 @@
 //! The command line: raw arguments ([`args`]) are turned into library calls; errors map to
 //! the exit codes of engine.md ([`exit`]).
 
-pub mod args;
+pub(crate) mod args;
 mod classify;
 mod diff;
 pub mod exit;
@@ -19,7 +19,7 @@ use std::io::Write;
 
 /// A failure of a command: the exit code and one line for stderr.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct CliError {
+pub(crate) struct CliError {
     /// Exit code ([`exit`]).
     pub code: i32,
     /// The message, one line.

@@ -23,10 +23,8 @@ pub use model::{
 pub use overrides::Override;
 pub use presets::{preset, PRESET_NAMES};
 pub use registry::{Param, ParamError};
-pub use validate::{
-    check_planets, check_spacing, check_teeth, check_value, fmt_value, InvalidField, MAX_PLANETS,
-    MAX_STIFFNESS, MAX_TEETH,
-};
+pub(crate) use validate::{check_planets, check_spacing, check_teeth};
+pub use validate::{check_value, InvalidField, MAX_PLANETS, MAX_STIFFNESS, MAX_TEETH};
 
 use std::path::{Path, PathBuf};
 use toml::{Table, Value};
@@ -96,7 +94,7 @@ pub enum GearboxError {
 }
 
 /// Line and column (1-based) of a byte offset in a text.
-pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
+pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];
     let line = before.matches('\n').count() + 1;
     let col = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;

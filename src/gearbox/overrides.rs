@@ -49,7 +49,7 @@ impl FromStr for Override {
 }
 
 /// Parses a TOML value; a bare word that is not TOML becomes a string.
-pub fn parse_value(raw: &str) -> Result<Value, String> {
+pub(crate) fn parse_value(raw: &str) -> Result<Value, String> {
     let doc = format!("v = {raw}");
     match doc.parse::<Table>() {
         Ok(mut t) => Ok(t.remove("v").expect("key v was just written")),
@@ -92,7 +92,7 @@ fn walk(prefix: &str, v: &Value, out: &mut Vec<(String, Value)>) {
 
 /// Resolves overrides against the registry and converts their values to the parameters'
 /// kinds.
-pub fn resolve(overrides: &[Override]) -> Result<Vec<(Param, ParamValue)>, ParamError> {
+pub(crate) fn resolve(overrides: &[Override]) -> Result<Vec<(Param, ParamValue)>, ParamError> {
     overrides
         .iter()
         .map(|o| {

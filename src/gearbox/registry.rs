@@ -625,7 +625,7 @@ pub(crate) fn by_leaf(leaf: &str) -> Option<&'static ParamInfo> {
 }
 
 /// The stage bodies, as named in paths.
-pub const BODIES: [&str; 4] = ["carrier", "ring", "sun", "planet"];
+pub(crate) const BODIES: [&str; 4] = ["carrier", "ring", "sun", "planet"];
 
 /// Which part of a gearbox a resolved parameter writes to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -899,7 +899,7 @@ fn levenshtein(a: &str, b: &str) -> usize {
 }
 
 /// The valid paths nearest to `path` (at most three).
-pub fn nearest_paths(path: &str) -> Vec<String> {
+pub(crate) fn nearest_paths(path: &str) -> Vec<String> {
     let mut scored: Vec<(usize, &str)> = all()
         .iter()
         .map(|p| (levenshtein(path, &p.path), p.path.as_str()))

@@ -21,7 +21,7 @@ pub struct InvalidField {
 }
 
 /// Formats a float the way a user would write it.
-pub fn fmt_value(x: f64) -> String {
+pub(crate) fn fmt_value(x: f64) -> String {
     if x.is_finite() && x != 0.0 && (x.abs() >= 1e6 || x.abs() < 1e-3) {
         format!("{x:e}")
     } else {
@@ -36,7 +36,7 @@ fn fmt_list(xs: &[f64]) -> String {
 
 impl InvalidField {
     /// The same error with its field under `prefix` (`ring_teeth` -> `stage1.ring_teeth`).
-    pub fn prefixed(self, prefix: &str) -> Self {
+    pub(crate) fn prefixed(self, prefix: &str) -> Self {
         InvalidField {
             field: format!("{prefix}.{}", self.field),
             ..self
@@ -111,7 +111,7 @@ pub fn check_value(param: &Param, v: &ParamValue) -> Result<(), InvalidField> {
 }
 
 /// Checks a planet count (1 to [`MAX_PLANETS`]).
-pub fn check_planets(field: &str, n: i64) -> Result<usize, InvalidField> {
+pub(crate) fn check_planets(field: &str, n: i64) -> Result<usize, InvalidField> {
     if !(1..=MAX_PLANETS).contains(&n) {
         return Err(bad(
             field,
@@ -124,7 +124,7 @@ pub fn check_planets(field: &str, n: i64) -> Result<usize, InvalidField> {
 
 /// Checks planet angles: one per planet, finite, in `[0, 360)`, the first at 0 (within the
 /// spacing tolerance; it is then set to exactly 0), strictly increasing.
-pub fn check_spacing(
+pub(crate) fn check_spacing(
     field: &str,
     v: &[f64],
     n: usize,
@@ -174,7 +174,7 @@ pub fn check_spacing(
 }
 
 /// Checks a tooth count (3 to [`MAX_TEETH`]).
-pub fn check_teeth(field: &str, z: i64) -> Result<u32, InvalidField> {
+pub(crate) fn check_teeth(field: &str, z: i64) -> Result<u32, InvalidField> {
     if !(3..=MAX_TEETH).contains(&z) {
         return Err(bad(
             field,

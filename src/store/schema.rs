@@ -47,7 +47,7 @@ fn dict(keys: Int32Array, values: &[&str]) -> Result<ArrayRef, ArrowError> {
 }
 
 /// The group's key in [`GROUPS`].
-pub fn group_key(g: Group) -> i32 {
+pub(crate) fn group_key(g: Group) -> i32 {
     match g {
         Group::A => 0,
         Group::B => 1,
@@ -182,7 +182,7 @@ pub enum Status {
 
 impl Status {
     /// Key in [`STATUSES`].
-    pub fn key(self) -> i32 {
+    pub(crate) fn key(self) -> i32 {
         match self {
             Status::Ok => 0,
             Status::Failed => 1,

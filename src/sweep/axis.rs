@@ -60,7 +60,7 @@ impl Axis {
     }
 
     /// The parameter, resolved against the registry.
-    pub fn resolved(&self) -> &Param {
+    pub(crate) fn resolved(&self) -> &Param {
         &self.resolved
     }
 

@@ -8,7 +8,7 @@ pub mod executor;
 pub mod job;
 pub mod plan;
 pub mod progress;
-pub mod sampling;
+pub(crate) mod sampling;
 pub mod spec;
 
 pub use executor::{run, RunError, RunOptions, Summary};

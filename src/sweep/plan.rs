@@ -182,7 +182,7 @@ impl Plan {
     }
 
     /// The job's parameters with their values, in axis order (resolved once per sweep).
-    pub fn assignments<'a>(
+    pub(crate) fn assignments<'a>(
         &'a self,
         job: &'a Job,
     ) -> impl Iterator<Item = (&'a Param, &'a ParamValue)> + Clone {

@@ -17,7 +17,7 @@ pub enum ProgressMode {
 }
 
 /// A progress reporter over a known number of jobs.
-pub struct Progress {
+pub(crate) struct Progress {
     bar: Option<ProgressBar>,
     plain: Option<(Instant, Duration)>,
     start: Instant,
@@ -53,7 +53,7 @@ impl Progress {
     }
 
     /// `n` more jobs are done.
-    pub fn inc(&mut self, n: u64) {
+    pub(crate) fn inc(&mut self, n: u64) {
         self.done += n;
         if let Some(b) = &self.bar {
             b.inc(n);

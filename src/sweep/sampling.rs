@@ -8,7 +8,7 @@
 //!   seeded digital shift (which keeps its stratification).
 
 /// SplitMix64 finaliser.
-pub fn mix(mut z: u64) -> u64 {
+pub(crate) fn mix(mut z: u64) -> u64 {
     z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
     z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
@@ -16,18 +16,18 @@ pub fn mix(mut z: u64) -> u64 {
 }
 
 /// A 64-bit hash of three keys.
-pub fn hash3(a: u64, b: u64, c: u64) -> u64 {
+pub(crate) fn hash3(a: u64, b: u64, c: u64) -> u64 {
     mix(mix(mix(a) ^ b) ^ c)
 }
 
 /// Uniform in `[0, 1)` for `(seed, index, axis)`.
-pub fn unit(seed: u64, index: u64, axis: u64) -> f64 {
+pub(crate) fn unit(seed: u64, index: u64, axis: u64) -> f64 {
     (hash3(seed, index, axis) >> 11) as f64 / (1u64 << 53) as f64
 }
 
 /// A seeded bijection of `0..n`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Permutation {
+pub(crate) struct Permutation {
     n: u64,
     half_bits: u32,
     key: u64,
@@ -63,7 +63,7 @@ impl Permutation {
 }
 
 /// Largest dimension count of [`sobol`].
-pub const SOBOL_DIMENSIONS: usize = 16;
+pub(crate) const SOBOL_DIMENSIONS: usize = 16;
 
 /// `(s, a, m_1..m_s)` of dimensions 2..=16 (Joe & Kuo, new-joe-kuo-6.21201).
 const SOBOL_TABLE: [(u32, u32, &[u32]); SOBOL_DIMENSIONS - 1] = [

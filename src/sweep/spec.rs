@@ -183,7 +183,7 @@ impl Default for RawOutput {
 }
 
 /// Most jobs a plan may have.
-pub const MAX_JOBS: u64 = 1 << 40;
+pub(crate) const MAX_JOBS: u64 = 1 << 40;
 
 pub(super) struct Ctx<'a> {
     pub(super) file: &'a str,
@@ -474,7 +474,7 @@ impl Spec {
 }
 
 /// The name of a design in specs.
-pub fn design_name(d: DesignKind) -> &'static str {
+pub(crate) fn design_name(d: DesignKind) -> &'static str {
     match d {
         DesignKind::Grid => "grid",
         DesignKind::Zip => "zip",
