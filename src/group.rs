@@ -76,7 +76,7 @@ impl fmt::Display for Group {
 /// The group of a stage and why.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Classification {
-    /// The group.
+    /// The group (A, B, C or D).
     pub group: Group,
     /// Condition 1 holds.
     pub equal_spacing: bool,

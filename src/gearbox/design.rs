@@ -20,11 +20,11 @@ pub enum MeshVibration {
 pub struct StageDesign {
     /// 1 or 2.
     pub index: u8,
-    /// Sun teeth.
+    /// Sun teeth `Zs`.
     pub sun_teeth: u32,
-    /// Planet teeth.
+    /// Planet teeth `Zp`.
     pub planet_teeth: u32,
-    /// Ring teeth.
+    /// Ring teeth `Zr`.
     pub ring_teeth: u32,
     /// Planet angles, degrees, `psi_1 = 0`.
     pub spacing_deg: Vec<f64>,
@@ -50,13 +50,13 @@ pub struct StageDesign {
     pub window_factor: f64,
     /// The mesh vibration.
     pub mesh_vibration: MeshVibration,
-    /// Carrier body.
+    /// The carrier's mass, inertias and bearing (lumped model).
     pub carrier: Body,
-    /// Ring body.
+    /// The ring's mass, inertias and supports (lumped model).
     pub ring: Body,
-    /// Sun body.
+    /// The sun's mass, inertias and bearing (lumped model).
     pub sun: Body,
-    /// Planet body.
+    /// Every planet's mass, inertias and pin bearing (lumped model).
     pub planet: Body,
     /// Sun rotation frequency, Hz.
     pub sun_hz: f64,
@@ -94,13 +94,13 @@ pub struct Design {
     pub input_speed_hz: f64,
     /// The stages, input first.
     pub stages: Vec<StageDesign>,
-    /// Assembly policy.
+    /// What to do with designs whose planets cannot be mounted.
     pub assembly: AssemblyPolicy,
-    /// Classification tolerances.
+    /// Tolerances of the A/B/C/D classification and of the mounting check.
     pub tolerances: Tolerances,
     /// Phenomenological-model settings.
     pub phenomenological: PhenomenologicalSettings,
-    /// Stage coupling.
+    /// Springs between carrier 1 and sun 2.
     pub coupling: Coupling,
     /// Lumped-parameter-model settings.
     pub lumped: LumpedSettings,

@@ -27,7 +27,7 @@ use toml::{Table, Value};
 pub struct Override {
     /// Dotted parameter path.
     pub path: String,
-    /// The value.
+    /// The value as TOML (typed against the parameter when applied).
     pub value: Value,
 }
 

@@ -15,13 +15,13 @@ pub enum Levels {
     Values(Vec<ParamValue>),
     /// A numeric range.
     Range {
-        /// First value.
+        /// First value (inclusive).
         from: f64,
         /// Last value (inclusive).
         to: f64,
         /// Number of values (absent: continuous, sampled designs only).
         steps: Option<u64>,
-        /// Geometric spacing.
+        /// Geometric spacing (`scale = "log"`) instead of linear.
         log: bool,
     },
 }
@@ -29,11 +29,11 @@ pub enum Levels {
 /// One axis of a sweep.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Axis {
-    /// Parameter path.
+    /// Parameter path, as written in the spec (`stage1.ring_teeth`).
     pub param: String,
     /// The parameter's type (from the registry).
     pub kind: ParamKind,
-    /// Its levels.
+    /// The values the axis takes: a list, or a (discrete or continuous) range.
     pub levels: Levels,
     /// The parameter, resolved once for the whole sweep.
     #[serde(skip)]

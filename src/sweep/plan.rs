@@ -136,7 +136,7 @@ impl Plan {
         self.count == 0
     }
 
-    /// The axes.
+    /// The axes, in spec order (the order of every job's values).
     pub fn axes(&self) -> &[Axis] {
         &self.axes
     }

@@ -89,10 +89,10 @@ impl DesignKind {
 
 pub use crate::models::ModelKind;
 
-/// Output settings.
+/// What a sweep writes and how its parts are cut.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct OutputSpec {
-    /// Which lines.
+    /// Which lines (harmonics, sidebands, intermodulation orders).
     #[serde(skip)]
     pub range: OutputRange,
     /// Also write lines whose phasing factor is zero to rounding.
@@ -112,7 +112,7 @@ pub struct Spec {
     pub file: PathBuf,
     /// The spec text as given.
     pub text: String,
-    /// Sweep name.
+    /// Sweep name (`name`, or the spec file's stem).
     pub name: String,
     /// The base as written (preset name or path).
     pub base: String,
@@ -128,9 +128,9 @@ pub struct Spec {
     pub samples: Option<u64>,
     /// Seed of sampled designs.
     pub seed: u64,
-    /// The axes.
+    /// The checked axes, in spec order.
     pub axes: Vec<Axis>,
-    /// Output settings.
+    /// What is written, and how parts are cut.
     pub output: OutputSpec,
 }
 
