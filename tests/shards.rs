@@ -3,6 +3,7 @@
 
 mod common;
 
+use gearsweep::store::dataset::{lock_name, shard_prefix};
 use gearsweep::store::read::{read_table, Table};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -143,7 +144,7 @@ fn status_sees_a_running_shard_and_refuses_a_foreign_directory() {
     let out = d.join("out");
     assert!(run_shard(&spec, &out, "0/2", &[]).status.success());
     // hold shard 1's lock as a running process would
-    let lock = std::fs::File::create(out.join(".lock-00001of00002")).unwrap();
+    let lock = std::fs::File::create(out.join(lock_name(1, 2))).unwrap();
     lock.try_lock().unwrap();
     let (code, v) = status_json(&out);
     assert_eq!(code, 1);
@@ -207,7 +208,7 @@ fn overwrite_of_one_shard_keeps_the_other_shards() {
         let mut v: Vec<String> = std::fs::read_dir(out.join("jobs"))
             .unwrap()
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .filter(|n| n.starts_with(&format!("part-{k:05}of00003")))
+            .filter(|n| n.starts_with(&shard_prefix(k, 3)))
             .collect();
         v.sort();
         v
@@ -243,7 +244,7 @@ fn a_start_killed_before_its_manifest_leaves_a_directory_that_runs() {
     let out = d.join("out");
     std::fs::create_dir_all(out.join("jobs")).unwrap();
     std::fs::create_dir_all(out.join("sidebands")).unwrap();
-    std::fs::write(out.join(".lock-00000of00001"), "").unwrap();
+    std::fs::write(out.join(lock_name(0, 1)), "").unwrap();
     let o = gearsweep(&["run", &spec, "--out", out.to_str().unwrap(), "--quiet"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(status_json(&out).0, 0);

@@ -74,9 +74,23 @@ pub enum OpenMode {
     Overwrite,
 }
 
-/// The part name stem of shard `k` of `n`.
+/// `KKKKKofNNNNN`: shard `k` of `n` as it appears in part and lock file names.
+fn shard_tag(k: u64, n: u64) -> String {
+    format!("{k:05}of{n:05}")
+}
+
+/// The part name stem of shard `k` of `n`: `part-KKKKKofNNNNN-`.
 pub fn shard_prefix(k: u64, n: u64) -> String {
-    format!("part-{k:05}of{n:05}-")
+    format!("part-{}-", shard_tag(k, n))
+}
+
+/// How every shard lock file name starts.
+pub const LOCK_PREFIX: &str = ".lock-";
+
+/// The lock file name (in the dataset directory) of shard `k` of `n`: `.lock-KKKKKofNNNNN`,
+/// held while a process runs the shard.
+pub fn lock_name(k: u64, n: u64) -> String {
+    format!("{LOCK_PREFIX}{}", shard_tag(k, n))
 }
 
 /// The name (without `.parquet`) of part `seq` of shard `k` of `n`.
@@ -206,7 +220,7 @@ fn is_empty_dir(dir: &Path) -> Result<bool, StoreError> {
                         .is_none()
             }
             n => {
-                (n.starts_with(".lock-") || (n.starts_with('.') && n.ends_with(".tmp")))
+                (n.starts_with(LOCK_PREFIX) || (n.starts_with('.') && n.ends_with(".tmp")))
                     && path.is_file()
             }
         };
@@ -380,7 +394,7 @@ pub fn open(
     fs::create_dir_all(dir.join("jobs")).map_err(|e| io(dir, "cannot create", e))?;
     fs::create_dir_all(dir.join("sidebands")).map_err(|e| io(dir, "cannot create", e))?;
 
-    let lock_path = dir.join(format!(".lock-{k:05}of{n:05}"));
+    let lock_path = dir.join(lock_name(k, n));
     let lock = open_lock_file(&lock_path, true).map_err(|e| io(&lock_path, "cannot create", e))?;
     // A few tries: `gearsweep status` probes each lock for an instant.
     let mut tries = 0;
@@ -482,7 +496,7 @@ pub fn running_shard(dir: &Path, own: &Path) -> Result<Option<PathBuf>, StoreErr
             .map_err(|e| io(dir, "cannot read directory", e))?
             .path();
         let name = path.file_name().map(|n| n.to_string_lossy().into_owned());
-        if path == own || !name.is_some_and(|n| n.starts_with(".lock-")) {
+        if path == own || !name.is_some_and(|n| n.starts_with(LOCK_PREFIX)) {
             continue;
         }
         if lock_held(&path)? {
@@ -515,4 +529,17 @@ pub fn now_rfc3339() -> String {
         rem % 3600 / 60,
         rem % 60
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shard_file_names_carry_the_shard_in_five_digits() {
+        assert_eq!(shard_prefix(3, 12), "part-00003of00012-");
+        assert_eq!(part_name(3, 12, 7), "part-00003of00012-000007");
+        assert_eq!(lock_name(0, 1), ".lock-00000of00001");
+        assert!(lock_name(4, 5).starts_with(LOCK_PREFIX));
+    }
 }

@@ -5,7 +5,7 @@
 //! expected count of a shard follows from the manifest alone, and a dataset written by shards
 //! on several machines into one shared directory is surveyed like any other.
 
-use super::dataset::{lock_held, shard_prefix, DoneSet, Manifest};
+use super::dataset::{lock_held, lock_name, shard_prefix, DoneSet, Manifest};
 use super::part::StoreError;
 use super::read::{committed_parts, read_part, require_dataset, Value};
 use std::path::Path;
@@ -87,7 +87,7 @@ pub fn survey(dir: &Path) -> Result<Survey, StoreError> {
             } else {
                 0
             },
-            running: lock_held(&dir.join(format!(".lock-{k:05}of{n:05}")))?,
+            running: lock_held(&dir.join(lock_name(k, n)))?,
             ..ShardStatus::default()
         });
     }
