@@ -3,7 +3,7 @@
 use super::args::ClassifyArgs;
 use super::{emit, CliError};
 use crate::gearbox::{check_planets, check_spacing, check_teeth, Tolerances};
-use crate::group::{classify, equal_spacing_deg, frac_distance};
+use crate::group::{classify, equal_spacing_deg};
 
 pub(super) fn run(a: &ClassifyArgs) -> Result<(), CliError> {
     let bad = |e: crate::gearbox::InvalidField| CliError::usage(format!("--{e}"));
@@ -37,17 +37,13 @@ pub(super) fn run(a: &ClassifyArgs) -> Result<(), CliError> {
     }
     if let Some(zs) = a.sun_teeth {
         let zs = check_teeth("sun-teeth", zs).map_err(bad)?;
-        let zsum = f64::from(zs + zr);
         let mut ok = true;
-        for (i, &psi) in spacing.iter().enumerate().skip(1) {
-            let m = zsum * psi / 360.0;
-            if frac_distance(m) > tol.phase_tol {
+        for m in tol.mounting(zs, zr, &spacing) {
+            if !m.mounts {
                 ok = false;
                 text.push_str(&format!(
                     "  - assembly: planet {} at {:.3} deg cannot be mounted: (Zs + Zr) psi / 360 = {:.3} is not an integer\n",
-                    i + 1,
-                    psi,
-                    m
+                    m.planet, m.psi_deg, m.value
                 ));
             }
         }
