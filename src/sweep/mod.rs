@@ -4,6 +4,7 @@
 //! rows -> one writer thread -> Parquet dataset` ([`crate::store`]).
 
 pub mod axis;
+pub mod estimate;
 pub mod executor;
 pub mod job;
 pub mod plan;
