@@ -1,5 +1,6 @@
 //! Figures: line spectra like the paper's Figs. 3-6 ([`spectrum`]) and sweep maps
-//! ([`map`]), drawn with plotters to SVG or PNG (chosen by the file extension).
+//! ([`map`], whose cells [`map_data`] reads and aggregates from a dataset), drawn with
+//! plotters to SVG or PNG (chosen by the file extension).
 //!
 //! Text is laid out and rasterised with DejaVu Sans embedded in the binary
 //! (`assets/DejaVuSans.ttf`, Bitstream Vera licence in `assets/DejaVuSans-LICENSE.txt`), so no
@@ -8,6 +9,7 @@
 //! figure of the same name is replaced whole or not at all.
 
 pub mod map;
+pub mod map_data;
 pub mod spectrum;
 
 use plotters::style::RGBColor;
