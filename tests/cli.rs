@@ -1,21 +1,8 @@
 //! The real binary: outputs, exit codes and one-line errors.
 
-use std::process::{Command, Output};
+mod common;
 
-fn gearsweep(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gearsweep"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
+use common::{fresh_dir, gearsweep, stderr, stdout};
 
 /// Bad input: exit 2, one line on stderr naming what is wrong, nothing on stdout, no panic.
 fn assert_usage_error(args: &[&str], want: &str) {
@@ -145,8 +132,7 @@ fn params_lists_the_contract_paths() {
 
 #[test]
 fn bad_input_is_exit_2_with_one_line() {
-    let dir = std::env::temp_dir().join(format!("gearsweep-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = fresh_dir("cli", "bad-input");
     let bad_toml = dir.join("bad.toml");
     std::fs::write(&bad_toml, "input_speed_hz = = 3\n").unwrap();
     let bad_value = dir.join("value.toml");

@@ -3,44 +3,21 @@
 
 mod common;
 
-use common::{fresh_dir, gearsweep};
+use common::parquet::row_count;
+use common::{dataset, fresh_dir, gearsweep};
 use gearsweep::store::diff::{diff, DiffOptions};
-use gearsweep::store::read::{committed_parts, read_part};
-use std::path::{Path, PathBuf};
-
-fn run(dir: &Path, name: &str, spec: &str, extra: &[&str]) -> PathBuf {
-    let file = dir.join(format!("{name}.toml"));
-    std::fs::write(&file, spec).unwrap();
-    let out = dir.join(name);
-    let mut args = vec![
-        "run",
-        file.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ];
-    args.extend_from_slice(extra);
-    let o = gearsweep(&args);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    out
-}
+use gearsweep::store::read::committed_parts;
 
 const SPEC: &str = "name = \"d\"\nbase = \"feki2017-case1\"\ndesign = \"grid\"\n\
 [[axis]]\nparam = \"input_speed_hz\"\nrange = { from = 5.0, to = 10.0, steps = 300 }\n\
 [[axis]]\nparam = \"stage1.ring_teeth\"\nvalues = [150, 153]\n\
 [output]\npart_rows = 1000\n";
 
-fn rows(path: &Path) -> usize {
-    let mut n = 0;
-    read_part(path, &["job_id"], |_| n += 1).unwrap();
-    n
-}
-
 #[test]
 fn equal_runs_agree_and_the_command_exits_0() {
     let d = fresh_dir("diff", "equal");
-    let a = run(&d, "a", SPEC, &["--threads", "1"]);
-    let b = run(&d, "b", SPEC, &["--threads", "2", "--shard", "0/1"]);
+    let a = dataset(&d, "a", SPEC, &["--threads", "1"]);
+    let b = dataset(&d, "b", SPEC, &["--threads", "2", "--shard", "0/1"]);
     let r = diff(&a, &b, &DiffOptions::default()).unwrap();
     assert!(r.agree(), "{r:?}");
     assert_eq!(r.jobs_compared, 600);
@@ -53,13 +30,13 @@ fn equal_runs_agree_and_the_command_exits_0() {
 #[test]
 fn lost_parts_are_removed_jobs_and_lines() {
     let d = fresh_dir("diff", "lost");
-    let a = run(&d, "a", SPEC, &[]);
-    let b = run(&d, "b", SPEC, &[]);
+    let a = dataset(&d, "a", SPEC, &[]);
+    let b = dataset(&d, "b", SPEC, &[]);
     // drop one committed part pair of B (the jobs part is the commit record)
     let jobs = committed_parts(&b, "jobs").unwrap();
     let lines = committed_parts(&b, "sidebands").unwrap();
     assert!(jobs.len() >= 2, "the spec makes several parts");
-    let (lost_jobs, lost_lines) = (rows(&jobs[1]), rows(&lines[1]));
+    let (lost_jobs, lost_lines) = (row_count(&jobs[1]), row_count(&lines[1]));
     std::fs::remove_file(&jobs[1]).unwrap();
     let r = diff(&a, &b, &DiffOptions::default()).unwrap();
     assert!(!r.agree());
@@ -103,13 +80,13 @@ fn lost_parts_are_removed_jobs_and_lines() {
 #[test]
 fn changed_physics_is_reported_and_tolerances_decide() {
     let d = fresh_dir("diff", "changed");
-    let a = run(&d, "a", SPEC, &[]);
+    let a = dataset(&d, "a", SPEC, &[]);
     // a wider sensor window changes every amplitude but no job column or frequency
     let wider = SPEC.replace(
         "[output]",
         "[gearbox]\nstage1.window_factor = 1.02\nstage2.window_factor = 1.02\n[output]",
     );
-    let b = run(&d, "b", &wider, &[]);
+    let b = dataset(&d, "b", &wider, &[]);
     let r = diff(&a, &b, &DiffOptions::default()).unwrap();
     assert!(!r.agree());
     assert_eq!(r.jobs_changed, 0, "{:?}", r.largest);
@@ -132,7 +109,7 @@ fn changed_physics_is_reported_and_tolerances_decide() {
     assert!(r.agree(), "{:?}", r.largest);
     // a changed parameter of the plan: the jobs column differs
     let other = SPEC.replace("values = [150, 153]", "values = [150, 156]");
-    let c = run(&d, "c", &other, &[]);
+    let c = dataset(&d, "c", &other, &[]);
     let r = diff(&a, &c, &DiffOptions::default()).unwrap();
     assert_eq!(r.jobs_changed, 300, "{r:?}");
     assert!(r

@@ -167,8 +167,7 @@ fn planet_count_change_resets_spacing_and_loads_to_equal() {
 
 #[test]
 fn gearbox_files_extend_presets_and_report_positions() {
-    let dir = std::env::temp_dir().join(format!("gearsweep-gb-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = fresh_dir("gearbox", "files");
     let f = dir.join("g.toml");
     std::fs::write(
         &f,

@@ -9,11 +9,7 @@ use gearsweep::phenomenological::Model;
 use gearsweep::spectrum::{Line, OutputRange};
 use std::path::{Path, PathBuf};
 
-use common::gearsweep;
-
-fn tmp(name: &str) -> PathBuf {
-    common::fresh_dir("plot", name)
-}
+use common::{fresh_dir, gearsweep};
 
 fn ok(args: &[&str]) {
     let o = gearsweep(args);
@@ -26,17 +22,7 @@ fn ok(args: &[&str]) {
 
 /// Runs the sweep `spec` (TOML text) into `d/out` and returns that directory.
 fn dataset(d: &Path, spec: &str) -> PathBuf {
-    let file = d.join("s.toml");
-    std::fs::write(&file, spec).unwrap();
-    let data = d.join("out");
-    ok(&[
-        "run",
-        file.to_str().unwrap(),
-        "--out",
-        data.to_str().unwrap(),
-        "--quiet",
-    ]);
-    data
+    common::dataset(d, "out", spec, &[])
 }
 
 const STAGE1: &str = "#1F77B4";
@@ -103,7 +89,7 @@ fn default_range() -> OutputRange {
 
 #[test]
 fn spectrum_svg_has_one_stem_per_line_coloured_by_stage() {
-    let d = tmp("stems");
+    let d = fresh_dir("plot", "stems");
     for (preset, file) in [("feki2017-case1", "c1.svg"), ("feki2017-case2", "c2.svg")] {
         let out = d.join(file);
         ok(&[
@@ -129,7 +115,7 @@ fn spectrum_svg_has_one_stem_per_line_coloured_by_stage() {
 
 #[test]
 fn both_models_overlay_circles_and_the_db_scale_keeps_weaker_lines() {
-    let d = tmp("both");
+    let d = fresh_dir("plot", "both");
     let out = d.join("c1.svg");
     ok(&[
         "plot",
@@ -162,7 +148,7 @@ fn both_models_overlay_circles_and_the_db_scale_keeps_weaker_lines() {
 
 #[test]
 fn spectrum_png_has_the_requested_size_and_the_stage_colours() {
-    let d = tmp("png");
+    let d = fresh_dir("plot", "png");
     let out = d.join("c2.png");
     ok(&[
         "plot",
@@ -188,7 +174,7 @@ fn spectrum_png_has_the_requested_size_and_the_stage_colours() {
 
 #[test]
 fn a_dataset_job_plots_the_same_lines_as_its_design() {
-    let d = tmp("dataset");
+    let d = fresh_dir("plot", "dataset");
     let data = dataset(
         &d,
         "name = \"two\"\nbase = \"feki2017-case1\"\ndesign = \"grid\"\n\
@@ -245,7 +231,7 @@ fn a_dataset_job_plots_the_same_lines_as_its_design() {
 
 #[test]
 fn a_sweep_map_marks_every_cell_with_its_group() {
-    let d = tmp("map");
+    let d = fresh_dir("plot", "map");
     let data = dataset(
         &d,
         "name = \"map\"\nbase = \"feki2017-case1\"\ndesign = \"grid\"\n\
@@ -306,7 +292,7 @@ fn a_sweep_map_marks_every_cell_with_its_group() {
 
 #[test]
 fn plot_mistakes_are_exit_2_with_one_line_and_nothing_written() {
-    let d = tmp("bad");
+    let d = fresh_dir("plot", "bad");
     let data = dataset(
         &d,
         "name = \"b\"\nbase = \"feki2017-case1\"\ndesign = \"grid\"\n\

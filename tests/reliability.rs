@@ -7,7 +7,8 @@
 
 mod common;
 
-use common::{fresh_dir, gearsweep};
+use common::parquet::part_count;
+use common::{fresh_dir, gearsweep, run_sweep, stderr};
 use gearsweep::sweep::Spec;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output};
@@ -32,8 +33,8 @@ fn case(name: &str) -> Case {
     std::fs::write(&spec, SPEC).unwrap();
     let spec = spec.to_str().unwrap().to_string();
     let full = dir.join("full");
-    let o = gearsweep(&["run", &spec, "--out", full.to_str().unwrap(), "--quiet"]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = run_sweep(&spec, &full, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
     Case { dir, spec, full }
 }
 
@@ -46,14 +47,9 @@ fn spawn_run(spec: &str, out: &Path, extra: &[&str]) -> Child {
         .unwrap()
 }
 
+/// Committed jobs parts of the dataset `out`.
 fn committed(out: &Path) -> usize {
-    std::fs::read_dir(out.join("jobs"))
-        .map(|d| {
-            d.filter_map(|e| e.ok())
-                .filter(|e| e.file_name().to_string_lossy().ends_with(".parquet"))
-                .count()
-        })
-        .unwrap_or(0)
+    part_count(&out.join("jobs"))
 }
 
 /// Waits until `out` holds `parts` committed jobs parts (or the manifest, for 0).
@@ -69,14 +65,7 @@ fn wait_for(out: &Path, parts: usize) {
 }
 
 fn resume(spec: &str, out: &Path) -> Output {
-    gearsweep(&[
-        "run",
-        spec,
-        "--out",
-        out.to_str().unwrap(),
-        "--resume",
-        "--quiet",
-    ])
+    run_sweep(spec, out, &["--resume"])
 }
 
 /// The dataset is complete and equals the uninterrupted run.

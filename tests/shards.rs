@@ -5,14 +5,10 @@ mod common;
 
 use gearsweep::store::dataset::{lock_name, shard_prefix};
 use gearsweep::store::read::{read_table, Table};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
-use common::gearsweep;
-
-fn tmp(name: &str) -> PathBuf {
-    common::fresh_dir("shards", name)
-}
+use common::{fresh_dir, gearsweep, run_sweep};
 
 /// A 10-job grid with infeasible designs (require policy: Zr = 151 cannot be assembled
 /// with three equally spaced planets).
@@ -28,17 +24,9 @@ fn spec_file(d: &Path) -> String {
 }
 
 fn run_shard(spec: &str, out: &Path, shard: &str, extra: &[&str]) -> Output {
-    let mut args = vec![
-        "run",
-        spec,
-        "--out",
-        out.to_str().unwrap(),
-        "--shard",
-        shard,
-        "--quiet",
-    ];
+    let mut args = vec!["--shard", shard];
     args.extend_from_slice(extra);
-    gearsweep(&args)
+    run_sweep(spec, out, &args)
 }
 
 fn status_json(out: &Path) -> (i32, serde_json::Value) {
@@ -88,7 +76,7 @@ fn content(out: &Path) -> (Vec<String>, Vec<String>) {
 
 #[test]
 fn status_counts_each_shard_until_the_sweep_is_complete() {
-    let d = tmp("status");
+    let d = fresh_dir("shards", "status");
     let spec = spec_file(&d);
     let out = d.join("out");
     for k in [0, 2] {
@@ -139,7 +127,7 @@ fn status_counts_each_shard_until_the_sweep_is_complete() {
 
 #[test]
 fn status_sees_a_running_shard_and_refuses_a_foreign_directory() {
-    let d = tmp("running");
+    let d = fresh_dir("shards", "running");
     let spec = spec_file(&d);
     let out = d.join("out");
     assert!(run_shard(&spec, &out, "0/2", &[]).status.success());
@@ -162,7 +150,7 @@ fn status_sees_a_running_shard_and_refuses_a_foreign_directory() {
 
 #[test]
 fn shards_started_together_in_a_new_directory_equal_one_run() {
-    let d = tmp("together");
+    let d = fresh_dir("shards", "together");
     let spec = spec_file(&d);
     let single = d.join("single");
     let o = gearsweep(&["run", &spec, "--out", single.to_str().unwrap(), "--quiet"]);
@@ -196,7 +184,7 @@ fn shards_started_together_in_a_new_directory_equal_one_run() {
 
 #[test]
 fn overwrite_of_one_shard_keeps_the_other_shards() {
-    let d = tmp("overwrite");
+    let d = fresh_dir("shards", "overwrite");
     let spec = spec_file(&d);
     let out = d.join("out");
     for k in 0..3 {
@@ -239,7 +227,7 @@ fn overwrite_of_one_shard_keeps_the_other_shards() {
 #[test]
 fn a_start_killed_before_its_manifest_leaves_a_directory_that_runs() {
     // what a start leaves before the manifest: empty table directories and a lock file
-    let d = tmp("half-started");
+    let d = fresh_dir("shards", "half-started");
     let spec = spec_file(&d);
     let out = d.join("out");
     std::fs::create_dir_all(out.join("jobs")).unwrap();

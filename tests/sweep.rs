@@ -1,22 +1,23 @@
 //! The sweep engine end to end: plans, specs, runs, resume, refusals.
 
+mod common;
+
 use arrow_array::cast::AsArray;
 use arrow_array::types::{Float64Type, Int32Type, UInt64Type, UInt8Type};
-use arrow_array::{Array, RecordBatch};
+use arrow_array::Array;
 use gearsweep::gearbox::{self, Override, Source};
 use gearsweep::phenomenological::Model;
 use gearsweep::store::dataset::OpenMode;
 use gearsweep::sweep::job::{design, design_via_tree, JobContext};
 use gearsweep::sweep::progress::ProgressMode;
 use gearsweep::sweep::{Plan, RunOptions, Shard, Spec};
-use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use common::parquet::read_batches as read_table;
+use common::gearsweep;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("gearsweep-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    common::fresh_path("sweep", name)
 }
 
 fn spec(text: &str) -> Spec {
@@ -27,26 +28,6 @@ fn spec_err(text: &str) -> String {
     Spec::parse(Path::new("test.toml"), text)
         .unwrap_err()
         .to_string()
-}
-
-fn read_table(dir: &Path) -> Vec<RecordBatch> {
-    let mut files: Vec<_> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "parquet"))
-        .collect();
-    files.sort();
-    files
-        .into_iter()
-        .flat_map(|f| {
-            ParquetRecordBatchReaderBuilder::try_new(std::fs::File::open(f).unwrap())
-                .unwrap()
-                .build()
-                .unwrap()
-                .map(|b| b.unwrap())
-                .collect::<Vec<_>>()
-        })
-        .collect()
 }
 
 /// Sideband rows as comparable tuples, sorted: (job, model, stage, group, k, q, l, bits of
@@ -434,13 +415,6 @@ fn a_foreign_directory_is_refused_untouched() {
         "precious"
     );
     std::fs::remove_dir_all(out).ok();
-}
-
-fn gearsweep(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_gearsweep"))
-        .args(args)
-        .output()
-        .unwrap()
 }
 
 #[test]

@@ -1,11 +1,14 @@
-//! Shared test designs.
+//! Shared test helpers: the real binary, temporary directories, sweeps run into datasets,
+//! Parquet parts read back ([`parquet`]), and shared test designs.
 #![allow(dead_code)]
 
+pub mod parquet;
+
 use gearsweep::gearbox::{self, Design, Gearbox, Override, Source};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-/// Runs the real binary.
+/// Runs the real binary with `args` and waits for it.
 pub fn gearsweep(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_gearsweep"))
         .args(args)
@@ -13,10 +16,45 @@ pub fn gearsweep(args: &[&str]) -> Output {
         .unwrap()
 }
 
-/// A new empty directory for one test (`group` names the test file).
-pub fn fresh_dir(group: &str, name: &str) -> PathBuf {
+/// The binary's standard output as text.
+pub fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// The binary's standard error as text.
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// `gearsweep run SPEC --out OUT --quiet EXTRA...`.
+pub fn run_sweep(spec: &str, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec!["run", spec, "--out", out.to_str().unwrap(), "--quiet"];
+    args.extend_from_slice(extra);
+    gearsweep(&args)
+}
+
+/// Writes the sweep `spec` (TOML text) to `dir/NAME.toml`, runs it into `dir/NAME` with
+/// `extra` flags, asserts it succeeded, and returns the dataset directory.
+pub fn dataset(dir: &Path, name: &str, spec: &str, extra: &[&str]) -> PathBuf {
+    let file = dir.join(format!("{name}.toml"));
+    std::fs::write(&file, spec).unwrap();
+    let out = dir.join(name);
+    let o = run_sweep(file.to_str().unwrap(), &out, extra);
+    assert!(o.status.success(), "{}", stderr(&o));
+    out
+}
+
+/// The path of a test's scratch directory (`group` names the test file), removed if it
+/// exists: unique per process, test file and name.
+pub fn fresh_path(group: &str, name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("gearsweep-{group}-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// A new empty directory for one test (`group` names the test file).
+pub fn fresh_dir(group: &str, name: &str) -> PathBuf {
+    let d = fresh_path(group, name);
     std::fs::create_dir_all(&d).unwrap();
     d
 }
