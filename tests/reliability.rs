@@ -4,12 +4,28 @@
 //! Each interrupted or failed dataset must resume into one equal to an uninterrupted run:
 //! checked with `gearsweep status` (every job once) and `gearsweep diff` against the
 //! uninterrupted run (every job and line equal; diff itself is tested in tests/diff.rs).
+//!
+//! Kills are checked to have interrupted the run before the resume is tested: the process died
+//! of SIGKILL (not a normal exit) and `gearsweep status` reports jobs missing. A kill after a
+//! fixed delay that finds the run already finished (a fast machine) is retried with half the
+//! delay, so the interruption is certain without timing asserts.
+//!
+//! Skipped cases are said and counted. Two cases need a capability the machine may lack:
+//! refusing root a write (`chattr +i`, else mode 0555 for a non-root user) and mounting a
+//! tmpfs. Where it is missing the case writes `SKIPPED: reliability::<test>: <reason>` straight
+//! to stderr (past the harness's capture, so `cargo test` shows it) and passes, and the test
+//! `skipped_cases_are_counted` runs the same probes and prints
+//! `SKIPPED: reliability: N of 2 capability cases skipped (...)`. With
+//! `GEARSWEEP_NO_SKIP=1` (a CI runner that has the capabilities) a missing capability fails
+//! the case and the count instead.
 
 mod common;
 
 use common::parquet::part_count;
 use common::{fresh_dir, gearsweep, run_sweep, stderr};
 use gearsweep::sweep::Spec;
+use std::io::Write;
+use std::os::unix::process::ExitStatusExt;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output};
 use std::time::{Duration, Instant};
@@ -86,6 +102,41 @@ fn assert_equal_to_full(c: &Case, out: &Path) {
     );
 }
 
+/// SIGKILLs `child`; true if it died of the kill, false if it had already exited.
+fn kill(mut child: Child) -> bool {
+    let _ = child.kill();
+    let status = child.wait().unwrap();
+    match status.signal() {
+        Some(9) => true,
+        None => false,
+        Some(s) => panic!("the run died of signal {s}, not the test's SIGKILL"),
+    }
+}
+
+/// The run into `out` was interrupted: `gearsweep status` exits 1 and reports jobs missing.
+fn assert_incomplete(out: &Path) {
+    let o = gearsweep(&["status", out.to_str().unwrap(), "--json"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("status --json");
+    let missing: u64 = v["shards"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["missing"].as_u64().unwrap())
+        .sum();
+    assert!(missing > 0, "{v}");
+}
+
+/// Kills `child`, asserting that it was interrupted and left jobs missing in `out`.
+fn kill_and_check(child: Child, out: &Path) {
+    assert!(
+        kill(child),
+        "the run into {} finished before the kill",
+        out.display()
+    );
+    assert_incomplete(out);
+}
+
 #[test]
 fn sigkill_at_several_points_then_resume_equals_an_uninterrupted_run() {
     let c = case("kill");
@@ -105,30 +156,124 @@ fn sigkill_at_several_points_then_resume_equals_an_uninterrupted_run() {
     ];
     for (i, when) in points.iter().enumerate() {
         let out = c.dir.join(format!("cut{i}"));
-        let mut child = spawn_run(&c.spec, &out, &["--threads", "2"]);
         match when {
-            When::Parts(n) => wait_for(&out, *n),
-            When::Millis(ms) => std::thread::sleep(Duration::from_millis(*ms)),
+            When::Parts(n) => {
+                let child = spawn_run(&c.spec, &out, &["--threads", "2"]);
+                wait_for(&out, *n);
+                kill_and_check(child, &out);
+            }
+            When::Millis(ms) => {
+                // a run that finished before the delay ran out is no interruption: again,
+                // sooner (a delay of 0 still kills a run that has not written its manifest,
+                // which the Parts(0) point covers; stop halving at 1 ms)
+                let mut ms = *ms;
+                loop {
+                    let child = spawn_run(&c.spec, &out, &["--threads", "2"]);
+                    std::thread::sleep(Duration::from_millis(ms));
+                    if kill(child) {
+                        break;
+                    }
+                    assert!(ms > 1, "every run finished within 1 ms");
+                    std::fs::remove_dir_all(&out).unwrap();
+                    ms /= 2;
+                }
+                if out.join("manifest.json").exists() {
+                    assert_incomplete(&out);
+                }
+            }
         }
-        child.kill().unwrap();
-        child.wait().unwrap();
         let o = resume(&c.spec, &out);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(o.status.success(), "{}", stderr(&o));
         assert_equal_to_full(&c, &out);
     }
     // killed again while resuming, then resumed to the end
     let out = c.dir.join("twice");
-    let mut child = spawn_run(&c.spec, &out, &[]);
+    let child = spawn_run(&c.spec, &out, &[]);
     wait_for(&out, 2);
-    child.kill().unwrap();
-    child.wait().unwrap();
+    kill_and_check(child, &out);
     let before = committed(&out);
-    let mut child = spawn_run(&c.spec, &out, &["--resume"]);
+    let child = spawn_run(&c.spec, &out, &["--resume"]);
     wait_for(&out, before + 2);
-    child.kill().unwrap();
-    child.wait().unwrap();
+    kill_and_check(child, &out);
     assert!(resume(&c.spec, &out).status.success());
     assert_equal_to_full(&c, &out);
+}
+
+/// A case that cannot run here: says so past the harness's output capture, or fails when
+/// `GEARSWEEP_NO_SKIP=1` asks for every case.
+fn skip(test: &str, reason: &str) {
+    if no_skip() {
+        panic!("{test}: {reason}, and GEARSWEEP_NO_SKIP=1 forbids skipping");
+    }
+    let _ = writeln!(std::io::stderr(), "SKIPPED: reliability::{test}: {reason}");
+}
+
+fn no_skip() -> bool {
+    std::env::var("GEARSWEEP_NO_SKIP").is_ok_and(|v| v == "1")
+}
+
+/// Whether a new file can be refused in a directory here (see [`make_read_only`]).
+fn can_refuse_writes() -> bool {
+    let d = fresh_dir("reliability", "probe-readonly");
+    let undo = make_read_only(&d);
+    let ok = undo.is_some();
+    if let Some(undo) = undo {
+        undo();
+    }
+    let _ = std::fs::remove_dir_all(&d);
+    ok
+}
+
+/// Whether a tmpfs can be mounted here (see [`mount_tmpfs`]).
+fn can_mount_tmpfs() -> bool {
+    let d = fresh_dir("reliability", "probe-tmpfs");
+    let ok = mount_tmpfs(&d, "64k");
+    if ok {
+        sh(&["umount", d.to_str().unwrap()]);
+    }
+    let _ = std::fs::remove_dir_all(&d);
+    ok
+}
+
+const NO_READ_ONLY: &str = "no directory can refuse this user a write (root without chattr +i)";
+const NO_TMPFS: &str = "this process may not mount a tmpfs";
+
+#[test]
+fn skipped_cases_are_counted() {
+    let probes = [
+        (
+            "a_read_only_directory_ends_with_a_clear_error_and_the_dataset_resumes",
+            can_refuse_writes(),
+            NO_READ_ONLY,
+        ),
+        (
+            "a_full_disk_ends_with_a_clear_error_and_the_dataset_resumes",
+            can_mount_tmpfs(),
+            NO_TMPFS,
+        ),
+    ];
+    let skipped: Vec<String> = probes
+        .iter()
+        .filter(|(_, ok, _)| !ok)
+        .map(|(t, _, why)| format!("{t}: {why}"))
+        .collect();
+    let line = format!(
+        "reliability: {} of {} capability cases skipped{}",
+        skipped.len(),
+        probes.len(),
+        if skipped.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", skipped.join("; "))
+        }
+    );
+    if !skipped.is_empty() {
+        assert!(
+            !no_skip(),
+            "{line}, and GEARSWEEP_NO_SKIP=1 forbids skipping"
+        );
+        let _ = writeln!(std::io::stderr(), "SKIPPED: {line}");
+    }
 }
 
 /// Runs `cmd`; true if it succeeded.
@@ -185,18 +330,20 @@ fn one_line_error(o: &Output, want: &[&str]) {
 
 #[test]
 fn a_read_only_directory_ends_with_a_clear_error_and_the_dataset_resumes() {
-    let c = case("readonly");
-    let out = c.dir.join("cut");
-    let mut child = spawn_run(&c.spec, &out, &[]);
-    wait_for(&out, 3);
-    child.kill().unwrap();
-    child.wait().unwrap();
-    let parts_before = committed(&out);
-    let Some(undo) = make_read_only(&out.join("sidebands")) else {
+    const TEST: &str = "a_read_only_directory_ends_with_a_clear_error_and_the_dataset_resumes";
+    if !can_refuse_writes() {
         // Root on a file system without `chattr +i`: nothing here can refuse root a write
         // (the full-disk case below covers the same error path where tmpfs can be mounted).
-        eprintln!("note: cannot make a directory read-only here; the read-only case is not run");
-        return;
+        return skip(TEST, NO_READ_ONLY);
+    }
+    let c = case("readonly");
+    let out = c.dir.join("cut");
+    let child = spawn_run(&c.spec, &out, &[]);
+    wait_for(&out, 3);
+    kill_and_check(child, &out);
+    let parts_before = committed(&out);
+    let Some(undo) = make_read_only(&out.join("sidebands")) else {
+        return skip(TEST, NO_READ_ONLY);
     };
     let o = resume(&c.spec, &out);
     undo();
@@ -223,13 +370,16 @@ fn mount_tmpfs(dir: &Path, size: &str) -> bool {
 
 #[test]
 fn a_full_disk_ends_with_a_clear_error_and_the_dataset_resumes() {
+    const TEST: &str = "a_full_disk_ends_with_a_clear_error_and_the_dataset_resumes";
+    if !can_mount_tmpfs() {
+        // Without mount rights, a full disk cannot be made here; the read-only case above
+        // covers the same error path (a part that cannot be written).
+        return skip(TEST, NO_TMPFS);
+    }
     let c = case("full");
     let mnt = c.dir.join("mnt");
     if !mount_tmpfs(&mnt, "400k") {
-        // Without mount rights, a full disk cannot be made here; the read-only case above
-        // covers the same error path (a part that cannot be written).
-        eprintln!("note: cannot mount a tmpfs here; the full-disk case is not run");
-        return;
+        return skip(TEST, NO_TMPFS);
     }
     struct Unmount(PathBuf);
     impl Drop for Unmount {
