@@ -5,14 +5,14 @@ mod common;
 use arrow_array::cast::AsArray;
 use arrow_array::types::{Float64Type, Int32Type, UInt64Type, UInt8Type};
 use arrow_array::Array;
+use common::gearsweep;
+use common::parquet::read_batches as read_table;
 use gearsweep::gearbox::{self, Override, Source};
 use gearsweep::phenomenological::Model;
 use gearsweep::store::dataset::OpenMode;
 use gearsweep::sweep::job::{design, design_via_tree, JobContext};
 use gearsweep::sweep::progress::ProgressMode;
 use gearsweep::sweep::{Plan, RunOptions, Shard, Spec};
-use common::parquet::read_batches as read_table;
-use common::gearsweep;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 

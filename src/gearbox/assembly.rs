@@ -140,7 +140,10 @@ mod tests {
             phase_tol: 0.06,
             ..tol
         };
-        assert!(loose.mounting(21, 150, &[0.0, 118.0, 242.0]).iter().all(|m| m.mounts));
+        assert!(loose
+            .mounting(21, 150, &[0.0, 118.0, 242.0])
+            .iter()
+            .all(|m| m.mounts));
         // one planet: nothing to check
         assert!(tol.mounting(21, 150, &[0.0]).is_empty());
     }
