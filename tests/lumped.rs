@@ -3,9 +3,9 @@
 //! response, and Parker's mesh-phasing rule.
 
 use gearsweep::gearbox::{self, Design, Override, Source};
-use gearsweep::lumped::modes::{modes, multiplicities, rigid_mode, Family};
+use gearsweep::lumped::modes::{modes, multiplicities, Family};
 use gearsweep::lumped::newmark::{rayleigh, static_solution, Fast, Plain, State};
-use gearsweep::lumped::{assembly::BodyKind, Assembly};
+use gearsweep::lumped::{assembly::BodyKind, Assembly, System};
 use gearsweep::spectrum::OutputRange;
 use rustfft::num_complex::Complex64;
 use std::collections::BTreeMap;
@@ -194,9 +194,9 @@ fn newmark_settles_on_the_static_solution() {
             "stage1.profile_contact_ratio=1.0",
         ],
     );
-    let asm = Assembly::new(&d);
-    let phi = rigid_mode(&asm);
-    let qs = static_solution(&asm, 0.0, phi.as_deref()).unwrap();
+    let sys = System::new(&d);
+    let asm = sys.assembly.clone();
+    let qs = static_solution(&asm, 0.0, sys.rigid_mode()).unwrap();
     // Residual of the static solve.
     let k = asm.k_at(0.0);
     let n = asm.n;
@@ -235,9 +235,10 @@ fn newmark_settles_on_the_static_solution() {
 fn fast_newmark_equals_the_plain_one() {
     for preset in ["feki2017-case1", "feki2017-case2"] {
         let d = design(preset, false, &[]);
-        let asm = Assembly::new(&d);
-        let c = rayleigh(&asm, &asm.k_mean(), 9.0, 1.8e-5);
-        let q0 = static_solution(&asm, 0.0, rigid_mode(&asm).as_deref()).unwrap();
+        let sys = System::new(&d);
+        let asm = &sys.assembly;
+        let c = rayleigh(asm, &asm.k_mean(), 9.0, 1.8e-5);
+        let q0 = static_solution(asm, 0.0, sys.rigid_mode()).unwrap();
         let n = asm.n;
         let start = State {
             t: 0.0,
@@ -246,8 +247,8 @@ fn fast_newmark_equals_the_plain_one() {
             a: vec![0.0; n],
         };
         let (mut a, mut b) = (start.clone(), start);
-        let mut fast = Fast::new(&asm, (9.0, 1.8e-5), 1.26e-4).unwrap();
-        let mut plain = Plain::new(&asm, c, 1.26e-4);
+        let mut fast = Fast::new(asm, (9.0, 1.8e-5), 1.26e-4).unwrap();
+        let mut plain = Plain::new(asm, c, 1.26e-4);
         let mut worst = 0.0_f64;
         for _ in 0..1500 {
             fast.step(&mut a).unwrap();
@@ -330,13 +331,14 @@ fn parker_mesh_phasing_rule_on_the_dynamic_response() {
             ],
         );
         let s = &d.stages[0];
-        let asm = Assembly::new(&d);
+        let sys = System::new(&d);
+        let asm = &sys.assembly;
         let c = (15.0, 2e-5);
         // Steps per mesh period divisible by N: the planet-to-planet mesh delay (a multiple of
         // Tp / N) is a whole number of steps, so the discrete system keeps the symmetry.
         let per = 60usize;
         let dt = 1.0 / (s.mesh_hz * per as f64);
-        let q0 = static_solution(&asm, 0.0, rigid_mode(&asm).as_deref()).unwrap();
+        let q0 = static_solution(asm, 0.0, sys.rigid_mode()).unwrap();
         let nd = asm.n;
         let mut st = State {
             t: 0.0,
@@ -344,7 +346,7 @@ fn parker_mesh_phasing_rule_on_the_dynamic_response() {
             v: vec![0.0; nd],
             a: vec![0.0; nd],
         };
-        let mut nm = Fast::new(&asm, c, dt).unwrap();
+        let mut nm = Fast::new(asm, c, dt).unwrap();
         for _ in 0..per * 400 {
             nm.step(&mut st).unwrap();
         }

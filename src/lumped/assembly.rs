@@ -39,7 +39,10 @@
 //!
 //! ## Loads
 //! `input_force_n` on `rho_z` of sun 1 (`T = C / r`, paper eq. 14) and the reaction on
-//! `rho_z` of carrier 2 that leaves no load on the drivetrain's rigid-body rotation.
+//! `rho_z` of the last carrier that leaves no load on the drivetrain's rigid-body rotation.
+//! That reaction needs the rigid-body mode, so [`Assembly::new`] leaves the load at zero and
+//! [`super::System`] applies it from the one eigen decomposition of the job (this module does
+//! not depend on [`super::modes`]).
 
 // Dense numerical kernels read best with explicit indices.
 #![allow(clippy::needless_range_loop)]
@@ -146,7 +149,7 @@ pub struct Assembly {
     pub contacts: Vec<Contact>,
     /// Constant rank-one mesh terms (face twist, `k_mean t t^T`).
     pub twists: Vec<Contact>,
-    /// External load.
+    /// External load `F` (zero from [`Assembly::new`]; see [`super::System`]).
     pub force: Vec<f64>,
 }
 
@@ -180,7 +183,8 @@ fn face_over_module(s: &StageDesign) -> f64 {
 }
 
 impl Assembly {
-    /// Assembles a design.
+    /// Assembles a design, unloaded (`force` is zero): the balanced load needs the rigid-body
+    /// mode, which [`super::System::new`] computes and applies.
     pub fn new(d: &Design) -> Assembly {
         let mut bodies = Vec::new();
         let mut offset = 0;
@@ -378,7 +382,7 @@ impl Assembly {
                 k[j * n + i] -= kc;
             }
         }
-        let mut a = Assembly {
+        Assembly {
             n,
             bodies,
             mass,
@@ -386,9 +390,7 @@ impl Assembly {
             contacts,
             twists,
             force: vec![0.0; n],
-        };
-        a.force = a.balanced_load(d);
-        a
+        }
     }
 
     /// The mean stiffness `K_s + sum k_mean w w^T`, dense row-major.
@@ -421,14 +423,15 @@ impl Assembly {
     }
 
     /// Input force on sun 1 and the reaction on the last carrier that balances it on the
-    /// rigid-body rotation.
-    fn balanced_load(&self, d: &Design) -> Vec<f64> {
+    /// rigid-body mode `rigid` (mass-normalised; `None` when the supports leave none: no
+    /// reaction).
+    pub(crate) fn balanced_load(&self, d: &Design, rigid: Option<&[f64]>) -> Vec<f64> {
         let mut f = vec![0.0; self.n];
         let s1 = self.offset(0, BodyKind::Sun).expect("sun 1") + 5;
         let last = d.stages.len() - 1;
         let c_out = self.offset(last, BodyKind::Carrier).expect("carrier") + 5;
         f[s1] = d.lumped.input_force_n;
-        if let Some(phi) = super::modes::rigid_mode(self) {
+        if let Some(phi) = rigid {
             if phi[c_out].abs() > 1e-12 {
                 f[c_out] = -phi[s1] * f[s1] / phi[c_out];
             }

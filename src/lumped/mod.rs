@@ -1,8 +1,10 @@
 //! The lumped-parameter model (paper section 2, physics.md section 4).
 //!
 //! - [`assembly`]: `M`, the bearing and coupling stiffness, the mesh contact points as rank-one
-//!   springs with their time-varying stiffness, the balanced load.
+//!   springs with their time-varying stiffness (no load).
 //! - [`modes`]: natural frequencies and mode families of the mean system.
+//! - [`system`]: the assembly with its modes (one eigen decomposition) and the balanced load
+//!   derived from their rigid-body mode.
 //! - [`newmark`]: implicit Newmark integration, fast (one factorisation, rank-one updates) and
 //!   plain (refactorising every step).
 //! - [`run`]: one job: time plan, integration, the sensor signal and its lines.
@@ -11,6 +13,8 @@ pub mod assembly;
 pub mod modes;
 pub mod newmark;
 pub mod run;
+pub mod system;
 
 pub use assembly::Assembly;
 pub use modes::{modes, Family, Mode};
+pub use system::System;

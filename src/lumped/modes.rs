@@ -138,12 +138,12 @@ pub fn modes(a: &Assembly) -> Vec<Mode> {
     out
 }
 
-/// The drivetrain's rigid-body mode (mass-normalised), if the supports leave one.
-pub fn rigid_mode(a: &Assembly) -> Option<Vec<f64>> {
-    modes(a)
-        .into_iter()
+/// The shape of the drivetrain's rigid-body mode among `ms` (mass-normalised), if the supports
+/// leave one.
+pub fn rigid_mode(ms: &[Mode]) -> Option<&[f64]> {
+    ms.iter()
         .find(|m| m.family == Family::Rigid)
-        .map(|m| m.shape)
+        .map(|m| m.shape.as_slice())
 }
 
 /// Groups sorted frequencies into distinct values with multiplicities (relative tolerance).

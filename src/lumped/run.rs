@@ -23,9 +23,10 @@
 // Dense numerical kernels read best with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
-use super::assembly::{Assembly, MeshKind};
-use super::modes::{modes, Family, Mode};
+use super::assembly::MeshKind;
+use super::modes::{Family, Mode};
 use super::newmark::{static_solution, Fast, NewmarkError, State};
+use super::system::System;
 use crate::gearbox::Design;
 use crate::phenomenological::{FrequencyGrid, HannWindow, Model};
 use crate::spectrum::{Line, OutputRange};
@@ -134,14 +135,11 @@ pub fn plan(d: &Design, ms: &[Mode], range: &OutputRange) -> Result<Plan, Lumped
 
 /// Runs the lumped-parameter model of a design and returns its lines.
 pub fn run(d: &Design, range: &OutputRange) -> Result<Outcome, LumpedError> {
-    let asm = Assembly::new(d);
-    let ms = modes(&asm);
-    let p = plan(d, &ms, range)?;
-    let phi = ms
-        .iter()
-        .find(|m| m.family == Family::Rigid)
-        .map(|m| m.shape.as_slice());
-    let q0 = static_solution(&asm, 0.0, phi).ok_or(LumpedError::Singular)?;
+    // The one eigen decomposition of the job: the load, the plan and the static solution.
+    let sys = System::new(d);
+    let asm = &sys.assembly;
+    let p = plan(d, &sys.modes, range)?;
+    let q0 = static_solution(asm, 0.0, sys.rigid_mode()).ok_or(LumpedError::Singular)?;
     // Static ring forces per (stage, planet), subtracted from the record.
     let ring: Vec<usize> = (0..asm.contacts.len())
         .filter(|&m| asm.contacts[m].kind == MeshKind::Ring)
@@ -157,7 +155,7 @@ pub fn run(d: &Design, range: &OutputRange) -> Result<Outcome, LumpedError> {
         v: vec![0.0; n],
         a: vec![0.0; n],
     };
-    let mut nm = Fast::new(&asm, p.rayleigh, p.dt)?;
+    let mut nm = Fast::new(asm, p.rayleigh, p.dt)?;
     for _ in 0..p.transient_steps {
         nm.step(&mut state)?;
     }
