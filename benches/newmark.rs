@@ -4,7 +4,9 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use gearsweep::gearbox::{load, Source};
-use gearsweep::lumped::newmark::{rayleigh, static_solution, Fast, Plain, State};
+use gearsweep::lumped::newmark::{
+    static_solution, Fast, NewmarkConfig, Plain, RayleighDamping, State,
+};
 use gearsweep::lumped::System;
 use std::hint::black_box;
 
@@ -12,9 +14,12 @@ fn bench(c: &mut Criterion) {
     let d = load(&Source::Preset("feki2017-case1".into()), &[]).unwrap();
     let sys = System::new(&d);
     let asm = &sys.assembly;
-    let damping = rayleigh(asm, &asm.k_mean(), 9.0, 1.8e-5);
-    let rayleigh_coefficients = (9.0, 1.8e-5);
-    let dt = 1.263e-4;
+    let rayleigh = RayleighDamping {
+        alpha: 9.0,
+        beta: 1.8e-5,
+    };
+    let damping = rayleigh.matrix(asm, &asm.k_mean());
+    let config = NewmarkConfig::average_acceleration(1.263e-4);
     let q0 = static_solution(asm, 0.0, sys.rigid_mode()).unwrap();
     let n = asm.n;
     let start = State {
@@ -23,14 +28,14 @@ fn bench(c: &mut Criterion) {
         v: vec![0.0; n],
         a: vec![0.0; n],
     };
-    let mut fast = Fast::new(asm, rayleigh_coefficients, dt).unwrap();
+    let mut fast = Fast::new(asm, rayleigh, config).unwrap();
     let mut s = start.clone();
     c.bench_function("newmark/case1-72dof/fast-step", |b| {
         b.iter(|| {
             fast.step(black_box(&mut s)).unwrap();
         })
     });
-    let mut plain = Plain::new(asm, damping, dt);
+    let mut plain = Plain::new(asm, damping, config);
     let mut s = start;
     c.bench_function("newmark/case1-72dof/plain-step", |b| {
         b.iter(|| {

@@ -4,7 +4,9 @@
 
 use gearsweep::gearbox::{self, Design, Override, Source};
 use gearsweep::lumped::modes::{modes, multiplicities, Family};
-use gearsweep::lumped::newmark::{rayleigh, static_solution, Fast, Plain, State};
+use gearsweep::lumped::newmark::{
+    static_solution, Fast, NewmarkConfig, Plain, RayleighDamping, State,
+};
 use gearsweep::lumped::{assembly::BodyKind, Assembly, System};
 use gearsweep::spectrum::OutputRange;
 use rustfft::num_complex::Complex64;
@@ -29,6 +31,14 @@ fn design(preset: &str, single: bool, sets: &[&str]) -> Design {
         .unwrap()
         .validate()
         .unwrap()
+}
+
+fn rayleigh(alpha: f64, beta: f64) -> RayleighDamping {
+    RayleighDamping { alpha, beta }
+}
+
+fn avg(dt: f64) -> NewmarkConfig {
+    NewmarkConfig::average_acceleration(dt)
 }
 
 /// Family -> multiplicities of its distinct frequencies.
@@ -153,7 +163,7 @@ fn sdof_error(dt: f64) -> f64 {
     let w = (k / m).sqrt();
     let c = 2.0 * zeta * w * m;
     let asm = sdof(m, k);
-    let mut nm = Fast::new(&asm, (c / m, 0.0), dt).unwrap();
+    let mut nm = Fast::new(&asm, rayleigh(c / m, 0.0), avg(dt)).unwrap();
     let x0 = 1e-3;
     let mut s = State {
         t: 0.0,
@@ -209,7 +219,7 @@ fn newmark_settles_on_the_static_solution() {
         let r: f64 = (0..n).map(|j| k[i * n + j] * qs[j]).sum::<f64>() - asm.force[i];
         assert!(r.abs() < 1e-6 * fmax, "residual {r}");
     }
-    let mut nm = Fast::new(&asm, (20.0, 1e-4), 2e-4).unwrap();
+    let mut nm = Fast::new(&asm, rayleigh(20.0, 1e-4), avg(2e-4)).unwrap();
     let mut s = State {
         t: 0.0,
         q: vec![0.0; n],
@@ -231,40 +241,61 @@ fn newmark_settles_on_the_static_solution() {
     assert!(err < 1e-6 * scale, "{err} vs {scale}");
 }
 
+/// Largest relative difference of the displacements of the fast and the plain integrators
+/// over `steps` steps of a preset from its static solution.
+fn fast_vs_plain(preset: &str, config: NewmarkConfig, steps: u64) -> f64 {
+    let d = design(preset, false, &[]);
+    let sys = System::new(&d);
+    let asm = &sys.assembly;
+    let damping = rayleigh(9.0, 1.8e-5);
+    let c = damping.matrix(asm, &asm.k_mean());
+    let q0 = static_solution(asm, 0.0, sys.rigid_mode()).unwrap();
+    let n = asm.n;
+    let start = State {
+        t: 0.0,
+        q: q0,
+        v: vec![0.0; n],
+        a: vec![0.0; n],
+    };
+    let (mut a, mut b) = (start.clone(), start);
+    let mut fast = Fast::new(asm, damping, config).unwrap();
+    let mut plain = Plain::new(asm, c, config);
+    let mut worst = 0.0_f64;
+    for _ in 0..steps {
+        fast.step(&mut a).unwrap();
+        plain.step(&mut b).unwrap();
+        let scale = b.q.iter().cloned().fold(0.0, |m: f64, x| m.max(x.abs()));
+        let err =
+            a.q.iter()
+                .zip(&b.q)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max);
+        worst = worst.max(err / scale);
+    }
+    assert_eq!(fast.stats.factorizations, 1);
+    assert_eq!(plain.stats.factorizations, steps);
+    worst
+}
+
 #[test]
 fn fast_newmark_equals_the_plain_one() {
     for preset in ["feki2017-case1", "feki2017-case2"] {
-        let d = design(preset, false, &[]);
-        let sys = System::new(&d);
-        let asm = &sys.assembly;
-        let c = rayleigh(asm, &asm.k_mean(), 9.0, 1.8e-5);
-        let q0 = static_solution(asm, 0.0, sys.rigid_mode()).unwrap();
-        let n = asm.n;
-        let start = State {
-            t: 0.0,
-            q: q0,
-            v: vec![0.0; n],
-            a: vec![0.0; n],
-        };
-        let (mut a, mut b) = (start.clone(), start);
-        let mut fast = Fast::new(asm, (9.0, 1.8e-5), 1.26e-4).unwrap();
-        let mut plain = Plain::new(asm, c, 1.26e-4);
-        let mut worst = 0.0_f64;
-        for _ in 0..1500 {
-            fast.step(&mut a).unwrap();
-            plain.step(&mut b).unwrap();
-            let scale = b.q.iter().cloned().fold(0.0, |m: f64, x| m.max(x.abs()));
-            let err =
-                a.q.iter()
-                    .zip(&b.q)
-                    .map(|(x, y)| (x - y).abs())
-                    .fold(0.0, f64::max);
-            worst = worst.max(err / scale);
-        }
+        let worst = fast_vs_plain(preset, avg(1.26e-4), 1500);
         assert!(worst < 1e-9, "{preset}: {worst}");
-        assert_eq!(fast.stats.factorizations, 1);
-        assert_eq!(plain.stats.factorizations, 1500);
     }
+}
+
+/// The damping fold and the coefficients hold for any Newmark parameters, not only average
+/// acceleration: a numerically damped scheme (`gamma = 0.6`, `beta = (gamma + 1/2)^2 / 4`).
+#[test]
+fn fast_newmark_equals_the_plain_one_for_a_numerically_damped_scheme() {
+    let config = NewmarkConfig {
+        beta: 0.3025,
+        gamma: 0.6,
+        dt: 1.26e-4,
+    };
+    let worst = fast_vs_plain("feki2017-case1", config, 500);
+    assert!(worst < 1e-9, "{worst}");
 }
 
 /// physics.md 5 / paper Figs. 4 and 6: the lumped ring-sensor spectrum keeps the
@@ -333,7 +364,7 @@ fn parker_mesh_phasing_rule_on_the_dynamic_response() {
         let s = &d.stages[0];
         let sys = System::new(&d);
         let asm = &sys.assembly;
-        let c = (15.0, 2e-5);
+        let c = rayleigh(15.0, 2e-5);
         // Steps per mesh period divisible by N: the planet-to-planet mesh delay (a multiple of
         // Tp / N) is a whole number of steps, so the discrete system keeps the symmetry.
         let per = 60usize;
@@ -346,7 +377,7 @@ fn parker_mesh_phasing_rule_on_the_dynamic_response() {
             v: vec![0.0; nd],
             a: vec![0.0; nd],
         };
-        let mut nm = Fast::new(asm, c, dt).unwrap();
+        let mut nm = Fast::new(asm, c, avg(dt)).unwrap();
         for _ in 0..per * 400 {
             nm.step(&mut st).unwrap();
         }
@@ -408,7 +439,7 @@ fn parker_mesh_phasing_rule_on_the_dynamic_response() {
 fn a_diverging_integration_reports_time_and_step() {
     let mut asm = sdof(1.0, 100.0);
     asm.force = vec![f64::NAN];
-    let mut nm = Fast::new(&asm, (0.1, 0.0), 1e-3).unwrap();
+    let mut nm = Fast::new(&asm, rayleigh(0.1, 0.0), avg(1e-3)).unwrap();
     let mut s = State {
         t: 0.0,
         q: vec![0.0],
@@ -418,7 +449,7 @@ fn a_diverging_integration_reports_time_and_step() {
     for _ in 0..3 {
         let _ = nm.step(&mut s);
     }
-    let e = Fast::new(&asm, (0.1, 0.0), 1e-3)
+    let e = Fast::new(&asm, rayleigh(0.1, 0.0), avg(1e-3))
         .unwrap()
         .step(&mut State {
             t: 0.5,

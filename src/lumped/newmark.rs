@@ -1,17 +1,22 @@
-//! Newmark integration, average acceleration (`gamma = 1/2`, `beta = 1/4`), of
-//! `M q'' + C q' + K(t) q = F` with `K(t) = K_s + sum_m k_m(t) w_m w_m^T`.
+//! Newmark integration of `M q'' + C q' + K(t) q = F` with `K(t) = K_s + sum_m k_m(t) w_m w_m^T`,
+//! by default average acceleration (`gamma = 1/2`, `beta = 1/4`,
+//! [`NewmarkConfig::average_acceleration`]).
 //!
-//! Each step solves `K_eff(t_{n+1}) q_{n+1} = F_{n+1} + M (a0 q + a2 v + a) + C (a1 q + v)`
-//! with `K_eff(t) = K(t) + a0 M + a1 C`, `a0 = 4 / dt^2`, `a1 = 2 / dt`, `a2 = 4 / dt`, then
-//! `a_{n+1} = a0 (q_{n+1} - q) - a2 v - a` and `v_{n+1} = v + dt (a + a_{n+1}) / 2`. The
-//! stiffness and the force are those of `t_{n+1}` (not lagged by a step).
+//! Each step solves `K_eff(t_{n+1}) q_{n+1} = F_{n+1} + M (a0 q + a2 v + a3 a) + C (a1 q + a4 v + a5 a)`
+//! with `K_eff(t) = K(t) + a0 M + a1 C`, then `a_{n+1} = a0 (q_{n+1} - q) - a2 v - a3 a` and
+//! `v_{n+1} = v + dt ((1 - gamma) a + gamma a_{n+1})`, where `a0 = 1 / (beta dt^2)`,
+//! `a1 = gamma / (beta dt)`, `a2 = 1 / (beta dt)`, `a3 = 1 / (2 beta) - 1`,
+//! `a4 = gamma / beta - 1`, `a5 = dt (gamma / beta - 2) / 2` (Bathe's notation; average
+//! acceleration: `4 / dt^2`, `2 / dt`, `4 / dt`, 1, 1, 0). They are computed in one place,
+//! from a [`NewmarkConfig`]. The stiffness and the force are those of `t_{n+1}` (not lagged by
+//! a step). Unconditionally stable for `2 beta >= gamma >= 1/2`.
 //!
 //! - [`Fast`]: `K_eff(t) = K0 + W D(t) W^T` with `K0` at the mean mesh stiffness and
 //!   `D = diag(k_m(t) - k_mean_m)`; `K0` is factorised once (Cholesky, then kept as the dense
 //!   `K0^-1`, whose product vectorises) and each step solves the small `r x r` capacitance
 //!   system of the Woodbury identity `x = y - Z (I + D G)^-1 D W^T y`, `y = K0^-1 b`,
-//!   `Z = K0^-1 W`, `G = W^T Z`. The Rayleigh damping is folded into that one product (see
-//!   `Fast::step_impl`), and the waveform is a piecewise-linear table
+//!   `Z = K0^-1 W`, `G = W^T Z`. The Rayleigh damping ([`RayleighDamping`]) is folded into
+//!   that one product (see `StiffnessDampingFold`), and the waveform is a piecewise-linear table
 //!   ([`crate::mesh::StiffnessTable`]).
 //! - [`Plain`]: assembles and factorises the dense `K_eff(t)` every step (the reference).
 
@@ -69,14 +74,100 @@ pub struct State {
     pub a: Vec<f64>,
 }
 
-/// Rayleigh damping `C = alpha M + beta K` (dense row-major).
-pub fn rayleigh(asm: &Assembly, k: &[f64], alpha: f64, beta: f64) -> Vec<f64> {
-    let n = asm.n;
-    let mut c: Vec<f64> = k.iter().map(|x| beta * x).collect();
-    for i in 0..n {
-        c[i * n + i] += alpha * asm.mass[i];
+/// Newmark's two parameters and the time step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NewmarkConfig {
+    /// Newmark's `beta`: weight of the new acceleration in the displacement update
+    /// (`q_{n+1} = q + dt v + dt^2 ((1/2 - beta) a + beta a_{n+1})`).
+    pub beta: f64,
+    /// Newmark's `gamma`: weight of the new acceleration in the velocity update
+    /// (`v_{n+1} = v + dt ((1 - gamma) a + gamma a_{n+1})`); above 1/2 it damps numerically.
+    pub gamma: f64,
+    /// Time step, s.
+    pub dt: f64,
+}
+
+impl NewmarkConfig {
+    /// The average-acceleration (trapezoidal) rule, `beta = 1/4`, `gamma = 1/2`: second order,
+    /// unconditionally stable, no numerical damping. The integrators' default.
+    pub fn average_acceleration(dt: f64) -> Self {
+        NewmarkConfig {
+            beta: 0.25,
+            gamma: 0.5,
+            dt,
+        }
     }
-    c
+
+    /// The integration constants (the one place they are computed).
+    fn coefficients(&self) -> Coefficients {
+        let NewmarkConfig { beta, gamma, dt } = *self;
+        Coefficients {
+            dt,
+            a0: 1.0 / (beta * dt * dt),
+            a1: gamma / (beta * dt),
+            a2: 1.0 / (beta * dt),
+            a3: 1.0 / (2.0 * beta) - 1.0,
+            a4: gamma / beta - 1.0,
+            a5: 0.5 * dt * (gamma / beta - 2.0),
+            old_weight: 1.0 - gamma,
+            new_weight: gamma,
+        }
+    }
+}
+
+/// The constants of one [`NewmarkConfig`] (module docs; Bathe's `a0..a5`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Coefficients {
+    /// Time step, s.
+    dt: f64,
+    /// `1 / (beta dt^2)`: of `M` in `K_eff` and of `q` in the mass term.
+    a0: f64,
+    /// `gamma / (beta dt)`: of `C` in `K_eff` and of `q` in the damping term.
+    a1: f64,
+    /// `1 / (beta dt)`: of `v` in the mass term.
+    a2: f64,
+    /// `1 / (2 beta) - 1`: of `a` in the mass term.
+    a3: f64,
+    /// `gamma / beta - 1`: of `v` in the damping term.
+    a4: f64,
+    /// `dt (gamma / beta - 2) / 2`: of `a` in the damping term.
+    a5: f64,
+    /// `1 - gamma`: weight of the old acceleration in the velocity update.
+    old_weight: f64,
+    /// `gamma`: weight of the new acceleration in the velocity update.
+    new_weight: f64,
+}
+
+/// Rayleigh damping `C = alpha M + beta K`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RayleighDamping {
+    /// Mass-proportional coefficient `alpha`, 1/s.
+    pub alpha: f64,
+    /// Stiffness-proportional coefficient `beta`, s.
+    pub beta: f64,
+}
+
+impl RayleighDamping {
+    /// `C = alpha M + beta K` of an assembly's mass and the stiffness `k` (dense row-major).
+    pub fn matrix(&self, asm: &Assembly, k: &[f64]) -> Vec<f64> {
+        let n = asm.n;
+        let mut c: Vec<f64> = k.iter().map(|x| self.beta * x).collect();
+        for i in 0..n {
+            c[i * n + i] += self.alpha * asm.mass[i];
+        }
+        c
+    }
+}
+
+/// `K + a1 C + a0 M` in place: the effective stiffness of stiffness `k` (dense row-major).
+fn add_effective_terms(asm: &Assembly, co: &Coefficients, c: &[f64], k: &mut [f64]) {
+    let n = asm.n;
+    for i in 0..n {
+        for j in 0..n {
+            k[i * n + j] += co.a1 * c[i * n + j];
+        }
+        k[i * n + i] += co.a0 * asm.mass[i];
+    }
 }
 
 /// A sparse matrix in compressed rows.
@@ -117,29 +208,41 @@ impl Csr {
     }
 }
 
-/// The common right-hand side `F + M (a0 q + a2 v + a) + C (a1 q + v)`.
+/// The right-hand side `F + M (a0 q + a2 v + a3 a) + C (a1 q + a4 v + a5 a)`.
 #[inline(always)]
-fn rhs(asm: &Assembly, c: &Csr, dt: f64, s: &State, scratch: &mut [f64], out: &mut [f64]) {
+fn rhs(
+    asm: &Assembly,
+    c: &Csr,
+    co: &Coefficients,
+    s: &State,
+    scratch: &mut [f64],
+    out: &mut [f64],
+) {
     let n = asm.n;
-    let (a0, a1, a2) = (4.0 / (dt * dt), 2.0 / dt, 4.0 / dt);
     for i in 0..n {
-        scratch[i] = a1 * s.q[i] + s.v[i];
+        scratch[i] = co.a1 * s.q[i] + co.a4 * s.v[i] + co.a5 * s.a[i];
     }
     for i in 0..n {
         out[i] = asm.force[i]
-            + asm.mass[i] * (a0 * s.q[i] + a2 * s.v[i] + s.a[i])
+            + asm.mass[i] * (co.a0 * s.q[i] + co.a2 * s.v[i] + co.a3 * s.a[i])
             + c.row_dot(i, scratch);
     }
 }
 
+/// The new acceleration and velocity from the new displacements `q1`, then `s <- (t1, q1)`.
 #[inline(always)]
-fn finish_step(dt: f64, s: &mut State, q1: &[f64], t1: f64, step: u64) -> Result<(), NewmarkError> {
-    let (a0, a2) = (4.0 / (dt * dt), 4.0 / dt);
+fn finish_step(
+    co: &Coefficients,
+    s: &mut State,
+    q1: &[f64],
+    t1: f64,
+    step: u64,
+) -> Result<(), NewmarkError> {
     let mut ok = true;
     for i in 0..s.q.len() {
-        let a1 = a0 * (q1[i] - s.q[i]) - a2 * s.v[i] - s.a[i];
-        s.v[i] += 0.5 * dt * (s.a[i] + a1);
-        s.a[i] = a1;
+        let a_new = co.a0 * (q1[i] - s.q[i]) - co.a2 * s.v[i] - co.a3 * s.a[i];
+        s.v[i] += co.dt * (co.old_weight * s.a[i] + co.new_weight * a_new);
+        s.a[i] = a_new;
         s.q[i] = q1[i];
         ok &= q1[i].is_finite() && q1[i].abs() < 1e6;
     }
@@ -157,7 +260,7 @@ pub struct Plain<'a> {
     asm: &'a Assembly,
     c: Vec<f64>,
     c_sparse: Csr,
-    dt: f64,
+    co: Coefficients,
     /// Statistics.
     pub stats: Stats,
     scratch: Vec<f64>,
@@ -165,14 +268,15 @@ pub struct Plain<'a> {
 }
 
 impl<'a> Plain<'a> {
-    /// An integrator with damping `c` and step `dt`.
-    pub fn new(asm: &'a Assembly, c: Vec<f64>, dt: f64) -> Self {
+    /// An integrator with the damping matrix `c` (dense row-major, e.g.
+    /// [`RayleighDamping::matrix`]) and the scheme `config`.
+    pub fn new(asm: &'a Assembly, c: Vec<f64>, config: NewmarkConfig) -> Self {
         let n = asm.n;
         Plain {
             asm,
             c_sparse: Csr::from_dense(&c, n),
             c,
-            dt,
+            co: config.coefficients(),
             stats: Stats::default(),
             scratch: vec![0.0; n],
             b: vec![0.0; n],
@@ -181,31 +285,25 @@ impl<'a> Plain<'a> {
 
     /// Advances `s` by one step.
     pub fn step(&mut self, s: &mut State) -> Result<(), NewmarkError> {
-        let (n, dt) = (self.asm.n, self.dt);
-        let t1 = s.t + dt;
+        let n = self.asm.n;
+        let t1 = s.t + self.co.dt;
         rhs(
             self.asm,
             &self.c_sparse,
-            dt,
+            &self.co,
             s,
             &mut self.scratch,
             &mut self.b,
         );
         let mut k = self.asm.k_at(t1);
-        let (a0, a1) = (4.0 / (dt * dt), 2.0 / dt);
-        for i in 0..n {
-            for j in 0..n {
-                k[i * n + j] += a1 * self.c[i * n + j];
-            }
-            k[i * n + i] += a0 * self.asm.mass[i];
-        }
+        add_effective_terms(self.asm, &self.co, &self.c, &mut k);
         let step = self.stats.steps + 1;
         let chol = Cholesky::new(DMatrix::from_row_slice(n, n, &k))
             .ok_or(NewmarkError::NotPositiveDefinite { time: t1, step })?;
         let x = chol.solve(&DVector::from_column_slice(&self.b));
         self.stats.steps = step;
         self.stats.factorizations += 1;
-        finish_step(dt, s, x.as_slice(), t1, step)
+        finish_step(&self.co, s, x.as_slice(), t1, step)
     }
 }
 
@@ -213,17 +311,15 @@ impl<'a> Plain<'a> {
 #[derive(Debug, Clone)]
 pub struct Fast<'a> {
     asm: &'a Assembly,
-    /// Mass-proportional Rayleigh coefficient.
-    alpha: f64,
-    dt: f64,
+    co: Coefficients,
     /// Statistics.
     pub stats: Stats,
     /// `K0^-1`, row-major (symmetrised). A dense product vectorises far better than the two
     /// triangular sweeps of a factor or the sparse gathers of the damping, which are chains of
     /// dependent or scattered operations.
     kinv: Vec<f64>,
-    /// `gamma` and `delta` of the damping fold (see [`Fast::step`]).
-    fold: (f64, f64),
+    /// The Rayleigh damping folded into the product by `K0^-1`.
+    fold: StiffnessDampingFold,
     /// Right-hand side and `s = a1 q + v`.
     b: Vec<f64>,
     sv: Vec<f64>,
@@ -271,20 +367,45 @@ fn solve_upper_t(l: &[f64], n: usize, b: &mut [f64]) {
     }
 }
 
+/// The damping term `C sv` of the right-hand side, `sv = a1 q + a4 v + a5 a`, folded into the
+/// one product by `K0^-1`. With `C = alpha M + beta K_mean` and
+/// `K0 = (1 + a1 beta) K_mean + (a0 + a1 alpha) M`,
+/// `K0^-1 C sv = direct sv + K0^-1 (mass M sv)`: the damping needs no product of its own.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct StiffnessDampingFold {
+    /// `beta / (1 + a1 beta)`: multiplies `sv`, added to `y = K0^-1 b` after the product.
+    direct: f64,
+    /// `alpha - beta (a0 + a1 alpha) / (1 + a1 beta)`: multiplies `M sv` in `b`, before the
+    /// product (the mass-proportional damping minus what the stiffness-proportional part
+    /// gives back through `K0^-1 K_mean`).
+    mass: f64,
+}
+
+impl StiffnessDampingFold {
+    fn new(damping: RayleighDamping, co: &Coefficients) -> Self {
+        let RayleighDamping { alpha, beta } = damping;
+        let (a0, a1) = (co.a0, co.a1);
+        StiffnessDampingFold {
+            direct: beta / (1.0 + a1 * beta),
+            mass: alpha - beta * (a0 + a1 * alpha) / (1.0 + a1 * beta),
+        }
+    }
+}
+
 impl<'a> Fast<'a> {
-    /// An integrator with Rayleigh damping `(alpha, beta)` and step `dt`; factorises `K0`.
-    pub fn new(asm: &'a Assembly, damping: (f64, f64), dt: f64) -> Result<Self, NewmarkError> {
-        let c = rayleigh(asm, &asm.k_mean(), damping.0, damping.1);
+    /// An integrator with Rayleigh damping `damping` (on the mean stiffness) and the scheme
+    /// `config`; factorises `K0`. Uses the AVX2 + FMA kernels where the processor has them.
+    pub fn new(
+        asm: &'a Assembly,
+        damping: RayleighDamping,
+        config: NewmarkConfig,
+    ) -> Result<Self, NewmarkError> {
+        let co = config.coefficients();
+        let c = damping.matrix(asm, &asm.k_mean());
         let n = asm.n;
         let r = asm.contacts.len();
         let mut k0 = asm.k_mean();
-        let (a0, a1) = (4.0 / (dt * dt), 2.0 / dt);
-        for i in 0..n {
-            for j in 0..n {
-                k0[i * n + j] += a1 * c[i * n + j];
-            }
-            k0[i * n + i] += a0 * asm.mass[i];
-        }
+        add_effective_terms(asm, &co, &c, &mut k0);
         let chol = Cholesky::new(DMatrix::from_row_slice(n, n, &k0))
             .ok_or(NewmarkError::NotPositiveDefinite { time: 0.0, step: 0 })?;
         let lm = chol.l();
@@ -332,17 +453,13 @@ impl<'a> Fast<'a> {
         }
         Ok(Fast {
             asm,
-            alpha: damping.0,
-            dt,
+            co,
             stats: Stats {
                 factorizations: 1,
                 ..Stats::default()
             },
             kinv,
-            fold: (
-                damping.1 * (a0 + a1 * damping.0) / (1.0 + a1 * damping.1),
-                damping.1 / (1.0 + a1 * damping.1),
-            ),
+            fold: StiffnessDampingFold::new(damping, &co),
             b: vec![0.0; n],
             sv: vec![0.0; n],
             tables: asm
@@ -435,26 +552,24 @@ impl<'a> Fast<'a> {
 
     #[inline(always)]
     fn step_impl(&mut self, s: &mut State) -> Result<(), NewmarkError> {
-        let (n, dt) = (self.asm.n, self.dt);
+        let n = self.asm.n;
         let r = self.asm.contacts.len();
-        let t1 = s.t + dt;
+        let co = self.co;
+        let t1 = s.t + co.dt;
         let step = self.stats.steps + 1;
-        // y = K0^-1 (F + M (a0 q + a2 v + a) + C sv), sv = a1 q + v, C = alpha M + beta K_mean.
-        // K0 = (1 + a1 beta) K_mean + (a0 + a1 alpha) M, so beta K0^-1 K_mean sv =
-        // delta sv - gamma K0^-1 M sv with delta = beta / (1 + a1 beta) and
-        // gamma = (a0 + a1 alpha) delta: the damping needs no product of its own.
-        let (a0, a1, a2) = (4.0 / (dt * dt), 2.0 / dt, 4.0 / dt);
-        let (gamma, delta) = self.fold;
+        // y = K0^-1 (F + M (a0 q + a2 v + a3 a) + C sv), sv = a1 q + a4 v + a5 a, with the
+        // damping folded into the one product (`StiffnessDampingFold`).
+        let fold = self.fold;
         for i in 0..n {
-            let sv = a1 * s.q[i] + s.v[i];
+            let sv = co.a1 * s.q[i] + co.a4 * s.v[i] + co.a5 * s.a[i];
             self.sv[i] = sv;
             self.b[i] = self.asm.force[i]
                 + self.asm.mass[i]
-                    * (a0 * s.q[i] + a2 * s.v[i] + s.a[i] + (self.alpha - gamma) * sv);
+                    * (co.a0 * s.q[i] + co.a2 * s.v[i] + co.a3 * s.a[i] + fold.mass * sv);
         }
         mat_vec(self.simd, &self.kinv, n, n, &self.b, &mut self.y);
         for (yi, si) in self.y.iter_mut().zip(&self.sv) {
-            *yi += delta * si;
+            *yi += fold.direct * si;
         }
         // Capacitance system (I + D G) c = D W^T y.
         for (m, cont) in self.asm.contacts.iter().enumerate() {
@@ -474,7 +589,7 @@ impl<'a> Fast<'a> {
         }
         self.stats.steps = step;
         let q1 = std::mem::take(&mut self.y);
-        let res = finish_step(dt, s, &q1, t1, step);
+        let res = finish_step(&co, s, &q1, t1, step);
         self.y = q1;
         res
     }

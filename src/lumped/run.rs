@@ -25,7 +25,7 @@
 
 use super::assembly::MeshKind;
 use super::modes::{Family, Mode};
-use super::newmark::{static_solution, Fast, NewmarkError, State};
+use super::newmark::{static_solution, Fast, NewmarkConfig, NewmarkError, RayleighDamping, State};
 use super::system::System;
 use crate::gearbox::Design;
 use crate::phenomenological::{FrequencyGrid, HannWindow, Model};
@@ -69,8 +69,8 @@ pub struct Plan {
     pub transient_steps: u64,
     /// Recorded steps (one period `1 / f0`).
     pub record_steps: u64,
-    /// Rayleigh `alpha`, `beta`.
-    pub rayleigh: (f64, f64),
+    /// The Rayleigh damping (on the mean stiffness).
+    pub damping: RayleighDamping,
     /// Lowest elastic natural frequency, Hz.
     pub first_mode_hz: f64,
 }
@@ -128,7 +128,7 @@ pub fn plan(d: &Design, ms: &[Mode], range: &OutputRange) -> Result<Plan, Lumped
         dt,
         transient_steps: (transient / dt).ceil() as u64,
         record_steps,
-        rayleigh: (alpha, beta),
+        damping: RayleighDamping { alpha, beta },
         first_mode_hz: first,
     })
 }
@@ -155,7 +155,7 @@ pub fn run(d: &Design, range: &OutputRange) -> Result<Outcome, LumpedError> {
         v: vec![0.0; n],
         a: vec![0.0; n],
     };
-    let mut nm = Fast::new(asm, p.rayleigh, p.dt)?;
+    let mut nm = Fast::new(asm, p.damping, NewmarkConfig::average_acceleration(p.dt))?;
     for _ in 0..p.transient_steps {
         nm.step(&mut state)?;
     }
