@@ -3,11 +3,13 @@
 //! response, and Parker's mesh-phasing rule.
 
 use gearsweep::gearbox::{self, Design, Override, Source};
+use gearsweep::lumped::assembly::{BodyKind, Contact, MeshKind};
 use gearsweep::lumped::modes::{modes, multiplicities, Family};
 use gearsweep::lumped::newmark::{
     static_solution, Fast, NewmarkConfig, Plain, RayleighDamping, State,
 };
-use gearsweep::lumped::{assembly::BodyKind, Assembly, System};
+use gearsweep::lumped::{Assembly, System};
+use gearsweep::mesh::HelicalMesh;
 use gearsweep::spectrum::OutputRange;
 use rustfft::num_complex::Complex64;
 use std::collections::BTreeMap;
@@ -462,4 +464,43 @@ fn a_diverging_integration_reports_time_and_step() {
         e.to_string(),
         "the integration diverged at t = 0.501000 s (step 1)"
     );
+}
+
+/// A capacitance system the fast integrator cannot solve is reported as such (not as a
+/// Cholesky failure), with its time and step: a one-DOF model whose mesh waveform is
+/// degenerate (zero contact ratio: `0 / 0` stiffness) defeats both the fixed-point iterations
+/// and the LU fallback.
+#[test]
+fn a_singular_capacitance_system_reports_time_and_step() {
+    let mut asm = sdof(1.0, 100.0);
+    let mut w = [0.0; 12];
+    w[0] = 1.0;
+    asm.contacts.push(Contact {
+        stage: 0,
+        planet: 0,
+        kind: MeshKind::Sun,
+        dofs: [0; 12],
+        w,
+        k_mean: 50.0,
+        lag: 0.0,
+        mesh_hz: 10.0,
+        waveform: HelicalMesh {
+            profile: 0.0,
+            overlap: 0.0,
+        },
+    });
+    let mut nm = Fast::new(&asm, rayleigh(0.1, 0.0), avg(1e-3)).unwrap();
+    let e = nm
+        .step(&mut State {
+            t: 0.0,
+            q: vec![0.0],
+            v: vec![0.0],
+            a: vec![0.0],
+        })
+        .unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "capacitance system singular at t = 0.001000 s (step 1)"
+    );
+    assert_eq!(nm.stats.capacitance_fallbacks, 1);
 }

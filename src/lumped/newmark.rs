@@ -38,10 +38,19 @@ pub enum NewmarkError {
         /// Step number.
         step: u64,
     },
-    /// The effective stiffness is not positive definite.
+    /// The effective stiffness is not positive definite (its Cholesky factorisation failed).
     #[error("the effective stiffness is not positive definite at t = {time:.6} s (step {step})")]
     NotPositiveDefinite {
-        /// Time, s.
+        /// Time, s (0 for the factorisation of `K0` in [`Fast::new`]).
+        time: f64,
+        /// Step number (0 for the factorisation of `K0` in [`Fast::new`]).
+        step: u64,
+    },
+    /// The capacitance system `(I + D G) c = D W^T y` of the fast integrator did not converge
+    /// by fixed-point iteration and its LU factorisation met a zero (or non-finite) pivot.
+    #[error("capacitance system singular at t = {time:.6} s (step {step})")]
+    CapacitanceSingular {
+        /// Time of the failing step, s.
         time: f64,
         /// Step number.
         step: u64,
@@ -578,7 +587,7 @@ impl<'a> Fast<'a> {
             self.rhs_r[m] = self.dk[m] * cont.deflection(&self.y);
         }
         if !self.capacitance_solve(r) {
-            return Err(NewmarkError::NotPositiveDefinite { time: t1, step });
+            return Err(NewmarkError::CapacitanceSingular { time: t1, step });
         }
         // q1 = y - Z c (in place in y), column by column.
         for (m, &cm) in self.rhs_r.iter().enumerate() {
