@@ -80,8 +80,12 @@ pub struct Plan {
 pub struct Outcome {
     /// Every line of the output range.
     pub lines: Vec<Line>,
-    /// Newmark steps taken.
+    /// Newmark steps taken (transient and record).
     pub steps: u64,
+    /// Steps whose capacitance system the fixed-point iterations did not solve, so the fast
+    /// integrator fell back to an LU solve ([`super::newmark::Stats::capacitance_fallbacks`]);
+    /// 0 normally, many when the mesh stiffness variation is large against `K0`.
+    pub capacitance_fallbacks: u64,
     /// Degrees of freedom.
     pub dof: usize,
     /// The time plan.
@@ -201,6 +205,7 @@ pub fn run(d: &Design, range: &OutputRange) -> Result<Outcome, LumpedError> {
     Ok(Outcome {
         lines,
         steps: nm.stats.steps,
+        capacitance_fallbacks: nm.stats.capacitance_fallbacks,
         dof: n,
         plan: p,
     })
