@@ -533,6 +533,13 @@ impl<'a> Fast<'a> {
         lu_solve(&mut self.h, r, &mut self.piv, &mut self.rhs_r)
     }
 
+    /// Makes [`Fast::step`] take the portable (non-AVX2) path even where the processor has
+    /// AVX2 and FMA, so tests can check it.
+    #[cfg(test)]
+    pub(crate) fn force_scalar(&mut self) {
+        self.simd = false;
+    }
+
     /// Contact stiffnesses at the time of the last step.
     pub fn contact_stiffness(&self) -> &[f64] {
         &self.k_now
@@ -766,6 +773,52 @@ pub fn static_solution(asm: &Assembly, t: f64, phi: Option<&[f64]>) -> Option<Ve
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::gearbox::{load, Source};
+    use crate::lumped::System;
+
+    /// The portable path of the fast step (forced, whatever the processor) equals the plain
+    /// integrator as the dispatching path does (tests/lumped.rs), to 1e-9 of the largest
+    /// displacement over 1500 steps of both paper cases.
+    #[test]
+    fn scalar_fast_newmark_equals_the_plain_one() {
+        for preset in ["feki2017-case1", "feki2017-case2"] {
+            let d = load(&Source::Preset(preset.into()), &[]).unwrap();
+            let sys = System::new(&d);
+            let asm = &sys.assembly;
+            let damping = RayleighDamping {
+                alpha: 9.0,
+                beta: 1.8e-5,
+            };
+            let config = NewmarkConfig::average_acceleration(1.26e-4);
+            let q0 = static_solution(asm, 0.0, sys.rigid_mode()).unwrap();
+            let n = asm.n;
+            let start = State {
+                t: 0.0,
+                q: q0,
+                v: vec![0.0; n],
+                a: vec![0.0; n],
+            };
+            let (mut a, mut b) = (start.clone(), start);
+            let mut fast = Fast::new(asm, damping, config).unwrap();
+            fast.force_scalar();
+            assert!(!fast.simd);
+            let mut plain = Plain::new(asm, damping.matrix(asm, &asm.k_mean()), config);
+            let mut worst = 0.0_f64;
+            for _ in 0..1500 {
+                fast.step(&mut a).unwrap();
+                plain.step(&mut b).unwrap();
+                let scale = b.q.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+                let err =
+                    a.q.iter()
+                        .zip(&b.q)
+                        .map(|(x, y)| (x - y).abs())
+                        .fold(0.0, f64::max);
+                worst = worst.max(err / scale);
+            }
+            assert!(worst < 1e-9, "{preset}: {worst}");
+            assert_eq!(fast.stats.steps, 1500);
+        }
+    }
 
     /// Both kernels of `mat_vec` (AVX2 + FMA where the processor has it, portable otherwise)
     /// equal a naive sum to 1e-13 relative, on shapes with and without tails of 4.
