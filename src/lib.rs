@@ -21,9 +21,13 @@
 //! - [`gearbox`]: descriptions, presets, overrides, validation, assembly.
 //! - [`group`]: the A/B/C/D classification (paper Table 1).
 //! - [`mesh`]: the helical mesh stiffness waveform.
+//! - [`spectrum`]: what both models share: the line type and output range, the frequency
+//!   grid, the Hann transmission window, and the line list (which lines exist, their
+//!   frequencies and planet phasing).
 //! - [`phenomenological`]: the analytic line spectrum (paper section 3) and its time-domain
 //!   synthesis.
-//! - [`spectrum`]: the line type shared by the models.
+//! - [`lumped`]: the lumped-parameter model (paper section 2): assembly, modes, Newmark
+//!   integration, the ring-sensor signal and its lines.
 //! - [`cli`]: the command line.
 
 #![warn(missing_docs)]

@@ -7,8 +7,8 @@ use common::*;
 use gearsweep::phenomenological::synth::{
     estimate_line, fft_coefficients, synthesize, SynthesisSettings,
 };
-use gearsweep::phenomenological::{HannWindow, Model};
-use gearsweep::spectrum::{OutputRange, ZERO_PHASING};
+use gearsweep::phenomenological::Model;
+use gearsweep::spectrum::{HannWindow, OutputRange, ZERO_PHASING};
 
 /// Tolerance of the analytic-vs-synthesized check, relative to the strongest line.
 const SYNTH_TOL: f64 = 1e-9;
@@ -146,60 +146,6 @@ fn fast_spectrum_equals_direct_terms_including_folded_negative_frequencies() {
         negatives > 0,
         "the third design must exercise negative frequencies"
     );
-}
-
-/// Composite Simpson integration of the window's Fourier integral over its support.
-fn alpha_numeric(rho: f64, q: i64) -> f64 {
-    let n = 20_000;
-    let h = rho / n as f64;
-    let f = |t: f64| {
-        let a = 0.5 + 0.5 * (2.0 * std::f64::consts::PI * t / rho).cos();
-        a * (2.0 * std::f64::consts::PI * q as f64 * t).cos()
-    };
-    let mut s = f(-rho / 2.0) + f(rho / 2.0);
-    for i in 1..n {
-        let t = -rho / 2.0 + i as f64 * h;
-        s += if i % 2 == 1 { 4.0 } else { 2.0 } * f(t);
-    }
-    s * h / 3.0
-}
-
-#[test]
-fn window_coefficients_match_numerical_integration() {
-    for &rho in &[1.0 / 3.0, 0.25, 0.2, 0.37, 1.0] {
-        let w = HannWindow { rho };
-        for q in -40..=40 {
-            let exact = w.alpha(q);
-            let num = alpha_numeric(rho, q);
-            assert!(
-                (exact - num).abs() < 1e-12,
-                "rho {rho} q {q}: {exact} vs {num}"
-            );
-        }
-    }
-    // The closed-form special values of physics.md for rho = 1/N.
-    for n in 2..=7_i64 {
-        let w = HannWindow {
-            rho: 1.0 / n as f64,
-        };
-        assert!((w.alpha(0) - 0.5 / n as f64).abs() < 1e-15);
-        assert!((w.alpha(n) - 0.25 / n as f64).abs() < 1e-15);
-        assert!((w.alpha(-n) - 0.25 / n as f64).abs() < 1e-15);
-        for m in 2..6 {
-            assert_eq!(w.alpha(m * n), 0.0);
-            assert_eq!(w.alpha(-m * n), 0.0);
-        }
-    }
-}
-
-#[test]
-fn window_values_are_a_hann_lobe_of_the_given_width() {
-    let w = HannWindow { rho: 0.25 };
-    assert_eq!(w.value(0.0), 1.0);
-    assert!((w.value(0.0625) - 0.5).abs() < 1e-15);
-    assert_eq!(w.value(0.13), 0.0);
-    assert_eq!(w.value(0.5), 0.0);
-    assert!((w.value(1.0625) - 0.5).abs() < 1e-12, "periodic");
 }
 
 /// Independent statement of the rule: equal spacing, equal loads, a term survives iff

@@ -15,10 +15,10 @@
 //!
 //! ## Sensor
 //! The ring-planet dynamic mesh force of planet `i` (both contact points, minus its static
-//! value) seen through the window of the phenomenological model,
-//! `x(t) = sum_stages sum_i W_i a(t - t1 - tau_i) F_ri(t)`, sampled over the record; line
-//! `(stage, k, q, l)` is read from the FFT bin of its frequency and referred to `t = 0`.
-//! `phasing` is the geometric factor of the phenomenological model.
+//! value) seen through the transmission window ([`HannWindow`], as in the phenomenological
+//! model), `x(t) = sum_stages sum_i W_i a(t - t1 - tau_i) F_ri(t)`, sampled over the record;
+//! each line `(stage, k, q, l)` of the [`LineList`] is read from the FFT bin of its frequency
+//! and referred to `t = 0`. `phasing` is the list's geometric factor.
 
 // Dense numerical kernels read best with explicit indices.
 #![allow(clippy::needless_range_loop)]
@@ -28,8 +28,7 @@ use super::modes::{Family, Mode};
 use super::newmark::{static_solution, Fast, NewmarkConfig, NewmarkError, RayleighDamping, State};
 use super::system::System;
 use crate::gearbox::Design;
-use crate::phenomenological::{FrequencyGrid, HannWindow, Model};
-use crate::spectrum::{Line, OutputRange};
+use crate::spectrum::{fold_line, FrequencyGrid, HannWindow, Line, LineList, OutputRange};
 use rustfft::num_complex::Complex64;
 use rustfft::FftPlanner;
 use std::f64::consts::TAU;
@@ -190,18 +189,26 @@ pub fn run(d: &Design, range: &OutputRange) -> Result<Outcome, LumpedError> {
     // The samples sit at t_rec + (n + 1) dt: refer every bin to t = 0.
     let m = x.len();
     FftPlanner::new().plan_fft_forward(m).process(&mut x);
-    let f0 = FrequencyGrid::new(d).base_hz;
+    let list = LineList::new(d, range);
+    let f0 = list.grid().base_hz;
     let t_first = t_rec + p.dt;
-    let model = Model::new(d, range);
-    let mut lines = model.spectrum(true);
-    for l in &mut lines {
-        let idx = model.freq_index(l.stage, l.k.into(), l.q.into(), l.l.into());
+    let mut lines = Vec::with_capacity(range.line_count(d.stages.len()));
+    list.for_each(true, |t| {
+        let idx = t.index;
         let bin = x[idx.rem_euclid(m as i64) as usize] / m as f64;
         let c = bin * Complex64::from_polar(1.0, -TAU * idx as f64 * f0 * t_first);
-        let (_, phase) = crate::phenomenological::fold_line(idx, c, f0);
-        l.amplitude = 2.0 * c.norm();
-        l.phase_rad = phase;
-    }
+        let (freq_hz, phase_rad) = fold_line(idx, c, f0);
+        lines.push(Line {
+            stage: t.stage,
+            k: t.k as i32,
+            q: t.q as i32,
+            l: t.l as i32,
+            freq_hz,
+            amplitude: 2.0 * c.norm(),
+            phase_rad,
+            phasing: t.phasing,
+        });
+    });
     Ok(Outcome {
         lines,
         steps: nm.stats.steps,

@@ -4,7 +4,7 @@
 //!
 //! `x_ij(t) = W_i a_j(t - t1_j - tau_i) v_j(t - tau_i) [u_2(t - tau_i2')]`
 //!
-//! where `a_j` is the transmission window ([`window`]), `v_j` the mesh vibration with the output
+//! where `a_j` is the transmission window ([`crate::spectrum::HannWindow`]), `v_j` the mesh vibration with the output
 //! range's `K` harmonics (by default the relative fluctuation of the helical mesh stiffness,
 //! [`crate::mesh`]; or explicit harmonics), `W_i` the load share, and, for stage 1 only,
 //! `u_2(t) = 1 + d v_2(t)` the stage-2 mesh modulation (paper eq. 19) with `L` harmonics and
@@ -14,11 +14,15 @@
 //! `C = alpha_q beta_k g_l e^{-j q theta_1} sum_i W_i e^{-j 2 pi [(k Zr1 + q) psi_i1 + l Zr2 psi_i2] / 2 pi}`
 //!
 //! (stage 2: `alpha_q beta_k e^{-j q theta_1} sum_i W_i e^{-j (k Zr2 + q) psi_i2}`), and the
-//! real signal's single-sided line `2 |C| cos(2 pi f t + arg C)`.
+//! real signal's single-sided line `2 |C| cos(2 pi f t + arg C)`. Which lines exist, their
+//! frequencies (on the [`crate::spectrum::FrequencyGrid`]) and the planet phasing sum are the
+//! [`crate::spectrum::LineList`]'s, shared with the lumped model; this model supplies
+//! `alpha_q beta_k g_l e^{-j q theta_1}`.
 //!
 //! ## Choices
 //! - `psi_i2` for stage-1 planet `i`: planet `i` of stage 2 (`paired`, the paper's reading,
-//!   needs `N1 = N2`) or 0 for all (`common`); `auto` picks `paired` when `N1 = N2`.
+//!   needs `N1 = N2`) or 0 for all (`common`); `auto` picks `paired` when `N1 = N2` (applied
+//!   by the line list).
 //! - Lines are terms: two `(k, q, l)` that fall on one frequency are two rows. The full
 //!   spectrum at a frequency, every term included (also `|q| > Q`), is
 //!   [`Model::coefficient_at`]; the time-domain synthesis ([`synth`]) checks it bin by bin.
@@ -28,7 +32,5 @@
 
 mod model;
 pub mod synth;
-pub mod window;
 
-pub use model::{fold as fold_line, FrequencyGrid, Model};
-pub use window::HannWindow;
+pub use model::Model;

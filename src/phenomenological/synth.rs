@@ -1,7 +1,7 @@
 //! Time-domain synthesis of the phenomenological signal (paper eqs. 18-20) and its spectrum.
 //!
 //! The signal is sampled over exactly one period `1 / f0` of the sensor signal
-//! ([`super::FrequencyGrid`]), so every line falls on an FFT bin: bin `m` of the FFT divided by
+//! ([`crate::spectrum::FrequencyGrid`]), so every line falls on an FFT bin: bin `m` of the FFT divided by
 //! the sample count is the two-sided coefficient at `m f0`. Sample phases are reduced with
 //! integer arithmetic (`fp / f0` and `fc / f0` are integers), so long records lose no
 //! precision. The window is evaluated in the time domain (a Hann lobe), so the check against

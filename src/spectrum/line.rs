@@ -1,9 +1,4 @@
-//! Spectral lines: the output of both models.
-//!
-//! A line is a term of the sensor signal `A cos(2 pi f t + phi)` labelled by the stage whose
-//! mesh it belongs to and by its orders: stage-1 lines sit at `f = k fp1 + q fc1 + l fp2`,
-//! stage-2 lines at `f = k fp2 + q fc2` (`l = 0`). `f` is reported as `|f|`; a term whose
-//! formula gives a negative frequency is folded with its phase negated.
+//! The line type, the output range and the phasing threshold (conventions: [`super`]).
 
 /// Which lines to compute: mesh harmonics `k = 1..=harmonics`, carrier sidebands
 /// `q = -sidebands..=sidebands`, stage-2 mesh harmonics `l = -intermod..=intermod` modulating

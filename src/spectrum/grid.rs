@@ -1,0 +1,101 @@
+//! The frequency grid of a design and the folding of a term onto a single-sided line.
+
+use crate::gearbox::Design;
+use rustfft::num_complex::Complex64;
+
+/// Frequency `|index| f0` and phase in `(-pi, pi]` of the single-sided line of a term with
+/// two-sided coefficient `c` at `index f0` (a negative frequency folds with its phase negated).
+pub fn fold_line(index: i64, c: Complex64, f0: f64) -> (f64, f64) {
+    let (freq, phase) = if index < 0 {
+        (-(index as f64) * f0, -c.arg())
+    } else {
+        (index as f64 * f0, c.arg())
+    };
+    let phase = if phase <= -std::f64::consts::PI {
+        phase + std::f64::consts::TAU
+    } else {
+        phase
+    };
+    (freq, phase)
+}
+
+/// Every line frequency is an integer multiple of a base frequency `f0`: `fc1 = p f0`,
+/// `fc2 = r f0` with `r / p = Zs2 / (Zs2 + Zr2)` in lowest terms. The sensor signal is periodic
+/// with period `1 / f0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrequencyGrid {
+    /// `f0`, Hz.
+    pub base_hz: f64,
+    /// `fc1 / f0`.
+    pub p: i64,
+    /// `fc2 / f0` (0 for a single stage).
+    pub r: i64,
+}
+
+fn gcd(a: i64, b: i64) -> i64 {
+    if b == 0 {
+        a.abs()
+    } else {
+        gcd(b, a % b)
+    }
+}
+
+impl FrequencyGrid {
+    /// The grid of a design.
+    pub fn new(design: &Design) -> Self {
+        let fc1 = design.stages[0].carrier_hz;
+        match design.stages.get(1) {
+            None => FrequencyGrid {
+                base_hz: fc1,
+                p: 1,
+                r: 0,
+            },
+            Some(s2) => {
+                let zs = i64::from(s2.sun_teeth);
+                let zsum = zs + i64::from(s2.ring_teeth);
+                let g = gcd(zs, zsum);
+                let p = zsum / g;
+                FrequencyGrid {
+                    base_hz: fc1 / p as f64,
+                    p,
+                    r: zs / g,
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gearbox::{load, Source};
+
+    /// Both paper cases: `fc1 = p f0` and `fc2 = r f0` exactly, in lowest terms.
+    #[test]
+    fn grid_holds_both_carrier_frequencies() {
+        for preset in ["feki2017-case1", "feki2017-case2"] {
+            let d = load(&Source::Preset(preset.into()), &[]).unwrap();
+            let g = FrequencyGrid::new(&d);
+            assert_eq!(gcd(g.p, g.r), 1, "{preset}");
+            let (fc1, fc2) = (d.stages[0].carrier_hz, d.stages[1].carrier_hz);
+            assert!(
+                (g.p as f64 * g.base_hz - fc1).abs() <= 1e-12 * fc1,
+                "{preset}"
+            );
+            assert!(
+                (g.r as f64 * g.base_hz - fc2).abs() <= 1e-12 * fc2,
+                "{preset}"
+            );
+        }
+    }
+
+    /// A negative index folds to `|index| f0` with its phase negated, in `(-pi, pi]`.
+    #[test]
+    fn fold_line_negates_the_phase_of_negative_frequencies() {
+        let c = Complex64::from_polar(2.0, 0.5);
+        assert_eq!(fold_line(3, c, 10.0), (30.0, c.arg()));
+        assert_eq!(fold_line(-3, c, 10.0), (30.0, -c.arg()));
+        let (_, phase) = fold_line(-1, Complex64::new(-1.0, 0.0), 1.0);
+        assert_eq!(phase, std::f64::consts::PI);
+    }
+}

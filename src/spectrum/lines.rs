@@ -1,0 +1,302 @@
+//! Which lines a design has for an output range: their orders, frequency index and planet
+//! phasing (the part of a line both models share).
+//!
+//! Stage 1 of two has the lines `(k, q, l)` for `k = 1..=K, q = -Q..=Q, l = -L..=L`; a single
+//! stage and stage 2 have `(k, q, 0)`. The frequency of `(k, q, l)` is `index f0` with
+//! `index = (k Zr + q) fc / f0 + l Zr2 fc2 / f0` ([`FrequencyGrid`]), and its phasing sum is
+//! `S = sum_i W_i e^{-j [(k Zr + q) psi_i + l Zr2 psi_i2]}`, with the phasing factor
+//! `P = |S| / sum W_i` in `[0, 1]`. `psi_i2`, the stage-2 angle that modulates stage-1
+//! planet `i`, is planet `i`'s of stage 2 (`paired`) or 0 (`common`), after the design's
+//! `phenomenological.intermod_pairing` (`auto`: `paired` when both stages have as many
+//! planets).
+
+use super::grid::FrequencyGrid;
+use super::line::{Line, OutputRange, ZERO_PHASING};
+use crate::gearbox::{Design, IntermodPairing};
+use rustfft::num_complex::Complex64;
+
+/// `e^{-j angle}` for an angle in degrees, reduced exactly first.
+fn cis_neg_deg(angle_deg: f64) -> Complex64 {
+    let a = angle_deg.rem_euclid(360.0).to_radians();
+    Complex64::new(a.cos(), -a.sin())
+}
+
+/// The phasing geometry of one stage, with its tables for one output range.
+#[derive(Debug, Clone)]
+pub(crate) struct StagePhasing {
+    /// 1 or 2.
+    pub(crate) index: u8,
+    /// Ring teeth `Zr`.
+    pub(crate) zr: i64,
+    /// `fc / f0`.
+    pub(crate) carrier_units: i64,
+    /// Planet angles `psi_i`, degrees.
+    pub(crate) spacing_deg: Vec<f64>,
+    /// Load shares `W_i`.
+    pub(crate) weights: Vec<f64>,
+    /// `sum W_i`.
+    pub(crate) weight_sum: f64,
+    /// Stage-2 ring teeth of the modulation (stage 1 of two; 0 otherwise).
+    pub(crate) mod_zr: i64,
+    /// `psi_i2` per planet (zeros without modulation).
+    pub(crate) mod_spacing_deg: Vec<f64>,
+    /// Mesh harmonics `K`.
+    k_max: usize,
+    /// Intermodulation orders of the stage's lines (`L` for stage 1 of two, else 0).
+    l_max: i64,
+    /// `e^{-j k Zr psi_i}`, `[i][k - 1]`.
+    tab_k: Vec<Complex64>,
+    /// `e^{-j q psi_i}`, `[i][q + Q]`.
+    tab_q: Vec<Complex64>,
+    /// `e^{-j l Zr2 psi_i2}`, `[i][l + L]`.
+    tab_l: Vec<Complex64>,
+}
+
+impl StagePhasing {
+    /// `S = sum_i W_i e^{-j [(k Zr + q) psi_i + l Zr2 psi_i2]}` (direct, any orders).
+    fn phasing_sum(&self, k: i64, q: i64, l: i64) -> Complex64 {
+        (0..self.spacing_deg.len())
+            .map(|i| {
+                let mut deg = ((k * self.zr + q) as f64 * self.spacing_deg[i]).rem_euclid(360.0);
+                if l != 0 {
+                    deg += (l * self.mod_zr) as f64 * self.mod_spacing_deg[i];
+                }
+                self.weights[i] * cis_neg_deg(deg)
+            })
+            .sum()
+    }
+}
+
+/// One line of a [`LineList`], before any model gives it an amplitude.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LineTerm {
+    /// 1 or 2: the stage whose mesh the line belongs to.
+    pub stage: u8,
+    /// Mesh harmonic of that stage, `1..=K`.
+    pub k: i64,
+    /// Carrier sideband order, `-Q..=Q`.
+    pub q: i64,
+    /// Stage-2 mesh harmonic modulating stage 1 (0 for stage 2 and a single stage).
+    pub l: i64,
+    /// Frequency in units of `f0` (negative: the line folds, see [`super::fold_line`]).
+    pub index: i64,
+    /// Phasing sum `S = sum_i W_i e^{-j [(k Zr + q) psi_i + l Zr2 psi_i2]}`.
+    pub phasing_sum: Complex64,
+    /// Phasing factor `P = |S| / sum W_i` in `[0, 1]`.
+    pub phasing: f64,
+}
+
+/// The lines of one design for one output range.
+#[derive(Debug, Clone)]
+pub struct LineList {
+    stages: Vec<StagePhasing>,
+    grid: FrequencyGrid,
+    range: OutputRange,
+}
+
+impl LineList {
+    /// The lines of `design` for `range`, with the planet tables precomputed.
+    pub fn new(design: &Design, range: &OutputRange) -> Self {
+        let grid = FrequencyGrid::new(design);
+        let k_max = range.harmonics as usize;
+        let q_max = range.sidebands as i64;
+        let two = design.stages.len() == 2;
+        let l_max = if two { range.intermod as i64 } else { 0 };
+        let paired = match design.phenomenological.intermod_pairing {
+            IntermodPairing::Paired => true,
+            IntermodPairing::Common => false,
+            IntermodPairing::Auto => {
+                two && design.stages[0].planets() == design.stages[1].planets()
+            }
+        };
+        let stages = design
+            .stages
+            .iter()
+            .enumerate()
+            .map(|(si, s)| {
+                let n = s.planets();
+                let modulated = si == 0 && two;
+                let (mod_zr, mod_spacing_deg, lm) = if modulated {
+                    let s2 = &design.stages[1];
+                    let sp = if paired {
+                        s2.spacing_deg.clone()
+                    } else {
+                        vec![0.0; n]
+                    };
+                    (i64::from(s2.ring_teeth), sp, l_max)
+                } else {
+                    (0, vec![0.0; n], 0)
+                };
+                let zr = i64::from(s.ring_teeth);
+                let mut tab_k = Vec::with_capacity(n * k_max);
+                let mut tab_q = Vec::with_capacity(n * (2 * q_max as usize + 1));
+                let mut tab_l = Vec::with_capacity(n * (2 * lm as usize + 1));
+                for (&psi, &psi2) in s.spacing_deg.iter().zip(&mod_spacing_deg) {
+                    tab_k.extend(
+                        (1..=k_max as i64).map(|k| cis_neg_deg(((k * zr) as f64 * psi) % 360.0)),
+                    );
+                    tab_q.extend((-q_max..=q_max).map(|q| cis_neg_deg(q as f64 * psi)));
+                    tab_l.extend(
+                        (-lm..=lm).map(|l| cis_neg_deg(((l * mod_zr) as f64 * psi2) % 360.0)),
+                    );
+                }
+                StagePhasing {
+                    index: s.index,
+                    zr,
+                    carrier_units: if si == 0 { grid.p } else { grid.r },
+                    spacing_deg: s.spacing_deg.clone(),
+                    weights: s.load_share.clone(),
+                    weight_sum: s.load_share.iter().sum(),
+                    mod_zr,
+                    mod_spacing_deg,
+                    k_max,
+                    l_max: lm,
+                    tab_k,
+                    tab_q,
+                    tab_l,
+                }
+            })
+            .collect();
+        LineList {
+            stages,
+            grid,
+            range: *range,
+        }
+    }
+
+    /// The frequency grid.
+    pub fn grid(&self) -> FrequencyGrid {
+        self.grid
+    }
+
+    /// The output range.
+    pub fn range(&self) -> OutputRange {
+        self.range
+    }
+
+    /// Number of stages.
+    pub fn stage_count(&self) -> usize {
+        self.stages.len()
+    }
+
+    /// The geometry of stage `stage` (1-based).
+    pub(crate) fn stage(&self, stage: u8) -> &StagePhasing {
+        &self.stages[stage as usize - 1]
+    }
+
+    /// Frequency of term `(k, q, l)` of a stage in units of `f0` (may be negative).
+    pub fn freq_index(&self, stage: u8, k: i64, q: i64, l: i64) -> i64 {
+        let s = self.stage(stage);
+        let mut idx = (k * s.zr + q) * s.carrier_units;
+        if l != 0 {
+            idx += l * s.mod_zr * self.grid.r;
+        }
+        idx
+    }
+
+    /// Phasing sum `S` of term `(k, q, l)` of a stage, for any orders (direct, no tables).
+    pub fn phasing_sum(&self, stage: u8, k: i64, q: i64, l: i64) -> Complex64 {
+        self.stage(stage).phasing_sum(k, q, l)
+    }
+
+    /// Planet phasing factor `P` of term `(k, q, l)` of a stage, for any orders.
+    pub fn phasing(&self, stage: u8, k: i64, q: i64, l: i64) -> f64 {
+        let s = self.stage(stage);
+        s.phasing_sum(k, q, l).norm() / s.weight_sum
+    }
+
+    /// Calls `f` on every line of the output range, in the output order: stage 1 `(k, q, l)`
+    /// by `k`, then `q`, then `l`, then stage 2 `(k, q, 0)`. Lines whose phasing factor is at or
+    /// below [`ZERO_PHASING`] are skipped unless `keep_cancelled`. Allocates nothing.
+    #[inline]
+    pub fn for_each(&self, keep_cancelled: bool, mut f: impl FnMut(&LineTerm)) {
+        let q_max = self.range.sidebands as i64;
+        let nq = 2 * q_max as usize + 1;
+        for s in &self.stages {
+            let n = s.spacing_deg.len();
+            let k_max = s.k_max;
+            let lm = s.l_max;
+            let nl = 2 * lm as usize + 1;
+            let inv_w = 1.0 / s.weight_sum;
+            let zero2 = (ZERO_PHASING * s.weight_sum).powi(2);
+            for k in 1..=k_max {
+                for (qi, q) in (-q_max..=q_max).enumerate() {
+                    for (li, l) in (-lm..=lm).enumerate() {
+                        let mut sum = Complex64::new(0.0, 0.0);
+                        for i in 0..n {
+                            sum += s.weights[i]
+                                * (s.tab_k[i * k_max + k - 1] * s.tab_q[i * nq + qi])
+                                * s.tab_l[i * nl + li];
+                        }
+                        // |sum| without hypot; cancelled lines stop at the squared test.
+                        let sum2 = sum.re * sum.re + sum.im * sum.im;
+                        if sum2 <= zero2 && !keep_cancelled {
+                            continue;
+                        }
+                        let k = k as i64;
+                        f(&LineTerm {
+                            stage: s.index,
+                            k,
+                            q,
+                            l,
+                            index: (k * s.zr + q) * s.carrier_units + l * s.mod_zr * self.grid.r,
+                            phasing_sum: sum,
+                            phasing: sum2.sqrt() * inv_w,
+                        });
+                    }
+                }
+            }
+        }
+    }
+
+    /// Every line of the output range (see [`LineList::for_each`]) with its frequency and
+    /// phasing factor, amplitude and phase zero.
+    pub fn lines(&self, keep_cancelled: bool) -> Vec<Line> {
+        let f0 = self.grid.base_hz;
+        let mut out = Vec::with_capacity(self.range.line_count(self.stages.len()));
+        self.for_each(keep_cancelled, |t| {
+            out.push(Line {
+                stage: t.stage,
+                k: t.k as i32,
+                q: t.q as i32,
+                l: t.l as i32,
+                freq_hz: super::fold_line(t.index, Complex64::new(1.0, 0.0), f0).0,
+                amplitude: 0.0,
+                phase_rad: 0.0,
+                phasing: t.phasing,
+            })
+        });
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gearbox::{load, Source};
+
+    /// The tabulated phasing of every listed line equals the direct sum, and the list holds
+    /// `OutputRange::line_count` lines with `keep_cancelled`.
+    #[test]
+    fn listed_phasing_equals_the_direct_sum() {
+        let range = OutputRange::default();
+        for preset in ["feki2017-case1", "feki2017-case2"] {
+            let d = load(&Source::Preset(preset.into()), &[]).unwrap();
+            let list = LineList::new(&d, &range);
+            let mut count = 0;
+            list.for_each(true, |t| {
+                count += 1;
+                let direct = list.phasing_sum(t.stage, t.k, t.q, t.l);
+                assert!((t.phasing_sum - direct).norm() <= 1e-12, "{preset} {t:?}");
+                assert_eq!(t.index, list.freq_index(t.stage, t.k, t.q, t.l));
+            });
+            assert_eq!(count, range.line_count(d.stages.len()), "{preset}");
+            let kept = list.lines(false);
+            assert!(kept.iter().all(|l| l.phasing > ZERO_PHASING), "{preset}");
+            assert!(
+                kept.len() < count,
+                "{preset}: the phasing cancels some lines"
+            );
+        }
+    }
+}
