@@ -140,7 +140,7 @@ pub fn modes(a: &Assembly) -> Vec<Mode> {
 
 /// The shape of the drivetrain's rigid-body mode among `ms` (mass-normalised), if the supports
 /// leave one.
-pub fn rigid_mode(ms: &[Mode]) -> Option<&[f64]> {
+pub(crate) fn rigid_mode(ms: &[Mode]) -> Option<&[f64]> {
     ms.iter()
         .find(|m| m.family == Family::Rigid)
         .map(|m| m.shape.as_slice())

@@ -47,11 +47,11 @@ pub enum LumpedError {
     /// The record would be too long.
     #[error("lumped: the record of one signal period ({record_s:.1} s, {steps} steps) exceeds the limit of {limit} steps; set lumped.dt_s larger or choose tooth counts with a shorter common period")]
     TooLong {
-        /// Record length, s.
+        /// Record length (one signal period `1 / f0`), s.
         record_s: f64,
-        /// Steps.
+        /// Steps the record would take at the largest allowed step.
         steps: u64,
-        /// Limit.
+        /// The limit, [`MAX_RECORD_STEPS`].
         limit: u64,
     },
 }

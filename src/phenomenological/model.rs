@@ -128,11 +128,6 @@ impl Model {
         Model { stages, lines }
     }
 
-    /// The line list (orders, frequencies and phasing) the model gives amplitudes to.
-    pub fn line_list(&self) -> &LineList {
-        &self.lines
-    }
-
     /// The frequency grid.
     pub fn grid(&self) -> FrequencyGrid {
         self.lines.grid()

@@ -11,7 +11,7 @@
 //! planets).
 
 use super::grid::FrequencyGrid;
-use super::line::{Line, OutputRange, ZERO_PHASING};
+use super::line::{OutputRange, ZERO_PHASING};
 use crate::gearbox::{Design, IntermodPairing};
 use rustfft::num_complex::Complex64;
 
@@ -174,11 +174,6 @@ impl LineList {
         self.range
     }
 
-    /// Number of stages.
-    pub fn stage_count(&self) -> usize {
-        self.stages.len()
-    }
-
     /// The geometry of stage `stage` (1-based).
     pub(crate) fn stage(&self, stage: u8) -> &StagePhasing {
         &self.stages[stage as usize - 1]
@@ -248,26 +243,6 @@ impl LineList {
             }
         }
     }
-
-    /// Every line of the output range (see [`LineList::for_each`]) with its frequency and
-    /// phasing factor, amplitude and phase zero.
-    pub fn lines(&self, keep_cancelled: bool) -> Vec<Line> {
-        let f0 = self.grid.base_hz;
-        let mut out = Vec::with_capacity(self.range.line_count(self.stages.len()));
-        self.for_each(keep_cancelled, |t| {
-            out.push(Line {
-                stage: t.stage,
-                k: t.k as i32,
-                q: t.q as i32,
-                l: t.l as i32,
-                freq_hz: super::fold_line(t.index, Complex64::new(1.0, 0.0), f0).0,
-                amplitude: 0.0,
-                phase_rad: 0.0,
-                phasing: t.phasing,
-            })
-        });
-        out
-    }
 }
 
 #[cfg(test)]
@@ -291,12 +266,12 @@ mod tests {
                 assert_eq!(t.index, list.freq_index(t.stage, t.k, t.q, t.l));
             });
             assert_eq!(count, range.line_count(d.stages.len()), "{preset}");
-            let kept = list.lines(false);
-            assert!(kept.iter().all(|l| l.phasing > ZERO_PHASING), "{preset}");
-            assert!(
-                kept.len() < count,
-                "{preset}: the phasing cancels some lines"
-            );
+            let mut kept = 0;
+            list.for_each(false, |t| {
+                kept += 1;
+                assert!(t.phasing > ZERO_PHASING, "{preset} {t:?}");
+            });
+            assert!(kept < count, "{preset}: the phasing cancels some lines");
         }
     }
 }
