@@ -42,7 +42,7 @@
 //! `rho_z` of the last carrier that leaves no load on the drivetrain's rigid-body rotation.
 //! That reaction needs the rigid-body mode, so [`Assembly::new`] leaves the load at zero and
 //! [`super::System`] applies it from the one eigen decomposition of the job (this module does
-//! not depend on [`super::modes`]).
+//! not depend on `lumped::modes`).
 
 // Dense numerical kernels read best with explicit indices.
 #![allow(clippy::needless_range_loop)]
