@@ -15,20 +15,20 @@
 //!
 //! ## Sensor
 //! The ring-planet dynamic mesh force of planet `i` (both contact points, minus its static
-//! value) seen through the window of the phenomenological model,
-//! `x(t) = sum_stages sum_i W_i a(t - t1 - tau_i) F_ri(t)`, sampled over the record; line
-//! `(stage, k, q, l)` is read from the FFT bin of its frequency and referred to `t = 0`.
-//! `phasing` is the geometric factor of the phenomenological model.
+//! value) seen through the transmission window ([`HannWindow`], as in the phenomenological
+//! model), `x(t) = sum_stages sum_i W_i a(t - t1 - tau_i) F_ri(t)`, sampled over the record;
+//! each line `(stage, k, q, l)` of the [`LineList`] is read from the FFT bin of its frequency
+//! and referred to `t = 0`. `phasing` is the list's geometric factor.
 
 // Dense numerical kernels read best with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
-use super::assembly::{Assembly, MeshKind};
-use super::modes::{modes, Family, Mode};
-use super::newmark::{static_solution, Fast, NewmarkError, State};
+use super::assembly::MeshKind;
+use super::modes::{Family, Mode};
+use super::newmark::{static_solution, Fast, NewmarkConfig, NewmarkError, RayleighDamping, State};
+use super::system::System;
 use crate::gearbox::Design;
-use crate::phenomenological::{FrequencyGrid, HannWindow, Model};
-use crate::spectrum::{Line, OutputRange};
+use crate::spectrum::{fold_line, FrequencyGrid, HannWindow, Line, LineList, OutputRange};
 use rustfft::num_complex::Complex64;
 use rustfft::FftPlanner;
 use std::f64::consts::TAU;
@@ -47,11 +47,11 @@ pub enum LumpedError {
     /// The record would be too long.
     #[error("lumped: the record of one signal period ({record_s:.1} s, {steps} steps) exceeds the limit of {limit} steps; set lumped.dt_s larger or choose tooth counts with a shorter common period")]
     TooLong {
-        /// Record length, s.
+        /// Record length (one signal period `1 / f0`), s.
         record_s: f64,
-        /// Steps.
+        /// Steps the record would take at the largest allowed step.
         steps: u64,
-        /// Limit.
+        /// The limit, [`MAX_RECORD_STEPS`].
         limit: u64,
     },
 }
@@ -68,8 +68,8 @@ pub struct Plan {
     pub transient_steps: u64,
     /// Recorded steps (one period `1 / f0`).
     pub record_steps: u64,
-    /// Rayleigh `alpha`, `beta`.
-    pub rayleigh: (f64, f64),
+    /// The Rayleigh damping (on the mean stiffness).
+    pub damping: RayleighDamping,
     /// Lowest elastic natural frequency, Hz.
     pub first_mode_hz: f64,
 }
@@ -79,8 +79,12 @@ pub struct Plan {
 pub struct Outcome {
     /// Every line of the output range.
     pub lines: Vec<Line>,
-    /// Newmark steps taken.
+    /// Newmark steps taken (transient and record).
     pub steps: u64,
+    /// Steps whose capacitance system the fixed-point iterations did not solve, so the fast
+    /// integrator fell back to an LU solve ([`super::newmark::Stats::capacitance_fallbacks`]);
+    /// 0 normally, many when the mesh stiffness variation is large against `K0`.
+    pub capacitance_fallbacks: u64,
     /// Degrees of freedom.
     pub dof: usize,
     /// The time plan.
@@ -127,21 +131,18 @@ pub fn plan(d: &Design, ms: &[Mode], range: &OutputRange) -> Result<Plan, Lumped
         dt,
         transient_steps: (transient / dt).ceil() as u64,
         record_steps,
-        rayleigh: (alpha, beta),
+        damping: RayleighDamping { alpha, beta },
         first_mode_hz: first,
     })
 }
 
 /// Runs the lumped-parameter model of a design and returns its lines.
 pub fn run(d: &Design, range: &OutputRange) -> Result<Outcome, LumpedError> {
-    let asm = Assembly::new(d);
-    let ms = modes(&asm);
-    let p = plan(d, &ms, range)?;
-    let phi = ms
-        .iter()
-        .find(|m| m.family == Family::Rigid)
-        .map(|m| m.shape.as_slice());
-    let q0 = static_solution(&asm, 0.0, phi).ok_or(LumpedError::Singular)?;
+    // The one eigen decomposition of the job: the load, the plan and the static solution.
+    let sys = System::new(d);
+    let asm = &sys.assembly;
+    let p = plan(d, &sys.modes, range)?;
+    let q0 = static_solution(asm, 0.0, sys.rigid_mode()).ok_or(LumpedError::Singular)?;
     // Static ring forces per (stage, planet), subtracted from the record.
     let ring: Vec<usize> = (0..asm.contacts.len())
         .filter(|&m| asm.contacts[m].kind == MeshKind::Ring)
@@ -157,7 +158,7 @@ pub fn run(d: &Design, range: &OutputRange) -> Result<Outcome, LumpedError> {
         v: vec![0.0; n],
         a: vec![0.0; n],
     };
-    let mut nm = Fast::new(&asm, p.rayleigh, p.dt)?;
+    let mut nm = Fast::new(asm, p.damping, NewmarkConfig::average_acceleration(p.dt))?;
     for _ in 0..p.transient_steps {
         nm.step(&mut state)?;
     }
@@ -188,21 +189,30 @@ pub fn run(d: &Design, range: &OutputRange) -> Result<Outcome, LumpedError> {
     // The samples sit at t_rec + (n + 1) dt: refer every bin to t = 0.
     let m = x.len();
     FftPlanner::new().plan_fft_forward(m).process(&mut x);
-    let f0 = FrequencyGrid::new(d).base_hz;
+    let list = LineList::new(d, range);
+    let f0 = list.grid().base_hz;
     let t_first = t_rec + p.dt;
-    let model = Model::new(d, range);
-    let mut lines = model.spectrum(true);
-    for l in &mut lines {
-        let idx = model.freq_index(l.stage, l.k.into(), l.q.into(), l.l.into());
+    let mut lines = Vec::with_capacity(range.line_count(d.stages.len()));
+    list.for_each(true, |t| {
+        let idx = t.index;
         let bin = x[idx.rem_euclid(m as i64) as usize] / m as f64;
         let c = bin * Complex64::from_polar(1.0, -TAU * idx as f64 * f0 * t_first);
-        let (_, phase) = crate::phenomenological::fold_line(idx, c, f0);
-        l.amplitude = 2.0 * c.norm();
-        l.phase_rad = phase;
-    }
+        let (freq_hz, phase_rad) = fold_line(idx, c, f0);
+        lines.push(Line {
+            stage: t.stage,
+            k: t.k as i32,
+            q: t.q as i32,
+            l: t.l as i32,
+            freq_hz,
+            amplitude: 2.0 * c.norm(),
+            phase_rad,
+            phasing: t.phasing,
+        });
+    });
     Ok(Outcome {
         lines,
         steps: nm.stats.steps,
+        capacitance_fallbacks: nm.stats.capacitance_fallbacks,
         dof: n,
         plan: p,
     })
