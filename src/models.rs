@@ -55,11 +55,10 @@ mod tests {
     use super::*;
 
     #[test]
-    fn names_and_keys_agree_with_the_column_dictionary() {
+    fn names_and_keys_round_trip() {
         for (i, m) in ModelKind::ALL.into_iter().enumerate() {
             assert_eq!(m.index() as usize, i);
             assert_eq!(ModelKind::from_name(m.as_str()), Some(m));
-            assert_eq!(crate::store::schema::MODELS[i], m.as_str());
         }
         assert_eq!(ModelKind::from_name("Lumped"), None);
     }

@@ -329,3 +329,36 @@ fn modes_csv_and_lumped_spectrum() {
     assert_eq!(out.lines().count(), 1 + 14);
     assert!(out.lines().skip(1).all(|l| l.starts_with("lumped,")));
 }
+
+/// The library refuses with typed reasons; the command line names the flag that would change
+/// the answer.
+#[test]
+fn dataset_refusals_name_the_flag_that_helps() {
+    let dir = fresh_dir("cli", "refusals");
+    let spec =
+        "base = \"feki2017-case1\"\n[[axis]]\nparam = \"input_speed_hz\"\nvalues = [6.0, 7.0]\n";
+    let out = common::dataset(&dir, "a", spec, &[]);
+    let file = dir.join("a.toml");
+    let (f, o) = (file.to_str().unwrap(), out.to_str().unwrap());
+    assert_usage_error(
+        &["run", f, "--out", o, "--quiet"],
+        "already holds results of this sweep (shard 0/1); use --resume to continue or --overwrite to start again",
+    );
+    let other = dir.join("b.toml");
+    std::fs::write(&other, spec.replace("7.0", "8.0")).unwrap();
+    assert_usage_error(
+        &["run", other.to_str().unwrap(), "--out", o, "--quiet"],
+        "; choose another --out, or --overwrite to replace it",
+    );
+    assert_usage_error(
+        &["run", f, "--out", o, "--quiet", "--shard", "0/2"],
+        "was started with 1 shard(s); this run uses 2: run every shard with --shard K/1",
+    );
+    let junk = dir.join("junk");
+    std::fs::create_dir_all(&junk).unwrap();
+    std::fs::write(junk.join("x.txt"), "x").unwrap();
+    assert_usage_error(
+        &["run", f, "--out", junk.to_str().unwrap(), "--quiet"],
+        "holds no gearsweep manifest.json; refusing to write there (choose an empty or new --out)",
+    );
+}

@@ -404,10 +404,16 @@ fn resume_after_losing_uncommitted_parts_gives_every_job_once() {
     )
     .unwrap();
     // A fresh run refuses: this shard already has results.
-    let e = gearsweep::sweep::run(&s, &cut, &opts(2, OpenMode::Fresh))
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("--resume"), "{e}");
+    let e = gearsweep::sweep::run(&s, &cut, &opts(2, OpenMode::Fresh)).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            gearsweep::sweep::RunError::Dataset(gearsweep::store::dataset::DatasetError::Refused(
+                gearsweep::store::dataset::Refusal::AlreadyHolds { k: 0, n: 1, .. }
+            ))
+        ),
+        "{e}"
+    );
     let sum = gearsweep::sweep::run(&s, &cut, &opts(2, OpenMode::Resume)).unwrap();
     assert!(
         sum.already_done > 0 && sum.written.jobs > 0 && sum.already_done + sum.written.jobs == 2000
@@ -675,10 +681,16 @@ fn lumped_sweeps_write_every_line_and_their_step_counts() {
         .column_by_name("lumped_dof")
         .unwrap()
         .as_primitive::<UInt64Type>();
+    let fallbacks = b
+        .column_by_name("lumped_capacitance_fallbacks")
+        .unwrap()
+        .as_primitive::<UInt64Type>();
     assert!(steps.value(0) > 10_000, "{}", steps.value(0));
     assert_eq!(dof.value(0), 72);
+    // The paper's stiffness fluctuation is mild: the fixed point converges at every step.
+    assert_eq!(fallbacks.value(0), 0);
     assert!(
-        steps.is_null(1) && dof.is_null(1),
+        steps.is_null(1) && dof.is_null(1) && fallbacks.is_null(1),
         "infeasible job has no lumped run"
     );
     std::fs::remove_dir_all(out).ok();

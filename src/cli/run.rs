@@ -2,13 +2,29 @@
 
 use super::args::RunArgs;
 use super::CliError;
-use crate::store::dataset::{DatasetError, OpenMode};
+use crate::store::dataset::{DatasetError, OpenMode, Refusal};
 use crate::sweep::progress::ProgressMode;
 use crate::sweep::{self, RunError, RunOptions, Spec};
 
 /// Bytes as MiB.
 pub(super) fn mib(b: u64) -> f64 {
     b as f64 / (1024.0 * 1024.0)
+}
+
+/// The library's refusal with the flag that would change the answer.
+fn refusal_with_hint(r: &Refusal) -> String {
+    let hint = match r {
+        Refusal::NotADataset { .. } => String::new(),
+        Refusal::NotEmpty { .. } => " (choose an empty or new --out)".into(),
+        Refusal::OtherSweep { .. } => "; choose another --out, or --overwrite to replace it".into(),
+        Refusal::ShardCount { started, .. } => {
+            format!(": run every shard with --shard K/{started}")
+        }
+        Refusal::AlreadyHolds { .. } => {
+            "; use --resume to continue or --overwrite to start again".into()
+        }
+    };
+    format!("{r}{hint}")
 }
 
 pub(super) fn run(a: &RunArgs) -> Result<(), CliError> {
@@ -43,7 +59,15 @@ pub(super) fn run(a: &RunArgs) -> Result<(), CliError> {
         },
     };
     let summary = sweep::run(&spec, &a.out, &opts).map_err(|e| match e {
-        RunError::Dataset(DatasetError::Refused(m)) => CliError::usage(m),
+        RunError::Dataset(DatasetError::Refused(r)) => CliError::usage(refusal_with_hint(&r)),
+        RunError::Dataset(DatasetError::Locked {
+            dir,
+            lock,
+            overwriting: true,
+            ..
+        }) => CliError::failure(format!(
+            "{dir}: another gearsweep process is running there (lock {lock} held); --overwrite would remove its results"
+        )),
         RunError::Store(e) => CliError::failure(format!(
             "{e} (committed parts are intact: fix the cause and run again with --resume)"
         )),

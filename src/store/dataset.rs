@@ -49,15 +49,77 @@ pub struct Manifest {
     pub created: String,
 }
 
+/// Why a directory is not ours to write, or the open mode does not allow it. The CLI adds
+/// which flag would change the answer.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum Refusal {
+    /// The directory has a manifest that cannot be read.
+    #[error("{dir} is not a gearsweep dataset ({reason}); refusing to write there")]
+    NotADataset {
+        /// The directory.
+        dir: String,
+        /// Why the manifest could not be read.
+        reason: String,
+    },
+    /// The directory holds other files and no manifest.
+    #[error("{dir} is not empty and holds no gearsweep manifest.json; refusing to write there")]
+    NotEmpty {
+        /// The directory.
+        dir: String,
+    },
+    /// The directory holds a dataset of another spec.
+    #[error("{dir} holds another sweep ('{name}', spec hash {hash}; this spec {this_hash})")]
+    OtherSweep {
+        /// The directory.
+        dir: String,
+        /// The other sweep's name.
+        name: String,
+        /// The other sweep's spec hash.
+        hash: String,
+        /// This spec's hash.
+        this_hash: String,
+    },
+    /// The dataset was started with another shard count.
+    #[error("{dir} was started with {started} shard(s); this run uses {this}")]
+    ShardCount {
+        /// The directory.
+        dir: String,
+        /// Shards of the existing dataset.
+        started: u64,
+        /// Shards of this run.
+        this: u64,
+    },
+    /// A fresh run of a shard that already has committed parts.
+    #[error("{dir} already holds results of this sweep (shard {k}/{n})")]
+    AlreadyHolds {
+        /// The directory.
+        dir: String,
+        /// The shard.
+        k: u64,
+        /// Shard count.
+        n: u64,
+    },
+}
+
 /// Why a dataset directory cannot be used.
 #[derive(Debug, thiserror::Error)]
 pub enum DatasetError {
     /// The directory is not ours to write, or the flags do not allow it (exit code 2).
-    #[error("{0}")]
-    Refused(String),
-    /// Another process holds the shard (exit code 1).
-    #[error("{0}")]
-    Locked(String),
+    #[error(transparent)]
+    Refused(#[from] Refusal),
+    /// Another process holds the shard, or a shard that overwriting would remove (exit
+    /// code 1).
+    #[error("{dir}: another gearsweep process is running{} there (lock {lock} held){}", shard.map(|(k, n)| format!(" shard {k}/{n}")).unwrap_or_default(), if *overwriting { "; overwriting would remove its results" } else { "" })]
+    Locked {
+        /// The directory.
+        dir: String,
+        /// The shard that is running, when this run wants the same one.
+        shard: Option<(u64, u64)>,
+        /// The lock file held.
+        lock: String,
+        /// Whether this run meant to replace the whole dataset.
+        overwriting: bool,
+    },
     /// I/O failure (exit code 1).
     #[error(transparent)]
     Store(#[from] StoreError),
@@ -355,9 +417,10 @@ pub fn open(
     fs::create_dir_all(dir).map_err(|e| io(dir, "cannot create", e))?;
     let dir_lock = File::open(dir).ok().filter(|d| d.lock().is_ok());
     let existing = read_manifest(dir).map_err(|e| {
-        DatasetError::Refused(format!(
-            "{shown} is not a gearsweep dataset ({e}); refusing to write there"
-        ))
+        DatasetError::from(Refusal::NotADataset {
+            dir: shown.to_string(),
+            reason: e.to_string(),
+        })
     })?;
     let same_sweep = existing
         .as_ref()
@@ -365,23 +428,29 @@ pub fn open(
     match (&existing, mode) {
         (None, _) => {
             if !is_empty_dir(dir)? {
-                return Err(DatasetError::Refused(format!(
-                    "{shown} is not empty and holds no gearsweep manifest.json; refusing to write there (choose an empty or new --out)"
-                )));
+                return Err(Refusal::NotEmpty {
+                    dir: shown.to_string(),
+                }
+                .into());
             }
         }
         (Some(_), OpenMode::Overwrite) => {}
         (Some(m), _) if m.spec_hash != manifest.spec_hash => {
-            return Err(DatasetError::Refused(format!(
-                "{shown} holds another sweep ('{}', spec hash {}; this spec {}); choose another --out, or --overwrite to replace it",
-                m.name, m.spec_hash, manifest.spec_hash
-            )));
+            return Err(Refusal::OtherSweep {
+                dir: shown.to_string(),
+                name: m.name.clone(),
+                hash: m.spec_hash.clone(),
+                this_hash: manifest.spec_hash.clone(),
+            }
+            .into());
         }
         (Some(m), _) if m.shards != n => {
-            return Err(DatasetError::Refused(format!(
-                "{shown} was started with {} shard(s); this run uses {n}: run every shard with --shard K/{}",
-                m.shards, m.shards
-            )));
+            return Err(Refusal::ShardCount {
+                dir: shown.to_string(),
+                started: m.shards,
+                this: n,
+            }
+            .into());
         }
         (Some(_), _) => {}
     }
@@ -406,10 +475,12 @@ pub fn open(
                 std::thread::sleep(std::time::Duration::from_millis(20));
             }
             Err(std::fs::TryLockError::WouldBlock) => {
-                return Err(DatasetError::Locked(format!(
-                    "{shown}: another gearsweep process is running shard {k}/{n} there (lock {} held)",
-                    lock_path.display()
-                )));
+                return Err(DatasetError::Locked {
+                    dir: shown.to_string(),
+                    shard: Some((k, n)),
+                    lock: lock_path.display().to_string(),
+                    overwriting: false,
+                });
             }
             Err(std::fs::TryLockError::Error(e)) => {
                 return Err(io(
@@ -431,10 +502,12 @@ pub fn open(
             }
         } else {
             if let Some(busy) = running_shard(dir, &lock_path)? {
-                return Err(DatasetError::Locked(format!(
-                    "{shown}: another gearsweep process is running there (lock {} held); --overwrite would remove its results",
-                    busy.display()
-                )));
+                return Err(DatasetError::Locked {
+                    dir: shown.to_string(),
+                    shard: None,
+                    lock: busy.display().to_string(),
+                    overwriting: true,
+                });
             }
             for sub in ["jobs", "sidebands"] {
                 let p = dir.join(sub);
@@ -469,9 +542,12 @@ pub fn open(
     let mut next_seq = 0;
     for p in &jobs {
         if mode == OpenMode::Fresh {
-            return Err(DatasetError::Refused(format!(
-                "{shown} already holds results of this sweep (shard {k}/{n}); use --resume to continue or --overwrite to start again"
-            )));
+            return Err(Refusal::AlreadyHolds {
+                dir: shown.to_string(),
+                k,
+                n,
+            }
+            .into());
         }
         for id in read_job_ids(p, &manifest.spec_hash)? {
             done.insert(id);

@@ -9,7 +9,7 @@
 //! string or list<float64>), then per stage of the base gearbox `stageS_group dict<string>,
 //! stageS_planets int64, stageS_ring_teeth int64, stageS_carrier_hz float64,
 //! stageS_mesh_hz float64` (null where the design could not be built), and for sweeps with the
-//! lumped model `lumped_steps uint64, lumped_dof uint64`. A swept parameter whose column name
+//! lumped model `lumped_steps uint64, lumped_dof uint64, lumped_capacitance_fallbacks uint64`. A swept parameter whose column name
 //! is one of these is written once.
 //!
 //! Dictionary columns are `Dictionary(Int32, Utf8)` over fixed value lists, so they load as
@@ -199,11 +199,11 @@ impl Status {
 /// What a `jobs` row says about one stage.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StageRow {
-    /// Group.
+    /// The stage's A/B/C/D group.
     pub group: Group,
-    /// Planet count.
+    /// Planet count `N`.
     pub planets: i64,
-    /// Ring teeth.
+    /// Ring teeth `Zr`.
     pub ring_teeth: i64,
     /// Carrier frequency, Hz.
     pub carrier_hz: f64,
@@ -211,12 +211,24 @@ pub struct StageRow {
     pub mesh_hz: f64,
 }
 
+/// What a `jobs` row says about the lumped model's run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LumpedRow {
+    /// Newmark steps taken (transient and record).
+    pub steps: u64,
+    /// Degrees of freedom of the model (`2 x (18 + 6 N)` for two stages of `N` planets).
+    pub dof: u64,
+    /// Steps whose capacitance fixed point did not converge and were solved by LU instead
+    /// (the fast path's fallback; a large count means strongly varying mesh stiffness).
+    pub capacitance_fallbacks: u64,
+}
+
 /// One `jobs` row.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JobRow {
-    /// Job id.
+    /// Job id (its index in the plan).
     pub job_id: u64,
-    /// Status.
+    /// Whether the job ran, failed or could not be built.
     pub status: Status,
     /// Failure or infeasibility reason.
     pub error: Option<String>,
@@ -228,8 +240,8 @@ pub struct JobRow {
     pub params: Vec<ParamValue>,
     /// Per stage of the base (None where the design could not be built).
     pub stages: Vec<Option<StageRow>>,
-    /// Lumped-model Newmark steps and DOF count (lumped jobs only).
-    pub lumped: Option<(u64, u64)>,
+    /// What the lumped model's integrator did (jobs that ran the lumped model only).
+    pub lumped: Option<LumpedRow>,
 }
 
 /// The layout of the `jobs` table of one sweep.
@@ -307,6 +319,11 @@ impl JobsLayout {
         if lumped {
             fields.push(Field::new("lumped_steps", DataType::UInt64, true));
             fields.push(Field::new("lumped_dof", DataType::UInt64, true));
+            fields.push(Field::new(
+                "lumped_capacitance_fallbacks",
+                DataType::UInt64,
+                true,
+            ));
         }
         let stage_fixed = (1..=stages)
             .map(|s| {
@@ -411,12 +428,29 @@ impl JobsLayout {
         }
         if self.lumped {
             cols.push(Arc::new(UInt64Array::from_iter(
-                rows.iter().map(|r| r.lumped.map(|x| x.0)),
+                rows.iter().map(|r| r.lumped.map(|x| x.steps)),
             )));
             cols.push(Arc::new(UInt64Array::from_iter(
-                rows.iter().map(|r| r.lumped.map(|x| x.1)),
+                rows.iter().map(|r| r.lumped.map(|x| x.dof)),
+            )));
+            cols.push(Arc::new(UInt64Array::from_iter(
+                rows.iter()
+                    .map(|r| r.lumped.map(|x| x.capacitance_fallbacks)),
             )));
         }
         RecordBatch::try_new(self.schema.clone(), cols)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_model_column_dictionary_follows_the_model_keys() {
+        for m in ModelKind::ALL {
+            assert_eq!(MODELS[m.index() as usize], m.as_str());
+        }
+        assert_eq!(MODELS.len(), ModelKind::ALL.len());
     }
 }

@@ -9,7 +9,7 @@ use super::spec::{ModelKind, Spec};
 use crate::gearbox::{self, Design, Gearbox};
 use crate::phenomenological::Model;
 use crate::spectrum::{Line, OutputRange};
-use crate::store::schema::{JobRow, SidebandColumns, StageRow, Status};
+use crate::store::schema::{JobRow, LumpedRow, SidebandColumns, StageRow, Status};
 use std::time::Instant;
 
 /// What every job of a sweep shares.
@@ -17,11 +17,11 @@ use std::time::Instant;
 pub struct JobContext<'a> {
     /// The base gearbox, typed (jobs clone it and set their parameters).
     pub base_gearbox: &'a Gearbox,
-    /// The plan.
+    /// The plan: job id -> parameter values.
     pub plan: &'a Plan,
     /// Models to run.
     pub models: &'a [ModelKind],
-    /// Output range.
+    /// Which lines every job computes.
     pub range: OutputRange,
     /// Write cancelled lines too.
     pub keep_cancelled: bool,
@@ -124,7 +124,11 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
                 ModelKind::Lumped => {
                     let o = crate::lumped::run::run(&d, &ctx.range)
                         .map_err(|e| (Status::Failed, e.to_string()))?;
-                    row.lumped = Some((o.steps, o.dof as u64));
+                    row.lumped = Some(LumpedRow {
+                        steps: o.steps,
+                        dof: o.dof as u64,
+                        capacitance_fallbacks: o.capacitance_fallbacks,
+                    });
                     for l in &o.lines {
                         let g = d.stages[l.stage as usize - 1].classification.group;
                         out.push(id, m, g, l);
