@@ -103,6 +103,19 @@ pub enum PlotModel {
     Both,
 }
 
+impl PlotModel {
+    /// Whether the figure shows model `m`.
+    pub fn includes(self, m: crate::models::ModelKind) -> bool {
+        use crate::models::ModelKind;
+        matches!(
+            (self, m),
+            (PlotModel::Both, _)
+                | (PlotModel::Phenomenological, ModelKind::Phenomenological)
+                | (PlotModel::Lumped, ModelKind::Lumped)
+        )
+    }
+}
+
 /// A figure size `WIDTHxHEIGHT` in pixels.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Size(pub u32, pub u32);

@@ -1,12 +1,12 @@
 //! `gearsweep plot spectrum` and `gearsweep plot map`.
 
 use super::args::{
-    Aggregate, GearboxArgs, ModelArg, PlotArgs, PlotCommand, PlotMapArgs, PlotModel,
-    PlotSpectrumArgs,
+    Aggregate, GearboxArgs, PlotArgs, PlotCommand, PlotMapArgs, PlotModel, PlotSpectrumArgs,
 };
 use super::spectrum::{load_design, output_range};
 use super::CliError;
 use crate::gearbox::Design;
+use crate::models::ModelKind;
 use crate::phenomenological::Model;
 use crate::plot::map_data::{map_data, Aggregate as Agg, MapQuery};
 use crate::plot::spectrum::{Marker, Scale, Series, SpectrumFigure};
@@ -83,18 +83,18 @@ fn spectrum(a: &PlotSpectrumArgs) -> Result<(), CliError> {
             let (design, source) = load_design(&g)?;
             let range = output_range(&a.range)?;
             let mut series = Vec::new();
-            if a.model != PlotModel::Lumped {
+            if a.model.includes(ModelKind::Phenomenological) {
                 series.push(Series {
-                    name: "phenomenological".into(),
+                    name: ModelKind::Phenomenological.as_str().into(),
                     lines: Model::new(&design, &range).spectrum(false),
                     marker: Marker::Stem,
                 });
             }
-            if a.model != PlotModel::Phenomenological {
+            if a.model.includes(ModelKind::Lumped) {
                 let o = crate::lumped::run::run(&design, &range)
                     .map_err(|e| CliError::failure(format!("{}: {e}", source.describe())))?;
                 series.push(Series {
-                    name: "lumped".into(),
+                    name: ModelKind::Lumped.as_str().into(),
                     lines: o.lines,
                     marker: if series.is_empty() {
                         Marker::Stem
@@ -186,11 +186,9 @@ fn dataset_series(
         });
     }
     let mut series = Vec::new();
-    for (name, wanted) in [
-        ("phenomenological", model != PlotModel::Lumped),
-        ("lumped", model != PlotModel::Phenomenological),
-    ] {
-        if let (true, Some(lines)) = (wanted, by_model.remove(name)) {
+    for m in ModelKind::ALL {
+        let name = m.as_str();
+        if let (true, Some(lines)) = (model.includes(m), by_model.remove(name)) {
             let marker = if series.is_empty() {
                 Marker::Stem
             } else {
@@ -208,8 +206,8 @@ fn dataset_series(
             "--model: {} holds no {} lines for job {job}",
             dir.display(),
             match model {
-                PlotModel::Phenomenological => "phenomenological",
-                PlotModel::Lumped => "lumped",
+                PlotModel::Phenomenological => ModelKind::Phenomenological.as_str(),
+                PlotModel::Lumped => ModelKind::Lumped.as_str(),
                 PlotModel::Both => "",
             }
         )));
@@ -251,11 +249,7 @@ fn map(a: &PlotMapArgs) -> Result<(), CliError> {
         y: a.y.clone(),
         line,
         stage: a.stage,
-        model: match a.model {
-            ModelArg::Phenomenological => "phenomenological",
-            ModelArg::Lumped => "lumped",
-        }
-        .into(),
+        model: ModelKind::from(a.model).as_str().into(),
         agg: match a.agg {
             Aggregate::Mean => Agg::Mean,
             Aggregate::Max => Agg::Max,

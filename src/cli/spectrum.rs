@@ -33,15 +33,8 @@ pub(super) fn load_design(a: &GearboxArgs) -> Result<(Design, Source), CliError>
 }
 
 pub(super) fn output_range(r: &RangeArgs) -> Result<OutputRange, CliError> {
-    let range = OutputRange {
-        harmonics: r.harmonics,
-        sidebands: r.sidebands,
-        intermod: r.intermod,
-    };
-    range
-        .validate()
-        .map_err(|e| CliError::usage(format!("--{e}")))?;
-    Ok(range)
+    OutputRange::new(r.harmonics.into(), r.sidebands.into(), r.intermod.into())
+        .map_err(|e| CliError::usage(format!("--{e}")))
 }
 
 fn header(d: &Design) -> String {

@@ -27,28 +27,41 @@ impl Default for OutputRange {
 /// Largest orders accepted (beyond them the line count is not useful).
 pub const MAX_ORDER: u32 = 1000;
 
+/// An output order outside its allowed range.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("{setting} = {value}: must be from {lo} to {hi}")]
+pub struct RangeError {
+    /// Which order: `harmonics`, `sidebands` or `intermod`.
+    pub setting: &'static str,
+    /// The value given.
+    pub value: i64,
+    /// Smallest allowed value.
+    pub lo: u32,
+    /// Largest allowed value ([`MAX_ORDER`]).
+    pub hi: u32,
+}
+
 impl OutputRange {
-    /// Checks the orders; the error names the setting.
-    pub fn validate(&self) -> Result<(), String> {
-        if self.harmonics == 0 || self.harmonics > MAX_ORDER {
-            return Err(format!(
-                "harmonics = {}: must be from 1 to {MAX_ORDER}",
-                self.harmonics
-            ));
-        }
-        if self.sidebands > MAX_ORDER {
-            return Err(format!(
-                "sidebands = {}: must be from 0 to {MAX_ORDER}",
-                self.sidebands
-            ));
-        }
-        if self.intermod > MAX_ORDER {
-            return Err(format!(
-                "intermod = {}: must be from 0 to {MAX_ORDER}",
-                self.intermod
-            ));
-        }
-        Ok(())
+    /// The range of the given orders, checked: `harmonics` from 1, `sidebands` and
+    /// `intermod` from 0, each at most [`MAX_ORDER`]. The one check of specs and the CLI.
+    pub fn new(harmonics: i64, sidebands: i64, intermod: i64) -> Result<Self, RangeError> {
+        let order = |setting, value: i64, lo: u32| {
+            if value < i64::from(lo) || value > i64::from(MAX_ORDER) {
+                Err(RangeError {
+                    setting,
+                    value,
+                    lo,
+                    hi: MAX_ORDER,
+                })
+            } else {
+                Ok(value as u32)
+            }
+        };
+        Ok(OutputRange {
+            harmonics: order("harmonics", harmonics, 1)?,
+            sidebands: order("sidebands", sidebands, 0)?,
+            intermod: order("intermod", intermod, 0)?,
+        })
     }
 
     /// Number of lines of a gearbox with `stages` stages (before filtering).
@@ -84,4 +97,28 @@ pub struct Line {
     pub phase_rad: f64,
     /// Planet phasing factor `P = |sum W_i e^{-j phase_i}| / sum W_i` in `[0, 1]`.
     pub phasing: f64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn orders_are_checked_at_both_ends() {
+        assert_eq!(
+            OutputRange::new(3, 6, 3),
+            Ok(OutputRange {
+                harmonics: 3,
+                sidebands: 6,
+                intermod: 3
+            })
+        );
+        assert!(OutputRange::new(1, 0, 0).is_ok());
+        assert!(OutputRange::new(1000, 1000, 1000).is_ok());
+        let e = OutputRange::new(0, 6, 3).unwrap_err();
+        assert_eq!(e.to_string(), "harmonics = 0: must be from 1 to 1000");
+        assert_eq!(OutputRange::new(3, -1, 3).unwrap_err().setting, "sidebands");
+        assert_eq!(OutputRange::new(3, 6, 1001).unwrap_err().value, 1001);
+        assert!(OutputRange::new(3, 6, i64::MAX).is_err());
+    }
 }

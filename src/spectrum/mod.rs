@@ -19,6 +19,6 @@ pub mod lines;
 pub mod window;
 
 pub use grid::{fold_line, FrequencyGrid};
-pub use line::{Line, OutputRange, MAX_ORDER, ZERO_PHASING};
+pub use line::{Line, OutputRange, RangeError, MAX_ORDER, ZERO_PHASING};
 pub use lines::{LineList, LineTerm};
 pub use window::HannWindow;

@@ -375,21 +375,13 @@ impl Spec {
 
         // Output.
         let o = raw.output;
-        let order = |name: &str, v: i64, lo: i64| -> Result<u32, SpecError> {
-            if v < lo || v > i64::from(crate::spectrum::MAX_ORDER) {
-                return Err(ctx.err(
-                    format!("output.{name}"),
-                    Some(v.to_string()),
-                    format!("must be from {lo} to {}", crate::spectrum::MAX_ORDER),
-                ));
-            }
-            Ok(v as u32)
-        };
-        let range = OutputRange {
-            harmonics: order("harmonics", o.harmonics, 1)?,
-            sidebands: order("sidebands", o.sidebands, 0)?,
-            intermod: order("intermod", o.intermod, 0)?,
-        };
+        let range = OutputRange::new(o.harmonics, o.sidebands, o.intermod).map_err(|e| {
+            ctx.err(
+                format!("output.{}", e.setting),
+                Some(e.value.to_string()),
+                format!("must be from {} to {}", e.lo, e.hi),
+            )
+        })?;
         if !(1000..=1_000_000_000).contains(&o.part_rows) {
             return Err(ctx.err(
                 "output.part_rows",
