@@ -13,7 +13,7 @@
 //! and `1 - f - g`).
 
 /// `sin(pi x) / (pi x)`, 1 at 0.
-pub fn sinc(x: f64) -> f64 {
+pub(crate) fn sinc(x: f64) -> f64 {
     if x == 0.0 {
         1.0
     } else {
@@ -69,7 +69,7 @@ impl HelicalMesh {
 /// tooth pairs. The breakpoints are `tau = +-(ea +- eb)/2 mod 1`. A spur mesh (`eb = 0`) is a
 /// step function, which a linear table cannot hold: it is evaluated directly.
 #[derive(Debug, Clone, PartialEq)]
-pub struct StiffnessTable {
+pub(crate) struct StiffnessTable {
     mesh: HelicalMesh,
     /// Breakpoints in `[0, 1]`, increasing, first 0 and last 1.
     x: Vec<f64>,
@@ -103,7 +103,7 @@ impl StiffnessTable {
 
     /// `k(tau)/k_mean`, equal to [`HelicalMesh::relative_stiffness`] to rounding.
     #[inline(always)]
-    pub fn eval(&self, tau: f64) -> f64 {
+    pub(crate) fn eval(&self, tau: f64) -> f64 {
         if self.mesh.overlap == 0.0 {
             return self.mesh.relative_stiffness(tau);
         }

@@ -613,9 +613,17 @@ fn sigkill_then_resume_equals_an_uninterrupted_run() {
     let status = child.wait().unwrap();
     // The kill really interrupted the run: it died of SIGKILL, and jobs are missing.
     use std::os::unix::process::ExitStatusExt;
-    assert_eq!(status.signal(), Some(9), "the run was not killed: {status:?}");
+    assert_eq!(
+        status.signal(),
+        Some(9),
+        "the run was not killed: {status:?}"
+    );
     let st = gearsweep(&["status", cut.to_str().unwrap(), "--json"]);
-    assert_eq!(st.status.code(), Some(1), "status of the cut run: incomplete");
+    assert_eq!(
+        st.status.code(),
+        Some(1),
+        "status of the cut run: incomplete"
+    );
     let v: serde_json::Value = serde_json::from_slice(&st.stdout).unwrap();
     let missing = v["shards"][0]["missing"].as_u64().unwrap();
     assert!(missing > 0 && missing < 60000, "missing {missing}");

@@ -120,12 +120,12 @@ impl Contact {
 
     /// `w . q`.
     #[inline(always)]
-    pub fn deflection(&self, q: &[f64]) -> f64 {
+    pub(crate) fn deflection(&self, q: &[f64]) -> f64 {
         self.dofs.iter().zip(&self.w).map(|(&i, &w)| w * q[i]).sum()
     }
 
     /// Adds `k w w^T` to a dense row-major `n x n` matrix.
-    pub fn add_to(&self, k: f64, mat: &mut [f64], n: usize) {
+    pub(crate) fn add_to(&self, k: f64, mat: &mut [f64], n: usize) {
         for (a, &i) in self.dofs.iter().enumerate() {
             for (b, &j) in self.dofs.iter().enumerate() {
                 mat[i * n + j] += k * self.w[a] * self.w[b];

@@ -17,7 +17,7 @@ use super::assembly::{Assembly, BodyKind, DOF};
 use nalgebra::{DMatrix, SymmetricEigen};
 
 /// Energy fraction below which a group of DOFs counts as still.
-pub const STILL: f64 = 1e-8;
+pub(crate) const STILL: f64 = 1e-8;
 
 /// A mode family.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]

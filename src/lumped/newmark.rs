@@ -181,7 +181,7 @@ fn add_effective_terms(asm: &Assembly, co: &Coefficients, c: &[f64], k: &mut [f6
 
 /// A sparse matrix in compressed rows.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Csr {
+pub(crate) struct Csr {
     start: Vec<usize>,
     col: Vec<usize>,
     val: Vec<f64>,
@@ -189,7 +189,7 @@ pub struct Csr {
 
 impl Csr {
     /// The non-zeros of a dense row-major `n x n` matrix.
-    pub fn from_dense(a: &[f64], n: usize) -> Self {
+    pub(crate) fn from_dense(a: &[f64], n: usize) -> Self {
         let mut start = vec![0];
         let mut col = Vec::new();
         let mut val = Vec::new();
@@ -541,7 +541,7 @@ impl<'a> Fast<'a> {
     }
 
     /// Contact stiffnesses at the time of the last step.
-    pub fn contact_stiffness(&self) -> &[f64] {
+    pub(crate) fn contact_stiffness(&self) -> &[f64] {
         &self.k_now
     }
 

@@ -57,7 +57,7 @@ pub enum LumpedError {
 }
 
 /// Largest number of recorded steps of one job.
-pub const MAX_RECORD_STEPS: u64 = 20_000_000;
+pub(crate) const MAX_RECORD_STEPS: u64 = 20_000_000;
 
 /// The numbers a lumped job chose.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -138,11 +138,6 @@ impl Model {
         self.lines.range()
     }
 
-    /// Number of stages.
-    pub fn stage_count(&self) -> usize {
-        self.stages.len()
-    }
-
     /// The group of stage `stage` (1-based).
     pub fn group(&self, stage: u8) -> Group {
         self.stages[stage as usize - 1].group

@@ -422,11 +422,11 @@ fn matches(v: &Value, want: &str) -> bool {
 }
 
 /// At most this many distinct values make a categorical axis; more are binned.
-pub const MAX_CATEGORIES: usize = 60;
+pub(crate) const MAX_CATEGORIES: usize = 60;
 
 /// Bins per axis of a numeric axis with many distinct values (random, LHS and Sobol
 /// designs): about `sqrt(jobs / 2)`, so a cell holds about two jobs, from 5 to 40.
-pub fn bins(jobs: usize) -> usize {
+pub(crate) fn bins(jobs: usize) -> usize {
     ((jobs as f64 / 2.0).sqrt().round() as usize).clamp(5, 40)
 }
 

@@ -79,7 +79,7 @@ pub(crate) fn fonts() {
 }
 
 /// Colour of a stage's lines (1-based), the same in every figure.
-pub fn stage_colour(stage: u8) -> RGBColor {
+pub(crate) fn stage_colour(stage: u8) -> RGBColor {
     match stage {
         1 => RGBColor(0x1f, 0x77, 0xb4),
         2 => RGBColor(0xd6, 0x27, 0x28),
@@ -88,7 +88,7 @@ pub fn stage_colour(stage: u8) -> RGBColor {
 }
 
 /// The viridis colour map at `t` in `[0, 1]` (9 anchors, linear between them).
-pub fn viridis(t: f64) -> RGBColor {
+pub(crate) fn viridis(t: f64) -> RGBColor {
     const ANCHORS: [(u8, u8, u8); 9] = [
         (68, 1, 84),
         (71, 44, 122),
@@ -194,7 +194,7 @@ macro_rules! with_backend {
 pub(crate) use with_backend;
 
 /// A compact number for labels (`1.5e8`, `152`, `0.25`).
-pub fn short_number(x: f64) -> String {
+pub(crate) fn short_number(x: f64) -> String {
     if x == 0.0 {
         return "0".into();
     }

@@ -190,7 +190,7 @@ impl LineList {
     }
 
     /// Phasing sum `S` of term `(k, q, l)` of a stage, for any orders (direct, no tables).
-    pub fn phasing_sum(&self, stage: u8, k: i64, q: i64, l: i64) -> Complex64 {
+    pub(crate) fn phasing_sum(&self, stage: u8, k: i64, q: i64, l: i64) -> Complex64 {
         self.stage(stage).phasing_sum(k, q, l)
     }
 
@@ -204,7 +204,7 @@ impl LineList {
     /// by `k`, then `q`, then `l`, then stage 2 `(k, q, 0)`. Lines whose phasing factor is at or
     /// below [`ZERO_PHASING`] are skipped unless `keep_cancelled`. Allocates nothing.
     #[inline]
-    pub fn for_each(&self, keep_cancelled: bool, mut f: impl FnMut(&LineTerm)) {
+    pub(crate) fn for_each(&self, keep_cancelled: bool, mut f: impl FnMut(&LineTerm)) {
         let q_max = self.range.sidebands as i64;
         let nq = 2 * q_max as usize + 1;
         for s in &self.stages {

@@ -20,9 +20,9 @@ use std::fs::{self, File};
 use std::path::{Path, PathBuf};
 
 /// Footer key of the format version.
-pub const KEY_FORMAT: &str = "gearsweep.format_version";
+pub(crate) const KEY_FORMAT: &str = "gearsweep.format_version";
 /// Footer key of the spec hash.
-pub const KEY_SPEC_HASH: &str = "gearsweep.spec_hash";
+pub(crate) const KEY_SPEC_HASH: &str = "gearsweep.spec_hash";
 
 /// `DIR/manifest.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -147,7 +147,7 @@ pub fn shard_prefix(k: u64, n: u64) -> String {
 }
 
 /// How every shard lock file name starts.
-pub const LOCK_PREFIX: &str = ".lock-";
+pub(crate) const LOCK_PREFIX: &str = ".lock-";
 
 /// The lock file name (in the dataset directory) of shard `k` of `n`: `.lock-KKKKKofNNNNN`,
 /// held while a process runs the shard.
@@ -156,13 +156,13 @@ pub fn lock_name(k: u64, n: u64) -> String {
 }
 
 /// The name (without `.parquet`) of part `seq` of shard `k` of `n`.
-pub fn part_name(k: u64, n: u64, seq: u64) -> String {
+pub(crate) fn part_name(k: u64, n: u64, seq: u64) -> String {
     format!("{}{seq:06}", shard_prefix(k, n))
 }
 
 /// Finished jobs of a plan, one bit per job.
 #[derive(Debug, Clone, Default)]
-pub struct DoneSet {
+pub(crate) struct DoneSet {
     words: Vec<u64>,
     count: u64,
 }
@@ -200,11 +200,6 @@ impl DoneSet {
     pub fn len(&self) -> u64 {
         self.count
     }
-
-    /// Whether nothing is marked.
-    pub fn is_empty(&self) -> bool {
-        self.count == 0
-    }
 }
 
 /// A dataset directory opened for one shard's run.
@@ -213,7 +208,7 @@ pub struct Opened {
     /// The directory.
     pub dir: PathBuf,
     /// Finished jobs of this shard.
-    pub done: DoneSet,
+    pub(crate) done: DoneSet,
     /// Next part sequence number of this shard.
     pub next_seq: u64,
     /// Held for the run.
@@ -225,7 +220,7 @@ fn io(path: &Path, what: &str, e: std::io::Error) -> StoreError {
 }
 
 /// Writes a file atomically (temporary file, fsync, rename, directory fsync).
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
+pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
     let dir = path.parent().unwrap_or(Path::new("."));
     let tmp = dir.join(format!(
         ".{}.tmp",
@@ -249,7 +244,7 @@ fn write_manifest(dir: &Path, manifest: &Manifest) -> Result<(), StoreError> {
 }
 
 /// Reads `DIR/manifest.json`, if there is one.
-pub fn read_manifest(dir: &Path) -> Result<Option<Manifest>, StoreError> {
+pub(crate) fn read_manifest(dir: &Path) -> Result<Option<Manifest>, StoreError> {
     let p = dir.join("manifest.json");
     match fs::read_to_string(&p) {
         Ok(text) => serde_json::from_str(&text)
@@ -306,7 +301,7 @@ fn open_lock_file(path: &Path, create: bool) -> std::io::Result<File> {
 
 /// Whether a process holds the lock file at `path` now. Only `WouldBlock` means held: a file
 /// system without locks is an error, not a running shard.
-pub fn lock_held(path: &Path) -> Result<bool, StoreError> {
+pub(crate) fn lock_held(path: &Path) -> Result<bool, StoreError> {
     let f = match open_lock_file(path, false) {
         Ok(f) => f,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(false),
@@ -343,12 +338,12 @@ pub(crate) fn files(dir: &Path, prefix: &str, suffix: &str) -> Result<Vec<PathBu
 }
 
 /// The committed jobs parts of shard `k` of `n` (sorted).
-pub fn jobs_parts(dir: &Path, k: u64, n: u64) -> Result<Vec<PathBuf>, StoreError> {
+pub(crate) fn jobs_parts(dir: &Path, k: u64, n: u64) -> Result<Vec<PathBuf>, StoreError> {
     files(&dir.join("jobs"), &shard_prefix(k, n), ".parquet")
 }
 
 /// Reads the `job_id` column of a jobs part, checking its spec hash.
-pub fn read_job_ids(path: &Path, spec_hash: &str) -> Result<Vec<u64>, StoreError> {
+pub(crate) fn read_job_ids(path: &Path, spec_hash: &str) -> Result<Vec<u64>, StoreError> {
     let file = File::open(path).map_err(|e| io(path, "cannot open", e))?;
     let builder =
         ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| StoreError::new(path, e))?;
@@ -565,7 +560,7 @@ pub fn open(
 }
 
 /// The lock file of a shard that a process other than ours (`own`) holds, if any.
-pub fn running_shard(dir: &Path, own: &Path) -> Result<Option<PathBuf>, StoreError> {
+pub(crate) fn running_shard(dir: &Path, own: &Path) -> Result<Option<PathBuf>, StoreError> {
     let rd = fs::read_dir(dir).map_err(|e| io(dir, "cannot read directory", e))?;
     for entry in rd {
         let path = entry
@@ -583,7 +578,7 @@ pub fn running_shard(dir: &Path, own: &Path) -> Result<Option<PathBuf>, StoreErr
 }
 
 /// UTC time now in RFC 3339 (seconds).
-pub fn now_rfc3339() -> String {
+pub(crate) fn now_rfc3339() -> String {
     let secs = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map(|d| d.as_secs() as i64)

@@ -38,7 +38,7 @@ impl StoreError {
 
 /// Writer properties of every part: Parquet 2, ZSTD, chunk statistics, dictionary encoding
 /// for ids, orders and strings (not for measured floats), footer metadata.
-pub fn writer_properties(
+pub(crate) fn writer_properties(
     schema: &SchemaRef,
     row_group_rows: usize,
     metadata: &[(String, String)],
@@ -66,14 +66,14 @@ pub fn writer_properties(
 }
 
 /// Fsyncs a directory (so a rename in it is durable).
-pub fn sync_dir(dir: &Path) -> Result<(), StoreError> {
+pub(crate) fn sync_dir(dir: &Path) -> Result<(), StoreError> {
     File::open(dir)
         .and_then(|d| d.sync_all())
         .map_err(|e| StoreError::new(dir, format!("cannot sync directory: {e}")))
 }
 
 /// A part being written.
-pub struct PartWriter {
+pub(crate) struct PartWriter {
     tmp: PathBuf,
     dest: PathBuf,
     writer: Option<ArrowWriter<BufWriter<File>>>,

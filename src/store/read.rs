@@ -20,7 +20,7 @@ use std::fs::File;
 use std::path::{Path, PathBuf};
 
 /// The columns of a sidebands row that describe a line, in schema order (without `group`).
-pub const LINE_COLUMNS: [&str; 10] = [
+pub(crate) const LINE_COLUMNS: [&str; 10] = [
     "job_id",
     "model",
     "stage",
@@ -119,7 +119,7 @@ pub fn committed_parts(dir: &Path, table: &str) -> Result<Vec<PathBuf>, StoreErr
 }
 
 /// Checks that `dir` is a gearsweep dataset (it has a readable manifest).
-pub fn require_dataset(dir: &Path) -> Result<super::dataset::Manifest, StoreError> {
+pub(crate) fn require_dataset(dir: &Path) -> Result<super::dataset::Manifest, StoreError> {
     match read_manifest(dir) {
         Ok(Some(m)) => Ok(m),
         Ok(None) => Err(StoreError::new(
@@ -168,7 +168,7 @@ pub fn read_table(
 }
 
 /// Calls `each` with every row (`columns` in order) of one part file.
-pub fn read_part(
+pub(crate) fn read_part(
     path: &Path,
     columns: &[&str],
     each: impl FnMut(&[Value]),
@@ -178,7 +178,7 @@ pub fn read_part(
 
 /// The row groups of a part whose `job_id` statistics overlap `[lo, hi)` (all of them when a
 /// group has no statistics).
-pub fn row_groups_for_ids(
+pub(crate) fn row_groups_for_ids(
     meta: &parquet::file::metadata::ParquetMetaData,
     lo: u64,
     hi: u64,
@@ -207,7 +207,7 @@ pub fn row_groups_for_ids(
 /// A reader of `columns` of one part file, limited to the row groups whose `job_id`
 /// statistics overlap `ids = [lo, hi)` when given, and the index of each of `columns` in its
 /// batches (the projection keeps the file's column order).
-pub fn projected_reader(
+pub(crate) fn projected_reader(
     path: &Path,
     columns: &[&str],
     ids: Option<(u64, u64)>,
@@ -245,7 +245,7 @@ pub fn projected_reader(
 
 /// [`read_part`] of the rows with `job_id` in `ids = [lo, hi)` only (`columns[0]` must be
 /// `job_id` then); row groups outside the range are not read.
-pub fn read_part_ids(
+pub(crate) fn read_part_ids(
     path: &Path,
     columns: &[&str],
     ids: Option<(u64, u64)>,

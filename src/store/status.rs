@@ -71,7 +71,7 @@ impl Survey {
 }
 
 /// How many failed jobs [`survey`] lists.
-pub const LISTED_FAILURES: usize = 5;
+pub(crate) const LISTED_FAILURES: usize = 5;
 
 /// Surveys the dataset in `dir`.
 pub fn survey(dir: &Path) -> Result<Survey, StoreError> {
