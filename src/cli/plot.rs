@@ -25,7 +25,11 @@ pub(super) fn run(a: &PlotArgs) -> Result<(), CliError> {
 
 fn plot_error(e: PlotError) -> CliError {
     match e {
-        PlotError::Path(m) | PlotError::Empty(m) => CliError::usage(m),
+        e @ (PlotError::Extension { .. }
+        | PlotError::NotAFile { .. }
+        | PlotError::NoDirectory { .. }) => CliError::usage(format!("--out {e}")),
+        e @ PlotError::Size { .. } => CliError::usage(format!("--size {e}")),
+        PlotError::Empty(m) => CliError::usage(m),
         w @ PlotError::Write { .. } => CliError::failure(w.to_string()),
     }
 }

@@ -21,9 +21,34 @@ static DEJAVU_SANS: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 /// A figure that could not be made.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum PlotError {
-    /// The output path cannot hold a figure (extension, directory).
-    #[error("{0}")]
-    Path(String),
+    /// The output file name does not end in `.svg` or `.png`.
+    #[error("{path}: the figure's file name must end in .svg or .png")]
+    Extension {
+        /// The output path.
+        path: String,
+    },
+    /// The output path has no file name.
+    #[error("{path}: not a file name")]
+    NotAFile {
+        /// The output path.
+        path: String,
+    },
+    /// The output path's directory does not exist.
+    #[error("{path}: directory {dir} does not exist")]
+    NoDirectory {
+        /// The output path.
+        path: String,
+        /// Its directory.
+        dir: String,
+    },
+    /// The figure size is outside 200..10000 x 150..10000 pixels.
+    #[error("{width}x{height}: width 200..10000 and height 150..10000 pixels")]
+    Size {
+        /// Width asked for, pixels.
+        width: u32,
+        /// Height asked for, pixels.
+        height: u32,
+    },
     /// Drawing or writing failed.
     #[error("{path}: cannot write the figure: {message}")]
     Write {
@@ -56,10 +81,9 @@ impl Format {
         {
             Some("svg") => Ok(Format::Svg),
             Some("png") => Ok(Format::Png),
-            _ => Err(PlotError::Path(format!(
-                "--out {}: the figure's file name must end in .svg or .png",
-                path.display()
-            ))),
+            _ => Err(PlotError::Extension {
+                path: path.display().to_string(),
+            }),
         }
     }
 }
@@ -121,24 +145,23 @@ pub(crate) fn write_atomic(
 ) -> Result<(), PlotError> {
     let format = Format::of(path)?;
     if size.0 < 200 || size.1 < 150 || size.0 > 10_000 || size.1 > 10_000 {
-        return Err(PlotError::Path(format!(
-            "--size {}x{}: width 200..10000 and height 150..10000 pixels",
-            size.0, size.1
-        )));
+        return Err(PlotError::Size {
+            width: size.0,
+            height: size.1,
+        });
     }
-    let name = path
-        .file_name()
-        .ok_or_else(|| PlotError::Path(format!("--out {}: not a file name", path.display())))?;
+    let name = path.file_name().ok_or_else(|| PlotError::NotAFile {
+        path: path.display().to_string(),
+    })?;
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
     };
     if !dir.is_dir() {
-        return Err(PlotError::Path(format!(
-            "--out {}: directory {} does not exist",
-            path.display(),
-            dir.display()
-        )));
+        return Err(PlotError::NoDirectory {
+            path: path.display().to_string(),
+            dir: dir.display().to_string(),
+        });
     }
     let ext = if format == Format::Svg { "svg" } else { "png" };
     let tmp = dir.join(format!(
