@@ -18,17 +18,30 @@
 //!   tables do not).
 //!
 //! ## Modules
-//! - [`gearbox`]: descriptions, presets, overrides, validation, assembly.
-//! - [`group`]: the A/B/C/D classification (paper Table 1).
+//! Dependencies point one way (`tests/architecture.rs` checks it): `cli -> sweep -> store`,
+//! `cli -> plot -> store`, `sweep -> {phenomenological, lumped} -> spectrum -> gearbox ->
+//! {group, mesh, param}`. The physics knows nothing of Parquet, rayon or clap; the store
+//! knows nothing of sweeps; only the CLI names flags.
+//! - [`gearbox`]: descriptions (the TOML format), presets, the parameter [`gearbox::registry`]
+//!   (one entry per parameter path: kind, unit, meaning, domain, setter; `params`,
+//!   validation, `--set`, sweep axes and column types derive from it), overrides,
+//!   validation into a [`gearbox::Design`], the mounting check.
+//! - [`param`]: parameter kinds and typed values, shared by registry, sweep and store.
+//! - [`group`]: the A/B/C/D classification (paper Table 1) and its tolerances.
 //! - [`mesh`]: the helical mesh stiffness waveform.
 //! - [`spectrum`]: what both models share: the line type and output range, the frequency
 //!   grid, the Hann transmission window, and the line list (which lines exist, their
 //!   frequencies and planet phasing).
 //! - [`phenomenological`]: the analytic line spectrum (paper section 3) and its time-domain
 //!   synthesis.
-//! - [`lumped`]: the lumped-parameter model (paper section 2): assembly, modes, Newmark
-//!   integration, the ring-sensor signal and its lines.
-//! - [`cli`]: the command line.
+//! - [`lumped`]: the lumped-parameter model (paper section 2): assembly, modes (one
+//!   eigensolve per job), Newmark integration, the ring-sensor signal and its lines.
+//! - [`models`]: the models' names (specs, CLI, the `model` column).
+//! - [`sweep`]: specs, axes, the lazy plan, jobs, the rayon executor, plan estimates.
+//! - [`store`]: the Parquet dataset: schema, atomic parts, writer, manifest, locks, reading,
+//!   status, diff.
+//! - [`plot`]: spectrum figures and sweep maps.
+//! - [`cli`]: the command line: arguments in, library calls, messages and exit codes out.
 
 #![warn(missing_docs)]
 
@@ -38,7 +51,7 @@ pub mod group;
 pub mod lumped;
 pub mod mesh;
 pub mod models;
-pub mod panics;
+pub(crate) mod panics;
 pub mod param;
 pub mod phenomenological;
 pub mod plot;

@@ -1,4 +1,4 @@
-//! The command line: raw arguments ([`args`]) are turned into library calls; errors map to
+//! The command line: raw arguments (`args`) are turned into library calls; errors map to
 //! the exit codes of engine.md ([`exit`]).
 
 pub(crate) mod args;

@@ -5,7 +5,7 @@
 //! written to a typed [`Gearbox`]. Everything else is derived from this table:
 //! - `gearsweep params` lists the entries expanded to concrete paths, with the value of each
 //!   in `feki2017-case1` as the default;
-//! - validation ([`super::validate`]) takes each field's domain from its entry (cross-field
+//! - validation (`validate`) takes each field's domain from its entry (cross-field
 //!   conditions, such as "ring larger than sun", stay in the validator);
 //! - sweep axes take their kind from the entry, and so does the Parquet column type of a
 //!   swept parameter;
@@ -19,7 +19,7 @@
 //! resolves its axes once, not once per job). Adding a parameter is one entry here plus its
 //! physics.
 //!
-//! The serde structs of [`super::model`] define the file format; a test checks that the
+//! The serde structs of `gearbox::model` define the file format; a test checks that the
 //! registry's concrete paths are exactly the leaf paths a serialised gearbox has.
 
 use super::model::{AssemblyPolicy, Body, Gearbox, IntermodPairing, Stage};

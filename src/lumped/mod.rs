@@ -2,7 +2,7 @@
 //!
 //! - [`assembly`]: `M`, the bearing and coupling stiffness, the mesh contact points as rank-one
 //!   springs with their time-varying stiffness (no load).
-//! - [`modes`]: natural frequencies and mode families of the mean system.
+//! - [`mod@modes`]: natural frequencies and mode families of the mean system.
 //! - [`system`]: the assembly with its modes (one eigen decomposition) and the balanced load
 //!   derived from their rigid-body mode.
 //! - [`newmark`]: implicit Newmark integration, fast (one factorisation, rank-one updates) and

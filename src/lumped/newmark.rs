@@ -17,7 +17,7 @@
 //!   system of the Woodbury identity `x = y - Z (I + D G)^-1 D W^T y`, `y = K0^-1 b`,
 //!   `Z = K0^-1 W`, `G = W^T Z`. The Rayleigh damping ([`RayleighDamping`]) is folded into
 //!   that one product (see `StiffnessDampingFold`), and the waveform is a piecewise-linear table
-//!   ([`crate::mesh::StiffnessTable`]).
+//!   (`mesh::StiffnessTable`).
 //! - [`Plain`]: assembles and factorises the dense `K_eff(t)` every step (the reference).
 
 // Dense numerical kernels read best with explicit indices.

@@ -51,7 +51,7 @@ pub enum LumpedError {
         record_s: f64,
         /// Steps the record would take at the largest allowed step.
         steps: u64,
-        /// The limit, [`MAX_RECORD_STEPS`].
+        /// The limit, `MAX_RECORD_STEPS`.
         limit: u64,
     },
 }

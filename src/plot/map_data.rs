@@ -5,10 +5,10 @@
 //!   finished (`ok`) job without the row has the line cancelled by the planet phasing (the
 //!   phenomenological rows leave cancelled lines out) and counts as 0. Failed and infeasible
 //!   jobs give no value but their group still marks the cell.
-//! - An axis with at most [`MAX_CATEGORIES`] distinct values, or with any value that is not a
+//! - An axis with at most `MAX_CATEGORIES` distinct values, or with any value that is not a
 //!   number (list-valued parameters such as `stage1_spacing_deg`), has one cell per distinct
 //!   value, ordered numbers numerically, lists element-wise, then text. A numeric axis with
-//!   more distinct values (random, LHS, Sobol designs) is cut into [`bins`] equal bins between
+//!   more distinct values (random, LHS, Sobol designs) is cut into `bins` equal bins between
 //!   its smallest and largest value.
 //! - A cell's value is the [`Aggregate`] of its jobs' amplitudes; its group is the sorted,
 //!   comma-joined distinct groups of its jobs.

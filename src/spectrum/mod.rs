@@ -5,7 +5,7 @@
 //! stage-2 lines at `f = k fp2 + q fc2` (`l = 0`). `f` is reported as `|f|`; a term whose
 //! formula gives a negative frequency is folded with its phase negated ([`fold_line`]).
 //!
-//! - [`line`]: [`Line`], the [`OutputRange`] of orders to compute, [`ZERO_PHASING`].
+//! - [`mod@line`]: [`Line`], the [`OutputRange`] of orders to compute, [`ZERO_PHASING`].
 //! - [`grid`]: the [`FrequencyGrid`] (every line frequency is a multiple of one base
 //!   frequency `f0`, the inverse of the sensor signal's period) and [`fold_line`].
 //! - [`window`]: the transmission window [`HannWindow`] `a(t)` and its Fourier coefficients.

@@ -6,7 +6,7 @@
 //!
 //! `jobs`: `job_id uint64, status dict<string>, error string (null when ok), warnings string,
 //! elapsed_s float64`, one column per swept parameter (path with `.` -> `_`: int64, float64,
-//! string or list<float64>), then per stage of the base gearbox `stageS_group dict<string>,
+//! string or `list<float64>`, the kind the parameter registry gives), then per stage of the base gearbox `stageS_group dict<string>,
 //! stageS_planets int64, stageS_ring_teeth int64, stageS_carrier_hz float64,
 //! stageS_mesh_hz float64` (null where the design could not be built), and for sweeps with the
 //! lumped model `lumped_steps uint64, lumped_dof uint64, lumped_capacitance_fallbacks uint64`. A swept parameter whose column name
