@@ -21,13 +21,7 @@ fn bench(c: &mut Criterion) {
     let damping = rayleigh.matrix(asm, &asm.k_mean());
     let config = NewmarkConfig::average_acceleration(1.263e-4);
     let q0 = static_solution(asm, 0.0, sys.rigid_mode()).unwrap();
-    let n = asm.n;
-    let start = State {
-        t: 0.0,
-        q: q0,
-        v: vec![0.0; n],
-        a: vec![0.0; n],
-    };
+    let start = State::at_rest(q0);
     let mut fast = Fast::new(asm, rayleigh, config).unwrap();
     let mut s = start.clone();
     c.bench_function("newmark/case1-72dof/fast-step", |b| {

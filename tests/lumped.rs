@@ -245,13 +245,7 @@ fn fast_vs_plain(preset: &str, config: NewmarkConfig, steps: u64) -> f64 {
     let damping = rayleigh(9.0, 1.8e-5);
     let c = damping.matrix(asm, &asm.k_mean());
     let q0 = static_solution(asm, 0.0, sys.rigid_mode()).unwrap();
-    let n = asm.n;
-    let start = State {
-        t: 0.0,
-        q: q0,
-        v: vec![0.0; n],
-        a: vec![0.0; n],
-    };
+    let start = State::at_rest(q0);
     let (mut a, mut b) = (start.clone(), start);
     let mut fast = Fast::new(asm, damping, config).unwrap();
     let mut plain = Plain::new(asm, c, config);

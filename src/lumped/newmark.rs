@@ -75,12 +75,26 @@ pub struct Stats {
 pub struct State {
     /// Time, s.
     pub t: f64,
-    /// Displacements.
+    /// Displacements `q` (translations in m, rotations as base-circle displacements).
     pub q: Vec<f64>,
-    /// Velocities.
+    /// Velocities `dq/dt`.
     pub v: Vec<f64>,
-    /// Accelerations.
+    /// Accelerations `d2q/dt2`.
     pub a: Vec<f64>,
+}
+
+impl State {
+    /// At rest at `t = 0` in displacement `q` (velocities and accelerations zero): the start
+    /// from a static solution.
+    pub fn at_rest(q: Vec<f64>) -> State {
+        let n = q.len();
+        State {
+            t: 0.0,
+            q,
+            v: vec![0.0; n],
+            a: vec![0.0; n],
+        }
+    }
 }
 
 /// Newmark's two parameters and the time step.
@@ -791,13 +805,7 @@ mod tests {
             };
             let config = NewmarkConfig::average_acceleration(1.26e-4);
             let q0 = static_solution(asm, 0.0, sys.rigid_mode()).unwrap();
-            let n = asm.n;
-            let start = State {
-                t: 0.0,
-                q: q0,
-                v: vec![0.0; n],
-                a: vec![0.0; n],
-            };
+            let start = State::at_rest(q0);
             let (mut a, mut b) = (start.clone(), start);
             let mut fast = Fast::new(asm, damping, config).unwrap();
             fast.force_scalar();

@@ -152,12 +152,7 @@ pub fn run(d: &Design, range: &OutputRange) -> Result<Outcome, LumpedError> {
         .map(|&m| asm.contacts[m].k_mean * asm.contacts[m].deflection(&q0))
         .collect();
     let n = asm.n;
-    let mut state = State {
-        t: 0.0,
-        q: q0,
-        v: vec![0.0; n],
-        a: vec![0.0; n],
-    };
+    let mut state = State::at_rest(q0);
     let mut nm = Fast::new(asm, p.damping, NewmarkConfig::average_acceleration(p.dt))?;
     for _ in 0..p.transient_steps {
         nm.step(&mut state)?;
