@@ -59,12 +59,20 @@ pub const MAX_PLANETS: i64 = 100;
 /// Largest stiffness accepted, N/m.
 pub const MAX_STIFFNESS: f64 = 1e14;
 
-/// Checks a number against the domain its registry entry gives (`field` is the leaf name,
-/// prefixed by the caller on error).
-pub(crate) fn num(field: &str, x: f64) -> Result<f64, InvalidField> {
+/// The registry entry of a validated field (named by path or leaf).
+fn entry_of(field: &str) -> &'static registry::ParamInfo {
     let leaf = field.rsplit('.').next().unwrap_or(field);
-    let info = registry::by_leaf(leaf).expect("validated fields are registry leaves");
-    registry::check_number(info, field, x)
+    registry::by_leaf(leaf).expect("validated fields are registry leaves")
+}
+
+/// Checks a number against the domain its registry entry gives (`$field` is the path or
+/// leaf name, prefixed by the caller on error). The entry is looked up once per process and
+/// call site, so validation costs no registry search per design.
+macro_rules! num {
+    ($field:literal, $x:expr $(,)?) => {{
+        static INFO: std::sync::OnceLock<&'static registry::ParamInfo> = std::sync::OnceLock::new();
+        registry::check_number(*INFO.get_or_init(|| entry_of($field)), $field, $x)
+    }};
 }
 
 /// Checks one parameter value on its own: type and domain (no cross-field conditions). Used
@@ -224,13 +232,13 @@ fn body(prefix: &str, b: &Body) -> Result<Body, InvalidField> {
 }
 
 fn body_fields(b: &Body) -> Result<Body, InvalidField> {
-    num("mass_kg", b.mass_kg)?;
-    num("i_over_rb2_kg", b.i_over_rb2_kg)?;
-    num("j_over_rb2_kg", b.j_over_rb2_kg)?;
-    num("k_radial", b.k_radial)?;
-    num("k_axial", b.k_axial)?;
-    num("k_tilt", b.k_tilt)?;
-    num("k_torsion", b.k_torsion)?;
+    num!("mass_kg", b.mass_kg)?;
+    num!("i_over_rb2_kg", b.i_over_rb2_kg)?;
+    num!("j_over_rb2_kg", b.j_over_rb2_kg)?;
+    num!("k_radial", b.k_radial)?;
+    num!("k_axial", b.k_axial)?;
+    num!("k_tilt", b.k_tilt)?;
+    num!("k_torsion", b.k_torsion)?;
     Ok(*b)
 }
 
@@ -267,12 +275,12 @@ fn stage_fields(
         None => vec![1.0; n],
         Some(v) => check_shares("load_share", v, Some(n))?,
     };
-    let sun_mesh_stiffness = num("sun_mesh_stiffness", s.sun_mesh_stiffness)?;
-    let ring_mesh_stiffness = num("ring_mesh_stiffness", s.ring_mesh_stiffness)?;
-    let pressure = num("pressure_deg", s.pressure_deg)?;
-    let helix = num("helix_deg", s.helix_deg)?;
-    let ea = num("profile_contact_ratio", s.profile_contact_ratio)?;
-    let eb = num("overlap_ratio", s.overlap_ratio)?;
+    let sun_mesh_stiffness = num!("sun_mesh_stiffness", s.sun_mesh_stiffness)?;
+    let ring_mesh_stiffness = num!("ring_mesh_stiffness", s.ring_mesh_stiffness)?;
+    let pressure = num!("pressure_deg", s.pressure_deg)?;
+    let helix = num!("helix_deg", s.helix_deg)?;
+    let ea = num!("profile_contact_ratio", s.profile_contact_ratio)?;
+    let eb = num!("overlap_ratio", s.overlap_ratio)?;
     if ea + eb < 1.0 {
         return Err(bad(
             "profile_contact_ratio",
@@ -284,9 +292,9 @@ fn stage_fields(
             ),
         ));
     }
-    num("sun_ring_phase", s.sun_ring_phase)?;
-    num("sensor_angle_deg", s.sensor_angle_deg)?;
-    let window_factor = num("window_factor", s.window_factor)?;
+    num!("sun_ring_phase", s.sun_ring_phase)?;
+    num!("sensor_angle_deg", s.sensor_angle_deg)?;
+    let window_factor = num!("window_factor", s.window_factor)?;
     if window_factor > n as f64 {
         return Err(bad(
             "window_factor",
@@ -360,14 +368,14 @@ fn stage_fields(
 impl Gearbox {
     /// Validates every field and derives the kinematics (physics.md section 1).
     pub fn validate(&self) -> Result<Design, InvalidField> {
-        let input = num("input_speed_hz", self.input_speed_hz)?;
+        let input = num!("input_speed_hz", self.input_speed_hz)?;
         let tol = self.classification;
-        num("classification.spacing_tol_deg", tol.spacing_tol_deg)?;
-        num("classification.phase_tol", tol.phase_tol)?;
+        num!("classification.spacing_tol_deg", tol.spacing_tol_deg)?;
+        num!("classification.phase_tol", tol.phase_tol)?;
         let ph = self.phenomenological;
-        num("phenomenological.intermod_depth", ph.intermod_depth)?;
-        num("coupling.axial_stiffness", self.coupling.axial_stiffness)?;
-        num(
+        num!("phenomenological.intermod_depth", ph.intermod_depth)?;
+        num!("coupling.axial_stiffness", self.coupling.axial_stiffness)?;
+        num!(
             "coupling.torsional_stiffness",
             self.coupling.torsional_stiffness,
         )?;
