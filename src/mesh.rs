@@ -63,56 +63,104 @@ impl HelicalMesh {
     }
 }
 
-/// `k(tau)/k_mean` of a [`HelicalMesh`] as a periodic piecewise-linear table: the exact
-/// waveform (the contact length is linear between the instants a contact line enters or
-/// leaves a tooth face or the face ends), evaluated in a few operations instead of a sum over
-/// tooth pairs. The breakpoints are `tau = +-(ea +- eb)/2 mod 1`. A spur mesh (`eb = 0`) is a
-/// step function, which a linear table cannot hold: it is evaluated directly.
+/// The mesh stiffness the lumped model uses: the contact-length waveform's Fourier series
+/// truncated at `K` harmonics, `k(tau)/k_mean = 1 + sum_{h=1..K} 2 c_h cos(2 pi h tau)`.
+///
+/// Why band-limited: a time-stepped trapezoid aliases its harmonics above the Nyquist
+/// frequency onto the output lines, each with the wrong planet phase, so lines the planet
+/// phasing cancels would come out at -50 dB instead of zero. With a finite series and a step
+/// that samples its highest harmonic often enough ([`SAMPLES_PER_HARMONIC`]), every planet's
+/// stiffness is sampled from exactly shifted band-limited functions and the cancellation
+/// survives to rounding. The same coefficients serve a frequency-domain solution.
+///
+/// `K` is part of the physics, not of the output range: given (`lumped.mesh_harmonics`) or
+/// automatic ([`automatic_harmonics`]): every harmonic larger than [`AUTO_TOLERANCE`] of
+/// the largest is kept.
 #[derive(Debug, Clone, PartialEq)]
-pub(crate) struct StiffnessTable {
-    mesh: HelicalMesh,
-    /// Breakpoints in `[0, 1]`, increasing, first 0 and last 1.
-    x: Vec<f64>,
-    /// `k/k_mean` at the breakpoints.
-    y: Vec<f64>,
-    /// Slope of each segment.
-    slope: Vec<f64>,
+pub struct MeshStiffness {
+    /// `2 c_h` for `h = 1..=K`.
+    amplitudes: Vec<f64>,
 }
 
-impl StiffnessTable {
-    /// The table of `mesh`.
-    pub fn new(mesh: HelicalMesh) -> Self {
-        let (ea, eb) = (mesh.profile, mesh.overlap);
-        let mut x = vec![0.0, 1.0];
-        for s in [0.5 * (ea + eb), 0.5 * (ea - eb)] {
-            for v in [s, -s] {
-                let f = v - v.floor();
-                if f > 0.0 && f < 1.0 {
-                    x.push(f);
-                }
-            }
+/// Harmonics of the stiffness smaller than this fraction of the largest one are dropped by
+/// [`automatic_harmonics`].
+pub const AUTO_TOLERANCE: f64 = 1e-3;
+/// Fewest harmonics [`automatic_harmonics`] keeps (when the waveform varies at all).
+pub const AUTO_MIN_HARMONICS: usize = 8;
+/// Most harmonics [`automatic_harmonics`] keeps (a spur mesh's step waveform has harmonics
+/// decaying only as `1/h`: it is cut here, with the ringing that implies).
+pub const AUTO_MAX_HARMONICS: usize = 64;
+/// Time steps per period of the highest stiffness harmonic kept: the Nyquist frequency is
+/// then three times that harmonic, above the products of stiffness and response harmonics.
+pub const SAMPLES_PER_HARMONIC: usize = 6;
+
+/// The number of harmonics kept automatically for a mesh: the highest `h` (up to
+/// [`AUTO_MAX_HARMONICS`], at least [`AUTO_MIN_HARMONICS`]) whose `|c_h|` exceeds
+/// [`AUTO_TOLERANCE`] of the largest `|c_h|`; 0 for a constant stiffness.
+pub fn automatic_harmonics(mesh: HelicalMesh) -> usize {
+    let c: Vec<f64> = (1..=4 * AUTO_MAX_HARMONICS as i64)
+        .map(|h| mesh.harmonic(h).abs())
+        .collect();
+    let cmax = c.iter().cloned().fold(0.0, f64::max);
+    if cmax <= 1e-12 {
+        return 0;
+    }
+    let last = c
+        .iter()
+        .rposition(|&x| x > AUTO_TOLERANCE * cmax)
+        .map_or(0, |i| i + 1);
+    last.clamp(AUTO_MIN_HARMONICS, AUTO_MAX_HARMONICS)
+}
+
+impl MeshStiffness {
+    /// The series of `mesh` with `harmonics` harmonics (0: [`automatic_harmonics`]).
+    pub fn new(mesh: HelicalMesh, harmonics: usize) -> Self {
+        let k = if harmonics == 0 {
+            automatic_harmonics(mesh)
+        } else {
+            harmonics
+        };
+        MeshStiffness {
+            amplitudes: (1..=k as i64).map(|h| 2.0 * mesh.harmonic(h)).collect(),
         }
-        x.sort_by(f64::total_cmp);
-        x.dedup_by(|a, b| (*a - *b).abs() < 1e-15);
-        let y: Vec<f64> = x.iter().map(|&t| mesh.relative_stiffness(t)).collect();
-        let slope = (0..x.len() - 1)
-            .map(|i| (y[i + 1] - y[i]) / (x[i + 1] - x[i]))
-            .collect();
-        StiffnessTable { mesh, x, y, slope }
     }
 
-    /// `k(tau)/k_mean`, equal to [`HelicalMesh::relative_stiffness`] to rounding.
+    /// A constant stiffness (`k = k_mean`).
+    pub fn constant() -> Self {
+        MeshStiffness {
+            amplitudes: Vec::new(),
+        }
+    }
+
+    /// Harmonics kept, `K`.
+    pub fn harmonics(&self) -> usize {
+        self.amplitudes.len()
+    }
+
+    /// The complex Fourier coefficient `c_h` of `k/k_mean` (`c_0 = 1`, 0 beyond `K`).
+    pub fn coefficient(&self, h: i64) -> f64 {
+        match h.unsigned_abs() as usize {
+            0 => 1.0,
+            a if a <= self.amplitudes.len() => 0.5 * self.amplitudes[a - 1],
+            _ => 0.0,
+        }
+    }
+
+    /// `k(tau)/k_mean` (Clenshaw's recurrence on the cosine series: one cosine per call).
     #[inline(always)]
-    pub(crate) fn eval(&self, tau: f64) -> f64 {
-        if self.mesh.overlap == 0.0 {
-            return self.mesh.relative_stiffness(tau);
+    pub fn eval(&self, tau: f64) -> f64 {
+        if self.amplitudes.is_empty() {
+            return 1.0;
         }
-        let f = tau - tau.floor();
-        let mut i = 0;
-        while i + 2 < self.x.len() && f >= self.x[i + 1] {
-            i += 1;
+        let x = (std::f64::consts::TAU * tau).cos();
+        let (mut b1, mut b2) = (0.0, 0.0);
+        for &a in self.amplitudes.iter().rev() {
+            let b0 = a + 2.0 * x * b1 - b2;
+            b2 = b1;
+            b1 = b0;
         }
-        self.y[i] + self.slope[i] * (f - self.x[i])
+        // sum_{h>=1} a_h cos(h theta) = b1 cos(theta) - b2.
+        1.0 + b1 * x - b2
     }
 }
 
@@ -120,46 +168,54 @@ impl StiffnessTable {
 mod tests {
     use super::*;
 
-    /// The table equals the direct contact-length sum to 1e-11 (the ramps of a near-spur mesh
-    /// are steep: the rounding of a breakpoint costs ~1e-16 / eb) at 20 000 positions (several
-    /// periods, negative positions, breakpoints themselves) for trapezoids, triangles
-    /// (`eb > ea` fractions), integer ratios (constant) and the paper's 1.6 / 1.3.
+    /// The series equals a direct sum of its cosines, converges to the contact-length
+    /// waveform as harmonics are added, and the automatic count follows the tolerance.
     #[test]
-    fn table_matches_direct_evaluation() {
-        let cases = [
-            (1.6, 1.3),
-            (1.45, 0.2),
-            (1.2, 0.9),
-            (2.0, 1.0),
-            (1.5, 2.7),
-            (1.0, 0.5),
-            (1.9, 0.05),
-            (3.3, 1e-4),
-        ];
-        for (ea, eb) in cases {
-            let mesh = HelicalMesh {
-                profile: ea,
-                overlap: eb,
-            };
-            let table = StiffnessTable::new(mesh);
-            let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-            for i in 0..20_000 {
-                seed = seed
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                let u = (seed >> 11) as f64 / (1u64 << 53) as f64;
-                let tau = if i % 100 == 0 {
-                    // a breakpoint, shifted by whole periods
-                    0.5 * (ea + eb) + (i / 100) as f64 - 50.0
-                } else {
-                    20.0 * u - 10.0
-                };
-                let (a, b) = (table.eval(tau), mesh.relative_stiffness(tau));
-                assert!(
-                    (a - b).abs() < 1e-11,
-                    "ea {ea} eb {eb} tau {tau}: {a} vs {b}"
-                );
+    fn band_limited_series_is_the_truncated_waveform() {
+        let mesh = HelicalMesh {
+            profile: 1.6,
+            overlap: 1.3,
+        };
+        for k in [1usize, 5, 36] {
+            let s = MeshStiffness::new(mesh, k);
+            assert_eq!(s.harmonics(), k);
+            for i in 0..200 {
+                let tau = -3.0 + 0.0371 * i as f64;
+                let direct: f64 = 1.0
+                    + (1..=k as i64)
+                        .map(|h| {
+                            2.0 * mesh.harmonic(h) * (std::f64::consts::TAU * h as f64 * tau).cos()
+                        })
+                        .sum::<f64>();
+                assert!((s.eval(tau) - direct).abs() < 1e-13, "{k} {tau}");
             }
         }
+        // The trapezoid is continuous: its series converges uniformly (error ~ 1/K).
+        let fine = MeshStiffness::new(mesh, 2000);
+        let worst = (0..1000)
+            .map(|i| {
+                let tau = i as f64 / 1000.0;
+                (fine.eval(tau) - mesh.relative_stiffness(tau)).abs()
+            })
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-4, "{worst}");
+        // Automatic count: every dropped harmonic is below the tolerance of the largest.
+        let k = automatic_harmonics(mesh);
+        assert!((AUTO_MIN_HARMONICS..=AUTO_MAX_HARMONICS).contains(&k));
+        let cmax = (1..200).map(|h| mesh.harmonic(h).abs()).fold(0.0, f64::max);
+        assert!((k as i64 + 1..256).all(|h| mesh.harmonic(h).abs() <= AUTO_TOLERANCE * cmax));
+        assert!(mesh.harmonic(k as i64).abs() > AUTO_TOLERANCE * cmax || k == AUTO_MIN_HARMONICS);
+        // Integer contact ratio: constant stiffness, nothing kept.
+        let flat = HelicalMesh {
+            profile: 2.0,
+            overlap: 1.0,
+        };
+        assert_eq!(automatic_harmonics(flat), 0);
+        assert_eq!(MeshStiffness::new(flat, 0).eval(0.3), 1.0);
+        assert_eq!(
+            MeshStiffness::new(mesh, 3).coefficient(-2),
+            mesh.harmonic(2)
+        );
+        assert_eq!(MeshStiffness::new(mesh, 3).coefficient(4), 0.0);
     }
 }

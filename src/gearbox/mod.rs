@@ -17,7 +17,7 @@ mod validate;
 
 pub use design::{Design, Infeasible, MeshVibration, StageDesign};
 pub use model::{
-    AssemblyPolicy, Body, Coupling, Gearbox, IntermodPairing, LumpedSettings,
+    AssemblyPolicy, Body, Coupling, DampingModel, Gearbox, IntermodPairing, LumpedSettings,
     PhenomenologicalSettings, Stage, Tolerances,
 };
 pub use overrides::Override;

@@ -173,18 +173,41 @@ impl Default for Coupling {
     }
 }
 
-/// Settings of the lumped-parameter model (paper section 2, physics.md section 4).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// How the lumped model is damped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum DampingModel {
+    /// Every elastic mode of the mean system gets the ratio `damping_ratio`
+    /// (`C = M Phi diag(2 zeta w_i) Phi^T M`); the drivetrain's rigid rotation is undamped.
+    #[default]
+    Modal,
+    /// Rayleigh `C = alpha M + beta K_mean` with the ratio `damping_ratio` at the two
+    /// frequencies `rayleigh_hz` (absent: the lowest and the highest elastic natural
+    /// frequencies); modes between them are damped less, modes outside more.
+    Rayleigh,
+}
+
+/// Settings of the lumped-parameter model (paper section 2, physics.md section 4). Each is
+/// physics or numerics of the model, never tied to the output range.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LumpedSettings {
     /// Input load: tangential force on the sun-1 base circle (input torque / `R_bs1`), N. The
     /// model is linear: every dynamic amplitude scales with it.
     pub input_force_n: f64,
-    /// Modal damping ratio of the Rayleigh damping, matched at the lowest elastic natural
-    /// frequency and at the highest output mesh harmonic of stage 1.
+    /// Damping ratio of the elastic modes (modal damping), or at the two Rayleigh anchors.
     pub damping_ratio: f64,
-    /// Newmark time step, s; 0: automatic (20 samples per period of the highest output mesh
-    /// harmonic, adjusted to divide the record into whole steps).
+    /// How the damping is distributed over the modes.
+    pub damping: DampingModel,
+    /// Rayleigh anchors, Hz (two increasing frequencies); empty: the lowest and the highest
+    /// elastic natural frequencies. Only with `damping = "rayleigh"`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub rayleigh_hz: Vec<f64>,
+    /// Harmonics of the mesh stiffness waveform kept (band-limited series); 0: automatic
+    /// (every harmonic above 1e-3 of the largest, 8 to 64).
+    pub mesh_harmonics: i64,
+    /// Newmark time step, s; 0: automatic (6 steps per period of the highest stiffness
+    /// harmonic kept, adjusted to divide the record into whole steps).
     pub dt_s: f64,
     /// Transient discarded before the record, s; 0: automatic (ten decay times of the
     /// lowest elastic mode).
@@ -196,6 +219,9 @@ impl Default for LumpedSettings {
         LumpedSettings {
             input_force_n: 1e4,
             damping_ratio: 0.05,
+            damping: DampingModel::Modal,
+            rayleigh_hz: Vec::new(),
+            mesh_harmonics: 0,
             dt_s: 0.0,
             transient_s: 0.0,
         }

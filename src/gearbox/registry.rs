@@ -22,7 +22,7 @@
 //! The serde structs of `gearbox::model` define the file format; a test checks that the
 //! registry's concrete paths are exactly the leaf paths a serialised gearbox has.
 
-use super::model::{AssemblyPolicy, Body, Gearbox, IntermodPairing, Stage};
+use super::model::{AssemblyPolicy, Body, DampingModel, Gearbox, IntermodPairing, Stage};
 use super::validate::{fmt_value, InvalidField, MAX_PLANETS, MAX_STIFFNESS};
 use crate::param::{ParamKind, ParamValue};
 use std::sync::OnceLock;
@@ -54,6 +54,8 @@ pub(crate) enum Rule {
     Phases,
     /// One of a fixed set of strings.
     Choice(&'static [&'static str]),
+    /// Empty, or two increasing positive finite frequencies.
+    AnchorFrequencies,
     /// Any string.
     Text,
 }
@@ -176,6 +178,10 @@ const ASSEMBLY: [(&str, AssemblyPolicy); 3] = [
     ("require", AssemblyPolicy::Require),
     ("warn", AssemblyPolicy::Warn),
     ("ignore", AssemblyPolicy::Ignore),
+];
+const DAMPING: [(&str, DampingModel); 2] = [
+    ("modal", DampingModel::Modal),
+    ("rayleigh", DampingModel::Rayleigh),
 ];
 const PAIRING: [(&str, IntermodPairing); 3] = [
     ("auto", IntermodPairing::Auto),
@@ -381,15 +387,63 @@ fn build() -> Vec<ParamInfo> {
             Float,
             "",
             closed(0.001, 0.5),
-            "lumped: modal damping ratio (Rayleigh)",
+            "lumped: damping ratio of every elastic mode (modal), or at the Rayleigh anchors",
             gearbox_float!(lumped.damping_ratio)
+        ),
+        entry!(
+            "lumped.damping",
+            String,
+            "",
+            Rule::Choice(&["modal", "rayleigh"]),
+            "lumped: modal | rayleigh: how the damping ratio is spread over the modes",
+            Access::Gearbox {
+                get: |g| Some(ParamValue::Text(name_of(g.lumped.damping, &DAMPING).into())),
+                set: |g, v| {
+                    g.lumped.damping = choice(v, &DAMPING)?;
+                    Ok(())
+                },
+            }
+        ),
+        ParamInfo {
+            absent: "(modes)",
+            ..entry!(
+                "lumped.rayleigh_hz",
+                FloatList,
+                "Hz",
+                Rule::AnchorFrequencies,
+                "lumped: the two Rayleigh anchors (default: lowest and highest elastic mode)",
+                Access::Gearbox {
+                    get: |g| {
+                        (!g.lumped.rayleigh_hz.is_empty())
+                            .then(|| ParamValue::List(g.lumped.rayleigh_hz.clone()))
+                    },
+                    set: |g, v| {
+                        g.lumped.rayleigh_hz = list(v);
+                        Ok(())
+                    },
+                }
+            )
+        },
+        entry!(
+            "lumped.mesh_harmonics",
+            Integer,
+            "count",
+            closed(0.0, 1000.0),
+            "lumped: mesh stiffness harmonics kept (0: automatic, 1e-3 of the largest, 8..64)",
+            Access::Gearbox {
+                get: |g| Some(ParamValue::Int(g.lumped.mesh_harmonics)),
+                set: |g, v| {
+                    g.lumped.mesh_harmonics = i(v);
+                    Ok(())
+                },
+            }
         ),
         entry!(
             "lumped.dt_s",
             Float,
             "s",
             closed(0.0, 1.0),
-            "lumped: Newmark time step (0: automatic)",
+            "lumped: Newmark time step (0: automatic, from the stiffness harmonics)",
             gearbox_float!(lumped.dt_s)
         ),
         entry!(
@@ -1047,6 +1101,7 @@ mod tests {
             s.mesh_amplitudes = Some(vec![1.0]);
             s.mesh_phases_deg = Some(vec![0.0]);
         }
+        gb.lumped.rayleigh_hz = vec![100.0, 1000.0];
         let tree = toml::Value::try_from(&gb).unwrap();
         let mut from_serde: Vec<String> = super::super::overrides::leaves(&tree)
             .into_iter()

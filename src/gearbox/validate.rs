@@ -3,7 +3,7 @@
 
 use super::assembly;
 use super::design::{Design, MeshVibration, StageDesign};
-use super::model::{Body, Gearbox, IntermodPairing, Stage};
+use super::model::{Body, DampingModel, Gearbox, IntermodPairing, LumpedSettings, Stage};
 use super::registry::{self, Param, Rule};
 use crate::group::{classify, equal_spacing_deg, Tolerances};
 use crate::param::ParamValue;
@@ -115,7 +115,41 @@ pub fn check_value(param: &Param, v: &ParamValue) -> Result<(), InvalidField> {
             )),
         },
         Rule::Text => v.as_text().map(drop).ok_or_else(|| wrong("a string")),
+        Rule::AnchorFrequencies => check_anchors(path, list()?),
     }
+}
+
+/// Checks Rayleigh anchor frequencies: none, or two increasing, positive, finite values.
+fn check_anchors(field: &str, f: &[f64]) -> Result<(), InvalidField> {
+    let ok = f.is_empty()
+        || (f.len() == 2 && f.iter().all(|x| x.is_finite() && *x > 0.0) && f[0] < f[1]);
+    if ok {
+        Ok(())
+    } else {
+        Err(bad(
+            field,
+            fmt_list(f),
+            "needs two increasing positive frequencies in Hz (or none: from the modes)",
+        ))
+    }
+}
+
+/// Checks the lumped-model settings.
+fn lumped(l: &LumpedSettings) -> Result<(), InvalidField> {
+    num!("lumped.input_force_n", l.input_force_n)?;
+    num!("lumped.damping_ratio", l.damping_ratio)?;
+    num!("lumped.dt_s", l.dt_s)?;
+    num!("lumped.transient_s", l.transient_s)?;
+    num!("lumped.mesh_harmonics", l.mesh_harmonics as f64)?;
+    check_anchors("lumped.rayleigh_hz", &l.rayleigh_hz)?;
+    if l.damping == DampingModel::Modal && !l.rayleigh_hz.is_empty() {
+        return Err(bad(
+            "lumped.rayleigh_hz",
+            fmt_list(&l.rayleigh_hz),
+            "anchors apply to Rayleigh damping only: set lumped.damping = \"rayleigh\"",
+        ));
+    }
+    Ok(())
 }
 
 /// Checks a planet count (1 to [`MAX_PLANETS`]).
@@ -379,6 +413,7 @@ impl Gearbox {
             "coupling.torsional_stiffness",
             self.coupling.torsional_stiffness,
         )?;
+        lumped(&self.lumped)?;
 
         let s1 = stage(1, &self.stage1, input, self)?;
         let mut stages = vec![s1];
@@ -412,7 +447,7 @@ impl Gearbox {
             tolerances: tol,
             phenomenological: ph,
             coupling: self.coupling,
-            lumped: self.lumped,
+            lumped: self.lumped.clone(),
             problems,
         })
     }

@@ -48,7 +48,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::gearbox::{Body, Design, StageDesign};
-use crate::mesh::HelicalMesh;
+use crate::mesh::{HelicalMesh, MeshStiffness};
 
 /// Degrees of freedom per body.
 pub const DOF: usize = 6;
@@ -105,17 +105,14 @@ pub struct Contact {
     pub lag: f64,
     /// Mesh frequency of the stage, Hz.
     pub mesh_hz: f64,
-    /// Contact geometry of the waveform.
-    pub waveform: HelicalMesh,
+    /// The band-limited stiffness waveform (`k(t) / k_mean`).
+    pub waveform: MeshStiffness,
 }
 
 impl Contact {
     /// Stiffness at time `t`, N/m.
     pub fn stiffness(&self, t: f64) -> f64 {
-        self.k_mean
-            * self
-                .waveform
-                .relative_stiffness(self.mesh_hz * t - self.lag)
+        self.k_mean * self.waveform.eval(self.mesh_hz * t - self.lag)
     }
 
     /// `w . q`.
@@ -243,10 +240,13 @@ impl Assembly {
             let arm = 1.0 / alpha.cos();
             let bm = face_over_module(s);
             let half_face = |z: u32| 0.25 * 2.0 * bm * cb / (f64::from(z) * alpha.cos());
-            let mesh = HelicalMesh {
-                profile: s.profile_contact_ratio,
-                overlap: s.overlap_ratio,
-            };
+            let series = MeshStiffness::new(
+                HelicalMesh {
+                    profile: s.profile_contact_ratio,
+                    overlap: s.overlap_ratio,
+                },
+                d.lumped.mesh_harmonics as usize,
+            );
             for p in 0..s.planets() {
                 let op = body_of(si, BodyKind::Planet(p));
                 let b = s.planet;
@@ -349,10 +349,7 @@ impl Assembly {
                         k_mean,
                         lag,
                         mesh_hz: s.mesh_hz,
-                        waveform: HelicalMesh {
-                            profile: 1.0,
-                            overlap: 1.0,
-                        },
+                        waveform: MeshStiffness::constant(),
                     });
                     contacts.push(Contact {
                         stage: si,
@@ -363,7 +360,7 @@ impl Assembly {
                         k_mean,
                         lag,
                         mesh_hz: s.mesh_hz,
-                        waveform: mesh,
+                        waveform: series.clone(),
                     });
                 }
             }

@@ -15,16 +15,16 @@
 //!   `D = diag(k_m(t) - k_mean_m)`; `K0` is factorised once (Cholesky, then kept as the dense
 //!   `K0^-1`, whose product vectorises) and each step solves the small `r x r` capacitance
 //!   system of the Woodbury identity `x = y - Z (I + D G)^-1 D W^T y`, `y = K0^-1 b`,
-//!   `Z = K0^-1 W`, `G = W^T Z`. The Rayleigh damping ([`RayleighDamping`]) is folded into
-//!   that one product (see `StiffnessDampingFold`), and the waveform is a piecewise-linear table
-//!   (`mesh::StiffnessTable`).
+//!   `Z = K0^-1 W`, `G = W^T Z`. Rayleigh damping ([`RayleighDamping`]) is folded into
+//!   that one product (see `StiffnessDampingFold`); any other damping matrix (modal damping)
+//!   costs one more dense product per step. The waveform is each contact's band-limited
+//!   series (`mesh::MeshStiffness`).
 //! - [`Plain`]: assembles and factorises the dense `K_eff(t)` every step (the reference).
 
 // Dense numerical kernels read best with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
 use super::assembly::Assembly;
-use crate::mesh::StiffnessTable;
 use nalgebra::{Cholesky, DMatrix, DVector};
 
 /// A numerical failure, with where it happened.
@@ -341,13 +341,16 @@ pub struct Fast<'a> {
     /// triangular sweeps of a factor or the sparse gathers of the damping, which are chains of
     /// dependent or scattered operations.
     kinv: Vec<f64>,
-    /// The Rayleigh damping folded into the product by `K0^-1`.
+    /// The Rayleigh damping folded into the product by `K0^-1` (zero with a damping matrix).
     fold: StiffnessDampingFold,
+    /// A general damping matrix (modal damping), dense row-major, multiplied each step;
+    /// `None` for Rayleigh damping (folded).
+    c_dense: Option<Vec<f64>>,
+    /// `C sv` of a general damping matrix.
+    c_sv: Vec<f64>,
     /// Right-hand side and `s = a1 q + v`.
     b: Vec<f64>,
     sv: Vec<f64>,
-    /// The waveform of each contact as a piecewise-linear table.
-    tables: Vec<StiffnessTable>,
     /// `Z^T = (K0^-1 W)^T`, row-major `r x n`.
     zt: Vec<f64>,
     /// `G = W^T Z`, `r x r`.
@@ -425,10 +428,41 @@ impl<'a> Fast<'a> {
     ) -> Result<Self, NewmarkError> {
         let co = config.coefficients();
         let c = damping.matrix(asm, &asm.k_mean());
+        Self::build(
+            asm,
+            &c,
+            StiffnessDampingFold::new(damping, &co),
+            None,
+            config,
+        )
+    }
+
+    /// An integrator with any symmetric damping matrix `c` (dense row-major, e.g. modal
+    /// damping) and the scheme `config`: one more dense product per step than Rayleigh.
+    pub fn with_damping_matrix(
+        asm: &'a Assembly,
+        c: Vec<f64>,
+        config: NewmarkConfig,
+    ) -> Result<Self, NewmarkError> {
+        let none = StiffnessDampingFold {
+            direct: 0.0,
+            mass: 0.0,
+        };
+        Self::build(asm, &c.clone(), none, Some(c), config)
+    }
+
+    fn build(
+        asm: &'a Assembly,
+        c: &[f64],
+        fold: StiffnessDampingFold,
+        c_dense: Option<Vec<f64>>,
+        config: NewmarkConfig,
+    ) -> Result<Self, NewmarkError> {
+        let co = config.coefficients();
         let n = asm.n;
         let r = asm.contacts.len();
         let mut k0 = asm.k_mean();
-        add_effective_terms(asm, &co, &c, &mut k0);
+        add_effective_terms(asm, &co, c, &mut k0);
         let chol = Cholesky::new(DMatrix::from_row_slice(n, n, &k0))
             .ok_or(NewmarkError::NotPositiveDefinite { time: 0.0, step: 0 })?;
         let lm = chol.l();
@@ -482,14 +516,11 @@ impl<'a> Fast<'a> {
                 ..Stats::default()
             },
             kinv,
-            fold: StiffnessDampingFold::new(damping, &co),
+            fold,
+            c_dense,
+            c_sv: vec![0.0; n],
             b: vec![0.0; n],
             sv: vec![0.0; n],
-            tables: asm
-                .contacts
-                .iter()
-                .map(|c| StiffnessTable::new(c.waveform))
-                .collect(),
             zt,
             g,
             y: vec![0.0; n],
@@ -597,13 +628,19 @@ impl<'a> Fast<'a> {
                 + self.asm.mass[i]
                     * (co.a0 * s.q[i] + co.a2 * s.v[i] + co.a3 * s.a[i] + fold.mass * sv);
         }
+        if let Some(c) = &self.c_dense {
+            mat_vec(self.simd, c, n, n, &self.sv, &mut self.c_sv);
+            for (bi, ci) in self.b.iter_mut().zip(&self.c_sv) {
+                *bi += ci;
+            }
+        }
         mat_vec(self.simd, &self.kinv, n, n, &self.b, &mut self.y);
         for (yi, si) in self.y.iter_mut().zip(&self.sv) {
             *yi += fold.direct * si;
         }
         // Capacitance system (I + D G) c = D W^T y.
         for (m, cont) in self.asm.contacts.iter().enumerate() {
-            self.k_now[m] = cont.k_mean * self.tables[m].eval(cont.mesh_hz * t1 - cont.lag);
+            self.k_now[m] = cont.stiffness(t1);
             self.dk[m] = self.k_now[m] - cont.k_mean;
             self.rhs_r[m] = self.dk[m] * cont.deflection(&self.y);
         }
@@ -766,8 +803,18 @@ fn lu_solve(h: &mut [f64], r: usize, piv: &mut [usize], b: &mut [f64]) -> bool {
 /// solved as `(K + M phi phi^T M mu) q = F` with `F` free of the rigid component, so the
 /// solution has none either.
 pub fn static_solution(asm: &Assembly, t: f64, phi: Option<&[f64]>) -> Option<Vec<f64>> {
+    solve_static(asm, asm.k_at(t), phi)
+}
+
+/// The static solution at the mean mesh stiffness, `K_mean q = F` (rigid mode fixed as in
+/// [`static_solution`]): the same for every planet of a symmetric design, unlike the
+/// solution at one instant, where each planet's mesh sits at another point of its waveform.
+pub fn mean_static_solution(asm: &Assembly, phi: Option<&[f64]>) -> Option<Vec<f64>> {
+    solve_static(asm, asm.k_mean(), phi)
+}
+
+fn solve_static(asm: &Assembly, mut k: Vec<f64>, phi: Option<&[f64]>) -> Option<Vec<f64>> {
     let n = asm.n;
-    let mut k = asm.k_at(t);
     if let Some(phi) = phi {
         let mu = k.iter().step_by(n + 1).cloned().fold(0.0, f64::max);
         for i in 0..n {

@@ -16,18 +16,24 @@
 //! ## Sensor
 //! The ring-planet dynamic mesh force of planet `i` (both contact points, minus its static
 //! value) seen through the transmission window ([`HannWindow`], as in the phenomenological
-//! model), `x(t) = sum_stages sum_i W_i a(t - t1 - tau_i) F_ri(t)`, sampled over the record;
-//! each line `(stage, k, q, l)` of the [`LineList`] is read from the FFT bin of its frequency
-//! and referred to `t = 0`. `phasing` is the list's geometric factor.
+//! model): the sensor signal is `x(t) = sum_stages x_s(t)`, `x_s(t) = sum_i W_i a(t - t1 -
+//! tau_i) F_ri(t)` over the planets of stage `s`, sampled over the record. Each line
+//! `(stage, k, q, l)` of the [`LineList`] is read from the FFT bin of its frequency in its own
+//! stage's `x_s` and referred to `t = 0`, so a line of one stage is not mixed with a line of
+//! the other stage at the same frequency (the sensor sees their sum). `phasing` is the
+//! list's geometric factor.
 
 // Dense numerical kernels read best with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
 use super::assembly::MeshKind;
-use super::modes::{Family, Mode};
-use super::newmark::{static_solution, Fast, NewmarkConfig, NewmarkError, RayleighDamping, State};
+use super::modes::Family;
+use super::newmark::{
+    mean_static_solution, Fast, NewmarkConfig, NewmarkError, RayleighDamping, State,
+};
 use super::system::System;
-use crate::gearbox::Design;
+use crate::gearbox::{DampingModel, Design};
+use crate::mesh::SAMPLES_PER_HARMONIC;
 use crate::spectrum::{fold_line, FrequencyGrid, HannWindow, Line, LineList, OutputRange};
 use rustfft::num_complex::Complex64;
 use rustfft::FftPlanner;
@@ -56,10 +62,57 @@ pub enum LumpedError {
     },
 }
 
+/// Decay times `1 / (zeta w1)` of the lowest elastic mode integrated and discarded before
+/// the record: what is left of the start is `exp(-18) = 1.5e-8` of it (-156 dB), below the
+/// lines the planet phasing cancels.
+pub const TRANSIENT_DECAY_TIMES: f64 = 18.0;
+
 /// Largest number of recorded steps of one job.
 pub(crate) const MAX_RECORD_STEPS: u64 = 20_000_000;
 
-/// The numbers a lumped job chose.
+/// The damping a lumped job uses (from `lumped.damping` and `lumped.damping_ratio`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Damping {
+    /// Every elastic mode of the mean system with this ratio; the rigid rotation undamped.
+    Modal {
+        /// The modal damping ratio.
+        ratio: f64,
+    },
+    /// Rayleigh damping on `M` and the mean stiffness.
+    Rayleigh(RayleighDamping),
+}
+
+impl Damping {
+    /// The damping matrix, dense row-major: `M Phi diag(2 zeta w_i) Phi^T M` over the elastic
+    /// modes (mass-normalised shapes), or `alpha M + beta K_mean`.
+    pub fn matrix(&self, sys: &System) -> Vec<f64> {
+        let asm = &sys.assembly;
+        let n = asm.n;
+        match self {
+            Damping::Rayleigh(r) => r.matrix(asm, &asm.k_mean()),
+            Damping::Modal { ratio } => {
+                let mut c = vec![0.0; n * n];
+                let mut mphi = vec![0.0; n];
+                for m in sys.modes.iter().filter(|m| m.family != Family::Rigid) {
+                    let coef = 2.0 * ratio * TAU * m.frequency_hz;
+                    for i in 0..n {
+                        mphi[i] = asm.mass[i] * m.shape[i];
+                    }
+                    for i in 0..n {
+                        let ci = coef * mphi[i];
+                        for j in 0..n {
+                            c[i * n + j] += ci * mphi[j];
+                        }
+                    }
+                }
+                c
+            }
+        }
+    }
+}
+
+/// The numbers a lumped job chose. None depends on the output range: they follow from the
+/// design (its modes, its stiffness harmonics, its kinematics) and the lumped settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Plan {
     /// Time step, s.
@@ -68,10 +121,12 @@ pub struct Plan {
     pub transient_steps: u64,
     /// Recorded steps (one period `1 / f0`).
     pub record_steps: u64,
-    /// The Rayleigh damping (on the mean stiffness).
-    pub damping: RayleighDamping,
+    /// The damping.
+    pub damping: Damping,
     /// Lowest elastic natural frequency, Hz.
     pub first_mode_hz: f64,
+    /// Most stiffness harmonics of any mesh (the band limit the step resolves).
+    pub stiffness_harmonics: usize,
 }
 
 /// What a lumped job produced.
@@ -91,27 +146,51 @@ pub struct Outcome {
     pub plan: Plan,
 }
 
-/// Chooses the step, record and damping of a design whose modes are `ms`.
-pub fn plan(d: &Design, ms: &[Mode], range: &OutputRange) -> Result<Plan, LumpedError> {
-    let first = ms
+/// Chooses the step, record and damping of a design's system (its modes computed once).
+pub fn plan(d: &Design, sys: &System) -> Result<Plan, LumpedError> {
+    let ms = &sys.modes;
+    let elastic: Vec<f64> = ms
         .iter()
-        .find(|m| m.family != Family::Rigid && m.frequency_hz > 0.0)
-        .map_or(1.0, |m| m.frequency_hz);
+        .filter(|m| m.family != Family::Rigid && m.frequency_hz > 0.0)
+        .map(|m| m.frequency_hz)
+        .collect();
+    let first = elastic.first().copied().unwrap_or(1.0);
     let zeta = d.lumped.damping_ratio;
     let w1 = TAU * first;
-    let mut w2 = TAU * f64::from(range.harmonics) * d.stages[0].mesh_hz;
-    if w2 <= w1 {
-        w2 = 2.0 * w1;
-    }
-    let beta = 2.0 * zeta / (w1 + w2);
-    let alpha = 2.0 * zeta * w1 * w2 / (w1 + w2);
-    let grid = FrequencyGrid::new(d);
-    let record = 1.0 / grid.base_hz;
-    let fmax = d.stages.iter().map(|s| s.mesh_hz).fold(0.0, f64::max) * f64::from(range.harmonics);
+    let damping = match d.lumped.damping {
+        DampingModel::Modal => Damping::Modal { ratio: zeta },
+        DampingModel::Rayleigh => {
+            let (f1, f2) = match d.lumped.rayleigh_hz.as_slice() {
+                [a, b] => (*a, *b),
+                _ => (first, elastic.last().copied().unwrap_or(2.0 * first)),
+            };
+            let (w1, mut w2) = (TAU * f1, TAU * f2);
+            if w2 <= w1 {
+                w2 = 2.0 * w1;
+            }
+            Damping::Rayleigh(RayleighDamping {
+                alpha: 2.0 * zeta * w1 * w2 / (w1 + w2),
+                beta: 2.0 * zeta / (w1 + w2),
+            })
+        }
+    };
+    let record = 1.0 / FrequencyGrid::new(d).base_hz;
+    // The step resolves the highest stiffness harmonic of every mesh.
+    let contacts = &sys.assembly.contacts;
+    let stiffness_harmonics = contacts
+        .iter()
+        .map(|c| c.waveform.harmonics())
+        .max()
+        .unwrap_or(0);
+    let fmax = contacts
+        .iter()
+        .map(|c| c.waveform.harmonics().max(1) as f64 * c.mesh_hz)
+        .fold(0.0, f64::max)
+        .max(d.stages.iter().map(|s| s.mesh_hz).fold(0.0, f64::max));
     let dt_max = if d.lumped.dt_s > 0.0 {
         d.lumped.dt_s
     } else {
-        1.0 / (20.0 * fmax)
+        1.0 / (SAMPLES_PER_HARMONIC as f64 * fmax)
     };
     let record_steps = (record / dt_max).ceil() as u64;
     if record_steps > MAX_RECORD_STEPS {
@@ -125,14 +204,15 @@ pub fn plan(d: &Design, ms: &[Mode], range: &OutputRange) -> Result<Plan, Lumped
     let transient = if d.lumped.transient_s > 0.0 {
         d.lumped.transient_s
     } else {
-        10.0 / (zeta * w1)
+        TRANSIENT_DECAY_TIMES / (zeta * w1)
     };
     Ok(Plan {
         dt,
         transient_steps: (transient / dt).ceil() as u64,
         record_steps,
-        damping: RayleighDamping { alpha, beta },
+        damping,
         first_mode_hz: first,
+        stiffness_harmonics,
     })
 }
 
@@ -141,8 +221,12 @@ pub fn run(d: &Design, range: &OutputRange) -> Result<Outcome, LumpedError> {
     // The one eigen decomposition of the job: the load, the plan and the static solution.
     let sys = System::new(d);
     let asm = &sys.assembly;
-    let p = plan(d, &sys.modes, range)?;
-    let q0 = static_solution(asm, 0.0, sys.rigid_mode()).ok_or(LumpedError::Singular)?;
+    let p = plan(d, &sys)?;
+    // The static solution at the mean stiffness: the start of the transient, and the static
+    // ring forces (equal on equal planets) subtracted from the record. (At one instant each
+    // planet's mesh sits elsewhere on its waveform: per-planet offsets seen through the
+    // moving window would leak into lines the planet phasing cancels.)
+    let q0 = mean_static_solution(asm, sys.rigid_mode()).ok_or(LumpedError::Singular)?;
     // Static ring forces per (stage, planet), subtracted from the record.
     let ring: Vec<usize> = (0..asm.contacts.len())
         .filter(|&m| asm.contacts[m].kind == MeshKind::Ring)
@@ -153,7 +237,11 @@ pub fn run(d: &Design, range: &OutputRange) -> Result<Outcome, LumpedError> {
         .collect();
     let n = asm.n;
     let mut state = State::at_rest(q0);
-    let mut nm = Fast::new(asm, p.damping, NewmarkConfig::average_acceleration(p.dt))?;
+    let config = NewmarkConfig::average_acceleration(p.dt);
+    let mut nm = match p.damping {
+        Damping::Rayleigh(r) => Fast::new(asm, r, config)?,
+        modal => Fast::with_damping_matrix(asm, modal.matrix(&sys), config)?,
+    };
     for _ in 0..p.transient_steps {
         nm.step(&mut state)?;
     }
@@ -166,31 +254,41 @@ pub fn run(d: &Design, range: &OutputRange) -> Result<Outcome, LumpedError> {
             rho: s.window_factor / s.planets() as f64,
         })
         .collect();
-    let mut x = vec![Complex64::new(0.0, 0.0); p.record_steps as usize];
-    for sample in x.iter_mut() {
+    // One sensor signal per stage: the windowed ring forces of that stage's planets. Lines
+    // are read per stage, so a line of one stage is never mixed with a line of the other that
+    // falls on the same frequency (e.g. `21 fc1 = fp2 + fc2` in case 2).
+    let stages = d.stages.len();
+    let steps = p.record_steps as usize;
+    let mut x = vec![vec![Complex64::new(0.0, 0.0); steps]; stages];
+    for i in 0..steps {
         nm.step(&mut state)?;
         let t = state.t;
-        let mut acc = 0.0;
+        let mut acc = [0.0; 2];
         for (j, &m) in ring.iter().enumerate() {
             let cont = &asm.contacts[m];
             let s = &d.stages[cont.stage];
             let force = nm.contact_stiffness()[m] * cont.deflection(&state.q) - static_force[j];
             let turns =
                 s.carrier_hz * t - s.sensor_angle_rad / TAU - s.spacing_deg[cont.planet] / 360.0;
-            acc += s.load_share[cont.planet] * windows[cont.stage].value(turns) * force;
+            acc[cont.stage] += s.load_share[cont.planet] * windows[cont.stage].value(turns) * force;
         }
-        *sample = Complex64::new(acc, 0.0);
+        for (st, xs) in x.iter_mut().enumerate() {
+            xs[i] = Complex64::new(acc[st], 0.0);
+        }
     }
     // The samples sit at t_rec + (n + 1) dt: refer every bin to t = 0.
-    let m = x.len();
-    FftPlanner::new().plan_fft_forward(m).process(&mut x);
+    let m = steps;
+    let fft = FftPlanner::new().plan_fft_forward(m);
+    for xs in &mut x {
+        fft.process(xs);
+    }
     let list = LineList::new(d, range);
     let f0 = list.grid().base_hz;
     let t_first = t_rec + p.dt;
     let mut lines = Vec::with_capacity(range.line_count(d.stages.len()));
     list.for_each(true, |t| {
         let idx = t.index;
-        let bin = x[idx.rem_euclid(m as i64) as usize] / m as f64;
+        let bin = x[t.stage as usize - 1][idx.rem_euclid(m as i64) as usize] / m as f64;
         let c = bin * Complex64::from_polar(1.0, -TAU * idx as f64 * f0 * t_first);
         let (freq_hz, phase_rad) = fold_line(idx, c, f0);
         lines.push(Line {
