@@ -9,7 +9,7 @@ use gearsweep::lumped::newmark::{
     static_solution, Fast, NewmarkConfig, Plain, RayleighDamping, State,
 };
 use gearsweep::lumped::{Assembly, System};
-use gearsweep::mesh::HelicalMesh;
+use gearsweep::mesh::{HelicalMesh, MeshStiffness};
 use gearsweep::spectrum::OutputRange;
 use rustfft::num_complex::Complex64;
 use std::collections::BTreeMap;
@@ -455,7 +455,7 @@ fn a_diverging_integration_reports_time_and_step() {
 
 /// A capacitance system the fast integrator cannot solve is reported as such (not as a
 /// Cholesky failure), with its time and step: a one-DOF model whose mesh waveform is
-/// degenerate (zero contact ratio: `0 / 0` stiffness) defeats both the fixed-point iterations
+/// degenerate (a NaN contact ratio: NaN stiffness) defeats both the fixed-point iterations
 /// and the LU fallback.
 #[test]
 fn a_singular_capacitance_system_reports_time_and_step() {
@@ -471,10 +471,13 @@ fn a_singular_capacitance_system_reports_time_and_step() {
         k_mean: 50.0,
         lag: 0.0,
         mesh_hz: 10.0,
-        waveform: HelicalMesh {
-            profile: 0.0,
-            overlap: 0.0,
-        },
+        waveform: MeshStiffness::new(
+            HelicalMesh {
+                profile: f64::NAN,
+                overlap: 0.0,
+            },
+            3,
+        ),
     });
     let mut nm = Fast::new(&asm, rayleigh(0.1, 0.0), avg(1e-3)).unwrap();
     let e = nm
