@@ -491,3 +491,32 @@ fn a_singular_capacitance_system_reports_time_and_step() {
     );
     assert_eq!(nm.stats.capacitance_fallbacks, 1);
 }
+
+/// Issue 12: with four planets (`Zs = 21, Zp = 63, Zr = 147`) the planets' tilts about their
+/// radial axes give a planet mode and an in-phase rotational-axial mode within 1e-7 of each
+/// other; grouping by frequency alone showed a planet mode of multiplicity 2. Within a family
+/// every planet frequency is simple (N - 3 = 1), whatever the planets' tilt stiffness.
+#[test]
+fn four_planets_have_simple_planet_modes_whatever_the_tilt_stiffness() {
+    use gearsweep::lumped::modes::degenerate_groups;
+    for k_tilt in ["1e9", "3e9", "1e10"] {
+        let d = design(
+            "feki2017-case1",
+            false,
+            &[
+                "stage1.sun_teeth=21",
+                "stage1.planet_teeth=63",
+                "stage1.ring_teeth=147",
+                "stage1.planets=4",
+                &format!("stage1.planet.k_tilt={k_tilt}"),
+            ],
+        );
+        let ms = modes(&Assembly::new(&d));
+        let planet: Vec<usize> = degenerate_groups(&ms, 1e-7)
+            .into_iter()
+            .filter(|&(i, _)| ms[i].family == Family::Planet)
+            .map(|(_, m)| m)
+            .collect();
+        assert_eq!(planet, vec![1; 6], "k_tilt {k_tilt}");
+    }
+}

@@ -3,10 +3,10 @@
 use super::args::ModesArgs;
 use super::spectrum::load_design;
 use super::{emit, CliError};
-use crate::lumped::modes::{modes, multiplicities};
+use crate::lumped::modes::{degenerate_groups, modes};
 use crate::lumped::Assembly;
 
-/// Relative tolerance that groups frequencies into one multiplicity.
+/// Relative tolerance that groups frequencies of one family into one multiplicity.
 pub const MULTIPLICITY_TOL: f64 = 1e-7;
 
 pub(super) fn run(a: &ModesArgs) -> Result<(), CliError> {
@@ -38,13 +38,15 @@ pub(super) fn run(a: &ModesArgs) -> Result<(), CliError> {
             "{:>5} {:>16} {:>12}  {}\n",
             "mode", "frequency_hz", "multiplicity", "family"
         ));
-        let freqs: Vec<f64> = ms.iter().map(|m| m.frequency_hz).collect();
-        let groups = multiplicities(&freqs, MULTIPLICITY_TOL);
-        let mut i = 0;
-        for (f, mult) in groups {
-            let fam = ms[i].family.as_str();
-            text.push_str(&format!("{:>5} {:>16.6} {:>12}  {fam}\n", i + 1, f, mult));
-            i += mult;
+        for (i, mult) in degenerate_groups(&ms, MULTIPLICITY_TOL) {
+            let m = &ms[i];
+            text.push_str(&format!(
+                "{:>5} {:>16.6} {:>12}  {}\n",
+                i + 1,
+                m.frequency_hz,
+                mult,
+                m.family.as_str()
+            ));
         }
     }
     emit(&text)
