@@ -10,7 +10,7 @@
 //!   (`u`, `v`, `rho_x`, `rho_y`);
 //! - `mixed`: anything else (unequal spacing, accidental degeneracy).
 //!
-//! "Do not move" is an energy fraction below [`STILL`] = 1e-12: in a true planet mode the
+//! "Do not move" is an energy fraction below `STILL` = 1e-12: in a true planet mode the
 //! central members are still by structure (their energy is rounding, 1e-20 or less), while the
 //! in-phase tilt mode of the planets (below) moves them by 1e-9 of its energy.
 //!
@@ -19,7 +19,7 @@
 //! ones as soon as one support is very stiff (1e14 N/m on 1e-3 kg puts `max A` at 1e17, and
 //! `1e-10 * 1e17` is a 50 Hz mode). Instead, rigid motions are the null space of the
 //! Jacobi-scaled stiffness `H = D^-1/2 K D^-1/2`, `D = diag(K)`: a motion `q` is rigid when
-//! `q^T K q <= 1e-9 q^T D q` ([`RIGID`]), i.e. it deflects its springs by less than 1e-9 of what
+//! `q^T K q <= 1e-9 q^T D q` (`RIGID`), i.e. it deflects its springs by less than 1e-9 of what
 //! moving each DOF alone against its own springs would. `H` has a unit diagonal, so the test
 //! depends neither on the stiffest support nor on the masses; only a support below roughly 1e-9
 //! of the springs its motion meets (0.1 N/m against 1e8 N/m meshes) counts as none. The rigid shapes come
