@@ -1,17 +1,22 @@
 //! One lumped-parameter job: integrate, move to the sensor, read the lines.
 //!
-//! ## Time step and duration
-//! - `dt`: at most 1/20 of the period of the highest output mesh harmonic
-//!   (`K max(fp1, fp2)`), shortened so that a whole number of steps spans the record
-//!   (`lumped.dt_s` overrides the bound).
+//! ## Time step, duration, damping: from the design, never from the output range
+//! - Mesh stiffness: each contact's band-limited series ([`crate::mesh::MeshStiffness`],
+//!   `lumped.mesh_harmonics` harmonics, automatic by default).
+//! - `dt`: [`crate::mesh::SAMPLES_PER_HARMONIC`] steps per period of the highest stiffness
+//!   harmonic of any mesh, shortened so that a whole number of steps spans the record
+//!   (`lumped.dt_s` overrides the bound). The Nyquist frequency is then above the products of
+//!   stiffness and response harmonics, so the sampled meshes of the planets are exact shifts of
+//!   one another and the planet phasing cancels what it cancels in the phenomenological model.
 //! - Record: one full period `1 / f0` of the sensor signal (every line of both stages falls on
 //!   an FFT bin: no leakage from the periodic steady state; it spans whole carrier revolutions
 //!   of both stages, so sidebands `fc2` apart are resolved).
-//! - Transient: ten decay times `1 / (zeta w1)` of the lowest elastic mode, in whole steps
-//!   (`lumped.transient_s` overrides), integrated from the static solution at `t = 0` and
-//!   discarded.
-//! - Damping: Rayleigh `C = alpha M + beta K_mean` with `zeta = lumped.damping_ratio` at the
-//!   lowest elastic natural frequency `w1` and at `w2 = 2 pi K fp1` (`2 w1` if lower).
+//! - Transient: [`TRANSIENT_DECAY_TIMES`] decay times `1 / (zeta w1)` of the lowest elastic
+//!   mode, in whole steps (`lumped.transient_s` overrides), integrated from the static solution
+//!   at the mean stiffness at `t = 0` and discarded.
+//! - Damping ([`Damping`]): modal (every elastic mode `lumped.damping_ratio`, the rigid rotation
+//!   none) or Rayleigh `C = alpha M + beta K_mean` with the ratio at `lumped.rayleigh_hz` (or
+//!   the lowest and highest elastic natural frequencies).
 //!
 //! ## Sensor
 //! The ring-planet dynamic mesh force of planet `i` (both contact points, minus its static
