@@ -1,5 +1,6 @@
 //! A validated gearbox: typed values, SI units, derived kinematics.
 
+use super::geometry::StageGeometry;
 use super::model::{
     AssemblyPolicy, Body, Coupling, LumpedSettings, PhenomenologicalSettings, Tolerances,
 };
@@ -34,13 +35,16 @@ pub struct StageDesign {
     pub sun_mesh_stiffness: f64,
     /// Mean ring-planet mesh stiffness, N/m.
     pub ring_mesh_stiffness: f64,
-    /// Transverse pressure angle, rad.
+    /// Transverse pressure angle `alpha_t`, rad.
     pub pressure_rad: f64,
-    /// Helix angle, rad.
+    /// Reference helix angle `beta`, rad.
     pub helix_rad: f64,
+    /// Radii, base helix angle and overlap ratio from the module and face width.
+    pub geometry: StageGeometry,
     /// Profile contact ratio.
     pub profile_contact_ratio: f64,
-    /// Overlap contact ratio.
+    /// Overlap contact ratio in effect: the explicit `overlap_ratio`, or the one the face width
+    /// gives (`geometry.overlap_ratio()`).
     pub overlap_ratio: f64,
     /// Ring mesh lag behind the sun mesh of planet 1, mesh periods in `[0, 1)`.
     pub sun_ring_phase: f64,

@@ -9,6 +9,7 @@
 
 mod assembly;
 mod design;
+mod geometry;
 mod model;
 pub mod overrides;
 mod presets;
@@ -16,6 +17,7 @@ pub mod registry;
 mod validate;
 
 pub use design::{Design, Infeasible, MeshVibration, StageDesign};
+pub use geometry::StageGeometry;
 pub use model::{
     AssemblyPolicy, Body, Coupling, Gearbox, IntermodPairing, LumpedSettings,
     PhenomenologicalSettings, Stage, Tolerances,

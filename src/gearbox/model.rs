@@ -104,16 +104,23 @@ pub struct Stage {
     pub sun_mesh_stiffness: f64,
     /// Mean ring-planet mesh stiffness, N/m.
     pub ring_mesh_stiffness: f64,
-    /// Transverse pressure angle, degrees.
+    /// Transverse pressure angle `alpha_t`, degrees.
     pub pressure_deg: f64,
-    /// Helix angle, degrees (0: spur).
+    /// Reference (pitch-circle) helix angle `beta`, degrees (0: spur). The contact normals use
+    /// the base helix angle `atan(tan(beta) cos(alpha_t))` ([`super::StageGeometry`]).
     pub helix_deg: f64,
+    /// Normal module `m_n` of all three gears, mm.
+    pub module_mm: f64,
+    /// Face width `b` of the meshes, mm.
+    pub face_width_mm: f64,
     /// Profile (transverse) contact ratio `eps_alpha` of the meshes.
     #[serde(default = "default_profile_contact_ratio")]
     pub profile_contact_ratio: f64,
-    /// Overlap (face) contact ratio `eps_beta` of the meshes (0 for spur gears).
-    #[serde(default = "default_overlap_ratio")]
-    pub overlap_ratio: f64,
+    /// Overlap (face) contact ratio `eps_beta` of the meshes. Absent: from the face width,
+    /// `b sin(beta) / (pi m_n)` (0 for spur gears); an explicit value overrides it (and must
+    /// be 0 for a spur stage).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub overlap_ratio: Option<f64>,
     /// Sun/ring mesh phase of planet 1: the ring-planet mesh lags the sun-planet mesh by this
     /// fraction of a mesh period (Parker & Lin 2004; common to all planets).
     #[serde(default)]
@@ -146,29 +153,36 @@ pub struct Stage {
 fn default_profile_contact_ratio() -> f64 {
     1.6
 }
-fn default_overlap_ratio() -> f64 {
-    1.3
-}
 fn one() -> f64 {
     1.0
 }
 
-/// Coupling of carrier 1 to sun 2 (paper `K_c = diag(0, 0, K_a, 0, 0, K_t)`).
+/// Coupling of carrier 1 to sun 2 (paper `K_c = diag(0, 0, K_a, 0, 0, K_t)`): the shaft between
+/// them. The torsional spring acts on shaft angles, energy `K_t (theta_c1 - theta_s2)^2 / 2`
+/// (in the base-circle coordinates of the lumped model `theta_c1 = rho_c1 / a_1` with the
+/// carrier-1 radius and `theta_s2 = rho_s2 / R_bs2` with the sun-2 base radius); the axial
+/// spring acts on the axial translations `w_c1 - w_s2`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Coupling {
     /// Axial spring between carrier 1 and sun 2, N/m.
     pub axial_stiffness: f64,
-    /// Torsional spring between carrier 1 and sun 2, N/m in base-circle units.
+    /// Torsional spring between carrier 1 and sun 2, N m/rad. (A spring `k` in N/m on a
+    /// base-circle coordinate of radius `R` is `K_t = k R^2`.)
     pub torsional_stiffness: f64,
 }
 
 impl Default for Coupling {
     fn default() -> Self {
-        // Not given by the paper's Table 2; stiff compared with the meshes (~2e8 N/m).
+        // Not given by the paper's Table 2. Stiff compared with what it joins: in the presets
+        // the stage-2 sun meshes hold sun 2 with `N k_sp R_bs2^2 cos^2(beta_b)` = 4.3e7
+        // N m/rad, and the stage-1 planet bearings (1e8 N/m at a = 0.91 m) hold carrier 1 with
+        // `N k_r a^2` = 2.5e8 N m/rad, so 1e10 N m/rad leaves the shaft 40 to 200 times
+        // stiffer. (The former 1e9 N/m on base-circle coordinates was 7.3e7 N m/rad at the
+        // sun-2 base radius.)
         Coupling {
             axial_stiffness: 1e9,
-            torsional_stiffness: 1e9,
+            torsional_stiffness: 1e10,
         }
     }
 }
@@ -177,9 +191,11 @@ impl Default for Coupling {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LumpedSettings {
-    /// Input load: tangential force on the sun-1 base circle (input torque / `R_bs1`), N. The
+    /// Input torque on sun 1, N m, driving it in its direction of rotation (clockwise seen
+    /// from `+z`, as the carrier turns); the reaction is on the last carrier. In the lumped
+    /// model's base-circle coordinates it is the force `T / R_bs1` on `rho_z` of sun 1. The
     /// model is linear: every dynamic amplitude scales with it.
-    pub input_force_n: f64,
+    pub input_torque_nm: f64,
     /// Modal damping ratio of the Rayleigh damping, matched at the lowest elastic natural
     /// frequency and at the highest output mesh harmonic of stage 1.
     pub damping_ratio: f64,
@@ -194,7 +210,7 @@ pub struct LumpedSettings {
 impl Default for LumpedSettings {
     fn default() -> Self {
         LumpedSettings {
-            input_force_n: 1e4,
+            input_torque_nm: 2000.0,
             damping_ratio: 0.05,
             dt_s: 0.0,
             transient_s: 0.0,

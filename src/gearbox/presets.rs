@@ -13,9 +13,32 @@
 //! - the rows `J/R_b^2` and `I/R_b^2` are polar and diametral inertias over base radius squared;
 //!   the first line of each row is stage 1, the second stage 2.
 //!
-//! The paper gives no stage-coupling stiffness; [`Coupling::default`] (1e9 N/m axially and
-//! torsionally) is used. Neither contact ratio is given; the defaults `eps_alpha = 1.6`,
-//! `eps_beta = 1.3` give a true trapezoidal helical mesh waveform.
+//! The paper gives no stage-coupling stiffness; [`Coupling::default`] (1e9 N/m axially,
+//! 1e10 N m/rad torsionally on the shaft angles) is used. Neither contact ratio is given;
+//! `eps_alpha = 1.6` and `eps_beta = 1.3` give a true trapezoidal helical mesh waveform.
+//!
+//! ## Geometry (not in the paper)
+//! Table 2 gives masses and inertias but no module or face width. Both presets use, for both
+//! stages, the normal module `m_n = 20 mm` (ISO 54 first series) and the face width
+//! `b = 1.3 pi m_n / sin(20 deg) = 238.82 mm`, which makes the overlap ratio
+//! `b sin(beta) / (pi m_n)` exactly 1.3 at the paper's helix angle (so the
+//! phenomenological spectra are those of `eps_beta = 1.3`, and `--set stageS.helix_deg=...`
+//! changes the overlap ratio as the face width says). Why 20 mm: a steel sun (7850 kg/m^3) as
+//! a solid cylinder of its pitch radius and the face width weighs, against Table 2,
+//!
+//! | gear | teeth | pitch radius | solid cylinder | Table 2 |
+//! |---|---|---|---|---|
+//! | sun 1 (case 1) | 21 | 223.5 mm | 294 kg | 260 kg |
+//! | sun 1 (case 2) | 22 | 234.1 mm | 323 kg | 260 kg |
+//! | sun 2 | 27 | 287.3 mm | 486 kg | 445 kg |
+//! | planet 2 | 31 | 329.9 mm | 641 kg | 600 kg |
+//!
+//! so the module that fits the masses is 19 to 19.6 mm; 18 mm would make the suns 20 % light,
+//! 20 mm makes them 9 to 13 % (case 2: 24 %) heavy, as teeth, bores and chamfers take back.
+//! (The stage-1 planets of Table 2, 900 kg for a 681 mm pitch radius, are rims, not discs;
+//! the rings, 1826 and 1200 kg at 1.60 and 0.96 m, are rims 10 cm thick.) The sun base
+//! radii follow: `R_bs1 = 210 mm` (case 1), `R_bs2 = 270 mm`; the carrier radii
+//! `a = (Zs + Zr) m_t / 4` are 909.9 mm (case 1), 925.8 mm (case 2) and 622.5 mm (stage 2).
 //!
 //! ## Case 2
 //! The paper's case 2 keeps stage 2 and changes stage 1 to `Zs1 = 21`, `Zr1 = 152`, three
@@ -50,6 +73,15 @@ fn body(
     }
 }
 
+/// The normal module of both stages of both presets, mm (module docs).
+const MODULE_MM: f64 = 20.0;
+
+/// The face width, mm, that gives the overlap ratio `eps_beta` with module `m_n` (mm) at the
+/// helix angle `beta` (deg): `b = eps_beta pi m_n / sin(beta)`.
+fn face_width_mm(eps_beta: f64, module_mm: f64, helix_deg: f64) -> f64 {
+    eps_beta * std::f64::consts::PI * module_mm / helix_deg.to_radians().sin()
+}
+
 fn stage(sun: i64, planet: i64, ring: i64, k_sp: f64, bodies: [Body; 4]) -> Stage {
     let [carrier, ring_body, sun_body, planet_body] = bodies;
     Stage {
@@ -63,8 +95,10 @@ fn stage(sun: i64, planet: i64, ring: i64, k_sp: f64, bodies: [Body; 4]) -> Stag
         ring_mesh_stiffness: 2.3e8,
         pressure_deg: 20.0,
         helix_deg: 20.0,
+        module_mm: MODULE_MM,
+        face_width_mm: face_width_mm(1.3, MODULE_MM, 20.0),
         profile_contact_ratio: 1.6,
-        overlap_ratio: 1.3,
+        overlap_ratio: None,
         sun_ring_phase: 0.0,
         sensor_angle_deg: 0.0,
         window_factor: 1.0,
@@ -127,4 +161,23 @@ pub fn preset(name: &str) -> Option<Gearbox> {
         stage1,
         stage2: Some(stage2()),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The presets' face widths give their overlap ratio exactly (bit for bit), so their
+    /// phenomenological spectra are those of `eps_beta = 1.3`.
+    #[test]
+    fn the_face_width_gives_exactly_the_overlap_ratio() {
+        for name in PRESET_NAMES {
+            let d = preset(name).unwrap().validate().unwrap();
+            for s in &d.stages {
+                assert_eq!(s.overlap_ratio, 1.3, "{name} stage {}", s.index);
+                let b = s.geometry.face_width_m * 1e3;
+                assert!((b - 238.820_463).abs() < 1e-6, "{b}");
+            }
+        }
+    }
 }

@@ -227,6 +227,19 @@ macro_rules! stage_float {
     };
 }
 
+/// An optional float field of a stage (absent: derived by the validator).
+macro_rules! stage_opt_float {
+    ($field:ident) => {
+        Access::Stage {
+            get: |s| s.$field.map(ParamValue::Float),
+            set: |s, v| {
+                s.$field = Some(f(v));
+                Ok(())
+            },
+        }
+    };
+}
+
 /// An integer field of a stage.
 macro_rules! stage_int {
     ($field:ident) => {
@@ -363,18 +376,18 @@ fn build() -> Vec<ParamInfo> {
         entry!(
             "coupling.torsional_stiffness",
             Float,
-            "N/m",
+            "N m/rad",
             closed(0.0, MAX_STIFFNESS),
-            "torsional coupling carrier 1 - sun 2 (base-circle units)",
+            "torsional coupling carrier 1 - sun 2, on shaft angles theta_c1 - theta_s2",
             gearbox_float!(coupling.torsional_stiffness)
         ),
         entry!(
-            "lumped.input_force_n",
+            "lumped.input_torque_nm",
             Float,
-            "N",
+            "N m",
             above(0.0, 1e9),
-            "lumped: tangential input force on the sun-1 base circle",
-            gearbox_float!(lumped.input_force_n)
+            "lumped: input torque on sun 1, driving (reaction on the last carrier)",
+            gearbox_float!(lumped.input_torque_nm)
         ),
         entry!(
             "lumped.damping_ratio",
@@ -488,8 +501,24 @@ fn build() -> Vec<ParamInfo> {
                 open_lo: false,
                 open_hi: true,
             },
-            "helix angle (0: spur)",
+            "reference (pitch-circle) helix angle beta (0: spur)",
             stage_float!(helix_deg)
+        ),
+        entry!(
+            "stageS.module_mm",
+            Float,
+            "mm",
+            above(0.0, 1e3),
+            "normal module m_n (radii: r = Z m_n / (2 cos beta))",
+            stage_float!(module_mm)
+        ),
+        entry!(
+            "stageS.face_width_mm",
+            Float,
+            "mm",
+            above(0.0, 1e4),
+            "face width b (overlap ratio b sin(beta) / (pi m_n))",
+            stage_float!(face_width_mm)
         ),
         entry!(
             "stageS.profile_contact_ratio",
@@ -499,14 +528,17 @@ fn build() -> Vec<ParamInfo> {
             "profile contact ratio eps_alpha",
             stage_float!(profile_contact_ratio)
         ),
-        entry!(
-            "stageS.overlap_ratio",
-            Float,
-            "",
-            closed(0.0, 20.0),
-            "overlap contact ratio eps_beta",
-            stage_float!(overlap_ratio)
-        ),
+        ParamInfo {
+            absent: "(from face width)",
+            ..entry!(
+                "stageS.overlap_ratio",
+                Float,
+                "",
+                closed(0.0, 20.0),
+                "overlap ratio eps_beta, overriding b sin(beta) / (pi m_n) (0 for spur)",
+                stage_opt_float!(overlap_ratio)
+            )
+        },
         entry!(
             "stageS.sun_ring_phase",
             Float,
@@ -1046,6 +1078,7 @@ mod tests {
             s.load_share = Some(vec![1.0; 3]);
             s.mesh_amplitudes = Some(vec![1.0]);
             s.mesh_phases_deg = Some(vec![0.0]);
+            s.overlap_ratio = Some(1.3);
         }
         let tree = toml::Value::try_from(&gb).unwrap();
         let mut from_serde: Vec<String> = super::super::overrides::leaves(&tree)

@@ -3,6 +3,7 @@
 
 use super::assembly;
 use super::design::{Design, MeshVibration, StageDesign};
+use super::geometry::{overlap_ratio, StageGeometry};
 use super::model::{Body, Gearbox, IntermodPairing, Stage};
 use super::registry::{self, Param, Rule};
 use crate::group::{classify, equal_spacing_deg, Tolerances};
@@ -279,8 +280,45 @@ fn stage_fields(
     let ring_mesh_stiffness = num!("ring_mesh_stiffness", s.ring_mesh_stiffness)?;
     let pressure = num!("pressure_deg", s.pressure_deg)?;
     let helix = num!("helix_deg", s.helix_deg)?;
+    let module = num!("module_mm", s.module_mm)?;
+    let face = num!("face_width_mm", s.face_width_mm)?;
+    let geometry = StageGeometry::new(
+        [zs, zp, zr],
+        module * 1e-3,
+        face * 1e-3,
+        helix.to_radians(),
+        pressure.to_radians(),
+    );
     let ea = num!("profile_contact_ratio", s.profile_contact_ratio)?;
-    let eb = num!("overlap_ratio", s.overlap_ratio)?;
+    let eb = match s.overlap_ratio {
+        Some(eb) => {
+            let eb = num!("overlap_ratio", eb)?;
+            if helix == 0.0 && eb > 0.0 {
+                return Err(bad(
+                    "overlap_ratio",
+                    fmt_value(eb),
+                    "a spur stage (helix_deg = 0) has no face overlap: leave overlap_ratio out (it follows from face_width_mm) or set it to 0",
+                ));
+            }
+            eb
+        }
+        None => {
+            // In mm, as given: the presets' face widths give exactly their overlap ratio.
+            let eb = overlap_ratio(face, helix.to_radians(), module);
+            num!("overlap_ratio", eb).map_err(|_| {
+                bad(
+                    "face_width_mm",
+                    fmt_value(face),
+                    format!(
+                        "gives the overlap ratio b sin(beta) / (pi m_n) = {} (helix_deg = {}, module_mm = {}), above 20; narrow the face or give overlap_ratio",
+                        fmt_value(eb),
+                        fmt_value(helix),
+                        fmt_value(module)
+                    ),
+                )
+            })?
+        }
+    };
     if ea + eb < 1.0 {
         return Err(bad(
             "profile_contact_ratio",
@@ -349,6 +387,7 @@ fn stage_fields(
         ring_mesh_stiffness,
         pressure_rad: pressure.to_radians(),
         helix_rad: helix.to_radians(),
+        geometry,
         profile_contact_ratio: ea,
         overlap_ratio: eb,
         sun_ring_phase: s.sun_ring_phase.rem_euclid(1.0),
@@ -379,6 +418,11 @@ impl Gearbox {
             "coupling.torsional_stiffness",
             self.coupling.torsional_stiffness,
         )?;
+        let lumped = self.lumped;
+        num!("lumped.input_torque_nm", lumped.input_torque_nm)?;
+        num!("lumped.damping_ratio", lumped.damping_ratio)?;
+        num!("lumped.dt_s", lumped.dt_s)?;
+        num!("lumped.transient_s", lumped.transient_s)?;
 
         let s1 = stage(1, &self.stage1, input, self)?;
         let mut stages = vec![s1];

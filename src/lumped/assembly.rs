@@ -4,50 +4,64 @@
 //! ## Coordinates
 //! Per stage: carrier, ring, sun, then the planets (paper eq. 4), 6 DOF each,
 //! `(u, v, w, rho_x, rho_y, rho_z)`: translations along the carrier-frame axes and rotations
-//! as base-circle displacements `rho = R_b * angle` (the carrier's `R_b` is the radius of the
-//! planet centres). Planet `n` sits at `psi_n` (counter-clockwise); the carrier turns clockwise
-//! seen from `+z`, so planet `n` trails planet 1 by `psi_n` and passes the sensor
-//! `psi_n Tc / 2 pi` later (as in the phenomenological model).
+//! as base-circle displacements `rho = R_b * angle` (paper eq. 1; the carrier's `R_b` is the
+//! carrier radius `a`, the radius of the planet centres). The radii come from the stage's
+//! module and face width ([`crate::gearbox::StageGeometry`]: reference helix `beta`,
+//! transverse pressure angle `alpha_t`, base helix `beta_b`, `a = (r_s + r_r) / 2`). Planet `n`
+//! sits at `psi_n` (counter-clockwise); the carrier turns clockwise seen from `+z`, so planet
+//! `n` trails planet 1 by `psi_n` and passes the sensor `psi_n Tc / 2 pi` later (as in the
+//! phenomenological model). With a fixed ring the sun turns clockwise too.
 //!
-//! ## Meshes
-//! Each mesh is a spring along its contact normal `n` (rank one per contact point):
-//! sun-planet `n = cos(beta_b) e_t(psi - alpha) + sin(beta_b) e_z`, ring-planet
-//! `n = cos(beta_b) e_t(psi + alpha) - sin(beta_b) e_z` (right-hand sun; the opposite axial
-//! components cancel on a planet), with `e_t(phi) = (-sin phi, cos phi, 0)`: the transverse
-//! lines of action of Lin & Parker (1999). The deflection is `V_a . q_a - V_b . q_b` with
-//! `V_j = [n ; (P - O_j) x n / R_bj]`.
+//! ## Meshes and the loaded flanks
+//! Each mesh is a spring along its contact normal `n`, the direction of the force on the
+//! planet (rank one per contact point). The input torque drives sun 1 clockwise, in its
+//! direction of rotation (the gearbox is a reducer driven at sun 1), so the loaded flanks are
+//! those of a clockwise-driving sun: sun-planet
+//! `n = -(cos(beta_b) e_t(psi + alpha_t) + sin(beta_b) e_z)`, ring-planet
+//! `n = -(cos(beta_b) e_t(psi - alpha_t) - sin(beta_b) e_z)`, with
+//! `e_t(phi) = (-sin phi, cos phi, 0)` (the mirror image of the transverse lines of action of
+//! Lin & Parker 1999, whose sun drives counter-clockwise; right-hand sun, the opposite axial
+//! components cancel on a planet). Both normals point into the planet and push it clockwise,
+//! so the deflection `delta = V_a . q_a - V_b . q_b`, `V_j = [n ; (P - O_j) x n / R_bj]`, is a
+//! compression when positive, and every mesh of both stages is compressed in the static
+//! solution (tests/lumped_statics.rs).
 //!
-//! Contact points: the pitch point of the mesh on the line of action, at two axial stations
+//! Contact points: the pitch point of the mesh on the line of action (on the sun's or the
+//! ring's pitch circle, `r_w = (r_r - r_s) / 2` from the planet centre), at two axial stations
 //! `z = +-b/4` of the face width `b`, each carrying half the mesh stiffness (the two-point
 //! reduction of the contact line spread over the face). A single point on the line of centres
 //! at mid-face would leave each planet's tilt about its own radial axis uncoupled and create
 //! false degenerate modes. With `w+-` the two points' vectors,
 //! `(k/2)(w+ w+^T + w- w-^T) = k (w w^T + t t^T)`, `w = (w+ + w-)/2` (the mean contact),
 //! `t = (w+ - w-)/2` (the face twist). The time-varying stiffness `k(t)` acts on `w`; the
-//! face-twist term keeps the mean stiffness (the contact-length variation is taken to change the
-//! mesh's normal stiffness, not its twist stiffness), so each mesh is one rank-one varying term
-//! and the mean stiffness is exactly that of the two-point contact. Only ratios of lengths enter (`rho` units): `|P - O| / R_b =
-//! 1 / cos(alpha)` at the pitch point, and `b / R_b = 2 (b / m_n) cos(beta) / (Z cos(alpha))`
-//! with `b / m_n = pi eps_beta / sin(beta)` from the overlap ratio (10 for spur gears).
+//! face-twist term keeps the mean stiffness (the contact-length variation is taken to change
+//! the mesh's normal stiffness, not its twist stiffness), so each mesh is one rank-one varying
+//! term and the mean stiffness is exactly that of the two-point contact. The mesh force is
+//! `k w . q` (the sum over both points); its torque about the sun's (ring's) axis is
+//! `R_b cos(beta_b) k w . q`.
 //!
 //! ## Supports and coupling
 //! Carrier, ring and sun: bearings to ground, `diag(k_r, k_r, k_a, k_tilt, k_tilt, k_torsion)`
 //! (paper eq. 8). Planets: translations to the carrier pin (`k_r`, `k_a` on the planet minus
 //! the pin's motion `u_c + rho_c x e_r(psi)`), rotations `diag(k_tilt, k_tilt, k_torsion)` to
-//! the frame (paper eq. 8). Stages: `K_c = diag(0, 0, K_a, 0, 0, K_t)` between carrier 1 and
-//! sun 2 acting on `w` and `rho_z` as in the paper's eq. 10 (both in base-circle units).
+//! the frame (paper eq. 8). Stages: the shaft from carrier 1 to sun 2 (paper `K_c`), an axial
+//! spring `K_a` (N/m) on `w_c1 - w_s2` and a torsional spring `K_t` (N m/rad) on the shaft
+//! angles `theta_c1 - theta_s2 = rho_c1 / a_1 - rho_s2 / R_bs2`: in base-circle coordinates
+//! `K_t [1/a_1^2, -1/(a_1 R_bs2); -1/(a_1 R_bs2), 1/R_bs2^2]`, so the shaft transmits the
+//! carrier-1 torque to sun 2 without a gear ratio.
 //!
 //! ## Loads
-//! `input_force_n` on `rho_z` of sun 1 (`T = C / r`, paper eq. 14) and the reaction on
-//! `rho_z` of the last carrier that leaves no load on the drivetrain's rigid-body rotation.
-//! That reaction needs the rigid-body mode, so [`Assembly::new`] leaves the load at zero and
-//! [`super::System`] applies it from the one eigen decomposition of the job (this module does
-//! not depend on `lumped::modes`).
+//! `input_torque_nm` `T` on sun 1, clockwise: the force `-T / R_bs1` on `rho_z` of sun 1
+//! (`T = C / r`, paper eq. 14), and the reaction on `rho_z` of the last carrier that leaves no
+//! load on the drivetrain's rigid-body rotation (`T (1 + Zr1/Zs1) (1 + Zr2/Zs2)`
+//! counter-clockwise for two stages). That reaction needs the rigid-body mode, so
+//! [`Assembly::new`] leaves the load at zero and [`super::System`] applies it from the one
+//! eigen decomposition of the job (this module does not depend on `lumped::modes`).
 
 // Dense numerical kernels read best with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
-use crate::gearbox::{Body, Design, StageDesign};
+use crate::gearbox::{Body, Design};
 use crate::mesh::HelicalMesh;
 
 /// Degrees of freedom per body.
@@ -173,15 +187,6 @@ fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
 
-/// Face width over normal module.
-fn face_over_module(s: &StageDesign) -> f64 {
-    if s.helix_rad > 1e-9 && s.overlap_ratio > 0.0 {
-        std::f64::consts::PI * s.overlap_ratio / s.helix_rad.sin()
-    } else {
-        10.0
-    }
-}
-
 impl Assembly {
     /// Assembles a design, unloaded (`force` is zero): the balanced load needs the rigid-body
     /// mode, which [`super::System::new`] computes and applies.
@@ -237,12 +242,11 @@ impl Assembly {
             let oc = body_of(si, BodyKind::Carrier);
             let or = body_of(si, BodyKind::Ring);
             let os = body_of(si, BodyKind::Sun);
-            let alpha = s.pressure_rad;
-            let beta = s.helix_rad;
-            let (cb, sb) = (beta.cos(), beta.sin());
-            let arm = 1.0 / alpha.cos();
-            let bm = face_over_module(s);
-            let half_face = |z: u32| 0.25 * 2.0 * bm * cb / (f64::from(z) * alpha.cos());
+            let g = &s.geometry;
+            let alpha = g.pressure_rad;
+            let (cb, sb) = (g.base_helix_rad.cos(), g.base_helix_rad.sin());
+            // Contact stations at +-b/4 over each gear's base radius.
+            let quarter_face = 0.25 * g.face_width_m;
             let mesh = HelicalMesh {
                 profile: s.profile_contact_ratio,
                 overlap: s.overlap_ratio,
@@ -281,40 +285,46 @@ impl Assembly {
                         }
                     }
                 }
-                // Meshes: sun-planet (a = sun) and ring-planet (a = ring).
+                // Meshes: sun-planet (a = sun) and ring-planet (a = ring). Loaded flanks of a
+                // sun driving clockwise (module docs): the normal is the direction of the force
+                // on the planet.
                 let gamma_ring = f64::from(s.ring_teeth) * s.spacing_deg[p] / 360.0;
                 let gamma_sun = -f64::from(s.sun_teeth) * s.spacing_deg[p] / 360.0;
-                for (kind, oa, za, t, axial, k_mean, lag) in [
+                for (kind, oa, a_pitch, a_base, t, axial, k_mean, lag) in [
                     (
                         MeshKind::Sun,
                         os,
-                        s.sun_teeth,
-                        e_t(psi - alpha),
-                        sb,
+                        g.sun_pitch_m,
+                        g.sun_base_m,
+                        scale(e_t(psi + alpha), -1.0),
+                        -sb,
                         s.sun_mesh_stiffness,
                         gamma_sun - s.sun_ring_phase,
                     ),
                     (
                         MeshKind::Ring,
                         or,
-                        s.ring_teeth,
-                        e_t(psi + alpha),
-                        -sb,
+                        g.ring_pitch_m,
+                        g.ring_base_m,
+                        scale(e_t(psi - alpha), -1.0),
+                        sb,
                         s.ring_mesh_stiffness,
                         gamma_ring,
                     ),
                 ] {
                     let nrm = add(scale(t, cb), [0.0, 0.0, axial]);
-                    // Pitch point relative to each centre, over that gear's base radius.
-                    let ra = scale(er, arm);
+                    // Pitch point relative to each centre, over that body's base radius: on
+                    // the sun's (ring's) pitch circle, at r_w from the planet centre.
+                    let ra = scale(er, a_pitch / a_base);
                     let rp = match kind {
-                        MeshKind::Sun => scale(er, -arm),
-                        MeshKind::Ring => scale(er, arm),
+                        MeshKind::Sun => scale(er, -g.planet_working_m / g.planet_base_m),
+                        MeshKind::Ring => scale(er, g.planet_working_m / g.planet_base_m),
                     };
                     let side_vector = |side: f64| {
-                        let mom_a = cross(add(ra, [0.0, 0.0, side * half_face(za)]), nrm);
-                        let mom_p =
-                            cross(add(rp, [0.0, 0.0, side * half_face(s.planet_teeth)]), nrm);
+                        let za = side * quarter_face / a_base;
+                        let zp = side * quarter_face / g.planet_base_m;
+                        let mom_a = cross(add(ra, [0.0, 0.0, za]), nrm);
+                        let mom_p = cross(add(rp, [0.0, 0.0, zp]), nrm);
                         let mut w = [0.0; 12];
                         for i in 0..3 {
                             w[i] = nrm[i];
@@ -369,17 +379,23 @@ impl Assembly {
             }
         }
         if d.stages.len() == 2 {
+            // The shaft: K_a (w_c1 - w_s2)^2 / 2 + K_t (theta_c1 - theta_s2)^2 / 2 with
+            // theta_c1 = rho_c1 / a_1 and theta_s2 = rho_s2 / R_bs2.
             let c1 = body_of(0, BodyKind::Carrier);
             let s2 = body_of(1, BodyKind::Sun);
-            for (dof, kc) in [
-                (2usize, d.coupling.axial_stiffness),
-                (5, d.coupling.torsional_stiffness),
+            let (r_c1, r_s2) = (
+                d.stages[0].geometry.carrier_m,
+                d.stages[1].geometry.sun_base_m,
+            );
+            for (dof, kc, wc, ws) in [
+                (2usize, d.coupling.axial_stiffness, 1.0, 1.0),
+                (5, d.coupling.torsional_stiffness, 1.0 / r_c1, 1.0 / r_s2),
             ] {
                 let (i, j) = (c1 + dof, s2 + dof);
-                k[i * n + i] += kc;
-                k[j * n + j] += kc;
-                k[i * n + j] -= kc;
-                k[j * n + i] -= kc;
+                k[i * n + i] += kc * wc * wc;
+                k[j * n + j] += kc * ws * ws;
+                k[i * n + j] -= kc * wc * ws;
+                k[j * n + i] -= kc * wc * ws;
             }
         }
         Assembly {
@@ -422,15 +438,16 @@ impl Assembly {
             .map(|b| b.offset)
     }
 
-    /// Input force on sun 1 and the reaction on the last carrier that balances it on the
-    /// rigid-body mode `rigid` (mass-normalised; `None` when the supports leave none: no
+    /// Input torque on sun 1 (clockwise, as a force on the sun-1 base circle) and the reaction
+    /// on the last carrier that balances it on the rigid-body mode `rigid` (mass-normalised; `None` when the supports leave none: no
     /// reaction).
     pub(crate) fn balanced_load(&self, d: &Design, rigid: Option<&[f64]>) -> Vec<f64> {
         let mut f = vec![0.0; self.n];
         let s1 = self.offset(0, BodyKind::Sun).expect("sun 1") + 5;
         let last = d.stages.len() - 1;
         let c_out = self.offset(last, BodyKind::Carrier).expect("carrier") + 5;
-        f[s1] = d.lumped.input_force_n;
+        // A clockwise (negative about +z) torque T: the force -T / R_bs1 on rho_z.
+        f[s1] = -d.lumped.input_torque_nm / d.stages[0].geometry.sun_base_m;
         if let Some(phi) = rigid {
             if phi[c_out].abs() > 1e-12 {
                 f[c_out] = -phi[s1] * f[s1] / phi[c_out];
