@@ -467,3 +467,57 @@ fn no_input_panics_and_accepted_designs_give_finite_lines() {
         "the generator should also produce valid designs ({accepted})"
     );
 }
+
+/// Gear geometry as data (issue 12): the contract paths exist; the overlap ratio follows the
+/// face width (`b sin(beta) / (pi m_n)`, to 1e-12) unless given; a spur stage refuses a
+/// positive explicit overlap ratio, and every bad geometry value is one line naming the field
+/// and the value.
+#[test]
+fn module_and_face_width_give_the_overlap_ratio_and_bad_geometry_is_named() {
+    for p in [
+        "stage1.module_mm",
+        "stage2.face_width_mm",
+        "stage1.overlap_ratio",
+    ] {
+        assert!(gearbox::registry::resolve(p).is_ok(), "{p}");
+    }
+    let d = design(
+        "feki2017-case1",
+        &["stage1.module_mm=10", "stage1.face_width_mm=150"],
+    );
+    let want = 150.0 * 20f64.to_radians().sin() / (std::f64::consts::PI * 10.0);
+    assert!((d.stages[0].overlap_ratio - want).abs() < 1e-12);
+    let d = design(
+        "feki2017-case1",
+        &["stage1.overlap_ratio=0.8", "stage1.face_width_mm=150"],
+    );
+    assert_eq!(d.stages[0].overlap_ratio, 0.8);
+    let d = design(
+        "feki2017-case1",
+        &["stage1.helix_deg=0", "stage1.overlap_ratio=0"],
+    );
+    assert_eq!(d.stages[0].overlap_ratio, 0.0);
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["stage1.helix_deg=0", "stage1.overlap_ratio=1.3"],
+            "stage1.overlap_ratio = 1.3: a spur stage (helix_deg = 0) has no face overlap",
+        ),
+        (&["stage1.module_mm=0"], "stage1.module_mm = 0: must be"),
+        (&["stage2.module_mm=nan"], "stage2.module_mm = NaN"),
+        (&["stage2.face_width_mm=-5"], "stage2.face_width_mm = -5"),
+        (
+            &["stage1.face_width_mm=5000"],
+            "stage1.face_width_mm = 5000: gives the overlap ratio",
+        ),
+        (
+            &["coupling.torsional_stiffness=-1"],
+            "coupling.torsional_stiffness = -1",
+        ),
+        (&["lumped.input_torque_nm=0"], "lumped.input_torque_nm = 0"),
+    ];
+    for (sets, want) in cases {
+        let e = load_err("feki2017-case1", sets);
+        assert!(e.contains(want), "{sets:?}: '{e}' should contain '{want}'");
+        assert!(!e.contains('\n'), "{sets:?}: one line: {e}");
+    }
+}
