@@ -60,7 +60,9 @@ impl Default for PhenomenologicalSettings {
 /// A rigid body of the lumped-parameter model and its support (paper eqs. 6 and 8).
 ///
 /// Rotations are base-circle displacements (`rho = R_b * angle`, paper eq. 1), so inertias are
-/// given as `I / R_b^2` and `J / R_b^2` in kg and every stiffness is in N/m. For a planet the
+/// given as `I / R_b^2` and `J / R_b^2` in kg and every stiffness is in N/m. `R_b` is the base
+/// radius the stage's module gives (the carrier radius `a` for the carrier; see
+/// [`super::StageGeometry`]): a torsional stiffness `K` in N m/rad is `K / R_b^2` here. For a planet the
 /// translational stiffnesses are those of its bearing on the carrier pin.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
