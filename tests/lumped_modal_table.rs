@@ -65,6 +65,9 @@ fn lin_parker(n: usize, k_out: f64, i_out: Option<f64>) -> Design {
     gb.stage2 = None;
     let mut sets = vec![
         "assembly=\"ignore\"".to_string(),
+        // A standard set (Zr = Zs + 2 Zp), as Lin & Parker's planar geometry assumes: the
+        // preset's 21/64/150 is one tooth off, which moves the carrier radius.
+        "stage1.sun_teeth=22".into(),
         format!("stage1.planets={n}"),
         "stage1.helix_deg=0.0".into(),
         "stage1.pressure_deg=24.6".into(),
