@@ -80,7 +80,14 @@ impl HelicalMesh {
 pub struct MeshStiffness {
     /// `2 c_h` for `h = 1..=K`.
     amplitudes: Vec<f64>,
+    /// The series sampled at [`TABLE_POINTS`] points of one period, for [`MeshStiffness::eval`]
+    /// (shared by the clones every contact of a stage holds).
+    table: std::sync::Arc<[f64]>,
 }
+
+/// Points per period of the sampled series (a power of two): cubic interpolation between
+/// them reproduces the series to 1e-11 (36 harmonics) to 3e-9 (64) of `k_mean`.
+pub const TABLE_POINTS: usize = 4096;
 
 /// Harmonics of the stiffness smaller than this fraction of the largest one are dropped by
 /// [`automatic_harmonics`].
@@ -120,16 +127,26 @@ impl MeshStiffness {
         } else {
             harmonics
         };
-        MeshStiffness {
-            amplitudes: (1..=k as i64).map(|h| 2.0 * mesh.harmonic(h)).collect(),
+        Self::from_amplitudes((1..=k as i64).map(|h| 2.0 * mesh.harmonic(h)).collect())
+    }
+
+    fn from_amplitudes(amplitudes: Vec<f64>) -> Self {
+        let mut s = MeshStiffness {
+            amplitudes,
+            table: std::sync::Arc::from(Vec::new()),
+        };
+        if !s.amplitudes.is_empty() {
+            let table: Vec<f64> = (0..TABLE_POINTS)
+                .map(|i| s.series(i as f64 / TABLE_POINTS as f64))
+                .collect();
+            s.table = std::sync::Arc::from(table);
         }
+        s
     }
 
     /// A constant stiffness (`k = k_mean`).
     pub fn constant() -> Self {
-        MeshStiffness {
-            amplitudes: Vec::new(),
-        }
+        Self::from_amplitudes(Vec::new())
     }
 
     /// Harmonics kept, `K`.
@@ -146,9 +163,29 @@ impl MeshStiffness {
         }
     }
 
-    /// `k(tau)/k_mean` (Clenshaw's recurrence on the cosine series: one cosine per call).
+    /// `k(tau)/k_mean`: the series sampled in one period and interpolated (Catmull-Rom cubic,
+    /// a few operations whatever the harmonic count; within 3e-9 of [`MeshStiffness::series`]
+    /// for up to 64 harmonics, a test checks it).
     #[inline(always)]
     pub fn eval(&self, tau: f64) -> f64 {
+        if self.amplitudes.is_empty() {
+            return 1.0;
+        }
+        let t = &self.table;
+        let u = (tau - tau.floor()) * TABLE_POINTS as f64;
+        let i = (u as usize).min(TABLE_POINTS - 1);
+        let x = u - i as f64;
+        let m = TABLE_POINTS - 1;
+        let (p0, p1, p2, p3) = (t[(i + m) & m], t[i], t[(i + 1) & m], t[(i + 2) & m]);
+        p1 + 0.5
+            * x
+            * (p2 - p0
+                + x * (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3 + x * (3.0 * (p1 - p2) + p3 - p0)))
+    }
+
+    /// `k(tau)/k_mean` from the cosine series itself (Clenshaw's recurrence: one cosine per
+    /// call, `2 K` operations).
+    pub fn series(&self, tau: f64) -> f64 {
         if self.amplitudes.is_empty() {
             return 1.0;
         }
@@ -187,15 +224,26 @@ mod tests {
                             2.0 * mesh.harmonic(h) * (std::f64::consts::TAU * h as f64 * tau).cos()
                         })
                         .sum::<f64>();
-                assert!((s.eval(tau) - direct).abs() < 1e-13, "{k} {tau}");
+                assert!((s.series(tau) - direct).abs() < 1e-13, "{k} {tau}");
             }
+        }
+        // The interpolated table equals the series (the models' accuracy does not depend on it).
+        for k in [8usize, 36, 64] {
+            let s = MeshStiffness::new(mesh, k);
+            let worst = (0..20_000)
+                .map(|i| {
+                    let tau = -2.0 + 4.0 * i as f64 / 20_000.0 + 1.234e-5;
+                    (s.eval(tau) - s.series(tau)).abs()
+                })
+                .fold(0.0, f64::max);
+            assert!(worst < 5e-9, "{k} harmonics: table error {worst}");
         }
         // The trapezoid is continuous: its series converges uniformly (error ~ 1/K).
         let fine = MeshStiffness::new(mesh, 2000);
         let worst = (0..1000)
             .map(|i| {
                 let tau = i as f64 / 1000.0;
-                (fine.eval(tau) - mesh.relative_stiffness(tau)).abs()
+                (fine.series(tau) - mesh.relative_stiffness(tau)).abs()
             })
             .fold(0.0, f64::max);
         assert!(worst < 1e-4, "{worst}");

@@ -125,6 +125,7 @@ pub struct Contact {
 
 impl Contact {
     /// Stiffness at time `t`, N/m.
+    #[inline(always)]
     pub fn stiffness(&self, t: f64) -> f64 {
         self.k_mean * self.waveform.eval(self.mesh_hz * t - self.lag)
     }
