@@ -22,8 +22,8 @@ mod validate;
 pub use design::{Design, Infeasible, MeshVibration, StageDesign};
 pub use geometry::StageGeometry;
 pub use model::{
-    AssemblyPolicy, Body, Coupling, DampingModel, Gearbox, IntermodPairing, LumpedSettings,
-    PhenomenologicalSettings, Stage, Tolerances,
+    AssemblyPolicy, Body, Coupling, DampingModel, Gearbox, IntermodPairing, LumpedMethod,
+    LumpedSettings, PhenomenologicalSettings, Stage, Tolerances,
 };
 pub use overrides::Override;
 pub use presets::{preset, PRESET_NAMES};

@@ -189,6 +189,30 @@ impl Default for Coupling {
     }
 }
 
+/// How the lumped model's steady state is computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum LumpedMethod {
+    /// The quasi-periodic steady state solved in the frequency domain (harmonic balance on the
+    /// lattice of both stages' mesh orders): exact lines, no time step.
+    #[default]
+    #[serde(rename = "harmonic-balance")]
+    HarmonicBalance,
+    /// Newmark integration through a transient and one signal period, lines by FFT (the
+    /// reference).
+    #[serde(rename = "newmark")]
+    Newmark,
+}
+
+impl LumpedMethod {
+    /// The name in specs and in the `lumped_method` column.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            LumpedMethod::HarmonicBalance => "harmonic-balance",
+            LumpedMethod::Newmark => "newmark",
+        }
+    }
+}
+
 /// How the lumped model is damped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
@@ -217,6 +241,8 @@ pub struct LumpedSettings {
     pub damping_ratio: f64,
     /// How the damping is distributed over the modes.
     pub damping: DampingModel,
+    /// How the steady state is computed.
+    pub method: LumpedMethod,
     /// Rayleigh anchors, Hz (two increasing frequencies); empty: the lowest and the highest
     /// elastic natural frequencies. Only with `damping = "rayleigh"`.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -238,6 +264,7 @@ impl Default for LumpedSettings {
             input_torque_nm: 2000.0,
             damping_ratio: 0.05,
             damping: DampingModel::Modal,
+            method: LumpedMethod::default(),
             rayleigh_hz: Vec::new(),
             mesh_harmonics: 0,
             dt_s: 0.0,

@@ -22,7 +22,9 @@
 //! The serde structs of `gearbox::model` define the file format; a test checks that the
 //! registry's concrete paths are exactly the leaf paths a serialised gearbox has.
 
-use super::model::{AssemblyPolicy, Body, DampingModel, Gearbox, IntermodPairing, Stage};
+use super::model::{
+    AssemblyPolicy, Body, DampingModel, Gearbox, IntermodPairing, LumpedMethod, Stage,
+};
 use super::validate::{fmt_value, InvalidField, MAX_PLANETS, MAX_STIFFNESS};
 use crate::param::{ParamKind, ParamValue};
 use std::sync::OnceLock;
@@ -178,6 +180,10 @@ const ASSEMBLY: [(&str, AssemblyPolicy); 3] = [
     ("require", AssemblyPolicy::Require),
     ("warn", AssemblyPolicy::Warn),
     ("ignore", AssemblyPolicy::Ignore),
+];
+const METHOD: [(&str, LumpedMethod); 2] = [
+    ("harmonic-balance", LumpedMethod::HarmonicBalance),
+    ("newmark", LumpedMethod::Newmark),
 ];
 const DAMPING: [(&str, DampingModel); 2] = [
     ("modal", DampingModel::Modal),
@@ -402,6 +408,20 @@ fn build() -> Vec<ParamInfo> {
             closed(0.001, 0.5),
             "lumped: damping ratio of every elastic mode (modal), or at the Rayleigh anchors",
             gearbox_float!(lumped.damping_ratio)
+        ),
+        entry!(
+            "lumped.method",
+            String,
+            "",
+            Rule::Choice(&["harmonic-balance", "newmark"]),
+            "lumped: harmonic-balance (frequency domain, exact lines) | newmark (time steps)",
+            Access::Gearbox {
+                get: |g| Some(ParamValue::Text(name_of(g.lumped.method, &METHOD).into())),
+                set: |g, v| {
+                    g.lumped.method = choice(v, &METHOD)?;
+                    Ok(())
+                },
+            }
         ),
         entry!(
             "lumped.damping",
