@@ -8,8 +8,11 @@
 //! - [`newmark`]: implicit Newmark integration, fast (one factorisation, rank-one updates) and
 //!   plain (refactorising every step).
 //! - [`run`]: one job: time plan, integration, the sensor signal and its lines.
+//! - [`harmonic`]: the same job's lines by harmonic balance (periodic steady state in the
+//!   frequency domain, no time stepping).
 
 pub mod assembly;
+pub mod harmonic;
 pub mod modes;
 pub mod newmark;
 pub mod run;
