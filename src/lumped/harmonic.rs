@@ -37,12 +37,17 @@
 //! As in [`super::run`]: per stage, `x_s(t) = sum_i W_i a(turns_i(t)) f_i(t)` over the
 //! stage's ring contacts, `f_i` the dynamic ring force (total minus the static force at the
 //! mean stiffness), `turns_i = fc t - theta / 2 pi - psi_i / 360`, `a = sum_q alpha_q
-//! e^{j 2 pi q turns}` ([`HannWindow::alpha`]). The line at frequency `idx f0` of stage `s` is
-//! the coefficient of `e^{j 2 pi idx f0 t}` in `x_s`: every lattice term `(k', l')` of every
-//! ring force whose frequency differs from `idx f0` by a whole number `q'` of carrier
-//! frequencies contributes `W_i alpha_q' e^{-j 2 pi q' (theta/2 pi + psi_i/360)} F_i,k'l'`
-//! (so coincident frequencies add up as they do in the FFT bin of the Newmark record). The
-//! line is then folded with [`fold_line`], amplitude `2 |c|`, exactly as in [`super::run`].
+//! e^{j 2 pi q turns}` ([`HannWindow::alpha`]). Ring-force term `(k', l')` of planet `i`
+//! seen through window order `q'` lands at `k' fm1 + l' fm2 + q' fc` with the factor
+//! `W_i alpha_q' e^{-j 2 pi q' (theta / 2 pi + psi_i / 360)}`. Line `(k, q, l)` of stage 1
+//! takes every term with its label ([`Reading::Label`], the default): `l' = l` and
+//! `q' = q + (k - k') Zr1` for every `k'` (the window's high orders carry the neighbouring
+//! mesh harmonics onto the line, as they do in the sampled signal; they share the line's
+//! planet phasing); a stage-2 line `(k, q, 0)` takes the stage-2 terms `(0, l')` with
+//! `q' = q + (k - l') Zr2`. [`Reading::Bin`] instead takes every term at the line's frequency
+//! whatever its label, as the FFT bin of the Newmark record does; the two differ only where
+//! two labels of a stage share a frequency (rarely, and far down). The line is then folded
+//! with [`fold_line`], amplitude `2 |c|`, exactly as in [`super::run`].
 //!
 //! ## Stability
 //! HB finds the periodic solution whether or not it is stable. Before solving, each stage's
@@ -61,6 +66,7 @@ use super::system::System;
 use crate::gearbox::Design;
 use crate::spectrum::{fold_line, HannWindow, Line, LineList, OutputRange};
 use rustfft::num_complex::Complex64;
+use std::collections::HashMap;
 use std::f64::consts::TAU;
 
 type C64 = Complex64;
@@ -80,6 +86,8 @@ pub struct HbSettings {
     pub max_iterations: usize,
     /// Most lattice points `(2 K1 + 1)(2 L2 + 1)`.
     pub max_points: usize,
+    /// Which terms of the sensor signal make a line.
+    pub reading: Reading,
     /// Smallest first-order stability margin accepted ([`parametric_margin`]): 1 at the
     /// boundary of an instability tongue, below 1 inside.
     pub stability_margin: f64,
@@ -94,8 +102,23 @@ impl Default for HbSettings {
             max_iterations: 4000,
             max_points: 400_000,
             stability_margin: 1.5,
+            reading: Reading::Label,
         }
     }
+}
+
+/// Which terms of a stage's sensor signal make the line `(k, q, l)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Reading {
+    /// Its own label: every ring-force term `(k', l)` (stage 1; `(0, k')` for stage 2) seen
+    /// through window order `q' = q + (k - k') Zr`, i.e. every term with the line's
+    /// carrier-frame order `k Zr + q` and the line's other-stage order. These share the line's
+    /// planet phasing, so a cancelled line is zero to rounding.
+    Label,
+    /// Its frequency bin: every term at the line's frequency, whatever its label, as the FFT
+    /// of the Newmark record reads it. Differs from [`Reading::Label`] only where two labels
+    /// of a stage fall on one frequency.
+    Bin,
 }
 
 /// Why a harmonic-balance job failed.
@@ -181,6 +204,8 @@ pub struct ContactSolution {
     pub r: usize,
     /// `d[point * r + m]`, point `(k + k1) (2 l2 + 1) + (l + l2)`.
     pub d: Vec<C64>,
+    /// The total contact forces, laid out as `d` ([`ContactSolution::force`]).
+    pub f: Vec<C64>,
     /// GMRES iterations.
     pub iterations: usize,
     /// Relative residual.
@@ -198,20 +223,13 @@ impl ContactSolution {
     }
 
     /// Total contact force coefficient `sum_h k_mean c_h e^{-j 2 pi h lag} d_(k-h)` (`h = 0`
-    /// included) of contact `m` at `(k, l)`.
-    pub fn force(&self, asm: &Assembly, m: usize, k: i64, l: i64) -> C64 {
-        let c = &asm.contacts[m];
-        let hmax = c.waveform.harmonics() as i64;
-        (-hmax..=hmax)
-            .map(|h| {
-                let g = gamma(asm, m, h);
-                if c.stage == 0 {
-                    g * self.get(m, k - h, l)
-                } else {
-                    g * self.get(m, k, l - h)
-                }
-            })
-            .sum()
+    /// included; along `l` for stage-2 contacts) of contact `m` at `(k, l)` (zero outside).
+    pub fn force(&self, m: usize, k: i64, l: i64) -> C64 {
+        if k.unsigned_abs() as usize > self.k1 || l.unsigned_abs() as usize > self.l2 {
+            return ZERO;
+        }
+        let p = (k + self.k1 as i64) as usize * (2 * self.l2 + 1) + (l + self.l2 as i64) as usize;
+        self.f[p * self.r + m]
     }
 }
 
@@ -272,8 +290,9 @@ struct Operator<'a> {
     r: usize,
     /// `G[point * r * r + a * r + b]`.
     g: Vec<C64>,
-    /// `gamma[m]`: `(h, gamma_m,h)` for `h != 0`.
-    gammas: Vec<Vec<(i64, C64)>>,
+    /// Per axis (`k`: stage-1 contacts, `l`: stage 2), every shift `h != 0` with
+    /// `gamma_m,h` per contact (zero for the other axis's contacts).
+    shifts: [Vec<(i64, Vec<C64>)>; 2],
 }
 
 impl<'a> Operator<'a> {
@@ -291,6 +310,7 @@ impl<'a> Operator<'a> {
                 inv[i] = 1.0 / C64::new(modal.w[i] * modal.w[i] - w * w, w * modal.c[i]);
             }
             let blk = &mut g[p * r * r..(p + 1) * r * r];
+            // G is complex symmetric: the upper triangle, then the mirror.
             for i in 0..modal.w.len() {
                 let ai = &modal.a[i * r..(i + 1) * r];
                 for a in 0..r {
@@ -298,29 +318,41 @@ impl<'a> Operator<'a> {
                     if s == ZERO {
                         continue;
                     }
-                    for b in 0..r {
+                    for b in a..r {
                         blk[a * r + b] += s * ai[b];
                     }
                 }
             }
+            for a in 0..r {
+                for b in 0..a {
+                    blk[a * r + b] = blk[b * r + a];
+                }
+            }
         }
-        let gammas = (0..r)
-            .map(|m| {
-                let hmax = asm.contacts[m].waveform.harmonics() as i64;
-                (-hmax..=hmax)
-                    .filter(|&h| h != 0)
-                    .map(|h| (h, gamma(asm, m, h)))
-                    .filter(|(_, g)| *g != ZERO)
-                    .collect()
-            })
-            .collect();
+        let mut shifts: [Vec<(i64, Vec<C64>)>; 2] = [Vec::new(), Vec::new()];
+        for (axis, list) in shifts.iter_mut().enumerate() {
+            let on = |m: usize| (asm.contacts[m].stage == 0) == (axis == 0);
+            let hmax = (0..r)
+                .filter(|&m| on(m))
+                .map(|m| asm.contacts[m].waveform.harmonics())
+                .max()
+                .unwrap_or(0) as i64;
+            for h in (-hmax..=hmax).filter(|&h| h != 0) {
+                let gh: Vec<C64> = (0..r)
+                    .map(|m| if on(m) { gamma(asm, m, h) } else { ZERO })
+                    .collect();
+                if gh.iter().any(|g| *g != ZERO) {
+                    list.push((h, gh));
+                }
+            }
+        }
         Operator {
             asm,
             k1,
             l2,
             r,
             g,
-            gammas,
+            shifts,
         }
     }
 
@@ -328,34 +360,72 @@ impl<'a> Operator<'a> {
         (2 * self.k1 + 1) * (2 * self.l2 + 1)
     }
 
-    /// `y = x + G Gamma x`.
-    fn apply(&self, x: &[C64], y: &mut [C64], work: &mut [C64]) {
+    /// `gx = Gamma x`: the fluctuating contact forces `g_m,kl` (shifts along `k` for stage-1
+    /// contacts, along `l` for stage 2), row by row (a row: one `k`, every `l` and contact,
+    /// contiguous).
+    fn fluctuation(&self, x: &[C64], gx: &mut [C64]) {
         let (r, nl) = (self.r, 2 * self.l2 + 1);
-        let (k1, l2) = (self.k1 as i64, self.l2 as i64);
-        for p in 0..self.points() {
-            let k = (p / nl) as i64 - k1;
-            let l = (p % nl) as i64 - l2;
-            for m in 0..r {
-                let stage1 = self.asm.contacts[m].stage == 0;
-                let mut s = ZERO;
-                for &(h, g) in &self.gammas[m] {
-                    let (kk, ll) = if stage1 { (k - h, l) } else { (k, l - h) };
-                    if kk.abs() <= k1 && ll.abs() <= l2 {
-                        let q = (kk + k1) as usize * nl + (ll + l2) as usize;
-                        s += g * x[q * r + m];
+        let (nk, row) = (2 * self.k1 + 1, nl * r);
+        gx.iter_mut().for_each(|z| *z = ZERO);
+        for kd in 0..nk {
+            let dst = &mut gx[kd * row..(kd + 1) * row];
+            for (h, gh) in &self.shifts[0] {
+                let ks = kd as i64 - h;
+                if ks < 0 || ks >= nk as i64 {
+                    continue;
+                }
+                let src = &x[ks as usize * row..(ks as usize + 1) * row];
+                for (dl, sl) in dst.chunks_exact_mut(r).zip(src.chunks_exact(r)) {
+                    for m in 0..r {
+                        dl[m] += gh[m] * sl[m];
                     }
                 }
-                work[m] = s;
             }
+            let src = &x[kd * row..(kd + 1) * row];
+            for (h, gh) in &self.shifts[1] {
+                // l takes l - h.
+                let lo = (*h).max(0) as usize;
+                let hi = (nl as i64).min(nl as i64 + h) as usize;
+                for l in lo..hi {
+                    let ls = (l as i64 - h) as usize;
+                    for m in 0..r {
+                        dst[l * r + m] += gh[m] * src[ls * r + m];
+                    }
+                }
+            }
+        }
+    }
+
+    /// `y = x + G Gamma x`.
+    fn apply(&self, x: &[C64], y: &mut [C64], gx: &mut [C64]) {
+        let r = self.r;
+        self.fluctuation(x, gx);
+        for p in 0..self.points() {
             let blk = &self.g[p * r * r..(p + 1) * r * r];
+            let w = &gx[p * r..(p + 1) * r];
             for a in 0..r {
                 let mut s = x[p * r + a];
                 for b in 0..r {
-                    s += blk[a * r + b] * work[b];
+                    s += blk[a * r + b] * w[b];
                 }
                 y[p * r + a] = s;
             }
         }
+    }
+
+    /// The total contact forces `k_mean d + Gamma d` of the contacts `ms` at every point,
+    /// `[point * ms.len() + j]`.
+    fn forces(&self, d: &[C64], ms: &[usize]) -> Vec<C64> {
+        let r = self.r;
+        let mut gx = vec![ZERO; d.len()];
+        self.fluctuation(d, &mut gx);
+        let mut out = Vec::with_capacity(self.points() * ms.len());
+        for p in 0..self.points() {
+            for &m in ms {
+                out.push(self.asm.contacts[m].k_mean * d[p * r + m] + gx[p * r + m]);
+            }
+        }
+        out
     }
 }
 
@@ -376,7 +446,7 @@ fn gmres(op: &Operator, b: &[C64], x: &mut [C64], s: &HbSettings) -> Result<(usi
         return Ok((0, 0.0));
     }
     let m = s.restart.max(2);
-    let mut work = vec![ZERO; op.r];
+    let mut work = vec![ZERO; n];
     let mut ax = vec![ZERO; n];
     let mut its = 0;
     loop {
@@ -509,11 +579,14 @@ fn solve_on(
         }
     }
     let (iterations, residual) = gmres(&op, &b, &mut x, settings)?;
+    let all: Vec<usize> = (0..r).collect();
+    let f = op.forces(&x, &all);
     Ok(ContactSolution {
         k1,
         l2,
         r,
         d: x,
+        f,
         iterations,
         residual,
     })
@@ -585,13 +658,7 @@ fn margin_of(asm: &Assembly, modal: &Modal, base_hz: [f64; 2]) -> (f64, usize, i
                         (sigma * sigma / 4.0) / (4.0 * lambda)
                     };
                     if margin < best.0 {
-                        best = (
-                            margin,
-                            stage + 1,
-                            h,
-                            modal.w[i] / TAU,
-                            modal.w[j] / TAU,
-                        );
+                        best = (margin, stage + 1, h, modal.w[i] / TAU, modal.w[j] / TAU);
                     }
                 }
             }
@@ -651,7 +718,7 @@ pub fn run_with(d: &Design, range: &OutputRange, s: &HbSettings) -> Result<HbOut
         for k in -k1..=k1 {
             for l in -l2..=l2 {
                 for &m in &ring {
-                    out.push(sol.force(asm, m, k, l));
+                    out.push(sol.force(m, k, l));
                 }
             }
         }
@@ -662,7 +729,10 @@ pub fn run_with(d: &Design, range: &OutputRange, s: &HbSettings) -> Result<HbOut
     let mut f_old = forces(&sol);
     let change;
     loop {
-        let (nk, nl) = (k1 + (k1 / 2).max(1), if two { l2 + (l2 / 2).max(1) } else { 0 });
+        let (nk, nl) = (
+            k1 + (k1 / 2).max(1),
+            if two { l2 + (l2 / 2).max(1) } else { 0 },
+        );
         let points = (2 * nk + 1) * (2 * nl + 1);
         if points > s.max_points {
             return Err(HbError::Truncation {
@@ -719,7 +789,7 @@ pub fn run_with(d: &Design, range: &OutputRange, s: &HbSettings) -> Result<HbOut
                 .sum()
         })
         .collect();
-    let lines = sensor_lines(d, range, asm, &sol, &ring, &static_d);
+    let lines = sensor_lines(d, range, asm, &sol, &ring, &static_d, s.reading);
     if lines
         .iter()
         .any(|l| !l.amplitude.is_finite() || !l.phase_rad.is_finite())
@@ -747,6 +817,7 @@ fn sensor_lines(
     sol: &ContactSolution,
     ring: &[usize],
     static_d: &[f64],
+    reading: Reading,
 ) -> Vec<Line> {
     let list = LineList::new(d, range);
     let grid = list.grid();
@@ -769,18 +840,38 @@ fn sensor_lines(
     // The total ring forces minus the static force at the mean stiffness: only (0, 0) differs,
     // by `k_mean b_00` (the static deflection is `b_00`, the mean-stiffness static solution).
     let (k1, l2) = (sol.k1 as i64, sol.l2 as i64);
-    let mut terms: Vec<Vec<(i64, usize, C64)>> = vec![Vec::new(); d.stages.len()];
+    // Terms per stage, grouped by the key a line looks them up by: its own label (the
+    // other stage's order: `l` for stage 1, the stage-1 order 0 for stage 2), or its
+    // frequency index modulo the carrier frequency (every term a whole number of carrier
+    // orders away: the FFT bin).
+    let zr = [
+        i64::from(d.stages[0].ring_teeth),
+        d.stages.get(1).map_or(0, |s| i64::from(s.ring_teeth)),
+    ];
+    let mut terms: Vec<HashMap<i64, Vec<(i64, usize, C64)>>> = vec![HashMap::new(); d.stages.len()];
     for (j, &m) in ring.iter().enumerate() {
         let st = asm.contacts[m].stage;
+        let uc = units_c[st];
+        if uc <= 0 {
+            continue;
+        }
         for k in -k1..=k1 {
             for l in -l2..=l2 {
-                let mut f = sol.force(asm, m, k, l);
+                let mut f = sol.force(m, k, l);
                 if k == 0 && l == 0 {
                     f -= asm.contacts[m].k_mean * static_d[j];
                 }
-                if f != ZERO {
-                    terms[st].push((k * units_m[0] + l * units_m[1], m, f));
+                if f == ZERO {
+                    continue;
                 }
+                let idx = k * units_m[0] + l * units_m[1];
+                let (key, own) = match (reading, st) {
+                    (Reading::Bin, _) => (idx.rem_euclid(uc), 0),
+                    (Reading::Label, 0) => (l, k),
+                    (Reading::Label, _) => (k, l),
+                };
+                let entry = terms[st].entry(key).or_default();
+                entry.push((if reading == Reading::Bin { idx } else { own }, m, f));
             }
         }
     }
@@ -790,12 +881,16 @@ fn sensor_lines(
         let s = &d.stages[st];
         let uc = units_c[st];
         let mut c = ZERO;
-        for &(idx, m, f) in &terms[st] {
-            let diff = t.index - idx;
-            if uc == 0 || diff % uc != 0 {
-                continue;
-            }
-            let q = diff / uc;
+        let key = match reading {
+            Reading::Bin => t.index.rem_euclid(uc.max(1)),
+            Reading::Label => t.l,
+        };
+        for &(at, m, f) in terms[st].get(&key).into_iter().flatten() {
+            // The window order that carries the term onto the line.
+            let q = match reading {
+                Reading::Bin => (t.index - at) / uc,
+                Reading::Label => t.q + (t.k - at) * zr[st],
+            };
             let a = windows[st].alpha(q);
             if a == 0.0 {
                 continue;
