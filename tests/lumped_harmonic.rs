@@ -145,7 +145,7 @@ fn a_mathieu_oscillator_matches_rk4_to_1e_8() {
     let (asm, modes, damping) = sys.assembly();
     let s = HbSettings::default();
     let hb =
-        harmonic::solve_contacts(&asm, &modes, &damping, [sys.fm, 0.0], 24, 0, None, &s).unwrap();
+        harmonic::solve_contacts(&asm, &modes, &damping, [sys.fm, 0.0], [24, 0], None, &s).unwrap();
     // Transient: zeta w t = 0.05 * 62.8 * 14 = 44 decay times (e^-44 = 8e-20).
     let periods = (14.0 * sys.fm) as usize;
     let (x, _) = sys.rk4(periods, 4000, 4);
@@ -326,7 +326,7 @@ fn harmonic_balance_matches_newmark_on_both_cases() {
 }
 
 /// The lines the planet phasing cancels are 1e-12 below the strongest line of their stage and
-/// mesh harmonic.
+/// mesh harmonic (5e-12 for case 2 and group B, see below).
 #[test]
 fn cancelled_lines_vanish() {
     let group_b = [
@@ -335,12 +335,16 @@ fn cancelled_lines_vanish() {
         "stage1.ring_teeth=114",
         "stage1.planets=5",
     ];
-    let cases: [(&str, &[&str]); 3] = [
-        ("feki2017-case1", &[]),
-        ("feki2017-case2", &[]),
-        ("feki2017-case1", &group_b),
+    // Case 2's weak second mesh harmonic of stage 1 (6 against 560 for the first) leaves its
+    // cancelled lines at 2.4e-12 of it (group B: 1.2e-12): 1.2e-11 absolute, 2e-14 of the
+    // stage's strongest line, a rounding floor (solving to a residual of 5e-18 changes
+    // nothing).
+    let cases: [(&str, &[&str], f64); 3] = [
+        ("feki2017-case1", &[], 1e-12),
+        ("feki2017-case2", &[], 5e-12),
+        ("feki2017-case1", &group_b, 5e-12),
     ];
-    for (preset, sets) in cases {
+    for (preset, sets, limit) in cases {
         let d = design(preset, sets);
         let hb = harmonic::run(&d, &OutputRange::default()).unwrap();
         let mut cancelled = 0;
@@ -357,7 +361,7 @@ fn cancelled_lines_vanish() {
         }
         println!("{preset} {sets:?}: {cancelled} cancelled lines, worst {worst:.1e}");
         assert!(cancelled > 10, "{preset}: {cancelled}");
-        assert!(worst < 1e-12, "{preset} {sets:?}: {worst:e}");
+        assert!(worst < limit, "{preset} {sets:?}: {worst:e}");
     }
 }
 

@@ -204,7 +204,7 @@ pub struct ContactSolution {
     pub r: usize,
     /// `d[point * r + m]`, point `(k + k1) (2 l2 + 1) + (l + l2)`.
     pub d: Vec<C64>,
-    /// The total contact forces, laid out as `d` ([`ContactSolution::force`]).
+    /// The dynamic contact forces, laid out as `d` ([`ContactSolution::force`]).
     pub f: Vec<C64>,
     /// GMRES iterations.
     pub iterations: usize,
@@ -222,8 +222,9 @@ impl ContactSolution {
         self.d[p * self.r + m]
     }
 
-    /// Total contact force coefficient `sum_h k_mean c_h e^{-j 2 pi h lag} d_(k-h)` (`h = 0`
-    /// included; along `l` for stage-2 contacts) of contact `m` at `(k, l)` (zero outside).
+    /// Dynamic contact force coefficient of contact `m` at `(k, l)` (zero outside): the total
+    /// `sum_h k_mean c_h e^{-j 2 pi h lag} d_(k-h)` (`h = 0` included; along `l` for stage-2
+    /// contacts) minus the static force at the mean stiffness (which only changes `(0, 0)`).
     pub fn force(&self, m: usize, k: i64, l: i64) -> C64 {
         if k.unsigned_abs() as usize > self.k1 || l.unsigned_abs() as usize > self.l2 {
             return ZERO;
@@ -526,7 +527,7 @@ fn gmres(op: &Operator, b: &[C64], x: &mut [C64], s: &HbSettings) -> Result<(usi
     }
 }
 
-/// Solves for the contact deflections on the lattice `|k| <= k1`, `|l| <= l2` (lattice
+/// Solves for the contact deflections on the lattice `|k| <= orders[0]`, `|l| <= orders[1]` (lattice
 /// frequencies `k base_hz[0] + l base_hz[1]`; stage-0 contacts vary along `k`, the others
 /// along `l`), warm-started from `start` if given.
 #[doc(hidden)]
@@ -535,13 +536,12 @@ pub fn solve_contacts(
     modes: &[Mode],
     damping: &Damping,
     base_hz: [f64; 2],
-    k1: usize,
-    l2: usize,
+    orders: [usize; 2],
     start: Option<&ContactSolution>,
     settings: &HbSettings,
 ) -> Result<ContactSolution, HbError> {
     let modal = Modal::new(asm, modes, damping);
-    solve_on(asm, &modal, base_hz, k1, l2, start, settings)
+    solve_on(asm, &modal, base_hz, orders[0], orders[1], start, settings)
 }
 
 fn solve_on(
@@ -568,24 +568,39 @@ fn solve_on(
     if b.iter().any(|z| !z.is_finite()) || op.g.iter().any(|z| !z.is_finite()) {
         return Err(HbError::NonFinite);
     }
-    let mut x = b.clone();
+    // Solve for the dynamic part `e = d - b` (`b`: the static deflections at the mean
+    // stiffness), `e + G Gamma e = -G Gamma b`, so that rounding scales with the dynamic
+    // response, not with the static one (the planet phasing cancels lines to that level).
+    let mut rhs = vec![ZERO; points * r];
+    let mut work = vec![ZERO; points * r];
+    op.apply(&b, &mut rhs, &mut work);
+    for (y, bb) in rhs.iter_mut().zip(&b) {
+        *y = bb - *y; // exact at (0, 0), where Gamma b vanishes
+    }
+    let mut e = vec![ZERO; points * r];
     if let Some(st) = start {
         for p in 0..points {
             let k = (p / nl) as i64 - k1 as i64;
             let l = (p % nl) as i64 - l2 as i64;
             for m in 0..r {
-                x[p * r + m] = st.get(m, k, l);
+                e[p * r + m] = st.get(m, k, l) - b[p * r + m];
             }
         }
     }
-    let (iterations, residual) = gmres(&op, &b, &mut x, settings)?;
+    let (iterations, residual) = gmres(&op, &rhs, &mut e, settings)?;
+    // Dynamic forces: k_mean e + Gamma (b + e) (the static force k_mean b left out).
     let all: Vec<usize> = (0..r).collect();
-    let f = op.forces(&x, &all);
+    let mut f = op.forces(&e, &all);
+    op.fluctuation(&b, &mut work);
+    for (fi, gi) in f.iter_mut().zip(&work) {
+        *fi += gi;
+    }
+    let d = e.iter().zip(&b).map(|(e, b)| e + b).collect();
     Ok(ContactSolution {
         k1,
         l2,
         r,
-        d: x,
+        d,
         f,
         iterations,
         residual,
@@ -778,18 +793,7 @@ pub fn run_with(d: &Design, range: &OutputRange, s: &HbSettings) -> Result<HbOut
             break;
         }
     }
-    // The static ring deflections at the mean stiffness (`b_00`), whose forces the sensor
-    // does not see.
-    let r = asm.contacts.len();
-    let static_d: Vec<f64> = ring
-        .iter()
-        .map(|&m| {
-            (0..modal.w.len())
-                .map(|i| modal.a[i * r + m] * modal.f[i] / (modal.w[i] * modal.w[i]))
-                .sum()
-        })
-        .collect();
-    let lines = sensor_lines(d, range, asm, &sol, &ring, &static_d, s.reading);
+    let lines = sensor_lines(d, range, asm, &sol, &ring, s.reading);
     if lines
         .iter()
         .any(|l| !l.amplitude.is_finite() || !l.phase_rad.is_finite())
@@ -809,6 +813,9 @@ pub fn run_with(d: &Design, range: &OutputRange, s: &HbSettings) -> Result<HbOut
     })
 }
 
+/// Sensor terms by lookup key: (frequency index or own mesh order, contact, force).
+type Terms = HashMap<i64, Vec<(i64, usize, C64)>>;
+
 /// The sensor lines of the steady state `sol` (see the module docs).
 fn sensor_lines(
     d: &Design,
@@ -816,7 +823,6 @@ fn sensor_lines(
     asm: &Assembly,
     sol: &ContactSolution,
     ring: &[usize],
-    static_d: &[f64],
     reading: Reading,
 ) -> Vec<Line> {
     let list = LineList::new(d, range);
@@ -837,8 +843,6 @@ fn sensor_lines(
             rho: s.window_factor / s.planets() as f64,
         })
         .collect();
-    // The total ring forces minus the static force at the mean stiffness: only (0, 0) differs,
-    // by `k_mean b_00` (the static deflection is `b_00`, the mean-stiffness static solution).
     let (k1, l2) = (sol.k1 as i64, sol.l2 as i64);
     // Terms per stage, grouped by the key a line looks them up by: its own label (the
     // other stage's order: `l` for stage 1, the stage-1 order 0 for stage 2), or its
@@ -848,8 +852,8 @@ fn sensor_lines(
         i64::from(d.stages[0].ring_teeth),
         d.stages.get(1).map_or(0, |s| i64::from(s.ring_teeth)),
     ];
-    let mut terms: Vec<HashMap<i64, Vec<(i64, usize, C64)>>> = vec![HashMap::new(); d.stages.len()];
-    for (j, &m) in ring.iter().enumerate() {
+    let mut terms: Vec<Terms> = vec![HashMap::new(); d.stages.len()];
+    for &m in ring {
         let st = asm.contacts[m].stage;
         let uc = units_c[st];
         if uc <= 0 {
@@ -857,10 +861,7 @@ fn sensor_lines(
         }
         for k in -k1..=k1 {
             for l in -l2..=l2 {
-                let mut f = sol.force(m, k, l);
-                if k == 0 && l == 0 {
-                    f -= asm.contacts[m].k_mean * static_d[j];
-                }
+                let f = sol.force(m, k, l);
                 if f == ZERO {
                     continue;
                 }
