@@ -299,29 +299,38 @@ fn harmonic_balance_matches_newmark_on_both_cases() {
                 println!("  {name}: {n} lines within {db} dB: rel {rel:.2e}, phase {ph:.2e} rad (bins: {rb:.2e}, {pb:.2e})");
             }
         }
-        let (rel, ph, n) = worst(
-            &hb.lines,
-            &bins.lines.iter().map(phasor).collect::<Vec<_>>(),
-            200.0,
-        );
+        let binned: Vec<Complex64> = bins.lines.iter().map(phasor).collect();
+        let (rel, ph, n) = worst(&hb.lines, &binned, 200.0);
         println!("  label vs bin reading: {n} lines, rel {rel:.2e}, phase {ph:.2e}");
-        // Newmark at dt/4: strong lines to 1e-3 in amplitude and phase.
+        // Newmark at dt/4: lines within 20 dB to 1e-3 in amplitude and phase (measured 7e-5),
+        // within 60 dB to 2e-3 (measured 9.4e-4: Newmark's own second-order error).
         let (rel, ph, _) = worst(&hb.lines, &plain, 20.0);
         assert!(
             rel < 1e-3 && ph < 1e-3,
             "{preset} dt/4 20 dB: {rel:e} {ph:e}"
         );
-        // Extrapolated: every line within 60 dB.
+        let (rel, ph, _) = worst(&hb.lines, &plain, 60.0);
+        assert!(
+            rel < 2e-3 && ph < 2e-3,
+            "{preset} dt/4 60 dB: {rel:e} {ph:e}"
+        );
+        // Extrapolated (error O(dt^4)): within 20 dB to 1e-6 (measured 1.5e-7), within 60 dB
+        // to 1e-5 (measured 9.2e-7).
         let (rel, ph, _) = worst(&hb.lines, &rich, 20.0);
         assert!(
-            rel < 1e-4 && ph < 1e-4,
+            rel < 1e-6 && ph < 1e-6,
             "{preset} Richardson 20 dB: {rel:e} {ph:e}"
         );
         let (rel, ph, _) = worst(&hb.lines, &rich, 60.0);
         assert!(
-            rel < 1e-2 && ph < 1e-2,
+            rel < 1e-5 && ph < 1e-5,
             "{preset} Richardson 60 dB: {rel:e} {ph:e}"
         );
+        // The two readings of the sensor agree on every line within 60 dB to 1e-6 (measured
+        // 3e-11 for case 1, 1e-7 for case 2, where another label's term shares a line's
+        // frequency; far weaker lines of case 2 differ entirely between the readings).
+        let (rel, _, _) = worst(&hb.lines, &binned, 60.0);
+        assert!(rel < 1e-6, "{preset}: label vs bin {rel:e}");
     }
 }
 

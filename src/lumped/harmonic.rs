@@ -303,7 +303,10 @@ impl<'a> Operator<'a> {
         let points = (2 * k1 + 1) * nl;
         let mut g = vec![ZERO; points * r * r];
         let mut inv = vec![ZERO; modal.w.len()];
-        for p in 0..points {
+        // G(-w) = conj(G(w)) (A is real): the points up to (0, 0), then the mirror images
+        // (point p's negative is points - 1 - p).
+        let half = points / 2;
+        for p in 0..=half {
             let k = (p / nl) as f64 - k1 as f64;
             let l = (p % nl) as f64 - l2 as f64;
             let w = TAU * (k * base_hz[0] + l * base_hz[1]);
@@ -328,6 +331,12 @@ impl<'a> Operator<'a> {
                 for b in 0..a {
                     blk[a * r + b] = blk[b * r + a];
                 }
+            }
+        }
+        for p in half + 1..points {
+            let src = points - 1 - p;
+            for j in 0..r * r {
+                g[p * r * r + j] = g[src * r * r + j].conj();
             }
         }
         let mut shifts: [Vec<(i64, Vec<C64>)>; 2] = [Vec::new(), Vec::new()];
@@ -739,6 +748,15 @@ pub fn run_with(d: &Design, range: &OutputRange, s: &HbSettings) -> Result<HbOut
         }
         out
     };
+    let points = (2 * k1 + 1) * (2 * l2 + 1);
+    if points > s.max_points {
+        return Err(HbError::Truncation {
+            k1,
+            l2,
+            points,
+            change: f64::NAN,
+        });
+    }
     let mut sol = solve_on(asm, &modal, base_hz, k1, l2, None, s)?;
     let mut iterations = sol.iterations;
     let mut f_old = forces(&sol);
