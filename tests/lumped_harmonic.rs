@@ -390,3 +390,30 @@ fn timing_case1() {
         hb.k1, hb.l2, hb.iterations, nm.steps
     );
 }
+
+/// The output range only sets where the truncation starts: the lines two ranges share agree
+/// to the truncation tolerance.
+#[test]
+fn lines_do_not_depend_on_the_output_range() {
+    let d = design("feki2017-case2", &[]);
+    let small = harmonic::run(&d, &OutputRange::new(2, 3, 1).unwrap()).unwrap();
+    let large = harmonic::run(&d, &OutputRange::new(5, 8, 4).unwrap()).unwrap();
+    assert_ne!((small.k1, small.l2), (large.k1, large.l2));
+    let top = large.lines.iter().map(|l| l.amplitude).fold(0.0, f64::max);
+    let mut shared = 0;
+    let mut worst = 0.0_f64;
+    for a in &small.lines {
+        let b = large
+            .lines
+            .iter()
+            .find(|b| (b.stage, b.k, b.q, b.l) == (a.stage, a.k, a.q, a.l))
+            .unwrap();
+        worst = worst.max((phasor(a) - phasor(b)).norm() / top);
+        shared += 1;
+    }
+    println!(
+        "{shared} shared lines (K1 {} vs {}): worst difference {worst:.1e} of the strongest",
+        small.k1, large.k1
+    );
+    assert!(worst < 1e-9, "{worst:e}");
+}
