@@ -294,6 +294,8 @@ struct Operator<'a> {
     /// Per axis (`k`: stage-1 contacts, `l`: stage 2), every shift `h != 0` with
     /// `gamma_m,h` per contact (zero for the other axis's contacts).
     shifts: [Vec<(i64, Vec<C64>)>; 2],
+    /// Per axis, the range of contact indices holding that axis's contacts.
+    span: [(usize, usize); 2],
 }
 
 impl<'a> Operator<'a> {
@@ -340,8 +342,12 @@ impl<'a> Operator<'a> {
             }
         }
         let mut shifts: [Vec<(i64, Vec<C64>)>; 2] = [Vec::new(), Vec::new()];
+        let mut span = [(0, 0); 2];
         for (axis, list) in shifts.iter_mut().enumerate() {
             let on = |m: usize| (asm.contacts[m].stage == 0) == (axis == 0);
+            let lo = (0..r).find(|&m| on(m)).unwrap_or(0);
+            let hi = (0..r).rev().find(|&m| on(m)).map_or(0, |m| m + 1);
+            span[axis] = (lo, hi.max(lo));
             let hmax = (0..r)
                 .filter(|&m| on(m))
                 .map(|m| asm.contacts[m].waveform.harmonics())
@@ -363,6 +369,7 @@ impl<'a> Operator<'a> {
             r,
             g,
             shifts,
+            span,
         }
     }
 
@@ -385,8 +392,9 @@ impl<'a> Operator<'a> {
                     continue;
                 }
                 let src = &x[ks as usize * row..(ks as usize + 1) * row];
+                let (lo, hi) = self.span[0];
                 for (dl, sl) in dst.chunks_exact_mut(r).zip(src.chunks_exact(r)) {
-                    for m in 0..r {
+                    for m in lo..hi {
                         dl[m] += gh[m] * sl[m];
                     }
                 }
@@ -396,9 +404,10 @@ impl<'a> Operator<'a> {
                 // l takes l - h.
                 let lo = (*h).max(0) as usize;
                 let hi = (nl as i64).min(nl as i64 + h) as usize;
+                let (mlo, mhi) = self.span[1];
                 for l in lo..hi {
                     let ls = (l as i64 - h) as usize;
-                    for m in 0..r {
+                    for m in mlo..mhi {
                         dst[l * r + m] += gh[m] * src[ls * r + m];
                     }
                 }
