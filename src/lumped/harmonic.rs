@@ -61,7 +61,7 @@
 
 use super::assembly::{Assembly, MeshKind};
 use super::modes::{Family, Mode};
-use super::run::{plan, Damping, LumpedError};
+use super::run::{damping, Damping};
 use super::system::System;
 use crate::gearbox::Design;
 use crate::spectrum::{fold_line, HannWindow, Line, LineList, OutputRange};
@@ -124,9 +124,6 @@ pub enum Reading {
 /// Why a harmonic-balance job failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum HbError {
-    /// The plan (damping) could not be made.
-    #[error("{0}")]
-    Lumped(#[from] LumpedError),
     /// GMRES did not reach its tolerance.
     #[error("harmonic balance: GMRES did not converge ({iterations} iterations, relative residual {residual:.3e})")]
     NotConverged {
@@ -710,7 +707,8 @@ pub fn run(d: &Design, range: &OutputRange) -> Result<HbOutcome, HbError> {
 pub fn run_with(d: &Design, range: &OutputRange, s: &HbSettings) -> Result<HbOutcome, HbError> {
     let sys = System::new(d);
     let asm = &sys.assembly;
-    let damping = plan(d, &sys)?.damping;
+    // The Newmark job's damping, without its time plan (whose record limit HB does not have).
+    let damping = damping(d, &sys);
     let modal = Modal::new(asm, &sys.modes, &damping);
     let two = d.stages.len() == 2;
     let base_hz = [

@@ -151,18 +151,19 @@ pub struct Outcome {
     pub plan: Plan,
 }
 
-/// Chooses the step, record and damping of a design's system (its modes computed once).
-pub fn plan(d: &Design, sys: &System) -> Result<Plan, LumpedError> {
-    let ms = &sys.modes;
-    let elastic: Vec<f64> = ms
+/// The damping of a design's system (`lumped.damping`, `lumped.damping_ratio`, the Rayleigh
+/// anchors or the lowest and highest elastic natural frequencies): the part of [`plan`] the
+/// harmonic-balance path ([`super::harmonic`]) shares, without the time plan's limits.
+pub(crate) fn damping(d: &Design, sys: &System) -> Damping {
+    let elastic: Vec<f64> = sys
+        .modes
         .iter()
         .filter(|m| m.family != Family::Rigid && m.frequency_hz > 0.0)
         .map(|m| m.frequency_hz)
         .collect();
     let first = elastic.first().copied().unwrap_or(1.0);
     let zeta = d.lumped.damping_ratio;
-    let w1 = TAU * first;
-    let damping = match d.lumped.damping {
+    match d.lumped.damping {
         DampingModel::Modal => Damping::Modal { ratio: zeta },
         DampingModel::Rayleigh => {
             let (f1, f2) = match d.lumped.rayleigh_hz.as_slice() {
@@ -178,7 +179,21 @@ pub fn plan(d: &Design, sys: &System) -> Result<Plan, LumpedError> {
                 beta: 2.0 * zeta / (w1 + w2),
             })
         }
-    };
+    }
+}
+
+/// Chooses the step, record and damping of a design's system (its modes computed once).
+pub fn plan(d: &Design, sys: &System) -> Result<Plan, LumpedError> {
+    let ms = &sys.modes;
+    let elastic: Vec<f64> = ms
+        .iter()
+        .filter(|m| m.family != Family::Rigid && m.frequency_hz > 0.0)
+        .map(|m| m.frequency_hz)
+        .collect();
+    let first = elastic.first().copied().unwrap_or(1.0);
+    let zeta = d.lumped.damping_ratio;
+    let w1 = TAU * first;
+    let damping = damping(d, sys);
     let record = 1.0 / FrequencyGrid::new(d).base_hz;
     // The step resolves the highest stiffness harmonic of every mesh.
     let contacts = &sys.assembly.contacts;
