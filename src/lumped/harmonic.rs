@@ -24,7 +24,12 @@
 //! contacts) or `l` (stage-2 contacts) and one `r x r` product per point. The system is solved
 //! by restarted complex GMRES (modified Gram-Schmidt, Givens rotations) to a relative residual
 //! [`HbSettings::gmres_tol`]; an unconverged solve is an error ([`HbError::NotConverged`]),
-//! never a spectrum.
+//! never a spectrum. It is solved for the dynamic part `e = d - b` (`b`: the static
+//! deflections at the mean stiffness), `e + G Gamma e = -G Gamma b`, so that rounding scales
+//! with the dynamic response rather than the static one; the sensor's dynamic ring forces are
+//! then `k_mean e + Gamma (b + e)` with no large static force subtracted. Real signals give
+//! `G(-w) = conj(G(w))`, so only half the blocks are formed. The damping is the Newmark job's
+//! ([`super::run::Damping`]), without its time plan.
 //!
 //! ## Truncation
 //! Orders `|k| <= K1`, `|l| <= L2`, from a tolerance: the start is the stage's largest
