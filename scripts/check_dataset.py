@@ -71,6 +71,7 @@ def main(dataset: str, expect_jobs: int) -> None:
         check("pandas jobs.lumped_steps", str(jobs["lumped_steps"].dtype) in ("uint64", "UInt64"), str(jobs["lumped_steps"].dtype))
         ok = jobs[jobs["status"] == "ok"]
         check("lumped jobs record their steps and DOF", (ok["lumped_steps"] > 0).all() and (ok["lumped_dof"] > 0).all())
+        check("lumped jobs record their method", set(ok["lumped_method"].astype(str)) <= {"newmark", "harmonic-balance"})
         check("lumped jobs record their capacitance fallbacks", (ok["lumped_capacitance_fallbacks"] >= 0).all() and str(jobs["lumped_capacitance_fallbacks"].dtype) in ("uint64", "UInt64"))
         lum = sb[sb["model"] == "lumped"]
         phe = sb[sb["model"] == "phenomenological"]

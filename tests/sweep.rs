@@ -766,3 +766,58 @@ fn a_panicking_job_is_only_its_failed_row() {
         .unwrap()
         .contains("injected failure in job 1"));
 }
+
+/// `lumped.method` is an ordinary parameter: a sweep over both methods records each job's
+/// method and figures, and both give the same strong lines (Newmark's own error at its default
+/// step is ~1e-3 on them).
+#[test]
+fn a_sweep_over_lumped_methods_records_each_and_they_agree() {
+    let out = tmp("methods");
+    let s = spec("base = \"feki2017-case1\"\nmodels = [\"lumped\"]\n[[axis]]\nparam = \"lumped.method\"\nvalues = [\"newmark\", \"harmonic-balance\"]\n[output]\nharmonics = 1\nsidebands = 2\nintermod = 0\n");
+    let sum = gearsweep::sweep::run(&s, &out, &opts(2, OpenMode::Fresh)).unwrap();
+    assert_eq!(sum.written.statuses, [2, 0, 0]);
+    let b = &read_table(&out.join("jobs"))[0];
+    let ids = b
+        .column_by_name("job_id")
+        .unwrap()
+        .as_primitive::<UInt64Type>();
+    let method = b
+        .column_by_name("lumped_method")
+        .unwrap()
+        .as_string::<i32>();
+    let k1 = b
+        .column_by_name("lumped_harmonics_k")
+        .unwrap()
+        .as_primitive::<UInt64Type>();
+    let steps = b
+        .column_by_name("lumped_steps")
+        .unwrap()
+        .as_primitive::<UInt64Type>();
+    for i in 0..2 {
+        match ids.value(i) {
+            0 => {
+                assert_eq!(method.value(i), "newmark");
+                assert!(k1.is_null(i) && steps.value(i) > 10_000);
+            }
+            _ => {
+                assert_eq!(method.value(i), "harmonic-balance");
+                assert!(k1.value(i) >= 10 && steps.value(i) == 0);
+            }
+        }
+    }
+    let rows = sideband_rows(&out);
+    let top = rows.iter().map(|r| f64::from_bits(r.8)).fold(0.0, f64::max);
+    let by_job = |j: u64| -> Vec<f64> {
+        let mut v: Vec<_> = rows.iter().filter(|r| r.0 == j).collect();
+        v.sort_by_key(|r| (r.2, r.4, r.5, r.6));
+        v.iter().map(|r| f64::from_bits(r.8)).collect()
+    };
+    let (nm, hb) = (by_job(0), by_job(1));
+    assert_eq!(nm.len(), hb.len());
+    for (a, b) in nm.iter().zip(&hb) {
+        if *a > 0.1 * top {
+            assert!((a - b).abs() <= 2e-3 * a, "{a} vs {b}");
+        }
+    }
+    std::fs::remove_dir_all(out).ok();
+}

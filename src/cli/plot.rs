@@ -95,7 +95,7 @@ fn spectrum(a: &PlotSpectrumArgs) -> Result<(), CliError> {
                 });
             }
             if a.model.includes(ModelKind::Lumped) {
-                let o = crate::lumped::run::run(&design, &range)
+                let o = crate::lumped::solve(&design, &range)
                     .map_err(|e| CliError::failure(format!("{}: {e}", source.describe())))?;
                 series.push(Series {
                     name: ModelKind::Lumped.as_str().into(),

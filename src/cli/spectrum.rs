@@ -78,11 +78,12 @@ pub(super) fn run(a: &SpectrumArgs) -> Result<(), CliError> {
             String::new(),
         ),
         ModelArg::Lumped => {
-            let o = crate::lumped::run::run(&design, &range)
+            let o = crate::lumped::solve(&design, &range)
                 .map_err(|e| CliError::failure(e.to_string()))?;
             let note = format!(
-                "# lumped: {} DOF, {} Newmark steps, dt = {:.4e} s, transient {} steps, record {} steps; every line written (phasing is the geometric factor)\n",
-                o.dof, o.steps, o.plan.dt, o.plan.transient_steps, o.plan.record_steps
+                "# lumped by {}; every line written (phasing is the geometric factor)
+",
+                o.summary
             );
             (ModelKind::Lumped.as_str(), o.lines, note)
         }

@@ -193,12 +193,14 @@ impl Default for Coupling {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 pub enum LumpedMethod {
     /// The quasi-periodic steady state solved in the frequency domain (harmonic balance on the
-    /// lattice of both stages' mesh orders): exact lines, no time step.
-    #[default]
+    /// lattice of both stages' mesh orders): lines to ~1e-6 with no time step, but today
+    /// slower than Newmark for the paper's cases (its lattice grows to ~117 orders per stage
+    /// to settle to 1e-10), so not yet the default.
     #[serde(rename = "harmonic-balance")]
     HarmonicBalance,
     /// Newmark integration through a transient and one signal period, lines by FFT (the
-    /// reference).
+    /// default and the reference).
+    #[default]
     #[serde(rename = "newmark")]
     Newmark,
 }

@@ -16,8 +16,10 @@ pub mod harmonic;
 pub mod modes;
 pub mod newmark;
 pub mod run;
+pub mod solve;
 pub mod system;
 
 pub use assembly::Assembly;
 pub use modes::{modes, Family, Mode};
+pub use solve::solve;
 pub use system::System;

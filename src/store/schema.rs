@@ -9,7 +9,9 @@
 //! string or `list<float64>`, the kind the parameter registry gives), then per stage of the base gearbox `stageS_group dict<string>,
 //! stageS_planets int64, stageS_ring_teeth int64, stageS_carrier_hz float64,
 //! stageS_mesh_hz float64` (null where the design could not be built), and for sweeps with the
-//! lumped model `lumped_steps uint64, lumped_dof uint64, lumped_capacitance_fallbacks uint64`. A swept parameter whose column name
+//! lumped model `lumped_steps uint64, lumped_dof uint64, lumped_capacitance_fallbacks uint64,
+//! lumped_method string, lumped_harmonics_k uint64, lumped_harmonics_l uint64,
+//! lumped_iterations uint64, lumped_residual float64` (the last four null for Newmark). A swept parameter whose column name
 //! is one of these is written once.
 //!
 //! Dictionary columns are `Dictionary(Int32, Utf8)` over fixed value lists, so they load as
@@ -212,8 +214,18 @@ pub struct StageRow {
 }
 
 /// What a `jobs` row says about the lumped model's run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LumpedRow {
+    /// The method (`harmonic-balance` or `newmark`).
+    pub method: &'static str,
+    /// Harmonic balance: stage-1 mesh orders kept (`|k| <= K1`).
+    pub harmonics_k: Option<u64>,
+    /// Harmonic balance: stage-2 mesh orders kept (`|l| <= L2`).
+    pub harmonics_l: Option<u64>,
+    /// Harmonic balance: GMRES iterations.
+    pub iterations: Option<u64>,
+    /// Harmonic balance: final relative residual.
+    pub residual: Option<f64>,
     /// Newmark steps taken (transient and record).
     pub steps: u64,
     /// Degrees of freedom of the model (`2 x (18 + 6 N)` for two stages of `N` planets).
@@ -324,6 +336,11 @@ impl JobsLayout {
                 DataType::UInt64,
                 true,
             ));
+            fields.push(Field::new("lumped_method", DataType::Utf8, true));
+            fields.push(Field::new("lumped_harmonics_k", DataType::UInt64, true));
+            fields.push(Field::new("lumped_harmonics_l", DataType::UInt64, true));
+            fields.push(Field::new("lumped_iterations", DataType::UInt64, true));
+            fields.push(Field::new("lumped_residual", DataType::Float64, true));
         }
         let stage_fixed = (1..=stages)
             .map(|s| {
@@ -436,6 +453,21 @@ impl JobsLayout {
             cols.push(Arc::new(UInt64Array::from_iter(
                 rows.iter()
                     .map(|r| r.lumped.map(|x| x.capacitance_fallbacks)),
+            )));
+            cols.push(Arc::new(StringArray::from_iter(
+                rows.iter().map(|r| r.lumped.map(|x| x.method)),
+            )));
+            cols.push(Arc::new(UInt64Array::from_iter(
+                rows.iter().map(|r| r.lumped.and_then(|x| x.harmonics_k)),
+            )));
+            cols.push(Arc::new(UInt64Array::from_iter(
+                rows.iter().map(|r| r.lumped.and_then(|x| x.harmonics_l)),
+            )));
+            cols.push(Arc::new(UInt64Array::from_iter(
+                rows.iter().map(|r| r.lumped.and_then(|x| x.iterations)),
+            )));
+            cols.push(Arc::new(Float64Array::from_iter(
+                rows.iter().map(|r| r.lumped.and_then(|x| x.residual)),
             )));
         }
         RecordBatch::try_new(self.schema.clone(), cols)

@@ -122,12 +122,17 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
                     }
                 }
                 ModelKind::Lumped => {
-                    let o = crate::lumped::run::run(&d, &ctx.range)
+                    let o = crate::lumped::solve(&d, &ctx.range)
                         .map_err(|e| (Status::Failed, e.to_string()))?;
                     row.lumped = Some(LumpedRow {
+                        method: o.method.as_str(),
                         steps: o.steps,
                         dof: o.dof as u64,
                         capacitance_fallbacks: o.capacitance_fallbacks,
+                        harmonics_k: o.harmonics.map(|h| h.0),
+                        harmonics_l: o.harmonics.map(|h| h.1),
+                        iterations: o.iterations,
+                        residual: o.residual,
                     });
                     for l in &o.lines {
                         let g = d.stages[l.stage as usize - 1].classification.group;
