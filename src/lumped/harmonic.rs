@@ -69,7 +69,7 @@ use super::modes::{Family, Mode};
 use super::run::{damping, Damping};
 use super::system::System;
 use crate::gearbox::Design;
-use crate::spectrum::{fold_line, HannWindow, Line, LineList, OutputRange};
+use crate::spectrum::{HannWindow, Line, LineList, OutputRange};
 use rustfft::num_complex::Complex64;
 use std::collections::HashMap;
 use std::f64::consts::TAU;
@@ -931,17 +931,7 @@ fn sensor_lines(
             let ph = -TAU * (q as f64 * theta).rem_euclid(1.0);
             c += s.load_share[planet] * a * C64::from_polar(1.0, ph) * f;
         }
-        let (freq_hz, phase_rad) = fold_line(t.index, c, f0);
-        lines.push(Line {
-            stage: t.stage,
-            k: t.k as i32,
-            q: t.q as i32,
-            l: t.l as i32,
-            freq_hz,
-            amplitude: 2.0 * c.norm(),
-            phase_rad,
-            phasing: t.phasing,
-        });
+        lines.push(t.line(c, f0));
     });
     lines
 }

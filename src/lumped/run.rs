@@ -39,7 +39,7 @@ use super::newmark::{
 use super::system::System;
 use crate::gearbox::{DampingModel, Design};
 use crate::mesh::SAMPLES_PER_HARMONIC;
-use crate::spectrum::{fold_line, FrequencyGrid, HannWindow, Line, LineList, OutputRange};
+use crate::spectrum::{FrequencyGrid, HannWindow, Line, LineList, OutputRange};
 use rustfft::num_complex::Complex64;
 use rustfft::FftPlanner;
 use std::f64::consts::TAU;
@@ -155,12 +155,7 @@ pub struct Outcome {
 /// anchors or the lowest and highest elastic natural frequencies): the part of [`plan`] the
 /// harmonic-balance path ([`super::harmonic`]) shares, without the time plan's limits.
 pub(crate) fn damping(d: &Design, sys: &System) -> Damping {
-    let elastic: Vec<f64> = sys
-        .modes
-        .iter()
-        .filter(|m| m.family != Family::Rigid && m.frequency_hz > 0.0)
-        .map(|m| m.frequency_hz)
-        .collect();
+    let elastic = elastic_hz(sys);
     let first = elastic.first().copied().unwrap_or(1.0);
     let zeta = d.lumped.damping_ratio;
     match d.lumped.damping {
@@ -182,15 +177,18 @@ pub(crate) fn damping(d: &Design, sys: &System) -> Damping {
     }
 }
 
-/// Chooses the step, record and damping of a design's system (its modes computed once).
-pub fn plan(d: &Design, sys: &System) -> Result<Plan, LumpedError> {
-    let ms = &sys.modes;
-    let elastic: Vec<f64> = ms
+/// The elastic natural frequencies of a system, Hz, increasing.
+fn elastic_hz(sys: &System) -> Vec<f64> {
+    sys.modes
         .iter()
         .filter(|m| m.family != Family::Rigid && m.frequency_hz > 0.0)
         .map(|m| m.frequency_hz)
-        .collect();
-    let first = elastic.first().copied().unwrap_or(1.0);
+        .collect()
+}
+
+/// Chooses the step, record and damping of a design's system (its modes computed once).
+pub fn plan(d: &Design, sys: &System) -> Result<Plan, LumpedError> {
+    let first = elastic_hz(sys).first().copied().unwrap_or(1.0);
     let zeta = d.lumped.damping_ratio;
     let w1 = TAU * first;
     let damping = damping(d, sys);
@@ -310,17 +308,7 @@ pub fn run(d: &Design, range: &OutputRange) -> Result<Outcome, LumpedError> {
         let idx = t.index;
         let bin = x[t.stage as usize - 1][idx.rem_euclid(m as i64) as usize] / m as f64;
         let c = bin * Complex64::from_polar(1.0, -TAU * idx as f64 * f0 * t_first);
-        let (freq_hz, phase_rad) = fold_line(idx, c, f0);
-        lines.push(Line {
-            stage: t.stage,
-            k: t.k as i32,
-            q: t.q as i32,
-            l: t.l as i32,
-            freq_hz,
-            amplitude: 2.0 * c.norm(),
-            phase_rad,
-            phasing: t.phasing,
-        });
+        lines.push(t.line(c, f0));
     });
     Ok(Outcome {
         lines,

@@ -11,7 +11,7 @@
 //! planets).
 
 use super::grid::FrequencyGrid;
-use super::line::{OutputRange, ZERO_PHASING};
+use super::line::{Line, OutputRange, ZERO_PHASING};
 use crate::gearbox::{Design, IntermodPairing};
 use rustfft::num_complex::Complex64;
 
@@ -84,6 +84,25 @@ pub struct LineTerm {
     pub phasing_sum: Complex64,
     /// Phasing factor `P = |S| / sum W_i` in `[0, 1]`.
     pub phasing: f64,
+}
+
+impl LineTerm {
+    /// The line with complex amplitude `c` (the coefficient of `e^{j 2 pi f t}`, `f = index
+    /// f0`): single-sided amplitude `2 |c|`, the frequency folded to `|f|` with its phase
+    /// ([`super::fold_line`]).
+    pub fn line(&self, c: Complex64, f0: f64) -> Line {
+        let (freq_hz, phase_rad) = super::fold_line(self.index, c, f0);
+        Line {
+            stage: self.stage,
+            k: self.k as i32,
+            q: self.q as i32,
+            l: self.l as i32,
+            freq_hz,
+            amplitude: 2.0 * c.norm(),
+            phase_rad,
+            phasing: self.phasing,
+        }
+    }
 }
 
 /// The lines of one design for one output range.
