@@ -136,7 +136,9 @@ impl MeshStiffness {
             table: std::sync::Arc::from(Vec::new()),
         };
         if !s.amplitudes.is_empty() {
-            let table: Vec<f64> = (0..TABLE_POINTS)
+            // One point before the period and two after it, so an interpolation reads four
+            // consecutive entries without wrapping.
+            let table: Vec<f64> = (-1..TABLE_POINTS as i64 + 2)
                 .map(|i| s.series(i as f64 / TABLE_POINTS as f64))
                 .collect();
             s.table = std::sync::Arc::from(table);
@@ -171,12 +173,16 @@ impl MeshStiffness {
         if self.amplitudes.is_empty() {
             return 1.0;
         }
-        let t = &self.table;
         let u = (tau - tau.floor()) * TABLE_POINTS as f64;
         let i = (u as usize).min(TABLE_POINTS - 1);
         let x = u - i as f64;
-        let m = TABLE_POINTS - 1;
-        let (p0, p1, p2, p3) = (t[(i + m) & m], t[i], t[(i + 1) & m], t[(i + 2) & m]);
+        // Entries i - 1 .. i + 2 of the period sit at i .. i + 3 of the padded table.
+        let [p0, p1, p2, p3] = [
+            self.table[i],
+            self.table[i + 1],
+            self.table[i + 2],
+            self.table[i + 3],
+        ];
         p1 + 0.5
             * x
             * (p2 - p0
