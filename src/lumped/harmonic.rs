@@ -760,15 +760,21 @@ pub fn run_with(d: &Design, range: &OutputRange, s: &HbSettings) -> Result<HbOut
         }
         out
     };
-    let points = (2 * k1 + 1) * (2 * l2 + 1);
-    if points > s.max_points {
-        return Err(HbError::Truncation {
-            k1,
-            l2,
-            points,
-            change: f64::NAN,
-        });
-    }
+    // A lattice of orders (nk, nl) within the size limit, or the truncation error.
+    let lattice = |nk: usize, nl: usize, k1: usize, l2: usize| {
+        let points = (2 * nk + 1) * (2 * nl + 1);
+        if points > s.max_points {
+            Err(HbError::Truncation {
+                k1,
+                l2,
+                points,
+                change: f64::NAN,
+            })
+        } else {
+            Ok(())
+        }
+    };
+    lattice(k1, l2, k1, l2)?;
     let mut sol = solve_on(asm, &modal, base_hz, k1, l2, None, s)?;
     let mut iterations = sol.iterations;
     let mut f_old = forces(&sol);
@@ -778,15 +784,7 @@ pub fn run_with(d: &Design, range: &OutputRange, s: &HbSettings) -> Result<HbOut
             k1 + (k1 / 2).max(1),
             if two { l2 + (l2 / 2).max(1) } else { 0 },
         );
-        let points = (2 * nk + 1) * (2 * nl + 1);
-        if points > s.max_points {
-            return Err(HbError::Truncation {
-                k1,
-                l2,
-                points,
-                change: f64::NAN,
-            });
-        }
+        lattice(nk, nl, k1, l2)?;
         let next = solve_on(asm, &modal, base_hz, nk, nl, Some(&sol), s)?;
         iterations += next.iterations;
         let f_new = forces(&next);
@@ -866,13 +864,7 @@ fn sensor_lines(
             .map_or(0, |s| i64::from(s.ring_teeth) * grid.r),
     ];
     let units_c = [grid.p, grid.r];
-    let windows: Vec<HannWindow> = d
-        .stages
-        .iter()
-        .map(|s| HannWindow {
-            rho: s.window_factor / s.planets() as f64,
-        })
-        .collect();
+    let windows: Vec<HannWindow> = d.stages.iter().map(HannWindow::of_stage).collect();
     let (k1, l2) = (sol.k1 as i64, sol.l2 as i64);
     // Terms per stage, grouped by the key a line looks them up by: its own label (the
     // other stage's order: `l` for stage 1, the stage-1 order 0 for stage 2), or its

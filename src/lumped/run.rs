@@ -265,13 +265,7 @@ pub fn run(d: &Design, range: &OutputRange) -> Result<Outcome, LumpedError> {
     }
     let t_rec = state.t;
     // Windows of every stage.
-    let windows: Vec<HannWindow> = d
-        .stages
-        .iter()
-        .map(|s| HannWindow {
-            rho: s.window_factor / s.planets() as f64,
-        })
-        .collect();
+    let windows: Vec<HannWindow> = d.stages.iter().map(HannWindow::of_stage).collect();
     // One sensor signal per stage: the windowed ring forces of that stage's planets. Lines
     // are read per stage, so a line of one stage is never mixed with a line of the other that
     // falls on the same frequency (e.g. `21 fc1 = fp2 + fc2` in case 2).

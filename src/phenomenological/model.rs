@@ -108,9 +108,7 @@ impl Model {
                 } else {
                     Vec::new()
                 };
-                let window = HannWindow {
-                    rho: s.window_factor / s.planets() as f64,
-                };
+                let window = HannWindow::of_stage(s);
                 let theta1 = s.sensor_angle_rad;
                 let alpha_q = (-q_max..=q_max)
                     .map(|q| window.alpha(q) * Complex64::from_polar(1.0, -(q as f64) * theta1))

@@ -24,6 +24,13 @@ pub struct HannWindow {
 }
 
 impl HannWindow {
+    /// The transmission window of a stage: `window_factor` times `Tc / N` wide.
+    pub fn of_stage(s: &crate::gearbox::StageDesign) -> Self {
+        HannWindow {
+            rho: s.window_factor / s.planets() as f64,
+        }
+    }
+
     /// Value at carrier phase `turns` (carrier revolutions since the planet passed the sensor).
     pub fn value(&self, turns: f64) -> f64 {
         let t = turns - turns.round(); // in [-1/2, 1/2]
