@@ -65,8 +65,8 @@ pub fn solve(d: &Design, range: &OutputRange) -> Result<Outcome, SolveError> {
             let o = harmonic::run(d, range)?;
             Ok(Outcome {
                 summary: format!(
-                    "harmonic balance: {} DOF, mesh orders |k| <= {}, |l| <= {}, {} GMRES iterations, residual {:.1e}, truncation change {:.1e}",
-                    o.dof, o.k1, o.l2, o.iterations, o.residual, o.truncation_change
+                    "harmonic balance: {} DOF, mesh orders |k| <= {}, |l| <= {}, {} GMRES iterations, residual {:.1e}, {} points, truncation change {:.1e}",
+                    o.dof, o.k1, o.l2, o.iterations, o.residual, o.points, o.truncation_change
                 ),
                 lines: o.lines,
                 method: LumpedMethod::HarmonicBalance,

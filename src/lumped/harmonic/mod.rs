@@ -1,0 +1,708 @@
+//! The lumped model's periodic steady state by harmonic balance (HB), without time stepping.
+//!
+//! ## Method
+//! In the carrier frames the stage-1 contacts vary at the stage-1 mesh frequency `fm1` and the
+//! stage-2 contacts at `fm2`, so the steady state is `q(t) = sum_{k,l} Q_kl e^{j w_kl t}`,
+//! `w_kl = 2 pi (k fm1 + l fm2)`. With `k_m(t) = k_mean_m sum_h c_h e^{-j 2 pi h lag_m}
+//! e^{j 2 pi h fm t}` ([`crate::mesh::MeshStiffness::coefficient`]) the balance at `(k, l)` is
+//!
+//! `(K_mean - w^2 M + j w C) Q_kl + sum_m w_m g_m,kl = F delta_00`,
+//! `g_m,kl = sum_{h != 0} gamma_m,h d_m,(k-h),l` (stage-1 contact; along `l` for stage 2),
+//! `gamma_m,h = k_mean_m c_h e^{-j 2 pi h lag_m}`, `d_m,kl = w_m . Q_kl`.
+//!
+//! The unknowns are the `r` contact deflections `d_kl` (a few per planet), not the `n` DOFs:
+//! with the mass-normalised modes `Phi` of `(K_mean, M)` the mean operator is diagonal,
+//! `D_i(w) = w_i^2 - w^2 + j w c_i` with `c_i = 2 zeta w_i` (modal damping) or
+//! `alpha + beta w_i^2` (Rayleigh), and
+//!
+//! `d_kl + G_kl g_kl = b_kl`, `G_kl = A^T D(w_kl)^-1 A`, `A = Phi^T W` (modes x contacts),
+//! `b_kl = delta_00 A^T D(0)^-1 Phi^T F`.
+//!
+//! The rigid rotation is left out everywhere: the balanced load has no rigid component and no
+//! contact deflects in it (`A` has no rigid row). The `r x r` blocks `G_kl` are formed once per
+//! lattice point; a matrix-vector product is then a short convolution along `k` (stage-1
+//! contacts) or `l` (stage-2 contacts) with real coefficients (the planet's lag is a phase
+//! rotation applied before and after) and one `r x r` product per point
+//! ([`operator`](self) module). The system is solved
+//! by restarted complex GMRES (modified Gram-Schmidt, Givens rotations) to a relative residual
+//! [`HbSettings::gmres_tol`]; an unconverged solve is an error ([`HbError::NotConverged`]),
+//! never a spectrum. It is solved for the dynamic part `e = d - b` (`b`: the static
+//! deflections at the mean stiffness), `e + G Gamma e = -G Gamma b`, so that rounding scales
+//! with the dynamic response rather than the static one; the sensor's dynamic ring forces are
+//! then `k_mean e + Gamma (b + e)` with no large static force subtracted. Real signals give
+//! `G(-w) = conj(G(w))`, so only half the blocks are formed. The damping is the Newmark job's
+//! ([`super::run::Damping`]), without its time plan.
+//!
+//! ## Truncation
+//! The orders kept form a plus ([`Lattice::plus`]): rows `|l| <= T` reach `|k| <= K1`,
+//! columns `|k| <= T` reach `|l| <= L2`, nothing else. The first-order response to a stage's
+//! stiffness harmonics `h <= H` lies on its axis up to `H` plus the output's orders; a mixed
+//! order `(k, l)` needs both stages' fluctuations and reaches the lines only through a second
+//! product, so a thin band across each axis carries everything the lines see (measured on
+//! the paper's cases: `T = 4` agrees with the full `101 x 101` rectangle to 2e-13 of the
+//! strongest line, `T = 2` only to 1e-6). The first lattice is `K1 = H1 + K + 1`,
+//! `L2 = H2 + O`, `T = O` (`K` the output's mesh harmonics, `O = max(K, L) + 1` with `L` its
+//! intermodulation orders); it then grows by `max(H / 4, 2)` along each axis and one order
+//! across until the lines change by at most [`HbSettings::tol`] of the strongest line. The
+//! tolerance is on the lines, the job's output, so the truncation follows from it and not
+//! from the output range (the range only sets where growth starts). Each growth reuses the
+//! blocks `G` of the points it keeps and starts GMRES from the previous solution.
+//!
+//! ## Sensor
+//! As in [`super::run`]: per stage, `x_s(t) = sum_i W_i a(turns_i(t)) f_i(t)` over the
+//! stage's ring contacts, `f_i` the dynamic ring force (total minus the static force at the
+//! mean stiffness), `turns_i = fc t - theta / 2 pi - psi_i / 360`, `a = sum_q alpha_q
+//! e^{j 2 pi q turns}` ([`HannWindow::alpha`]). Ring-force term `(k', l')` of planet `i`
+//! seen through window order `q'` lands at `k' fm1 + l' fm2 + q' fc` with the factor
+//! `W_i alpha_q' e^{-j 2 pi q' (theta / 2 pi + psi_i / 360)}`. Line `(k, q, l)` of stage 1
+//! takes every term with its label ([`Reading::Label`], the default): `l' = l` and
+//! `q' = q + (k - k') Zr1` for every `k'` (the window's high orders carry the neighbouring
+//! mesh harmonics onto the line, as they do in the sampled signal; they share the line's
+//! planet phasing); a stage-2 line `(k, q, 0)` takes the stage-2 terms `(0, l')` with
+//! `q' = q + (k - l') Zr2`. [`Reading::Bin`] instead takes every term at the line's frequency
+//! whatever its label, as the FFT bin of the Newmark record does; the two differ only where
+//! two labels of a stage share a frequency (rarely, and far down). The line is then folded
+//! with [`fold_line`](crate::spectrum::fold_line), amplitude `2 |c|`, exactly as in [`super::run`].
+//!
+//! ## Stability
+//! HB finds the periodic solution whether or not it is stable. Before solving, each stage's
+//! principal and sum-type combination parametric resonances of the mean system's elastic modes
+//! are checked to first order (method of multiple scales, [`parametric_margin`]); a design
+//! inside or within [`HbSettings::stability_margin`] of an instability tongue is an error
+//! ([`HbError::Unstable`]).
+
+// Dense numerical kernels read best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
+mod kernels;
+mod lattice;
+mod operator;
+mod stability;
+
+pub use lattice::Lattice;
+pub use stability::parametric_margin;
+
+use super::assembly::{Assembly, MeshKind};
+use super::modes::{Family, Mode};
+use super::run::{damping, Damping};
+use super::system::System;
+use crate::gearbox::Design;
+use crate::spectrum::{HannWindow, Line, LineList, OutputRange};
+use operator::{gmres, Operator};
+use rustfft::num_complex::Complex64;
+use stability::margin_of;
+use std::collections::HashMap;
+use std::f64::consts::TAU;
+
+type C64 = Complex64;
+const ZERO: C64 = C64 { re: 0.0, im: 0.0 };
+
+/// Tolerances and limits of the harmonic-balance solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HbSettings {
+    /// Truncation: growth stops when the ring forces change by less than this fraction of the
+    /// largest.
+    pub tol: f64,
+    /// GMRES relative residual `|b - A x| / |b|`.
+    pub gmres_tol: f64,
+    /// GMRES restart length.
+    pub restart: usize,
+    /// Most GMRES iterations of one solve.
+    pub max_iterations: usize,
+    /// Most lattice points `(2 K1 + 1)(2 L2 + 1)`.
+    pub max_points: usize,
+    /// Which terms of the sensor signal make a line.
+    pub reading: Reading,
+    /// Smallest first-order stability margin accepted ([`parametric_margin`]): 1 at the
+    /// boundary of an instability tongue, below 1 inside.
+    pub stability_margin: f64,
+}
+
+impl Default for HbSettings {
+    fn default() -> Self {
+        HbSettings {
+            tol: 1e-10,
+            gmres_tol: 1e-11,
+            restart: 80,
+            max_iterations: 4000,
+            max_points: 400_000,
+            stability_margin: 1.5,
+            reading: Reading::Label,
+        }
+    }
+}
+
+/// Which terms of a stage's sensor signal make the line `(k, q, l)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Reading {
+    /// Its own label: every ring-force term `(k', l)` (stage 1; `(0, k')` for stage 2) seen
+    /// through window order `q' = q + (k - k') Zr`, i.e. every term with the line's
+    /// carrier-frame order `k Zr + q` and the line's other-stage order. These share the line's
+    /// planet phasing, so a cancelled line is zero to rounding.
+    Label,
+    /// Its frequency bin: every term at the line's frequency, whatever its label, as the FFT
+    /// of the Newmark record reads it. Differs from [`Reading::Label`] only where two labels
+    /// of a stage fall on one frequency.
+    Bin,
+}
+
+/// Why a harmonic-balance job failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum HbError {
+    /// GMRES did not reach its tolerance.
+    #[error("harmonic balance: GMRES did not converge ({iterations} iterations, relative residual {residual:.3e})")]
+    NotConverged {
+        /// Iterations taken.
+        iterations: usize,
+        /// Relative residual reached.
+        residual: f64,
+    },
+    /// The lattice reached its size limit before the ring forces settled.
+    #[error("harmonic balance: truncation did not settle within {points} lattice points (K1 = {k1}, L2 = {l2})")]
+    Truncation {
+        /// Stage-1 orders kept.
+        k1: usize,
+        /// Stage-2 orders kept.
+        l2: usize,
+        /// Lattice points.
+        points: usize,
+    },
+    /// The mean system is at or near a parametric instability: the periodic solution HB finds
+    /// would not be the steady state.
+    #[error("harmonic balance: parametric instability (stage {stage}, stiffness harmonic {harmonic}, modes at {f1_hz:.1} Hz and {f2_hz:.1} Hz: margin {margin:.3} < {limit})")]
+    Unstable {
+        /// Stage, 1-based.
+        stage: usize,
+        /// Stiffness harmonic `h` with `h fm` near `f1 + f2`.
+        harmonic: i64,
+        /// First mode's frequency, Hz.
+        f1_hz: f64,
+        /// Second mode's frequency, Hz.
+        f2_hz: f64,
+        /// First-order margin (below 1: inside the tongue).
+        margin: f64,
+        /// The accepted minimum.
+        limit: f64,
+    },
+    /// Non-finite numbers (a degenerate input).
+    #[error("harmonic balance: non-finite values in the solve")]
+    NonFinite,
+}
+
+/// What a harmonic-balance job produced.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HbOutcome {
+    /// Every line of the output range, in the [`LineList`] order (as [`super::run::run`]).
+    pub lines: Vec<Line>,
+    /// Stage-1 mesh orders kept, `|k| <= K1`.
+    pub k1: usize,
+    /// Stage-2 mesh orders kept, `|l| <= L2` (0 for one stage).
+    pub l2: usize,
+    /// Lattice points `(k, l)` kept (far fewer than the rectangle `(2 K1 + 1)(2 L2 + 1)`).
+    pub points: usize,
+    /// GMRES iterations, summed over the truncation steps.
+    pub iterations: usize,
+    /// Final relative GMRES residual.
+    pub residual: f64,
+    /// The largest change of a line on the last growth of the lattice, relative to the
+    /// strongest line (at most [`HbSettings::tol`]).
+    pub truncation_change: f64,
+    /// Smallest first-order stability margin ([`parametric_margin`]).
+    pub stability_margin: f64,
+    /// Degrees of freedom.
+    pub dof: usize,
+    /// Varying contacts (unknowns per lattice point).
+    pub contacts: usize,
+}
+
+/// The contact deflection coefficients `d_m,kl` of a steady state on its lattice.
+#[doc(hidden)]
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactSolution {
+    /// The orders kept.
+    pub lattice: Lattice,
+    /// Contacts `r`.
+    pub r: usize,
+    /// `d[m * points + p]` (contact-major).
+    pub d: Vec<C64>,
+    /// The dynamic contact forces, laid out as `d` ([`ContactSolution::force`]).
+    pub f: Vec<C64>,
+    /// GMRES iterations.
+    pub iterations: usize,
+    /// Relative residual.
+    pub residual: f64,
+}
+
+impl ContactSolution {
+    /// `d_m,kl` (zero outside the lattice).
+    pub fn get(&self, m: usize, k: i64, l: i64) -> C64 {
+        self.lattice
+            .index(k, l)
+            .map_or(ZERO, |p| self.d[m * self.lattice.points() + p])
+    }
+
+    /// Dynamic contact force coefficient of contact `m` at `(k, l)` (zero outside): the total
+    /// `sum_h k_mean c_h e^{-j 2 pi h lag} d_(k-h)` (`h = 0` included; along `l` for stage-2
+    /// contacts) minus the static force at the mean stiffness (which only changes `(0, 0)`).
+    pub fn force(&self, m: usize, k: i64, l: i64) -> C64 {
+        self.lattice
+            .index(k, l)
+            .map_or(ZERO, |p| self.f[m * self.lattice.points() + p])
+    }
+}
+
+/// `gamma_m,h = k_mean c_h e^{-j 2 pi h lag}`.
+pub(super) fn gamma(asm: &Assembly, m: usize, h: i64) -> C64 {
+    let c = &asm.contacts[m];
+    let ph = -TAU * (h as f64 * c.lag).rem_euclid(1.0);
+    C64::from_polar(c.k_mean * c.waveform.coefficient(h), ph)
+}
+
+/// Modal damping coefficient `c_i` of a mode.
+fn modal_damping(damping: &Damping, w: f64) -> f64 {
+    match damping {
+        Damping::Modal { ratio } => 2.0 * ratio * w,
+        Damping::Rayleigh(r) => r.alpha + r.beta * w * w,
+    }
+}
+
+/// The elastic modes with their contact participations `a_i = W^T phi_i`.
+pub(super) struct Modal {
+    /// `w_i`, rad/s.
+    pub(super) w: Vec<f64>,
+    /// `c_i`.
+    pub(super) c: Vec<f64>,
+    /// `a[i * r + m]`.
+    pub(super) a: Vec<f64>,
+    /// `phi_i . F`.
+    pub(super) f: Vec<f64>,
+}
+
+impl Modal {
+    pub(super) fn new(asm: &Assembly, modes: &[Mode], damping: &Damping) -> Modal {
+        let r = asm.contacts.len();
+        let mut out = Modal {
+            w: vec![],
+            c: vec![],
+            a: vec![],
+            f: vec![],
+        };
+        for m in modes.iter().filter(|m| m.family != Family::Rigid) {
+            let w = TAU * m.frequency_hz;
+            out.w.push(w);
+            out.c.push(modal_damping(damping, w));
+            out.a
+                .extend((0..r).map(|j| asm.contacts[j].deflection(&m.shape)));
+            out.f
+                .push(m.shape.iter().zip(&asm.force).map(|(p, f)| p * f).sum());
+        }
+        out
+    }
+}
+
+/// Solves for the contact deflections on the rectangle `|k| <= orders[0]`, `|l| <= orders[1]`
+/// (lattice frequencies `k base_hz[0] + l base_hz[1]`; stage-0 contacts vary along `k`, the
+/// others along `l`), warm-started from `start` if given.
+#[doc(hidden)]
+pub fn solve_contacts(
+    asm: &Assembly,
+    modes: &[Mode],
+    damping: &Damping,
+    base_hz: [f64; 2],
+    orders: [usize; 2],
+    start: Option<&ContactSolution>,
+    settings: &HbSettings,
+) -> Result<ContactSolution, HbError> {
+    let modal = Modal::new(asm, modes, damping);
+    let lattice = Lattice::rectangle(orders[0], orders[1]);
+    solve_on(asm, &modal, base_hz, &lattice, start, None, settings).map(|(sol, _)| sol)
+}
+
+fn solve_on(
+    asm: &Assembly,
+    modal: &Modal,
+    base_hz: [f64; 2],
+    lattice: &Lattice,
+    start: Option<&ContactSolution>,
+    previous: Option<&Operator>,
+    settings: &HbSettings,
+) -> Result<(ContactSolution, Operator), HbError> {
+    let r = asm.contacts.len();
+    let op = Operator::new(asm, modal, base_hz, lattice, previous);
+    let np = lattice.points();
+    // The static deflections at the mean stiffness, at (0, 0) only.
+    let mut b = vec![ZERO; np * r];
+    let p00 = lattice.index(0, 0).unwrap_or(0);
+    for i in 0..modal.w.len() {
+        let s = modal.f[i] / (modal.w[i] * modal.w[i]);
+        for m in 0..r {
+            b[m * np + p00] += C64::new(s * modal.a[i * r + m], 0.0);
+        }
+    }
+    if b.iter().any(|z| !z.is_finite()) || !op.finite() {
+        return Err(HbError::NonFinite);
+    }
+    // Solve for the dynamic part `e = d - b` (`b`: the static deflections at the mean
+    // stiffness), `e + G Gamma e = -G Gamma b`, so that rounding scales with the dynamic
+    // response, not with the static one (the planet phasing cancels lines to that level).
+    let mut rhs = vec![ZERO; np * r];
+    let mut work = vec![ZERO; np * r];
+    op.apply(&b, &mut rhs, &mut work);
+    for (y, bb) in rhs.iter_mut().zip(&b) {
+        *y = bb - *y; // exact at (0, 0), where Gamma b vanishes
+    }
+    let mut e = vec![ZERO; np * r];
+    if let Some(st) = start {
+        for (k, l, p) in lattice.iter() {
+            for m in 0..r {
+                e[m * np + p] = st.get(m, k, l) - b[m * np + p];
+            }
+        }
+    }
+    let (iterations, residual) = gmres(&op, &rhs, &mut e, settings)?;
+    let f = op.dynamic_forces(&e, &b);
+    let d = e.iter().zip(&b).map(|(e, b)| e + b).collect();
+    let sol = ContactSolution {
+        lattice: lattice.clone(),
+        r,
+        d,
+        f,
+        iterations,
+        residual,
+    };
+    Ok((sol, op))
+}
+
+/// Runs the lumped model of a design by harmonic balance and returns its lines (the same
+/// lines, in the same order, as [`super::run::run`]).
+pub fn run(d: &Design, range: &OutputRange) -> Result<HbOutcome, HbError> {
+    run_with(d, range, &HbSettings::default())
+}
+
+/// [`run`] with explicit tolerances.
+pub fn run_with(d: &Design, range: &OutputRange, s: &HbSettings) -> Result<HbOutcome, HbError> {
+    let sys = System::new(d);
+    let asm = &sys.assembly;
+    // The Newmark job's damping, without its time plan (whose record limit HB does not have).
+    let damping = damping(d, &sys);
+    let modal = Modal::new(asm, &sys.modes, &damping);
+    let two = d.stages.len() == 2;
+    let base_hz = [
+        d.stages[0].mesh_hz,
+        if two { d.stages[1].mesh_hz } else { 0.0 },
+    ];
+    let (margin, stage, harmonic, f1_hz, f2_hz) = margin_of(asm, &modal, base_hz);
+    if margin < s.stability_margin {
+        return Err(HbError::Unstable {
+            stage,
+            harmonic,
+            f1_hz,
+            f2_hz,
+            margin,
+            limit: s.stability_margin,
+        });
+    }
+    let hmax = |st: usize| {
+        asm.contacts
+            .iter()
+            .filter(|c| c.stage == st)
+            .map(|c| c.waveform.harmonics())
+            .max()
+            .unwrap_or(0)
+    };
+    let ring: Vec<usize> = (0..asm.contacts.len())
+        .filter(|&m| asm.contacts[m].kind == MeshKind::Ring)
+        .collect();
+    // The lattice: the stiffness harmonics plus the output's orders along each axis (the
+    // first-order response), the output's orders plus one across (the mixed orders the lines
+    // read). The lattice grows by a quarter of the stiffness harmonics along each axis and one
+    // order across until its lines differ from the previous lattice's by at most `tol` of the
+    // strongest line.
+    let (h1, h2) = (hmax(0), if two { hmax(1) } else { 0 });
+    let out = range.harmonics.max(range.intermod) as usize + 1;
+    let mut shape = [
+        h1 + range.harmonics as usize + 1,
+        if two { h2 + out } else { 0 },
+        if two { out } else { 0 },
+    ];
+    let step = [
+        (h1 / 4).max(2),
+        if two { (h2 / 4).max(2) } else { 0 },
+        usize::from(two),
+    ];
+    let mut iterations = 0;
+    let mut solve = |shape: [usize; 3],
+                     start: Option<&(ContactSolution, Operator, Vec<Line>)>|
+     -> Result<(ContactSolution, Operator, Vec<Line>), HbError> {
+        let lattice = Lattice::plus(shape[0], shape[1], shape[2]);
+        if lattice.points() > s.max_points {
+            return Err(HbError::Truncation {
+                k1: lattice.k_max(),
+                l2: lattice.l_max(),
+                points: lattice.points(),
+            });
+        }
+        let (sol, op) = solve_on(
+            asm,
+            &modal,
+            base_hz,
+            &lattice,
+            start.map(|p| &p.0),
+            start.map(|p| &p.1),
+            s,
+        )?;
+        iterations += sol.iterations;
+        let lines = sensor_lines(d, range, asm, &sol, &ring, s.reading);
+        if lines
+            .iter()
+            .any(|l| !l.amplitude.is_finite() || !l.phase_rad.is_finite())
+        {
+            return Err(HbError::NonFinite);
+        }
+        Ok((sol, op, lines))
+    };
+    let change_of = |new: &[Line], old: &[Line]| {
+        let top = new.iter().map(|l| l.amplitude).fold(0.0, f64::max);
+        let diff = new
+            .iter()
+            .zip(old)
+            .map(|(a, b)| (phasor(a) - phasor(b)).norm())
+            .fold(0.0, f64::max);
+        if top > 0.0 {
+            diff / top
+        } else {
+            0.0
+        }
+    };
+    let mut current = solve(shape, None)?;
+    let mut change = f64::INFINITY;
+    while change > s.tol {
+        for (v, g) in shape.iter_mut().zip(step) {
+            *v += g;
+        }
+        let next = solve(shape, Some(&current))?;
+        change = change_of(&next.2, &current.2);
+        current = next;
+    }
+    let (sol, _, lines) = current;
+    Ok(HbOutcome {
+        lines,
+        k1: sol.lattice.k_max(),
+        l2: sol.lattice.l_max(),
+        points: sol.lattice.points(),
+        iterations,
+        residual: sol.residual,
+        truncation_change: change,
+        stability_margin: margin,
+        dof: asm.n,
+        contacts: asm.contacts.len(),
+    })
+}
+
+/// The lines of a design's steady state on a given lattice (no growth, no stability check).
+#[doc(hidden)]
+pub fn lines_on(
+    d: &Design,
+    range: &OutputRange,
+    lattice: &Lattice,
+    s: &HbSettings,
+) -> Result<(Vec<Line>, usize), HbError> {
+    let sys = System::new(d);
+    let asm = &sys.assembly;
+    let damping = damping(d, &sys);
+    let modal = Modal::new(asm, &sys.modes, &damping);
+    let two = d.stages.len() == 2;
+    let base_hz = [
+        d.stages[0].mesh_hz,
+        if two { d.stages[1].mesh_hz } else { 0.0 },
+    ];
+    let (sol, _) = solve_on(asm, &modal, base_hz, lattice, None, None, s)?;
+    let ring: Vec<usize> = (0..asm.contacts.len())
+        .filter(|&m| asm.contacts[m].kind == MeshKind::Ring)
+        .collect();
+    Ok((
+        sensor_lines(d, range, asm, &sol, &ring, s.reading),
+        sol.iterations,
+    ))
+}
+
+/// A line's complex coefficient `amplitude e^{j phase}`.
+fn phasor(l: &Line) -> C64 {
+    C64::from_polar(l.amplitude, l.phase_rad)
+}
+
+/// Per ring contact of a stage: its planet and its weighted terms along the stage's axis.
+type WeightedRow = Vec<(usize, Vec<C64>)>;
+
+/// The sensor lines by [`Reading::Label`] (the module docs): a line `(k, q, l)` of stage `s`
+/// is `sum_i W_i sum_j alpha_(n - j Zr) e^{-j 2 pi (n - j Zr) theta_i} f_i(j, o)`, with
+/// `n = k Zr + q` the line's carrier-frame order, `j` the stage's own mesh order of a ring
+/// force term and `o` the other stage's (`o = l`). The phasor splits as `e^{-j 2 pi n
+/// theta_i} e^{j 2 pi j Zr theta_i}`, so each planet's terms are weighted once per row and
+/// each line takes one phasor per planet; the window coefficients are shared by the lines of
+/// one `n`.
+fn label_lines(
+    d: &Design,
+    range: &OutputRange,
+    asm: &Assembly,
+    sol: &ContactSolution,
+    ring: &[usize],
+) -> Vec<Line> {
+    let list = LineList::new(d, range);
+    let f0 = list.grid().base_hz;
+    let lat = &sol.lattice;
+    let np = lat.points();
+    let windows: Vec<HannWindow> = d.stages.iter().map(HannWindow::of_stage).collect();
+    let zr: Vec<i64> = d.stages.iter().map(|s| i64::from(s.ring_teeth)).collect();
+    // theta_i in turns, per stage and planet.
+    let theta: Vec<Vec<f64>> = d
+        .stages
+        .iter()
+        .map(|s| {
+            (0..s.spacing_deg.len())
+                .map(|i| s.sensor_angle_rad / TAU + s.spacing_deg[i] / 360.0)
+                .collect()
+        })
+        .collect();
+    // Weighted terms per (stage, other order o), per ring contact: `W_i e^{j 2 pi j Zr
+    // theta_i} f_i(j, o)` for own orders j = -J..=J (J: the lattice's largest order along
+    // the stage's axis), built on first use.
+    let own_max = [lat.k_max() as i64, lat.l_max() as i64];
+    let mut rows: HashMap<(usize, i64), WeightedRow> = HashMap::new();
+    let mut alphas: HashMap<(usize, i64), Vec<f64>> = HashMap::new();
+    let mut lines = Vec::with_capacity(range.line_count(d.stages.len()));
+    list.for_each(true, |t| {
+        let st = t.stage as usize - 1;
+        let big_j = own_max[st.min(1)];
+        let row = rows.entry((st, t.l)).or_insert_with(|| {
+            ring.iter()
+                .filter(|&&m| asm.contacts[m].stage == st)
+                .map(|&m| {
+                    let planet = asm.contacts[m].planet;
+                    let w = d.stages[st].load_share[planet];
+                    let th = theta[st][planet];
+                    let v = (-big_j..=big_j)
+                        .map(|j| {
+                            let (k, l) = if st == 0 { (j, t.l) } else { (t.l, j) };
+                            match lat.index(k, l) {
+                                Some(p) => {
+                                    let ph = TAU * ((j * zr[st]) as f64 * th).rem_euclid(1.0);
+                                    w * C64::from_polar(1.0, ph) * sol.f[m * np + p]
+                                }
+                                None => ZERO,
+                            }
+                        })
+                        .collect();
+                    (planet, v)
+                })
+                .collect()
+        });
+        let n = t.k * zr[st] + t.q;
+        let alpha = alphas.entry((st, n)).or_insert_with(|| {
+            (-big_j..=big_j)
+                .map(|j| windows[st].alpha(n - j * zr[st]))
+                .collect()
+        });
+        let mut c = ZERO;
+        for (planet, v) in row.iter() {
+            let mut s = ZERO;
+            for (a, f) in alpha.iter().zip(v) {
+                s += *a * f;
+            }
+            let ph = -TAU * (n as f64 * theta[st][*planet]).rem_euclid(1.0);
+            c += C64::from_polar(1.0, ph) * s;
+        }
+        lines.push(t.line(c, f0));
+    });
+    lines
+}
+
+/// Sensor terms by lookup key: (frequency index or own mesh order, contact, force).
+type Terms = HashMap<i64, Vec<(i64, usize, C64)>>;
+
+/// The sensor lines of the steady state `sol` (see the module docs).
+fn sensor_lines(
+    d: &Design,
+    range: &OutputRange,
+    asm: &Assembly,
+    sol: &ContactSolution,
+    ring: &[usize],
+    reading: Reading,
+) -> Vec<Line> {
+    if reading == Reading::Label {
+        return label_lines(d, range, asm, sol, ring);
+    }
+    let list = LineList::new(d, range);
+    let grid = list.grid();
+    let f0 = grid.base_hz;
+    // Frequencies in units of f0: fm1 = Zr1 p, fm2 = Zr2 r, fc1 = p, fc2 = r.
+    let units_m = [
+        i64::from(d.stages[0].ring_teeth) * grid.p,
+        d.stages
+            .get(1)
+            .map_or(0, |s| i64::from(s.ring_teeth) * grid.r),
+    ];
+    let units_c = [grid.p, grid.r];
+    let windows: Vec<HannWindow> = d.stages.iter().map(HannWindow::of_stage).collect();
+    // Terms per stage, grouped by the key a line looks them up by: its own label (the
+    // other stage's order: `l` for stage 1, the stage-1 order 0 for stage 2), or its
+    // frequency index modulo the carrier frequency (every term a whole number of carrier
+    // orders away: the FFT bin).
+    let zr = [
+        i64::from(d.stages[0].ring_teeth),
+        d.stages.get(1).map_or(0, |s| i64::from(s.ring_teeth)),
+    ];
+    let mut terms: Vec<Terms> = vec![HashMap::new(); d.stages.len()];
+    for &m in ring {
+        let st = asm.contacts[m].stage;
+        let uc = units_c[st];
+        if uc <= 0 {
+            continue;
+        }
+        let np = sol.lattice.points();
+        for (k, l, p) in sol.lattice.iter() {
+            {
+                let f = sol.f[m * np + p];
+                if f == ZERO {
+                    continue;
+                }
+                let idx = k * units_m[0] + l * units_m[1];
+                let (key, own) = match (reading, st) {
+                    (Reading::Bin, _) => (idx.rem_euclid(uc), 0),
+                    (Reading::Label, 0) => (l, k),
+                    (Reading::Label, _) => (k, l),
+                };
+                let entry = terms[st].entry(key).or_default();
+                entry.push((if reading == Reading::Bin { idx } else { own }, m, f));
+            }
+        }
+    }
+    let mut lines = Vec::with_capacity(range.line_count(d.stages.len()));
+    list.for_each(true, |t| {
+        let st = t.stage as usize - 1;
+        let s = &d.stages[st];
+        let uc = units_c[st];
+        let mut c = ZERO;
+        let key = match reading {
+            Reading::Bin => t.index.rem_euclid(uc.max(1)),
+            Reading::Label => t.l,
+        };
+        for &(at, m, f) in terms[st].get(&key).into_iter().flatten() {
+            // The window order that carries the term onto the line.
+            let q = match reading {
+                Reading::Bin => (t.index - at) / uc,
+                Reading::Label => t.q + (t.k - at) * zr[st],
+            };
+            let a = windows[st].alpha(q);
+            if a == 0.0 {
+                continue;
+            }
+            let planet = asm.contacts[m].planet;
+            let theta = s.sensor_angle_rad / TAU + s.spacing_deg[planet] / 360.0;
+            let ph = -TAU * (q as f64 * theta).rem_euclid(1.0);
+            c += s.load_share[planet] * a * C64::from_polar(1.0, ph) * f;
+        }
+        lines.push(t.line(c, f0));
+    });
+    lines
+}

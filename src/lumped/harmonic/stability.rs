@@ -1,0 +1,86 @@
+//! The first-order parametric stability check of the harmonic balance.
+
+use super::{gamma, Modal, C64};
+use crate::lumped::assembly::Assembly;
+use crate::lumped::modes::Mode;
+use crate::lumped::run::Damping;
+use std::f64::consts::TAU;
+
+/// The first-order stability margin of the parametric resonances of the meshes (method of
+/// multiple scales on the mean system's elastic modes, Nayfeh & Mook ch. 5).
+///
+/// For stage `s`, stiffness harmonic `h >= 1` and elastic modes `i <= j` near the sum-type
+/// combination resonance `h W_s = w_i + w_j + sigma` (principal for `i = j`), with
+/// `p = sum_{m in s} gamma_m,h a_i,m a_j,m` the modal coupling of the harmonic,
+/// `Lambda = |p|^2 / (16 w_i w_j)` and `mu_i = c_i / 2`, the first-order amplitude equations
+/// grow exactly when `4 Lambda > mu_i mu_j + sigma^2 mu_i mu_j / (mu_i + mu_j)^2` (for
+/// `i = j`: `mu^2 + sigma^2 / 4`; undamped: `sigma^2 / 4`). The margin of a pair is that
+/// right-hand side over `4 Lambda`: 1 on the tongue's boundary, below 1 inside. Returns the
+/// smallest margin with its stage (1-based), harmonic and the two modes' frequencies (Hz).
+/// Higher-order tongues (`h W_s = (w_i + w_j) / n`, `n >= 2`) are not checked.
+#[doc(hidden)]
+pub fn parametric_margin(
+    asm: &Assembly,
+    modes: &[Mode],
+    damping: &Damping,
+    base_hz: [f64; 2],
+) -> (f64, usize, i64, f64, f64) {
+    let modal = Modal::new(asm, modes, damping);
+    margin_of(asm, &modal, base_hz)
+}
+
+pub(super) fn margin_of(
+    asm: &Assembly,
+    modal: &Modal,
+    base_hz: [f64; 2],
+) -> (f64, usize, i64, f64, f64) {
+    let r = asm.contacts.len();
+    let nm = modal.w.len();
+    let mut best = (f64::INFINITY, 0, 0, 0.0, 0.0);
+    for stage in 0..2 {
+        let ms: Vec<usize> = (0..r)
+            .filter(|&m| (asm.contacts[m].stage == 0) == (stage == 0))
+            .collect();
+        let hmax = ms
+            .iter()
+            .map(|&m| asm.contacts[m].waveform.harmonics())
+            .max()
+            .unwrap_or(0) as i64;
+        let big = TAU * base_hz[stage];
+        for h in 1..=hmax {
+            let gam: Vec<C64> = ms.iter().map(|&m| gamma(asm, m, h)).collect();
+            let om = h as f64 * big;
+            for i in 0..nm {
+                for j in i..nm {
+                    let sigma = om - modal.w[i] - modal.w[j];
+                    // Far from the resonance the pair is stable by a wide margin.
+                    if sigma.abs() > 0.5 * om {
+                        continue;
+                    }
+                    let p: C64 = ms
+                        .iter()
+                        .zip(&gam)
+                        .map(|(&m, g)| g * modal.a[i * r + m] * modal.a[j * r + m])
+                        .sum();
+                    let lambda = p.norm_sqr() / (16.0 * modal.w[i] * modal.w[j]);
+                    if lambda == 0.0 {
+                        continue;
+                    }
+                    let (mi, mj) = (0.5 * modal.c[i], 0.5 * modal.c[j]);
+                    let margin = if i == j {
+                        (sigma * sigma / 4.0 + mi * mi) / (4.0 * lambda)
+                    } else if mi * mj > 0.0 {
+                        (sigma * sigma * mi * mj / ((mi + mj) * (mi + mj)) + mi * mj)
+                            / (4.0 * lambda)
+                    } else {
+                        (sigma * sigma / 4.0) / (4.0 * lambda)
+                    };
+                    if margin < best.0 {
+                        best = (margin, stage + 1, h, modal.w[i] / TAU, modal.w[j] / TAU);
+                    }
+                }
+            }
+        }
+    }
+    best
+}
