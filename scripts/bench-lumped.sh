@@ -1,17 +1,28 @@
 #!/usr/bin/env bash
-# Lumped-model figures (issue 4): time per Newmark step, fast against plain (criterion), the
-# time of one whole case-1 job, and the speed-up of a lumped sweep on 2 threads over 1.
+# Lumped-model figures (issues 4 and 13): one case-1 job by each method (harmonic balance, the
+# default, and Newmark at its default step) from one criterion run; sweeps/bench-lumped.toml by
+# each method on 1 and 2 threads; 10 000 designs by harmonic balance on 2 threads with peak RSS
+# (skip with QUICK=1); the Newmark step (criterion).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --quiet
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-echo "== one case-1 lumped job"
-/usr/bin/env time -f "%e s wall" target/release/gearsweep spectrum --preset feki2017-case1 --model lumped --csv > /dev/null 2> "$work/t" || true
-tail -n 1 "$work/t"
-for t in 1 2; do
-    echo "== sweeps/bench-lumped.toml on $t thread(s)"
-    target/release/gearsweep run sweeps/bench-lumped.toml --out "$work/o$t" --threads "$t" 2>&1 | tail -n 1
+bin=target/release/gearsweep
+echo "== one lumped job by each method (criterion, one run)"
+cargo bench --quiet --bench lumped_job 2>&1 | grep -E "^lumped-job|time:"
+for method in harmonic-balance newmark; do
+    for t in 1 2; do
+        echo "== sweeps/bench-lumped.toml, $method, $t thread(s)"
+        { cat sweeps/bench-lumped.toml; printf '\n[gearbox]\nlumped.method = "%s"\n' "$method"; } \
+            > "$work/$method.toml"
+        "$bin" run "$work/$method.toml" --out "$work/$method-$t" --threads "$t" 2>&1 | tail -n 1
+    done
 done
+if [ "${QUICK:-0}" != 1 ]; then
+    echo "== sweeps/bench-lumped-10k.toml (harmonic balance, 2 threads): wall time, peak RSS"
+    /usr/bin/env time -f "%e s wall, %M KiB peak RSS" "$bin" run sweeps/bench-lumped-10k.toml \
+        --out "$work/10k" --threads 2 --quiet 2>&1 | tail -n 1
+fi
 echo "== Newmark step (criterion)"
 cargo bench --quiet --bench newmark 2>&1 | grep -E "newmark/|time:"

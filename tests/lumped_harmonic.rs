@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::design;
+use common::{design, GROUP_C_UNEQUAL, GROUP_D_UNEQUAL};
 use gearsweep::gearbox::Design;
 use gearsweep::lumped::assembly::{Contact, MeshKind};
 use gearsweep::lumped::harmonic::{self, HbError, HbSettings, Reading};
@@ -331,6 +331,35 @@ fn harmonic_balance_matches_newmark_on_both_cases() {
         // frequency; far weaker lines of case 2 differ entirely between the readings).
         let (rel, _, _) = worst(&hb.lines, &binned, 60.0);
         assert!(rel < 1e-6, "{preset}: label vs bin {rel:e}");
+    }
+}
+
+/// HB against Newmark run to convergence (Richardson extrapolation from a half and a quarter
+/// of the default step, three times the default transient) on a group C and a group D design
+/// with unequal planet loads on both stages (group D: four planets on stage 2, a sensor
+/// angle): every line within 60 dB of the strongest agrees to 1e-3 in amplitude and phase
+/// (the bound; the extrapolation's own error is near 1e-6 on the paper's cases).
+#[test]
+fn harmonic_balance_matches_newmark_on_groups_c_and_d_with_unequal_loads() {
+    for (name, sets) in [("C", GROUP_C_UNEQUAL), ("D", GROUP_D_UNEQUAL)] {
+        let preset = "feki2017-case1";
+        let d = design(preset, sets);
+        let hb = harmonic::run(&d, &OutputRange::default()).unwrap();
+        let half = newmark(&d, preset, sets, 2.0, 3.0);
+        let quarter = newmark(&d, preset, sets, 4.0, 3.0);
+        assert_eq!(hb.lines.len(), quarter.len());
+        let rich: Vec<Complex64> = quarter
+            .iter()
+            .zip(&half)
+            .map(|(q, h)| (4.0 * phasor(q) - phasor(h)) / 3.0)
+            .collect();
+        let (rel, ph, n) = worst(&hb.lines, &rich, 60.0);
+        println!(
+            "group {name}: {n} lines within 60 dB: rel {rel:.2e}, phase {ph:.2e} rad ({} points)",
+            hb.points
+        );
+        assert!(n >= 10, "group {name}: {n} lines");
+        assert!(rel < 1e-3 && ph < 1e-3, "group {name}: {rel:e} {ph:e}");
     }
 }
 

@@ -679,7 +679,8 @@ fn plan_reports_jobs_groups_and_rows() {
 #[test]
 fn lumped_sweeps_write_every_line_and_their_step_counts() {
     let out = tmp("lumped");
-    let s = spec("base = \"feki2017-case1\"\nmodels = [\"phenomenological\", \"lumped\"]\n[[axis]]\nparam = \"stage1.ring_teeth\"\nvalues = [150, 152]\n[output]\nharmonics = 1\nsidebands = 3\nintermod = 1\n");
+    // Newmark (not the default): its step counts are the subject.
+    let s = spec("base = \"feki2017-case1\"\nmodels = [\"phenomenological\", \"lumped\"]\n[gearbox]\nlumped.method = \"newmark\"\n[[axis]]\nparam = \"stage1.ring_teeth\"\nvalues = [150, 152]\n[output]\nharmonics = 1\nsidebands = 3\nintermod = 1\n");
     let sum = gearsweep::sweep::run(&s, &out, &opts(2, OpenMode::Fresh)).unwrap();
     // Ring 152 cannot be assembled with Zs = 21 (require): infeasible, no lines.
     assert_eq!(sum.written.statuses, [1, 0, 1]);

@@ -192,15 +192,15 @@ impl Default for Coupling {
 /// How the lumped model's steady state is computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 pub enum LumpedMethod {
-    /// The quasi-periodic steady state solved in the frequency domain (harmonic balance on the
-    /// lattice of both stages' mesh orders): lines to ~1e-6 with no time step, but today
-    /// slower than Newmark for the paper's cases (its lattice grows to ~117 orders per stage
-    /// to settle to 1e-10), so not yet the default.
+    /// The quasi-periodic steady state solved in the frequency domain (harmonic balance on a
+    /// lattice of both stages' mesh orders, [`crate::lumped::harmonic`]): exact lines, no time
+    /// step, no transient, no leakage; the default.
+    #[default]
     #[serde(rename = "harmonic-balance")]
     HarmonicBalance,
-    /// Newmark integration through a transient and one signal period, lines by FFT (the
-    /// default and the reference).
-    #[default]
+    /// Newmark integration through a transient and one signal period, lines by FFT: the
+    /// reference, and the method for what the frequency domain cannot do (a transient, a
+    /// design at a parametric instability).
     #[serde(rename = "newmark")]
     Newmark,
 }

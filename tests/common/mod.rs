@@ -73,36 +73,36 @@ pub fn gearbox(preset: &str) -> Gearbox {
 /// Group C stage 1 (30/60/150 at [0, 108, 240]: gamma = 0, 45, 100) with unequal loads on both
 /// stages.
 pub fn group_c_unequal() -> Design {
-    design(
-        "feki2017-case1",
-        &[
-            "stage1.sun_teeth=30",
-            "stage1.planet_teeth=60",
-            "stage1.spacing_deg=[0, 108, 240]",
-            "stage1.load_share=[1.0, 0.8, 1.3]",
-            "stage2.load_share=[1.1, 0.9, 1.0]",
-        ],
-    )
+    design("feki2017-case1", GROUP_C_UNEQUAL)
 }
+
+/// The overrides of [`group_c_unequal`] on `feki2017-case1`.
+pub const GROUP_C_UNEQUAL: &[&str] = &[
+    "stage1.sun_teeth=30",
+    "stage1.planet_teeth=60",
+    "stage1.spacing_deg=[0, 108, 240]",
+    "stage1.load_share=[1.0, 0.8, 1.3]",
+    "stage2.load_share=[1.1, 0.9, 1.0]",
+];
 
 /// Group D stage 1 (30/60/150 at [0, 118, 242]) with unequal loads, explicit mesh harmonics,
 /// a sensor angle, a wide window, and a four-planet stage 2 (common intermodulation pairing).
 pub fn group_d_unequal() -> Design {
-    design(
-        "feki2017-case1",
-        &[
-            "stage1.sun_teeth=30",
-            "stage1.planet_teeth=60",
-            "stage1.spacing_deg=[0, 118, 242]",
-            "stage1.load_share=[0.9, 1.2, 1.0]",
-            "stage1.sensor_angle_deg=17",
-            "stage1.window_factor=1.3",
-            "stage1.mesh_amplitudes=[1.0, 0.4, 0.2]",
-            "stage1.mesh_phases_deg=[0, 30, -60]",
-            "stage2.planets=4",
-            "stage2.load_share=[1.0, 0.7, 1.2, 0.9]",
-            "stage2.sensor_angle_deg=-40",
-            "assembly=\"ignore\"",
-        ],
-    )
+    design("feki2017-case1", GROUP_D_UNEQUAL)
 }
+
+/// The overrides of [`group_d_unequal`] on `feki2017-case1`.
+pub const GROUP_D_UNEQUAL: &[&str] = &[
+    "stage1.sun_teeth=30",
+    "stage1.planet_teeth=60",
+    "stage1.spacing_deg=[0, 118, 242]",
+    "stage1.load_share=[0.9, 1.2, 1.0]",
+    "stage1.sensor_angle_deg=17",
+    "stage1.window_factor=1.3",
+    "stage1.mesh_amplitudes=[1.0, 0.4, 0.2]",
+    "stage1.mesh_phases_deg=[0, 30, -60]",
+    "stage2.planets=4",
+    "stage2.load_share=[1.0, 0.7, 1.2, 0.9]",
+    "stage2.sensor_angle_deg=-40",
+    "assembly=\"ignore\"",
+];

@@ -426,8 +426,8 @@ pub fn run_with(d: &Design, range: &OutputRange, s: &HbSettings) -> Result<HbOut
         if two { out } else { 0 },
     ];
     let step = [
-        (h1 / 4).max(2),
-        if two { (h2 / 4).max(2) } else { 0 },
+        (h1 / 8).max(2),
+        if two { (h2 / 8).max(2) } else { 0 },
         usize::from(two),
     ];
     let mut iterations = 0;

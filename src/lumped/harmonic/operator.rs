@@ -12,6 +12,9 @@ use super::{HbError, HbSettings, Modal, C64, ZERO};
 use crate::lumped::assembly::Assembly;
 use std::f64::consts::TAU;
 
+/// Rows and columns up to this length are convolved by a plain loop.
+const SHORT: usize = 24;
+
 /// Points per block when forming `G`: the modes' inverses of a block stay in cache.
 const CHUNK: usize = 64;
 
@@ -261,6 +264,25 @@ impl Operator {
 /// coef[s - 1]`).
 fn convolve(coef: &[f64], u: &[C64], dst: &mut [C64]) {
     let n = u.len();
+    if n <= SHORT {
+        // Short rows and columns (most of a plus): a plain loop, no kernel calls.
+        for j in 0..n {
+            let mut acc = ZERO;
+            for (h, &c) in coef.iter().enumerate().take(n - 1) {
+                let s = h + 1;
+                let mut pair = ZERO;
+                if j >= s {
+                    pair += u[j - s];
+                }
+                if j + s < n {
+                    pair += u[j + s];
+                }
+                acc += c * pair;
+            }
+            dst[j] += acc;
+        }
+        return;
+    }
     for (h, &c) in coef.iter().enumerate().take(n.saturating_sub(1)) {
         let s = h + 1;
         if n > 2 * s {
@@ -292,10 +314,14 @@ pub(super) fn gmres(
     let mut work = vec![ZERO; n];
     let mut ax = vec![ZERO; n];
     let mut its = 0;
+    // The Krylov basis, kept allocated across restarts.
+    let mut v: Vec<Vec<C64>> = vec![vec![ZERO; n]];
     loop {
         op.apply(x, &mut ax, &mut work);
-        let res: Vec<C64> = b.iter().zip(&ax).map(|(b, a)| b - a).collect();
-        let beta = norm(&res);
+        for ((r, b), a) in v[0].iter_mut().zip(b).zip(&ax) {
+            *r = b - a;
+        }
+        let beta = norm(&v[0]);
         if !beta.is_finite() {
             return Err(HbError::NonFinite);
         }
@@ -309,7 +335,7 @@ pub(super) fn gmres(
                 residual: rel,
             });
         }
-        let mut v: Vec<Vec<C64>> = vec![res.iter().map(|z| z / beta).collect()];
+        v[0].iter_mut().for_each(|z| *z /= beta);
         let mut h = vec![vec![ZERO; m]; m + 1]; // h[row][col]
         let mut cs = vec![ZERO; m];
         let mut sn = vec![ZERO; m];
@@ -317,14 +343,18 @@ pub(super) fn gmres(
         g[0] = C64::new(beta, 0.0);
         let mut j = 0;
         while j < m && its < s.max_iterations {
-            let mut w = vec![ZERO; n];
-            op.apply(&v[j], &mut w, &mut work);
-            for i in 0..=j {
-                let hij = dot(&v[i], &w);
-                h[i][j] = hij;
-                axpy(-hij, &v[i], &mut w);
+            if v.len() <= j + 1 {
+                v.push(vec![ZERO; n]);
             }
-            let hn = norm(&w);
+            let (head, tail) = v.split_at_mut(j + 1);
+            let w = &mut tail[0];
+            op.apply(&head[j], w, &mut work);
+            for i in 0..=j {
+                let hij = dot(&head[i], w);
+                h[i][j] = hij;
+                axpy(-hij, &head[i], w);
+            }
+            let hn = norm(w);
             h[j + 1][j] = C64::new(hn, 0.0);
             // Apply the previous rotations, then make a new one.
             for i in 0..j {
@@ -348,7 +378,7 @@ pub(super) fn gmres(
             if g[j].norm() / bn <= 0.1 * s.gmres_tol || hn == 0.0 {
                 break;
             }
-            v.push(w.iter().map(|z| z / hn).collect());
+            w.iter_mut().for_each(|z| *z /= hn);
         }
         // Back substitution.
         let mut y = vec![ZERO; j];
