@@ -47,14 +47,37 @@ pub(super) fn margin_of(
             .max()
             .unwrap_or(0) as i64;
         let big = TAU * base_hz[stage];
+        // |a_i| over the stage's contacts: |p| <= max |gamma| |a_i| |a_j| (Cauchy-Schwarz)
+        // bounds a pair's margin from below, so pairs that cannot beat the best are skipped.
+        let na: Vec<f64> = (0..nm)
+            .map(|i| {
+                ms.iter()
+                    .map(|&m| modal.a[i * r + m].powi(2))
+                    .sum::<f64>()
+                    .sqrt()
+            })
+            .collect();
         for h in 1..=hmax {
             let gam: Vec<C64> = ms.iter().map(|&m| gamma(asm, m, h)).collect();
+            let gmax = gam.iter().map(|g| g.norm()).fold(0.0, f64::max);
             let om = h as f64 * big;
             for i in 0..nm {
                 for j in i..nm {
                     let sigma = om - modal.w[i] - modal.w[j];
                     // Far from the resonance the pair is stable by a wide margin.
                     if sigma.abs() > 0.5 * om {
+                        continue;
+                    }
+                    let (mi, mj) = (0.5 * modal.c[i], 0.5 * modal.c[j]);
+                    let numerator = if i == j {
+                        sigma * sigma / 4.0 + mi * mi
+                    } else if mi * mj > 0.0 {
+                        sigma * sigma * mi * mj / ((mi + mj) * (mi + mj)) + mi * mj
+                    } else {
+                        sigma * sigma / 4.0
+                    };
+                    let bound = (gmax * na[i] * na[j]).powi(2) / (16.0 * modal.w[i] * modal.w[j]);
+                    if bound == 0.0 || numerator / (4.0 * bound) >= best.0 {
                         continue;
                     }
                     let p: C64 = ms
@@ -66,15 +89,7 @@ pub(super) fn margin_of(
                     if lambda == 0.0 {
                         continue;
                     }
-                    let (mi, mj) = (0.5 * modal.c[i], 0.5 * modal.c[j]);
-                    let margin = if i == j {
-                        (sigma * sigma / 4.0 + mi * mi) / (4.0 * lambda)
-                    } else if mi * mj > 0.0 {
-                        (sigma * sigma * mi * mj / ((mi + mj) * (mi + mj)) + mi * mj)
-                            / (4.0 * lambda)
-                    } else {
-                        (sigma * sigma / 4.0) / (4.0 * lambda)
-                    };
+                    let margin = numerator / (4.0 * lambda);
                     if margin < best.0 {
                         best = (margin, stage + 1, h, modal.w[i] / TAU, modal.w[j] / TAU);
                     }
