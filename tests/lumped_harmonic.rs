@@ -8,7 +8,7 @@ mod common;
 use common::{design, GROUP_C_UNEQUAL, GROUP_D_UNEQUAL};
 use gearsweep::gearbox::Design;
 use gearsweep::lumped::assembly::{Contact, MeshKind};
-use gearsweep::lumped::harmonic::{self, HbError, HbSettings, Reading};
+use gearsweep::lumped::harmonic::{self, HbError, HbSettings, Lattice, Reading};
 use gearsweep::lumped::newmark::RayleighDamping;
 use gearsweep::lumped::run::{self, plan, Damping};
 use gearsweep::lumped::{Assembly, Family, Mode, System};
@@ -418,6 +418,35 @@ fn timing_case1() {
         "case 1: HB {thb:.2?} (K1 {} L2 {}, {} GMRES its), Newmark {tnm:.2?} ({} steps)",
         hb.k1, hb.l2, hb.iterations, nm.steps
     );
+}
+
+/// The plus-shaped lattice the truncation grows carries everything the lines see: its lines
+/// equal those of the full rectangle `|k|, |l| <= 70` (about 20 000 points, mixed orders
+/// included) to 1e-10 of the strongest line on both paper cases (measured 1.3e-13 and 1.7e-13).
+#[test]
+fn the_grown_lattice_agrees_with_the_full_rectangle() {
+    for preset in ["feki2017-case1", "feki2017-case2"] {
+        let d = design(preset, &[]);
+        let r = OutputRange::default();
+        let hb = harmonic::run(&d, &r).unwrap();
+        let full = Lattice::rectangle(70, 70);
+        let (reference, _) = harmonic::lines_on(&d, &r, &full, &HbSettings::default()).unwrap();
+        let top = reference.iter().map(|l| l.amplitude).fold(0.0, f64::max);
+        let worst = hb
+            .lines
+            .iter()
+            .zip(&reference)
+            .map(|(a, b)| (phasor(a) - phasor(b)).norm())
+            .fold(0.0, f64::max)
+            / top;
+        println!(
+            "{preset}: {} points against {}: worst {worst:.1e} of the strongest line",
+            hb.points,
+            full.points()
+        );
+        assert!(hb.points * 10 < full.points());
+        assert!(worst < 1e-10, "{preset}: {worst:e}");
+    }
 }
 
 /// The output range only sets where the truncation starts: the lines two ranges share agree

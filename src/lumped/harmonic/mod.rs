@@ -381,17 +381,15 @@ pub fn run(d: &Design, range: &OutputRange) -> Result<HbOutcome, HbError> {
 
 /// [`run`] with explicit tolerances.
 pub fn run_with(d: &Design, range: &OutputRange, s: &HbSettings) -> Result<HbOutcome, HbError> {
-    let sys = System::new(d);
-    let asm = &sys.assembly;
-    // The Newmark job's damping, without its time plan (whose record limit HB does not have).
-    let damping = damping(d, &sys);
-    let modal = Modal::new(asm, &sys.modes, &damping);
+    let setup = Setup::new(d);
+    let (asm, modal, base_hz, ring) = (
+        &setup.sys.assembly,
+        &setup.modal,
+        setup.base_hz,
+        &setup.ring,
+    );
     let two = d.stages.len() == 2;
-    let base_hz = [
-        d.stages[0].mesh_hz,
-        if two { d.stages[1].mesh_hz } else { 0.0 },
-    ];
-    let (margin, stage, harmonic, f1_hz, f2_hz) = margin_of(asm, &modal, base_hz);
+    let (margin, stage, harmonic, f1_hz, f2_hz) = margin_of(asm, modal, base_hz);
     if margin < s.stability_margin {
         return Err(HbError::Unstable {
             stage,
@@ -410,9 +408,6 @@ pub fn run_with(d: &Design, range: &OutputRange, s: &HbSettings) -> Result<HbOut
             .max()
             .unwrap_or(0)
     };
-    let ring: Vec<usize> = (0..asm.contacts.len())
-        .filter(|&m| asm.contacts[m].kind == MeshKind::Ring)
-        .collect();
     // The lattice: the stiffness harmonics plus the output's orders along each axis (the
     // first-order response), the output's orders plus one across (the mixed orders the lines
     // read). The lattice grows by a quarter of the stiffness harmonics along each axis and one
@@ -444,7 +439,7 @@ pub fn run_with(d: &Design, range: &OutputRange, s: &HbSettings) -> Result<HbOut
         }
         let (sol, op) = solve_on(
             asm,
-            &modal,
+            modal,
             base_hz,
             &lattice,
             start.map(|p| &p.0),
@@ -452,7 +447,7 @@ pub fn run_with(d: &Design, range: &OutputRange, s: &HbSettings) -> Result<HbOut
             s,
         )?;
         iterations += sol.iterations;
-        let lines = sensor_lines(d, range, asm, &sol, &ring, s.reading);
+        let lines = sensor_lines(d, range, asm, &sol, ring, s.reading);
         if lines
             .iter()
             .any(|l| !l.amplitude.is_finite() || !l.phase_rad.is_finite())
@@ -507,23 +502,47 @@ pub fn lines_on(
     lattice: &Lattice,
     s: &HbSettings,
 ) -> Result<(Vec<Line>, usize), HbError> {
-    let sys = System::new(d);
-    let asm = &sys.assembly;
-    let damping = damping(d, &sys);
-    let modal = Modal::new(asm, &sys.modes, &damping);
-    let two = d.stages.len() == 2;
-    let base_hz = [
-        d.stages[0].mesh_hz,
-        if two { d.stages[1].mesh_hz } else { 0.0 },
-    ];
-    let (sol, _) = solve_on(asm, &modal, base_hz, lattice, None, None, s)?;
-    let ring: Vec<usize> = (0..asm.contacts.len())
-        .filter(|&m| asm.contacts[m].kind == MeshKind::Ring)
-        .collect();
+    let setup = Setup::new(d);
+    let asm = &setup.sys.assembly;
+    let (sol, _) = solve_on(asm, &setup.modal, setup.base_hz, lattice, None, None, s)?;
     Ok((
-        sensor_lines(d, range, asm, &sol, &ring, s.reading),
+        sensor_lines(d, range, asm, &sol, &setup.ring, s.reading),
         sol.iterations,
     ))
+}
+
+/// What every harmonic-balance solve of a design starts from.
+struct Setup {
+    /// The modal decomposition (one per job).
+    sys: System,
+    /// The elastic modes' contact participations, with the Newmark job's damping (without its
+    /// time plan, whose record limit HB does not have).
+    modal: Modal,
+    /// The lattice's base frequencies: the two stages' mesh frequencies (0 for one stage).
+    base_hz: [f64; 2],
+    /// The ring contacts (the sensor's).
+    ring: Vec<usize>,
+}
+
+impl Setup {
+    fn new(d: &Design) -> Setup {
+        let sys = System::new(d);
+        let damping = damping(d, &sys);
+        let modal = Modal::new(&sys.assembly, &sys.modes, &damping);
+        let base_hz = [
+            d.stages[0].mesh_hz,
+            d.stages.get(1).map_or(0.0, |s| s.mesh_hz),
+        ];
+        let ring = (0..sys.assembly.contacts.len())
+            .filter(|&m| sys.assembly.contacts[m].kind == MeshKind::Ring)
+            .collect();
+        Setup {
+            sys,
+            modal,
+            base_hz,
+            ring,
+        }
+    }
 }
 
 /// A line's complex coefficient `amplitude e^{j phase}`.
