@@ -289,13 +289,13 @@ fn fast_newmark_equals_the_plain_one_for_a_numerically_damped_scheme() {
 
 /// physics.md 5 / paper Figs. 4 and 6: the lumped ring-sensor spectrum keeps the
 /// phenomenological selection rule: lines the rule removes are at least 40 dB below the
-/// strongest line of their harmonic.
+/// strongest line of their harmonic (Newmark, stage-1 lines and stage-2 lines with `l = 0`).
 #[test]
 fn lumped_spectrum_keeps_the_selection_rule_of_both_paper_cases() {
     for preset in ["feki2017-case1", "feki2017-case2"] {
         let d = gearbox::load(&Source::Preset(preset.into()), &[]).unwrap();
         let o = gearsweep::lumped::run::run(&d, &OutputRange::default()).unwrap();
-        assert_eq!(o.lines.len(), OutputRange::default().line_count(2));
+        assert_eq!(o.lines.len(), OutputRange::default().lumped_line_count(2));
         for stage in 1..=2u8 {
             for k in 1..=3 {
                 let h: Vec<_> = o
@@ -305,7 +305,14 @@ fn lumped_spectrum_keeps_the_selection_rule_of_both_paper_cases() {
                     .collect();
                 let max = h.iter().map(|l| l.amplitude).fold(0.0, f64::max);
                 assert!(max > 0.0);
-                for l in h.iter().filter(|l| l.phasing < 1e-9) {
+                // Newmark's FFT bin of a stage-2 line with a stage-1 order `l != 0` also holds
+                // the pure stage-2 sideband that shares its frequency (case 2); the rule is
+                // checked there by harmonic balance, which reads by label
+                // (tests/lumped_harmonic.rs).
+                for l in h
+                    .iter()
+                    .filter(|l| l.phasing < 1e-9 && (l.stage == 1 || l.l == 0))
+                {
                     let db = 20.0 * (l.amplitude / max).log10();
                     assert!(
                         db < -40.0,

@@ -258,7 +258,14 @@ fn worst(hb: &[Line], reference: &[Complex64], db: f64) -> (f64, f64, usize) {
 
 /// HB against Newmark on both cases: Newmark at a quarter of the default step (transient three
 /// times the default), and its Richardson extrapolation from half and a quarter of the step
-/// (second order: `(4 c_(dt/4) - c_(dt/2)) / 3`).
+/// (second order: `(4 c_(dt/4) - c_(dt/2)) / 3`). Newmark's FFT bin holds every term at a
+/// line's frequency, so it is compared with HB read the same way ([`Reading::Bin`]); HB's
+/// default reading by label agrees with it wherever no other label shares the frequency
+/// (checked on stage 1 and on the stage-2 lines with `l = 0`). A stage-2 line with a stage-1
+/// order `l != 0` can share its frequency with a pure stage-2 term: in case 2, `3 fm1 = 1976
+/// fc2 = 21 fm2 + 86 fc2`, so the stage-2 line `(k, q, -3)` sits exactly where the stage-2
+/// ring forces' own mesh orders land through window order `q + 4`, and its bin
+/// holds both (case 1: `fm1 = 650 fc2`, the partner's window order `q - 60` is negligible).
 #[test]
 fn harmonic_balance_matches_newmark_on_both_cases() {
     for preset in ["feki2017-case1", "feki2017-case2"] {
@@ -304,32 +311,36 @@ fn harmonic_balance_matches_newmark_on_both_cases() {
         println!("  label vs bin reading: {n} lines, rel {rel:.2e}, phase {ph:.2e}");
         // Newmark at dt/4: lines within 20 dB to 1e-3 in amplitude and phase (measured 7e-5),
         // within 60 dB to 2e-3 (measured 9.4e-4: Newmark's own second-order error).
-        let (rel, ph, _) = worst(&hb.lines, &plain, 20.0);
+        let (rel, ph, _) = worst(&bins.lines, &plain, 20.0);
         assert!(
             rel < 1e-3 && ph < 1e-3,
             "{preset} dt/4 20 dB: {rel:e} {ph:e}"
         );
-        let (rel, ph, _) = worst(&hb.lines, &plain, 60.0);
+        let (rel, ph, _) = worst(&bins.lines, &plain, 60.0);
         assert!(
             rel < 2e-3 && ph < 2e-3,
             "{preset} dt/4 60 dB: {rel:e} {ph:e}"
         );
         // Extrapolated (error O(dt^4)): within 20 dB to 1e-6 (measured 1.5e-7), within 60 dB
         // to 1e-5 (measured 9.2e-7).
-        let (rel, ph, _) = worst(&hb.lines, &rich, 20.0);
+        let (rel, ph, _) = worst(&bins.lines, &rich, 20.0);
         assert!(
             rel < 1e-6 && ph < 1e-6,
             "{preset} Richardson 20 dB: {rel:e} {ph:e}"
         );
-        let (rel, ph, _) = worst(&hb.lines, &rich, 60.0);
+        let (rel, ph, _) = worst(&bins.lines, &rich, 60.0);
         assert!(
             rel < 1e-5 && ph < 1e-5,
             "{preset} Richardson 60 dB: {rel:e} {ph:e}"
         );
-        // The two readings of the sensor agree on every line within 60 dB to 1e-6 (measured
-        // 3e-11 for case 1, 1e-7 for case 2, where another label's term shares a line's
-        // frequency; far weaker lines of case 2 differ entirely between the readings).
-        let (rel, _, _) = worst(&hb.lines, &binned, 60.0);
+        // The two readings of the sensor agree on every stage-1 and every stage-2 `l = 0` line
+        // within 60 dB to 1e-6 (measured 3e-11 for case 1, 1e-7 for case 2, where another
+        // label's term shares a line's frequency; far weaker lines of case 2 differ entirely
+        // between the readings).
+        let own = |l: &Line| l.stage == 1 || l.l == 0;
+        let labels: Vec<Line> = hb.lines.iter().filter(|l| own(l)).cloned().collect();
+        let binned_own: Vec<Complex64> = bins.lines.iter().filter(|l| own(l)).map(phasor).collect();
+        let (rel, _, _) = worst(&labels, &binned_own, 60.0);
         assert!(rel < 1e-6, "{preset}: label vs bin {rel:e}");
     }
 }
@@ -344,7 +355,12 @@ fn harmonic_balance_matches_newmark_on_groups_c_and_d_with_unequal_loads() {
     for (name, sets) in [("C", GROUP_C_UNEQUAL), ("D", GROUP_D_UNEQUAL)] {
         let preset = "feki2017-case1";
         let d = design(preset, sets);
-        let hb = harmonic::run(&d, &OutputRange::default()).unwrap();
+        // Read as Newmark's FFT reads (see the test above).
+        let settings = HbSettings {
+            reading: Reading::Bin,
+            ..HbSettings::default()
+        };
+        let hb = harmonic::run_with(&d, &OutputRange::default(), &settings).unwrap();
         let half = newmark(&d, preset, sets, 2.0, 3.0);
         let quarter = newmark(&d, preset, sets, 4.0, 3.0);
         assert_eq!(hb.lines.len(), quarter.len());
@@ -422,7 +438,7 @@ fn timing_case1() {
 
 /// The plus-shaped lattice the truncation grows carries everything the lines see: its lines
 /// equal those of the full rectangle `|k|, |l| <= 70` (about 20 000 points, mixed orders
-/// included) to 1e-10 of the strongest line on both paper cases (measured 1.3e-13 and 1.7e-13).
+/// included) to 1e-10 of the strongest line on both paper cases (measured 2.4e-12 and 1.7e-13).
 #[test]
 fn the_grown_lattice_agrees_with_the_full_rectangle() {
     for preset in ["feki2017-case1", "feki2017-case2"] {

@@ -687,7 +687,7 @@ fn lumped_sweeps_write_every_line_and_their_step_counts() {
     let rows = sideband_rows(&out);
     let lumped: Vec<_> = rows.iter().filter(|r| r.1 == "lumped").collect();
     let range = s.output.range;
-    assert_eq!(lumped.len(), range.line_count(2));
+    assert_eq!(lumped.len(), range.lumped_line_count(2));
     assert!(rows.iter().filter(|r| r.1 == "phenomenological").count() < lumped.len());
     let b = &read_table(&out.join("jobs"))[0];
     let steps = b

@@ -294,10 +294,10 @@ pub fn run(d: &Design, range: &OutputRange) -> Result<Outcome, LumpedError> {
     for xs in &mut x {
         fft.process(xs);
     }
-    let list = LineList::new(d, range);
+    let list = LineList::lumped(d, range);
     let f0 = list.grid().base_hz;
     let t_first = t_rec + p.dt;
-    let mut lines = Vec::with_capacity(range.line_count(d.stages.len()));
+    let mut lines = Vec::with_capacity(range.lumped_line_count(d.stages.len()));
     list.for_each(true, |t| {
         let idx = t.index;
         let bin = x[t.stage as usize - 1][idx.rem_euclid(m as i64) as usize] / m as f64;

@@ -72,6 +72,16 @@ impl OutputRange {
             _ => kq * (2 * self.intermod as usize + 1) + kq,
         }
     }
+
+    /// Lines of the lumped model for `stages` stages: stage 2 of two also has the stage-1
+    /// orders `l` ([`super::LineList::lumped`]).
+    pub fn lumped_line_count(&self, stages: usize) -> usize {
+        let kq = self.harmonics as usize * (2 * self.sidebands as usize + 1);
+        match stages {
+            1 => kq,
+            _ => 2 * kq * (2 * self.intermod as usize + 1),
+        }
+    }
 }
 
 /// Phasing factors at or below this are zero to rounding: such lines are cancelled by the

@@ -2,7 +2,12 @@
 //! phasing (the part of a line both models share).
 //!
 //! Stage 1 of two has the lines `(k, q, l)` for `k = 1..=K, q = -Q..=Q, l = -L..=L`; a single
-//! stage and stage 2 have `(k, q, 0)`. The frequency of `(k, q, l)` is `index f0` with
+//! stage has `(k, q, 0)`. Stage 2 has `(k, q, 0)` in the phenomenological model
+//! ([`LineList::new`]) and `(k, q, l)` in the lumped model ([`LineList::lumped`]), where the
+//! stage-2 ring forces also carry the stage-1 mesh orders through the shaft: `l` is then the
+//! order of the stage-1 mesh frequency, at `index = (k Zr2 + q) fc2 / f0 + l Zr1 fc1 / f0`,
+//! with the stage-2 phasing of `(k, q)` (the stage-1 order reaches every stage-2 planet through
+//! the same shaft, so it adds no planet phase). The frequency of `(k, q, l)` is `index f0` with
 //! `index = (k Zr + q) fc / f0 + l Zr2 fc2 / f0` ([`FrequencyGrid`]), and its phasing sum is
 //! `S = sum_i W_i e^{-j [(k Zr + q) psi_i + l Zr2 psi_i2]}`, with the phasing factor
 //! `P = |S| / sum W_i` in `[0, 1]`. `psi_i2`, the stage-2 angle that modulates stage-1
@@ -36,8 +41,10 @@ pub(crate) struct StagePhasing {
     pub(crate) weights: Vec<f64>,
     /// `sum W_i`.
     pub(crate) weight_sum: f64,
-    /// Stage-2 ring teeth of the modulation (stage 1 of two; 0 otherwise).
+    /// Ring teeth of the other stage's mesh that modulates this one (0 without modulation).
     pub(crate) mod_zr: i64,
+    /// The other stage's `fc / f0`.
+    pub(crate) mod_carrier_units: i64,
     /// `psi_i2` per planet (zeros without modulation).
     pub(crate) mod_spacing_deg: Vec<f64>,
     /// Mesh harmonics `K`.
@@ -114,8 +121,19 @@ pub struct LineList {
 }
 
 impl LineList {
-    /// The lines of `design` for `range`, with the planet tables precomputed.
+    /// The lines of `design` for `range` in the phenomenological model (stage 2 without the
+    /// stage-1 orders), with the planet tables precomputed.
     pub fn new(design: &Design, range: &OutputRange) -> Self {
+        LineList::build(design, range, false)
+    }
+
+    /// The lines of `design` for `range` in the lumped model: stage 2 of two also has the
+    /// lines `(k, q, l)`, `l` the stage-1 mesh order (see the module docs).
+    pub fn lumped(design: &Design, range: &OutputRange) -> Self {
+        LineList::build(design, range, true)
+    }
+
+    fn build(design: &Design, range: &OutputRange, stage2_intermod: bool) -> Self {
         let grid = FrequencyGrid::new(design);
         let k_max = range.harmonics as usize;
         let q_max = range.sidebands as i64;
@@ -134,17 +152,19 @@ impl LineList {
             .enumerate()
             .map(|(si, s)| {
                 let n = s.planets();
-                let modulated = si == 0 && two;
-                let (mod_zr, mod_spacing_deg, lm) = if modulated {
+                let (mod_zr, mod_carrier_units, mod_spacing_deg, lm) = if si == 0 && two {
                     let s2 = &design.stages[1];
                     let sp = if paired {
                         s2.spacing_deg.clone()
                     } else {
                         vec![0.0; n]
                     };
-                    (i64::from(s2.ring_teeth), sp, l_max)
+                    (i64::from(s2.ring_teeth), grid.r, sp, l_max)
+                } else if si == 1 && stage2_intermod {
+                    let zr1 = i64::from(design.stages[0].ring_teeth);
+                    (zr1, grid.p, vec![0.0; n], l_max)
                 } else {
-                    (0, vec![0.0; n], 0)
+                    (0, 0, vec![0.0; n], 0)
                 };
                 let zr = i64::from(s.ring_teeth);
                 let mut tab_k = Vec::with_capacity(n * k_max);
@@ -167,6 +187,7 @@ impl LineList {
                     weights: s.load_share.clone(),
                     weight_sum: s.load_share.iter().sum(),
                     mod_zr,
+                    mod_carrier_units,
                     mod_spacing_deg,
                     k_max,
                     l_max: lm,
@@ -203,7 +224,7 @@ impl LineList {
         let s = self.stage(stage);
         let mut idx = (k * s.zr + q) * s.carrier_units;
         if l != 0 {
-            idx += l * s.mod_zr * self.grid.r;
+            idx += l * s.mod_zr * s.mod_carrier_units;
         }
         idx
     }
@@ -220,7 +241,8 @@ impl LineList {
     }
 
     /// Calls `f` on every line of the output range, in the output order: stage 1 `(k, q, l)`
-    /// by `k`, then `q`, then `l`, then stage 2 `(k, q, 0)`. Lines whose phasing factor is at or
+    /// by `k`, then `q`, then `l`, then stage 2 the same (`l = 0` only in the phenomenological
+    /// list). Lines whose phasing factor is at or
     /// below [`ZERO_PHASING`] are skipped unless `keep_cancelled`. Allocates nothing.
     #[inline]
     pub(crate) fn for_each(&self, keep_cancelled: bool, mut f: impl FnMut(&LineTerm)) {
@@ -253,7 +275,8 @@ impl LineList {
                             k,
                             q,
                             l,
-                            index: (k * s.zr + q) * s.carrier_units + l * s.mod_zr * self.grid.r,
+                            index: (k * s.zr + q) * s.carrier_units
+                                + l * s.mod_zr * s.mod_carrier_units,
                             phasing_sum: sum,
                             phasing: sum2.sqrt() * inv_w,
                         });
@@ -291,6 +314,20 @@ mod tests {
                 assert!(t.phasing > ZERO_PHASING, "{preset} {t:?}");
             });
             assert!(kept < count, "{preset}: the phasing cancels some lines");
+            // The lumped list: stage 2 also has the stage-1 orders, at l fm1 from its line,
+            // with the phasing of its (k, q).
+            let lumped = LineList::lumped(&d, &range);
+            let mut n = 0;
+            lumped.for_each(true, |t| {
+                n += 1;
+                assert_eq!(t.index, lumped.freq_index(t.stage, t.k, t.q, t.l));
+                if t.stage == 2 {
+                    let fm1 = i64::from(d.stages[0].ring_teeth) * lumped.grid().p;
+                    assert_eq!(t.index, list.freq_index(2, t.k, t.q, 0) + t.l * fm1);
+                    assert!((t.phasing - list.phasing(2, t.k, t.q, 0)).abs() < 1e-12);
+                }
+            });
+            assert_eq!(n, range.lumped_line_count(d.stages.len()), "{preset}");
         }
     }
 }

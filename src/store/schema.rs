@@ -2,7 +2,9 @@
 //!
 //! `sidebands`: `job_id uint64, model dict<string>, stage uint8, group dict<string>,
 //! k int32, q int32, l int32, freq_hz float64, amplitude float64, phase_rad float64,
-//! phasing float64`.
+//! phasing float64`. `l` is the other stage's mesh order: for stage 1 the stage-2 harmonic
+//! modulating it; for stage 2 (lumped rows only) the stage-1 order its ring forces carry
+//! ([`crate::spectrum::LineList::lumped`]).
 //!
 //! `jobs`: `job_id uint64, status dict<string>, error string (null when ok), warnings string,
 //! elapsed_s float64`, one column per swept parameter (path with `.` -> `_`: int64, float64,

@@ -58,10 +58,12 @@
 //! takes every term with its label ([`Reading::Label`], the default): `l' = l` and
 //! `q' = q + (k - k') Zr1` for every `k'` (the window's high orders carry the neighbouring
 //! mesh harmonics onto the line, as they do in the sampled signal; they share the line's
-//! planet phasing); a stage-2 line `(k, q, 0)` takes the stage-2 terms `(0, l')` with
-//! `q' = q + (k - l') Zr2`. [`Reading::Bin`] instead takes every term at the line's frequency
-//! whatever its label, as the FFT bin of the Newmark record does; the two differ only where
-//! two labels of a stage share a frequency (rarely, and far down). The line is then folded
+//! planet phasing); a stage-2 line `(k, q, l)` takes the stage-2 terms `(l, l')` (`l` now the
+//! stage-1 order, [`LineList::lumped`]) with `q' = q + (k - l') Zr2`. [`Reading::Bin`]
+//! instead takes every term at the line's frequency whatever its label, as the FFT bin of the
+//! Newmark record does; the two differ only where two labels of a stage share a frequency
+//! (far down on stage 1; exactly on some stage-2 lines `l != 0` when `fm1` is commensurate
+//! with the stage-2 carrier, as `3 fm1 = 1976 fc2` in case 2). The line is then folded
 //! with [`fold_line`](crate::spectrum::fold_line), amplitude `2 |c|`, exactly as in [`super::run`].
 //!
 //! ## Stability
@@ -135,7 +137,7 @@ impl Default for HbSettings {
 /// Which terms of a stage's sensor signal make the line `(k, q, l)`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Reading {
-    /// Its own label: every ring-force term `(k', l)` (stage 1; `(0, k')` for stage 2) seen
+    /// Its own label: every ring-force term `(k', l)` (stage 1; `(l, k')` for stage 2) seen
     /// through window order `q' = q + (k - k') Zr`, i.e. every term with the line's
     /// carrier-frame order `k Zr + q` and the line's other-stage order. These share the line's
     /// planet phasing, so a cancelled line is zero to rounding.
@@ -567,7 +569,7 @@ fn label_lines(
     sol: &ContactSolution,
     ring: &[usize],
 ) -> Vec<Line> {
-    let list = LineList::new(d, range);
+    let list = LineList::lumped(d, range);
     let f0 = list.grid().base_hz;
     let lat = &sol.lattice;
     let np = lat.points();
@@ -589,7 +591,7 @@ fn label_lines(
     let own_max = [lat.k_max() as i64, lat.l_max() as i64];
     let mut rows: HashMap<(usize, i64), WeightedRow> = HashMap::new();
     let mut alphas: HashMap<(usize, i64), Vec<f64>> = HashMap::new();
-    let mut lines = Vec::with_capacity(range.line_count(d.stages.len()));
+    let mut lines = Vec::with_capacity(range.lumped_line_count(d.stages.len()));
     list.for_each(true, |t| {
         let st = t.stage as usize - 1;
         let big_j = own_max[st.min(1)];
@@ -651,7 +653,7 @@ fn sensor_lines(
     if reading == Reading::Label {
         return label_lines(d, range, asm, sol, ring);
     }
-    let list = LineList::new(d, range);
+    let list = LineList::lumped(d, range);
     let grid = list.grid();
     let f0 = grid.base_hz;
     // Frequencies in units of f0: fm1 = Zr1 p, fm2 = Zr2 r, fc1 = p, fc2 = r.
@@ -664,7 +666,7 @@ fn sensor_lines(
     let units_c = [grid.p, grid.r];
     let windows: Vec<HannWindow> = d.stages.iter().map(HannWindow::of_stage).collect();
     // Terms per stage, grouped by the key a line looks them up by: its own label (the
-    // other stage's order: `l` for stage 1, the stage-1 order 0 for stage 2), or its
+    // other stage's order: `l` for stage 1, the stage-1 order `l` for stage 2), or its
     // frequency index modulo the carrier frequency (every term a whole number of carrier
     // orders away: the FFT bin).
     let zr = [
@@ -696,7 +698,7 @@ fn sensor_lines(
             }
         }
     }
-    let mut lines = Vec::with_capacity(range.line_count(d.stages.len()));
+    let mut lines = Vec::with_capacity(range.lumped_line_count(d.stages.len()));
     list.for_each(true, |t| {
         let st = t.stage as usize - 1;
         let s = &d.stages[st];
