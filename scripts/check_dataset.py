@@ -70,7 +70,17 @@ def main(dataset: str, expect_jobs: int) -> None:
     if "lumped" in set(sb["model"].astype(str)):
         check("pandas jobs.lumped_steps", str(jobs["lumped_steps"].dtype) in ("uint64", "UInt64"), str(jobs["lumped_steps"].dtype))
         ok = jobs[jobs["status"] == "ok"]
-        check("lumped jobs record their steps and DOF", (ok["lumped_steps"] > 0).all() and (ok["lumped_dof"] > 0).all())
+        check("lumped jobs record their DOF", (ok["lumped_dof"] > 0).all())
+        nm = ok[ok["lumped_method"].astype(str) == "newmark"]
+        hb = ok[ok["lumped_method"].astype(str) == "harmonic-balance"]
+        check("newmark jobs record their steps", (nm["lumped_steps"] > 0).all())
+        check(
+            "harmonic-balance jobs record orders and iterations, no steps",
+            (hb["lumped_steps"] == 0).all()
+            and (hb["lumped_harmonics_k"] > 0).all()
+            and (hb["lumped_iterations"] > 0).all()
+            and (hb["lumped_residual"] < 1e-9).all(),
+        )
         check("lumped jobs record their method", set(ok["lumped_method"].astype(str)) <= {"newmark", "harmonic-balance"})
         check("lumped jobs record their capacitance fallbacks", (ok["lumped_capacitance_fallbacks"] >= 0).all() and str(jobs["lumped_capacitance_fallbacks"].dtype) in ("uint64", "UInt64"))
         lum = sb[sb["model"] == "lumped"]
@@ -78,6 +88,11 @@ def main(dataset: str, expect_jobs: int) -> None:
         # Lumped rows hold every line of the output range; phenomenological ones only the
         # lines the planet phasing does not cancel.
         check("lumped rows are a superset of phenomenological lines", len(lum) >= len(phe) and len(phe) > 0)
+        # Lumped stage-2 rows also carry the stage-1 mesh orders (l != 0); phenomenological
+        # stage-2 rows have l = 0 only.
+        if (sb["stage"] == 2).any():
+            check("lumped stage-2 rows carry stage-1 orders", (lum[lum["stage"] == 2]["l"] != 0).any())
+            check("phenomenological stage-2 rows have l = 0", (phe[phe["stage"] == 2]["l"] == 0).all())
     print(f"python dataset checks: {passed} passed, {failed} failed")
     sys.exit(1 if failed else 0)
 
