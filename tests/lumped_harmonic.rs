@@ -219,6 +219,14 @@ fn a_gearbox_driven_into_a_parametric_resonance_is_an_error() {
     }
 }
 
+/// The default settings, lines read by FFT bin as Newmark's record is.
+fn by_bin() -> HbSettings {
+    HbSettings {
+        reading: Reading::Bin,
+        ..HbSettings::default()
+    }
+}
+
 fn phasor(l: &Line) -> Complex64 {
     Complex64::from_polar(l.amplitude, l.phase_rad)
 }
@@ -272,15 +280,7 @@ fn harmonic_balance_matches_newmark_on_both_cases() {
         let d = design(preset, &[]);
         let r = OutputRange::default();
         let hb = harmonic::run(&d, &r).unwrap();
-        let bins = harmonic::run_with(
-            &d,
-            &r,
-            &HbSettings {
-                reading: Reading::Bin,
-                ..HbSettings::default()
-            },
-        )
-        .unwrap();
+        let bins = harmonic::run_with(&d, &r, &by_bin()).unwrap();
         let half = newmark(&d, preset, &[], 2.0, 3.0);
         let quarter = newmark(&d, preset, &[], 4.0, 3.0);
         assert_eq!(hb.lines.len(), quarter.len());
@@ -356,11 +356,7 @@ fn harmonic_balance_matches_newmark_on_groups_c_and_d_with_unequal_loads() {
         let preset = "feki2017-case1";
         let d = design(preset, sets);
         // Read as Newmark's FFT reads (see the test above).
-        let settings = HbSettings {
-            reading: Reading::Bin,
-            ..HbSettings::default()
-        };
-        let hb = harmonic::run_with(&d, &OutputRange::default(), &settings).unwrap();
+        let hb = harmonic::run_with(&d, &OutputRange::default(), &by_bin()).unwrap();
         let half = newmark(&d, preset, sets, 2.0, 3.0);
         let quarter = newmark(&d, preset, sets, 4.0, 3.0);
         assert_eq!(hb.lines.len(), quarter.len());

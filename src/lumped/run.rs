@@ -154,7 +154,7 @@ pub struct Outcome {
 /// The damping of a design's system (`lumped.damping`, `lumped.damping_ratio`, the Rayleigh
 /// anchors or the lowest and highest elastic natural frequencies): the part of [`plan`] the
 /// harmonic-balance path ([`super::harmonic`]) shares, without the time plan's limits.
-pub fn damping(d: &Design, sys: &System) -> Damping {
+pub(crate) fn damping(d: &Design, sys: &System) -> Damping {
     let elastic = elastic_hz(sys);
     let first = elastic.first().copied().unwrap_or(1.0);
     let zeta = d.lumped.damping_ratio;

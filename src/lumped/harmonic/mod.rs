@@ -638,7 +638,7 @@ fn label_lines(
     lines
 }
 
-/// Sensor terms by lookup key: (frequency index or own mesh order, contact, force).
+/// Sensor terms by frequency index modulo the carrier: (frequency index, contact, force).
 type Terms = HashMap<i64, Vec<(i64, usize, C64)>>;
 
 /// The sensor lines of the steady state `sol` (see the module docs).
@@ -650,9 +650,21 @@ fn sensor_lines(
     ring: &[usize],
     reading: Reading,
 ) -> Vec<Line> {
-    if reading == Reading::Label {
-        return label_lines(d, range, asm, sol, ring);
+    match reading {
+        Reading::Label => label_lines(d, range, asm, sol, ring),
+        Reading::Bin => bin_lines(d, range, asm, sol, ring),
     }
+}
+
+/// The sensor lines by [`Reading::Bin`]: every ring-force term whose frequency lies a whole
+/// number of carrier orders from the line's is carried onto it by that window order.
+fn bin_lines(
+    d: &Design,
+    range: &OutputRange,
+    asm: &Assembly,
+    sol: &ContactSolution,
+    ring: &[usize],
+) -> Vec<Line> {
     let list = LineList::lumped(d, range);
     let grid = list.grid();
     let f0 = grid.base_hz;
@@ -665,36 +677,23 @@ fn sensor_lines(
     ];
     let units_c = [grid.p, grid.r];
     let windows: Vec<HannWindow> = d.stages.iter().map(HannWindow::of_stage).collect();
-    // Terms per stage, grouped by the key a line looks them up by: its own label (the
-    // other stage's order: `l` for stage 1, the stage-1 order `l` for stage 2), or its
-    // frequency index modulo the carrier frequency (every term a whole number of carrier
-    // orders away: the FFT bin).
-    let zr = [
-        i64::from(d.stages[0].ring_teeth),
-        d.stages.get(1).map_or(0, |s| i64::from(s.ring_teeth)),
-    ];
+    // Terms per stage keyed by their frequency index modulo the stage's carrier frequency.
     let mut terms: Vec<Terms> = vec![HashMap::new(); d.stages.len()];
+    let np = sol.lattice.points();
     for &m in ring {
         let st = asm.contacts[m].stage;
         let uc = units_c[st];
         if uc <= 0 {
             continue;
         }
-        let np = sol.lattice.points();
         for (k, l, p) in sol.lattice.iter() {
-            {
-                let f = sol.f[m * np + p];
-                if f == ZERO {
-                    continue;
-                }
+            let f = sol.f[m * np + p];
+            if f != ZERO {
                 let idx = k * units_m[0] + l * units_m[1];
-                let (key, own) = match (reading, st) {
-                    (Reading::Bin, _) => (idx.rem_euclid(uc), 0),
-                    (Reading::Label, 0) => (l, k),
-                    (Reading::Label, _) => (k, l),
-                };
-                let entry = terms[st].entry(key).or_default();
-                entry.push((if reading == Reading::Bin { idx } else { own }, m, f));
+                terms[st]
+                    .entry(idx.rem_euclid(uc))
+                    .or_default()
+                    .push((idx, m, f));
             }
         }
     }
@@ -702,18 +701,11 @@ fn sensor_lines(
     list.for_each(true, |t| {
         let st = t.stage as usize - 1;
         let s = &d.stages[st];
-        let uc = units_c[st];
+        let uc = units_c[st].max(1);
         let mut c = ZERO;
-        let key = match reading {
-            Reading::Bin => t.index.rem_euclid(uc.max(1)),
-            Reading::Label => t.l,
-        };
-        for &(at, m, f) in terms[st].get(&key).into_iter().flatten() {
+        for &(at, m, f) in terms[st].get(&t.index.rem_euclid(uc)).into_iter().flatten() {
             // The window order that carries the term onto the line.
-            let q = match reading {
-                Reading::Bin => (t.index - at) / uc,
-                Reading::Label => t.q + (t.k - at) * zr[st],
-            };
+            let q = (t.index - at) / uc;
             let a = windows[st].alpha(q);
             if a == 0.0 {
                 continue;

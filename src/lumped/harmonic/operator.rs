@@ -10,6 +10,7 @@ use super::kernels::{
 use super::lattice::Lattice;
 use super::{HbError, HbSettings, Modal, C64, ZERO};
 use crate::lumped::assembly::Assembly;
+use std::cell::RefCell;
 use std::f64::consts::TAU;
 
 /// Rows and columns up to this length are convolved by a plain loop.
@@ -44,6 +45,8 @@ pub(super) struct Operator {
     columns: Vec<(usize, usize)>,
     /// Mean stiffness per contact.
     k_mean: Vec<f64>,
+    /// Two buffers of `np` values the convolutions reuse on every product.
+    scratch: RefCell<[Vec<C64>; 2]>,
 }
 
 impl Operator {
@@ -161,6 +164,7 @@ impl Operator {
             }
         }
         Operator {
+            scratch: RefCell::new([vec![ZERO; np], vec![ZERO; np]]),
             gather,
             columns,
             lattice: lattice.clone(),
@@ -189,7 +193,8 @@ impl Operator {
     pub(super) fn fluctuation(&self, x: &[C64], gx: &mut [C64]) {
         let (np, lat) = (self.np, &self.lattice);
         gx.fill(ZERO);
-        let mut u = vec![ZERO; lat.k_max() * 2 + 1];
+        let mut scratch = self.scratch.borrow_mut();
+        let [v, acc] = &mut *scratch;
         let big_k = lat.k_max();
         for &m in &self.contacts[0] {
             let (coef, rot) = (&self.coef[m], &self.rot[m]);
@@ -198,7 +203,7 @@ impl Operator {
                 let n = 2 * kh + 1;
                 let base = m * np + start;
                 let ro = &rot[big_k - kh..big_k + kh + 1];
-                let u = &mut u[..n];
+                let u = &mut v[..n];
                 mul_into(&x[base..base + n], ro, u);
                 let dst = &mut gx[base..base + n];
                 convolve(coef, u, dst);
@@ -206,8 +211,6 @@ impl Operator {
             }
         }
         // Stage-2 contacts: the same along each column, gathered into contiguous memory.
-        let mut v = vec![ZERO; np];
-        let mut acc = vec![ZERO; np];
         for &m in &self.contacts[1] {
             let (coef, rot) = (&self.coef[m], &self.rot[m]);
             let xs = &x[m * np..(m + 1) * np];
