@@ -1,0 +1,177 @@
+//! The sensor's lines from the ring-contact forces of a harmonic-balance steady state, by
+//! label or by FFT bin ([`Reading`]); see the parent module's docs, section Sensor.
+
+use super::{ContactSolution, Reading, C64, ZERO};
+use crate::gearbox::Design;
+use crate::lumped::assembly::Assembly;
+use crate::spectrum::{HannWindow, Line, LineList, OutputRange};
+use std::collections::HashMap;
+use std::f64::consts::TAU;
+
+/// Per ring contact of a stage: its planet and its weighted terms along the stage's axis.
+type WeightedRow = Vec<(usize, Vec<C64>)>;
+
+/// The sensor lines by [`Reading::Label`] (the module docs): a line `(k, q, l)` of stage `s`
+/// is `sum_i W_i sum_j alpha_(n - j Zr) e^{-j 2 pi (n - j Zr) theta_i} f_i(j, o)`, with
+/// `n = k Zr + q` the line's carrier-frame order, `j` the stage's own mesh order of a ring
+/// force term and `o` the other stage's (`o = l`). The phasor splits as `e^{-j 2 pi n
+/// theta_i} e^{j 2 pi j Zr theta_i}`, so each planet's terms are weighted once per row and
+/// each line takes one phasor per planet; the window coefficients are shared by the lines of
+/// one `n`.
+fn label_lines(
+    d: &Design,
+    range: &OutputRange,
+    asm: &Assembly,
+    sol: &ContactSolution,
+    ring: &[usize],
+) -> Vec<Line> {
+    let list = LineList::lumped(d, range);
+    let f0 = list.grid().base_hz;
+    let lat = &sol.lattice;
+    let np = lat.points();
+    let windows: Vec<HannWindow> = d.stages.iter().map(HannWindow::of_stage).collect();
+    let zr: Vec<i64> = d.stages.iter().map(|s| i64::from(s.ring_teeth)).collect();
+    // theta_i in turns, per stage and planet.
+    let theta: Vec<Vec<f64>> = d
+        .stages
+        .iter()
+        .map(|s| {
+            (0..s.spacing_deg.len())
+                .map(|i| s.sensor_angle_rad / TAU + s.spacing_deg[i] / 360.0)
+                .collect()
+        })
+        .collect();
+    // Weighted terms per (stage, other order o), per ring contact: `W_i e^{j 2 pi j Zr
+    // theta_i} f_i(j, o)` for own orders j = -J..=J (J: the lattice's largest order along
+    // the stage's axis), built on first use.
+    let own_max = [lat.k_max() as i64, lat.l_max() as i64];
+    let mut rows: HashMap<(usize, i64), WeightedRow> = HashMap::new();
+    let mut alphas: HashMap<(usize, i64), Vec<f64>> = HashMap::new();
+    let mut lines = Vec::with_capacity(range.lumped_line_count(d.stages.len()));
+    list.for_each(true, |t| {
+        let st = t.stage as usize - 1;
+        let big_j = own_max[st.min(1)];
+        let row = rows.entry((st, t.l)).or_insert_with(|| {
+            ring.iter()
+                .filter(|&&m| asm.contacts[m].stage == st)
+                .map(|&m| {
+                    let planet = asm.contacts[m].planet;
+                    let w = d.stages[st].load_share[planet];
+                    let th = theta[st][planet];
+                    let v = (-big_j..=big_j)
+                        .map(|j| {
+                            let (k, l) = if st == 0 { (j, t.l) } else { (t.l, j) };
+                            match lat.index(k, l) {
+                                Some(p) => {
+                                    let ph = TAU * ((j * zr[st]) as f64 * th).rem_euclid(1.0);
+                                    w * C64::from_polar(1.0, ph) * sol.f[m * np + p]
+                                }
+                                None => ZERO,
+                            }
+                        })
+                        .collect();
+                    (planet, v)
+                })
+                .collect()
+        });
+        let n = t.k * zr[st] + t.q;
+        let alpha = alphas.entry((st, n)).or_insert_with(|| {
+            (-big_j..=big_j)
+                .map(|j| windows[st].alpha(n - j * zr[st]))
+                .collect()
+        });
+        let mut c = ZERO;
+        for (planet, v) in row.iter() {
+            let mut s = ZERO;
+            for (a, f) in alpha.iter().zip(v) {
+                s += *a * f;
+            }
+            let ph = -TAU * (n as f64 * theta[st][*planet]).rem_euclid(1.0);
+            c += C64::from_polar(1.0, ph) * s;
+        }
+        lines.push(t.line(c, f0));
+    });
+    lines
+}
+
+/// Sensor terms by frequency index modulo the carrier: (frequency index, contact, force).
+type Terms = HashMap<i64, Vec<(i64, usize, C64)>>;
+
+/// The sensor lines of the steady state `sol` (see the module docs).
+pub(super) fn sensor_lines(
+    d: &Design,
+    range: &OutputRange,
+    asm: &Assembly,
+    sol: &ContactSolution,
+    ring: &[usize],
+    reading: Reading,
+) -> Vec<Line> {
+    match reading {
+        Reading::Label => label_lines(d, range, asm, sol, ring),
+        Reading::Bin => bin_lines(d, range, asm, sol, ring),
+    }
+}
+
+/// The sensor lines by [`Reading::Bin`]: every ring-force term whose frequency lies a whole
+/// number of carrier orders from the line's is carried onto it by that window order.
+fn bin_lines(
+    d: &Design,
+    range: &OutputRange,
+    asm: &Assembly,
+    sol: &ContactSolution,
+    ring: &[usize],
+) -> Vec<Line> {
+    let list = LineList::lumped(d, range);
+    let grid = list.grid();
+    let f0 = grid.base_hz;
+    // Frequencies in units of f0: fm1 = Zr1 p, fm2 = Zr2 r, fc1 = p, fc2 = r.
+    let units_m = [
+        i64::from(d.stages[0].ring_teeth) * grid.p,
+        d.stages
+            .get(1)
+            .map_or(0, |s| i64::from(s.ring_teeth) * grid.r),
+    ];
+    let units_c = [grid.p, grid.r];
+    let windows: Vec<HannWindow> = d.stages.iter().map(HannWindow::of_stage).collect();
+    // Terms per stage keyed by their frequency index modulo the stage's carrier frequency.
+    let mut terms: Vec<Terms> = vec![HashMap::new(); d.stages.len()];
+    let np = sol.lattice.points();
+    for &m in ring {
+        let st = asm.contacts[m].stage;
+        let uc = units_c[st];
+        if uc <= 0 {
+            continue;
+        }
+        for (k, l, p) in sol.lattice.iter() {
+            let f = sol.f[m * np + p];
+            if f != ZERO {
+                let idx = k * units_m[0] + l * units_m[1];
+                terms[st]
+                    .entry(idx.rem_euclid(uc))
+                    .or_default()
+                    .push((idx, m, f));
+            }
+        }
+    }
+    let mut lines = Vec::with_capacity(range.lumped_line_count(d.stages.len()));
+    list.for_each(true, |t| {
+        let st = t.stage as usize - 1;
+        let s = &d.stages[st];
+        let uc = units_c[st].max(1);
+        let mut c = ZERO;
+        for &(at, m, f) in terms[st].get(&t.index.rem_euclid(uc)).into_iter().flatten() {
+            // The window order that carries the term onto the line.
+            let q = (t.index - at) / uc;
+            let a = windows[st].alpha(q);
+            if a == 0.0 {
+                continue;
+            }
+            let planet = asm.contacts[m].planet;
+            let theta = s.sensor_angle_rad / TAU + s.spacing_deg[planet] / 360.0;
+            let ph = -TAU * (q as f64 * theta).rem_euclid(1.0);
+            c += s.load_share[planet] * a * C64::from_polar(1.0, ph) * f;
+        }
+        lines.push(t.line(c, f0));
+    });
+    lines
+}
