@@ -16,7 +16,6 @@ use gearsweep::mesh::{HelicalMesh, MeshStiffness};
 use gearsweep::spectrum::{Line, OutputRange};
 use rustfft::num_complex::Complex64;
 use std::f64::consts::TAU;
-use std::time::Instant;
 
 /// `m x'' + c x' + (ks + kc k(t)) x = f`, `k(t) = 1 + 2 c1 cos(2 pi (fm t - lag))` (one
 /// stiffness harmonic of a spur mesh of profile ratio `profile`), as a one-DOF assembly with
@@ -413,23 +412,6 @@ fn cancelled_lines_vanish() {
         assert!(cancelled > 10, "{preset}: {cancelled}");
         assert!(worst < limit, "{preset} {sets:?}: {worst:e}");
     }
-}
-
-/// Timing (printed, not asserted): case 1 by harmonic balance and by Newmark (default step).
-#[test]
-fn timing_case1() {
-    let d = design("feki2017-case1", &[]);
-    let r = OutputRange::default();
-    let t = Instant::now();
-    let hb = harmonic::run(&d, &r).unwrap();
-    let thb = t.elapsed();
-    let t = Instant::now();
-    let nm = run::run(&d, &r).unwrap();
-    let tnm = t.elapsed();
-    println!(
-        "case 1: HB {thb:.2?} (K1 {} L2 {}, {} GMRES its), Newmark {tnm:.2?} ({} steps)",
-        hb.k1, hb.l2, hb.iterations, nm.steps
-    );
 }
 
 /// The plus-shaped lattice the truncation grows carries everything the lines see: its lines

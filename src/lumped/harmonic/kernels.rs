@@ -123,11 +123,6 @@ kernel! {
     }
 }
 
-/// `sqrt(sum |x|^2)`.
-pub(super) fn norm(x: &[C64]) -> f64 {
-    dot(x, x).re.sqrt()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -165,7 +160,5 @@ mod tests {
         }
         let d: C64 = x.iter().zip(&g).map(|(a, b)| a.conj() * b).sum();
         assert!((dot(&x, &g) - d).norm() < 1e-13);
-        let n = x.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
-        assert!((norm(&x) - n).abs() < 1e-13);
     }
 }

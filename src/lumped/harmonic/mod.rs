@@ -23,14 +23,15 @@
 //! lattice point; a matrix-vector product is then a short convolution along `k` (stage-1
 //! contacts) or `l` (stage-2 contacts) with real coefficients (the planet's lag is a phase
 //! rotation applied before and after) and one `r x r` product per point
-//! ([`operator`](self) module). The system is solved
-//! by restarted complex GMRES (modified Gram-Schmidt, Givens rotations) to a relative residual
-//! [`HbSettings::gmres_tol`]; an unconverged solve is an error ([`HbError::NotConverged`]),
+//! ([`operator`](self) module). The system is real in time, so its coefficients are
+//! Hermitian (`x(-k, -l) = conj x(k, l)`): only the first half of the lattice is kept, and GMRES
+//! runs over the reals with the whole lattice's inner product (modified Gram-Schmidt, Givens
+//! rotations; half the work and memory of the complex problem, same iterates) to a relative
+//! residual [`HbSettings::gmres_tol`]; an unconverged solve is an error ([`HbError::NotConverged`]),
 //! never a spectrum. It is solved for the dynamic part `e = d - b` (`b`: the static
 //! deflections at the mean stiffness), `e + G Gamma e = -G Gamma b`, so that rounding scales
 //! with the dynamic response rather than the static one; the sensor's dynamic ring forces are
-//! then `k_mean e + Gamma (b + e)` with no large static force subtracted. Real signals give
-//! `G(-w) = conj(G(w))`, so only half the blocks are formed. The damping is the Newmark job's
+//! then `k_mean e + Gamma (b + e)` with no large static force subtracted. The damping is the Newmark job's
 //! ([`super::run::Damping`]), without its time plan.
 //!
 //! ## Truncation
@@ -42,11 +43,16 @@
 //! the paper's cases: `T = 4` agrees with the full `101 x 101` rectangle to 2e-13 of the
 //! strongest line, `T = 2` only to 1e-6). The first lattice is `K1 = H1 + K + 1`,
 //! `L2 = H2 + O`, `T = O` (`K` the output's mesh harmonics, `O = max(K, L) + 1` with `L` its
-//! intermodulation orders); it then grows by `max(H / 4, 2)` along each axis and one order
+//! intermodulation orders); it then grows by `max(H / 8, 2)` along each axis and one order
 //! across until the lines change by at most [`HbSettings::tol`] of the strongest line. The
 //! tolerance is on the lines, the job's output, so the truncation follows from it and not
 //! from the output range (the range only sets where growth starts). Each growth reuses the
-//! blocks `G` of the points it keeps and starts GMRES from the previous solution.
+//! blocks `G` of the points it keeps and starts GMRES from the previous solution. A growth is
+//! first a probe: GMRES on the grown lattice stops once the warm start's residual has fallen
+//! by 1e-3, which gives the change of the lines to about that relative accuracy. If the change
+//! is within the tolerance, the answer is the fully converged solution of the lattice before
+//! the growth (its truncation error is that change, reported as
+//! [`HbOutcome::truncation_change`]); otherwise the probe is converged in full and grown again.
 //!
 //! ## Sensor
 //! As in [`super::run`]: per stage, `x_s(t) = sum_i W_i a(turns_i(t)) f_i(t)` over the
@@ -98,6 +104,9 @@ use stability::margin_of;
 use std::f64::consts::TAU;
 
 type C64 = Complex64;
+
+/// How far a growth probe's residual falls before its change of the lines is read.
+const PROBE: f64 = 1e-3;
 const ZERO: C64 = C64 { re: 0.0, im: 0.0 };
 
 /// Tolerances and limits of the harmonic-balance solve.
@@ -318,9 +327,12 @@ pub fn solve_contacts(
 ) -> Result<ContactSolution, HbError> {
     let modal = Modal::new(asm, modes, damping);
     let lattice = Lattice::rectangle(orders[0], orders[1]);
-    solve_on(asm, &modal, base_hz, &lattice, start, None, settings).map(|(sol, _)| sol)
+    solve_on(asm, &modal, base_hz, &lattice, start, None, settings, 0.0).map(|(sol, _)| sol)
 }
 
+/// Solves on `lattice` from `start` (reusing the blocks of `previous`); `probe > 0` stops
+/// GMRES once the starting residual has fallen by that factor ([`gmres`]).
+#[allow(clippy::too_many_arguments)]
 fn solve_on(
     asm: &Assembly,
     modal: &Modal,
@@ -329,17 +341,20 @@ fn solve_on(
     start: Option<&ContactSolution>,
     previous: Option<&Operator>,
     settings: &HbSettings,
+    probe: f64,
 ) -> Result<(ContactSolution, Operator), HbError> {
     let r = asm.contacts.len();
     let op = Operator::new(asm, modal, base_hz, lattice, previous);
-    let np = lattice.points();
+    // The kept half of the lattice (the rest are the conjugate mirrors), the centre last.
+    let nh = op.nh;
     // The static deflections at the mean stiffness, at (0, 0) only.
-    let mut b = vec![ZERO; np * r];
-    let p00 = lattice.index(0, 0).unwrap_or(0);
+    let mut b = vec![ZERO; op.len()];
+    let p00 = nh - 1;
+    debug_assert_eq!(lattice.index(0, 0), Some(p00));
     for i in 0..modal.w.len() {
         let s = modal.f[i] / (modal.w[i] * modal.w[i]);
         for m in 0..r {
-            b[m * np + p00] += C64::new(s * modal.a[i * r + m], 0.0);
+            b[m * nh + p00] += C64::new(s * modal.a[i * r + m], 0.0);
         }
     }
     if b.iter().any(|z| !z.is_finite()) || !op.finite() {
@@ -348,23 +363,23 @@ fn solve_on(
     // Solve for the dynamic part `e = d - b` (`b`: the static deflections at the mean
     // stiffness), `e + G Gamma e = -G Gamma b`, so that rounding scales with the dynamic
     // response, not with the static one (the planet phasing cancels lines to that level).
-    let mut rhs = vec![ZERO; np * r];
-    let mut work = vec![ZERO; np * r];
+    let mut rhs = vec![ZERO; op.len()];
+    let mut work = vec![ZERO; op.len()];
     op.apply(&b, &mut rhs, &mut work);
     for (y, bb) in rhs.iter_mut().zip(&b) {
         *y = bb - *y; // exact at (0, 0), where Gamma b vanishes
     }
-    let mut e = vec![ZERO; np * r];
+    let mut e = vec![ZERO; op.len()];
     if let Some(st) = start {
-        for (k, l, p) in lattice.iter() {
+        for (k, l, p) in lattice.iter().take(nh) {
             for m in 0..r {
-                e[m * np + p] = st.get(m, k, l) - b[m * np + p];
+                e[m * nh + p] = st.get(m, k, l) - b[m * nh + p];
             }
         }
     }
-    let (iterations, residual) = gmres(&op, &rhs, &mut e, settings)?;
-    let f = op.dynamic_forces(&e, &b);
-    let d = e.iter().zip(&b).map(|(e, b)| e + b).collect();
+    let (iterations, residual) = gmres(&op, &rhs, &mut e, settings, probe)?;
+    let f = op.expand(&op.dynamic_forces(&e, &b));
+    let d = op.expand(&e.iter().zip(&b).map(|(e, b)| e + b).collect::<Vec<_>>());
     let sol = ContactSolution {
         lattice: lattice.clone(),
         r,
@@ -430,7 +445,8 @@ pub fn run_with(d: &Design, range: &OutputRange, s: &HbSettings) -> Result<HbOut
     ];
     let mut iterations = 0;
     let mut solve = |shape: [usize; 3],
-                     start: Option<&(ContactSolution, Operator, Vec<Line>)>|
+                     start: Option<&(ContactSolution, Operator, Vec<Line>)>,
+                     probe: f64|
      -> Result<(ContactSolution, Operator, Vec<Line>), HbError> {
         let lattice = Lattice::plus(shape[0], shape[1], shape[2]);
         if lattice.points() > s.max_points {
@@ -448,6 +464,7 @@ pub fn run_with(d: &Design, range: &OutputRange, s: &HbSettings) -> Result<HbOut
             start.map(|p| &p.0),
             start.map(|p| &p.1),
             s,
+            probe,
         )?;
         iterations += sol.iterations;
         let lines = sensor_lines(d, range, asm, &sol, ring, s.reading);
@@ -472,16 +489,24 @@ pub fn run_with(d: &Design, range: &OutputRange, s: &HbSettings) -> Result<HbOut
             0.0
         }
     };
-    let mut current = solve(shape, None)?;
-    let mut change = f64::INFINITY;
-    while change > s.tol {
+    // Each growth is first a probe: the grown lattice's correction to the current solution,
+    // solved only until its residual has fallen by `PROBE` (the change of the lines is then
+    // known to about that relative accuracy, plenty to compare it with `tol`). If the lines
+    // changed by at most `tol`, the current, fully converged solution is the answer (its
+    // truncation error is the change); otherwise the probe is converged in full and grown
+    // again.
+    let mut current = solve(shape, None, 0.0)?;
+    let change = loop {
         for (v, g) in shape.iter_mut().zip(step) {
             *v += g;
         }
-        let next = solve(shape, Some(&current))?;
-        change = change_of(&next.2, &current.2);
-        current = next;
-    }
+        let probe = solve(shape, Some(&current), PROBE)?;
+        let change = change_of(&probe.2, &current.2);
+        if change <= s.tol {
+            break change;
+        }
+        current = solve(shape, Some(&probe), 0.0)?;
+    };
     let (sol, _, lines) = current;
     Ok(HbOutcome {
         lines,
@@ -507,7 +532,16 @@ pub fn lines_on(
 ) -> Result<(Vec<Line>, usize), HbError> {
     let setup = Setup::new(d);
     let asm = &setup.sys.assembly;
-    let (sol, _) = solve_on(asm, &setup.modal, setup.base_hz, lattice, None, None, s)?;
+    let (sol, _) = solve_on(
+        asm,
+        &setup.modal,
+        setup.base_hz,
+        lattice,
+        None,
+        None,
+        s,
+        0.0,
+    )?;
     Ok((
         sensor_lines(d, range, asm, &sol, &setup.ring, s.reading),
         sol.iterations,

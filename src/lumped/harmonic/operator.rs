@@ -1,12 +1,16 @@
 //! The contact-space operator of the harmonic balance on one [`Lattice`], and restarted GMRES.
 //!
-//! Vectors are contact-major, `x[m * points + p]`, so that both the mesh convolutions (along a
+//! The system is real in time, so its coefficients are Hermitian: `x(-k, -l) = conj x(k, l)`.
+//! The operator therefore keeps the first half of the lattice only (the points `p < nh`,
+//! `nh = points / 2 + 1`, the centre `(0, 0)` last and real; the mirror of point `p` is
+//! `points - 1 - p`), and GMRES runs over the reals with the inner product of the whole
+//! lattice ([`Operator::dot`]): half the work and memory of the complex problem, same answer.
+//!
+//! Vectors are contact-major, `x[m * nh + p]`, so that both the mesh convolutions (along a
 //! row for stage-1 contacts, between rows for stage-2 contacts) and the per-point products by
 //! the blocks `G_p` run over contiguous memory.
 
-use super::kernels::{
-    accumulate, axpy, axpy2_real, axpy_real, dot, mul_add, mul_by, mul_into, norm,
-};
+use super::kernels::{accumulate, axpy, axpy2_real, axpy_real, dot, mul_add, mul_by, mul_into};
 use super::lattice::Lattice;
 use super::{HbError, HbSettings, Modal, C64, ZERO};
 use crate::lumped::assembly::Assembly;
@@ -25,11 +29,13 @@ pub(super) struct Operator {
     pub lattice: Lattice,
     /// Contacts.
     pub r: usize,
-    /// Points.
+    /// Points of the lattice.
     pub np: usize,
+    /// Points kept, `np / 2 + 1` (the centre `(0, 0)` is point `nh - 1`).
+    pub nh: usize,
     /// `(a, b)`, `a <= b`: the entries of the symmetric blocks.
     pairs: Vec<(usize, usize)>,
-    /// `G_ab` at every point: `g[pair * np + p]`.
+    /// `G_ab` at every kept point: `g[pair * nh + p]`.
     g: Vec<C64>,
     /// The contacts of each axis (`k`: stage-1 contacts, `l`: stage 2).
     contacts: [Vec<usize>; 2],
@@ -38,15 +44,29 @@ pub(super) struct Operator {
     /// Per contact: `e^{j 2 pi n lag}` for `n = -N..=N` (`N` the lattice's largest order
     /// along the contact's axis), at `[n + N]`.
     rot: Vec<Vec<C64>>,
-    /// The points column by column (`k` ascending, `l` ascending within a column), with each
-    /// point's row index: stage-2 contacts are convolved along these.
-    gather: Vec<(usize, usize)>,
-    /// Per column: its first entry in `gather` and `L_k`.
+    /// The points of the columns `k <= 0` (`k` ascending, `l` ascending within a column):
+    /// stage-2 contacts are convolved along these. Per point: the kept point that holds it
+    /// (itself, or its mirror, then conjugated), its row index `l + L`, and what the
+    /// convolution's result at the point writes ([`Write`]).
+    gather: Vec<(usize, usize, Write)>,
+    /// Per column `k <= 0`: its first entry in `gather` and `L_k`.
     columns: Vec<(usize, usize)>,
     /// Mean stiffness per contact.
     k_mean: Vec<f64>,
-    /// Two buffers of `np` values the convolutions reuse on every product.
+    /// Two buffers of `np` values the convolutions reuse on every product (a column or the
+    /// whole row `l = 0`, mirrors included).
     scratch: RefCell<[Vec<C64>; 2]>,
+}
+
+/// Where the convolution of a gathered point goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Write {
+    /// The point is kept: written there.
+    Direct,
+    /// The point's mirror is kept and no other column writes it: written there, conjugated.
+    Mirror,
+    /// The mirror is kept and written by this column's own kept point (column `k = 0`).
+    Skip,
 }
 
 impl Operator {
@@ -61,6 +81,7 @@ impl Operator {
     ) -> Self {
         let r = asm.contacts.len();
         let np = lattice.points();
+        let nh = np / 2 + 1;
         let nm = modal.w.len();
         let pairs: Vec<(usize, usize)> = (0..r).flat_map(|a| (a..r).map(move |b| (a, b))).collect();
         // pm[pair * nm + i] = a_i,a a_i,b.
@@ -70,16 +91,15 @@ impl Operator {
                 pm[pi * nm + i] = modal.a[i * r + a] * modal.a[i * r + b];
             }
         }
-        let mut g = vec![ZERO; pairs.len() * np];
-        // G(-w) = conj(G(w)) (A is real): the points up to the middle, then the mirror.
-        let half = np / 2 + 1;
-        // The points whose blocks must be formed (the rest are copied), with their frequencies.
-        let mut todo: Vec<(usize, f64)> = Vec::with_capacity(half);
-        for (k, l, p) in lattice.iter().take(half) {
+        let mut g = vec![ZERO; pairs.len() * nh];
+        // The points whose blocks must be formed (the rest are copied: a kept point of this
+        // lattice is a kept point of any lattice that has it), with their frequencies.
+        let mut todo: Vec<(usize, f64)> = Vec::with_capacity(nh);
+        for (k, l, p) in lattice.iter().take(nh) {
             match previous.and_then(|o| o.lattice.index(k, l).map(|q| (o, q))) {
                 Some((o, q)) => {
                     for pi in 0..pairs.len() {
-                        g[pi * np + p] = o.g[pi * o.np + q];
+                        g[pi * nh + p] = o.g[pi * o.nh + q];
                     }
                 }
                 None => todo.push((p, TAU * (k as f64 * base_hz[0] + l as f64 * base_hz[1]))),
@@ -118,14 +138,8 @@ impl Operator {
                     );
                 }
                 for j in 0..n {
-                    g[pi * np + chunk[j].0] = C64::new(acc_re[j], acc_im[j]);
+                    g[pi * nh + chunk[j].0] = C64::new(acc_re[j], acc_im[j]);
                 }
-            }
-        }
-        for pi in 0..pairs.len() {
-            let v = &mut g[pi * np..(pi + 1) * np];
-            for p in half..np {
-                v[p] = v[np - 1 - p].conj();
             }
         }
         let mut contacts: [Vec<usize>; 2] = [Vec::new(), Vec::new()];
@@ -152,19 +166,30 @@ impl Operator {
         }
         let big_k = lattice.k_max() as i64;
         let big_l = lattice.l_max() as i64;
-        let mut gather = Vec::with_capacity(np);
-        let mut columns = Vec::with_capacity(2 * big_k as usize + 1);
-        for k in -big_k..=big_k {
+        let mut gather = Vec::with_capacity(np / 2 + lattice.l_max() + 1);
+        let mut columns = Vec::with_capacity(big_k as usize + 1);
+        for k in -big_k..=0 {
             let lk = lattice.column(k).unwrap_or(0);
             columns.push((gather.len(), lk));
             for l in -(lk as i64)..=lk as i64 {
                 if let Some(p) = lattice.index(k, l) {
-                    gather.push((p, (l + big_l) as usize));
+                    let ri = (l + big_l) as usize;
+                    if p < nh {
+                        gather.push((p, ri, Write::Direct));
+                    } else {
+                        let w = if k == 0 { Write::Skip } else { Write::Mirror };
+                        gather.push((np - 1 - p, ri, w));
+                    }
                 }
             }
         }
+        let longest = columns.iter().map(|&(_, lk)| 2 * lk + 1).max().unwrap_or(1);
+        let scratch_len = (2 * lattice.half_width(0).unwrap_or(0) + 1)
+            .max(gather.len())
+            .max(longest);
         Operator {
-            scratch: RefCell::new([vec![ZERO; np], vec![ZERO; np]]),
+            scratch: RefCell::new([vec![ZERO; scratch_len], vec![ZERO; scratch_len]]),
+            nh,
             gather,
             columns,
             lattice: lattice.clone(),
@@ -184,77 +209,155 @@ impl Operator {
         self.g.iter().all(|z| z.is_finite())
     }
 
+    /// The length of the vectors the operator works on (`contacts * nh`).
+    pub(super) fn len(&self) -> usize {
+        self.r * self.nh
+    }
+
     /// `gx = Gamma x`: the fluctuating contact forces (shifts along `k` within a row for
-    /// stage-1 contacts, between rows for stage-2 contacts).
+    /// stage-1 contacts, between rows for stage-2 contacts), on the kept points.
     ///
     /// `gamma_m,h = k_mean c_h e^{-j 2 pi h lag}` with real, even `c_h`: with `u_n = x_n
     /// e^{j 2 pi n lag}`, `sum_h gamma_h x_(n-h) = e^{-j 2 pi n lag} sum_h k_mean c_h u_(n-h)`,
     /// so the convolution itself runs with real coefficients.
+    ///
+    /// Rows `l < 0` are kept whole; row `l = 0` is completed from its mirror half, convolved
+    /// and its kept half written back. Stage-2 contacts run down the columns `k <= 0`, each
+    /// completed from mirrors; a column's result at a mirrored point is the conjugate of the
+    /// result at the kept point of column `-k`, which is written so.
     pub(super) fn fluctuation(&self, x: &[C64], gx: &mut [C64]) {
-        let (np, lat) = (self.np, &self.lattice);
+        let (nh, lat) = (self.nh, &self.lattice);
         gx.fill(ZERO);
         let mut scratch = self.scratch.borrow_mut();
         let [v, acc] = &mut *scratch;
         let big_k = lat.k_max();
+        let big_l = lat.l_max();
         for &m in &self.contacts[0] {
             let (coef, rot) = (&self.coef[m], &self.rot[m]);
-            for i in 0..lat.rows() {
+            for i in 0..=big_l {
                 let (_, start, kh) = lat.row(i);
                 let n = 2 * kh + 1;
-                let base = m * np + start;
+                let base = m * nh + start;
                 let ro = &rot[big_k - kh..big_k + kh + 1];
                 let u = &mut v[..n];
-                mul_into(&x[base..base + n], ro, u);
-                let dst = &mut gx[base..base + n];
-                convolve(coef, u, dst);
-                mul_by(ro, dst, true);
+                if i < big_l {
+                    mul_into(&x[base..base + n], ro, u);
+                    let dst = &mut gx[base..base + n];
+                    convolve(coef, u, dst);
+                    mul_by(ro, dst, true);
+                } else {
+                    // Row l = 0: k <= 0 kept (k = j - kh), k > 0 the conjugates of k < 0.
+                    for j in 0..n {
+                        let xj = if j <= kh {
+                            x[base + j]
+                        } else {
+                            x[base + n - 1 - j].conj()
+                        };
+                        u[j] = xj * ro[j];
+                    }
+                    let a = &mut acc[..n];
+                    a.fill(ZERO);
+                    convolve(coef, u, a);
+                    for j in 0..=kh {
+                        gx[base + j] = a[j] * ro[j].conj();
+                    }
+                }
             }
         }
-        // Stage-2 contacts: the same along each column, gathered into contiguous memory.
         for &m in &self.contacts[1] {
             let (coef, rot) = (&self.coef[m], &self.rot[m]);
-            let xs = &x[m * np..(m + 1) * np];
-            for (vi, &(p, i)) in v.iter_mut().zip(&self.gather) {
-                *vi = xs[p] * rot[i];
+            let xs = &x[m * nh..(m + 1) * nh];
+            for (vi, &(q, ri, w)) in v.iter_mut().zip(&self.gather) {
+                let xq = if w == Write::Direct {
+                    xs[q]
+                } else {
+                    xs[q].conj()
+                };
+                *vi = xq * rot[ri];
             }
-            acc.fill(ZERO);
+            let ng = self.gather.len();
+            acc[..ng].fill(ZERO);
             for &(c0, lk) in &self.columns {
                 let n = 2 * lk + 1;
                 convolve(coef, &v[c0..c0 + n], &mut acc[c0..c0 + n]);
             }
-            let dst = &mut gx[m * np..(m + 1) * np];
-            for (ai, &(p, i)) in acc.iter().zip(&self.gather) {
-                dst[p] = ai * rot[i].conj();
+            let dst = &mut gx[m * nh..(m + 1) * nh];
+            for (ai, &(q, ri, w)) in acc.iter().zip(&self.gather) {
+                match w {
+                    Write::Direct => dst[q] = ai * rot[ri].conj(),
+                    Write::Mirror => dst[q] = (ai * rot[ri].conj()).conj(),
+                    Write::Skip => {}
+                }
             }
+        }
+        self.real_centre(gx);
+    }
+
+    /// Sets the centre's imaginary parts to zero (they are zero but for rounding).
+    fn real_centre(&self, x: &mut [C64]) {
+        for m in 0..self.r {
+            x[m * self.nh + self.nh - 1].im = 0.0;
         }
     }
 
     /// `y = x + G Gamma x` (`gx`: scratch).
     pub(super) fn apply(&self, x: &[C64], y: &mut [C64], gx: &mut [C64]) {
-        let np = self.np;
+        let nh = self.nh;
         self.fluctuation(x, gx);
         y.copy_from_slice(x);
         for (pi, &(a, b)) in self.pairs.iter().enumerate() {
-            let g = &self.g[pi * np..(pi + 1) * np];
-            mul_add(g, &gx[b * np..(b + 1) * np], &mut y[a * np..(a + 1) * np]);
+            let g = &self.g[pi * nh..(pi + 1) * nh];
+            mul_add(g, &gx[b * nh..(b + 1) * nh], &mut y[a * nh..(a + 1) * nh]);
             if a != b {
-                mul_add(g, &gx[a * np..(a + 1) * np], &mut y[b * np..(b + 1) * np]);
+                mul_add(g, &gx[a * nh..(a + 1) * nh], &mut y[b * nh..(b + 1) * nh]);
             }
         }
+        self.real_centre(y);
+    }
+
+    /// The inner product of the whole lattice, `sum_p conj(a_p) b_p` over all `np` points,
+    /// from the kept halves: `2 Re` of the kept points' sum less the real centre's term. It is
+    /// real for coefficients with the mirror symmetry, so GMRES runs with real scalars.
+    pub(super) fn dot(&self, a: &[C64], b: &[C64]) -> C64 {
+        let half = dot(a, b).re;
+        let c = self.nh - 1;
+        let centre: f64 = (0..self.r)
+            .map(|m| a[m * self.nh + c].re * b[m * self.nh + c].re)
+            .sum();
+        C64::new(2.0 * half - centre, 0.0)
+    }
+
+    /// `sqrt(dot(x, x))`.
+    pub(super) fn norm(&self, x: &[C64]) -> f64 {
+        self.dot(x, x).re.max(0.0).sqrt()
+    }
+
+    /// The whole lattice's coefficients (`x[m * np + p]`) from the kept halves.
+    pub(super) fn expand(&self, x: &[C64]) -> Vec<C64> {
+        let (np, nh) = (self.np, self.nh);
+        let mut out = vec![ZERO; self.r * np];
+        for m in 0..self.r {
+            let (src, dst) = (&x[m * nh..(m + 1) * nh], &mut out[m * np..(m + 1) * np]);
+            dst[..nh].copy_from_slice(src);
+            for p in nh..np {
+                dst[p] = src[np - 1 - p].conj();
+            }
+        }
+        out
     }
 
     /// The dynamic contact forces `k_mean e + Gamma (b + e)` for the dynamic part `e` and the
-    /// static part `b` of the deflections (the static force `k_mean b` left out).
+    /// static part `b` of the deflections (the static force `k_mean b` left out), kept points.
     pub(super) fn dynamic_forces(&self, e: &[C64], b: &[C64]) -> Vec<C64> {
-        let np = self.np;
+        let nh = self.nh;
         let total: Vec<C64> = e.iter().zip(b).map(|(e, b)| e + b).collect();
         let mut f = vec![ZERO; e.len()];
         self.fluctuation(&total, &mut f);
         for m in 0..self.r {
             let k = self.k_mean[m];
-            for (fi, ei) in f[m * np..(m + 1) * np]
+            for (fi, ei) in f[m * nh..(m + 1) * nh]
                 .iter_mut()
-                .zip(&e[m * np..(m + 1) * np])
+                .zip(&e[m * nh..(m + 1) * nh])
             {
                 *fi += k * ei;
             }
@@ -301,14 +404,23 @@ fn convolve(coef: &[f64], u: &[C64], dst: &mut [C64]) {
 }
 
 /// Restarted GMRES on `op x = b` from `x`; returns (iterations, relative residual).
+///
+/// It stops at the relative residual [`HbSettings::gmres_tol`], or, with `probe > 0`, as soon
+/// as the residual is `probe` times the starting one (a correction to a warm start known to
+/// that relative accuracy), whichever comes first.
+///
+/// With the operator's real inner product every scalar of the iteration is real, so the
+/// iterates keep the mirror symmetry of the kept halves.
 pub(super) fn gmres(
     op: &Operator,
     b: &[C64],
     x: &mut [C64],
     s: &HbSettings,
+    probe: f64,
 ) -> Result<(usize, f64), HbError> {
     let n = b.len();
-    let bn = norm(b);
+    let bn = op.norm(b);
+    let mut target = s.gmres_tol;
     if bn == 0.0 {
         x.fill(ZERO);
         return Ok((0, 0.0));
@@ -324,12 +436,15 @@ pub(super) fn gmres(
         for ((r, b), a) in v[0].iter_mut().zip(b).zip(&ax) {
             *r = b - a;
         }
-        let beta = norm(&v[0]);
+        let beta = op.norm(&v[0]);
         if !beta.is_finite() {
             return Err(HbError::NonFinite);
         }
         let rel = beta / bn;
-        if rel <= s.gmres_tol {
+        if its == 0 && probe > 0.0 {
+            target = target.max(probe * rel);
+        }
+        if rel <= target {
             return Ok((its, rel));
         }
         if its >= s.max_iterations {
@@ -353,11 +468,11 @@ pub(super) fn gmres(
             let w = &mut tail[0];
             op.apply(&head[j], w, &mut work);
             for i in 0..=j {
-                let hij = dot(&head[i], w);
+                let hij = op.dot(&head[i], w);
                 h[i][j] = hij;
                 axpy(-hij, &head[i], w);
             }
-            let hn = norm(w);
+            let hn = op.norm(w);
             h[j + 1][j] = C64::new(hn, 0.0);
             // Apply the previous rotations, then make a new one.
             for i in 0..j {
@@ -378,7 +493,7 @@ pub(super) fn gmres(
             g[j] = cs[j].conj() * g[j];
             its += 1;
             j += 1;
-            if g[j].norm() / bn <= 0.1 * s.gmres_tol || hn == 0.0 {
+            if g[j].norm() / bn <= 0.1 * target || hn == 0.0 {
                 break;
             }
             w.iter_mut().for_each(|z| *z /= hn);
@@ -394,6 +509,93 @@ pub(super) fn gmres(
         }
         for (i, yi) in y.iter().enumerate() {
             axpy(*yi, &v[i], x);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{gamma, Setup};
+    use super::*;
+    use crate::gearbox::{load, Source};
+
+    /// A vector on the whole lattice with the mirror symmetry (`x(-k,-l) = conj x(k,l)`).
+    fn hermitian(lat: &Lattice, r: usize, seed: f64) -> Vec<C64> {
+        let np = lat.points();
+        let mut x = vec![ZERO; r * np];
+        for m in 0..r {
+            for (k, l, p) in lat.iter() {
+                let t = seed + 0.37 * m as f64 + 0.11 * k as f64 + 0.53 * l as f64;
+                let z = C64::new(t.sin() + 0.2 * (3.0 * t).cos(), (1.7 * t).cos());
+                let q = np - 1 - p;
+                if p < q {
+                    x[m * np + p] = z;
+                    x[m * np + q] = z.conj();
+                } else if p == q {
+                    x[m * np + p] = C64::new(z.re, 0.0);
+                }
+            }
+        }
+        x
+    }
+
+    /// The kept half of a whole-lattice vector.
+    fn half(x: &[C64], r: usize, np: usize) -> Vec<C64> {
+        let nh = np / 2 + 1;
+        (0..r)
+            .flat_map(|m| x[m * np..m * np + nh].iter().copied())
+            .collect()
+    }
+
+    /// On the kept half, `Gamma x` equals its definition summed over the whole lattice
+    /// (`sum_h gamma_m,h x(k - h, l)` for stage-1 contacts, `x(k, l - h)` for stage 2, zero
+    /// outside the lattice), and the inner product equals the whole lattice's.
+    #[test]
+    fn the_half_operator_matches_the_whole_lattice_definition() {
+        let d = load(&Source::Preset("feki2017-case2".into()), &[]).unwrap();
+        let setup = Setup::new(&d);
+        let asm = &setup.sys.assembly;
+        let r = asm.contacts.len();
+        for lat in [
+            Lattice::plus(9, 7, 2),
+            Lattice::rectangle(4, 3),
+            Lattice::new(vec![5, 5, 1]),
+        ] {
+            let op = Operator::new(asm, &setup.modal, setup.base_hz, &lat, None);
+            let np = lat.points();
+            let x = hermitian(&lat, r, 0.3);
+            let mut gx = vec![ZERO; op.len()];
+            op.fluctuation(&half(&x, r, np), &mut gx);
+            let get = |m: usize, k: i64, l: i64| lat.index(k, l).map_or(ZERO, |p| x[m * np + p]);
+            let mut worst: f64 = 0.0;
+            for m in 0..r {
+                let hmax = asm.contacts[m].waveform.harmonics() as i64;
+                for (k, l, p) in lat.iter().take(op.nh) {
+                    let mut want = ZERO;
+                    for h in -hmax..=hmax {
+                        if h == 0 {
+                            continue;
+                        }
+                        want += gamma(asm, m, h)
+                            * if asm.contacts[m].stage == 0 {
+                                get(m, k - h, l)
+                            } else {
+                                get(m, k, l - h)
+                            };
+                    }
+                    let scale = asm.contacts[m].k_mean;
+                    worst = worst.max((gx[m * op.nh + p] - want).norm() / scale);
+                }
+            }
+            assert!(worst < 1e-12, "{lat:?}: worst {worst:e}");
+            let y = hermitian(&lat, r, 1.9);
+            let full: C64 = x.iter().zip(&y).map(|(a, b)| a.conj() * b).sum();
+            let got = op.dot(&half(&x, r, np), &half(&y, r, np));
+            assert!(
+                (got - full).norm() < 1e-12 * full.norm().max(1.0),
+                "{got} vs {full}"
+            );
+            assert_eq!(op.expand(&half(&x, r, np)), x);
         }
     }
 }
