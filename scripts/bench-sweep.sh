@@ -1,17 +1,66 @@
 #!/usr/bin/env bash
-# Sweep throughput and memory (issue 3): a 300 000-job and a 1 000 000-job phenomenological
-# sweep of the two-stage case-1 design on 2 threads, end to end into Parquet. Prints jobs/s,
-# rows/s and peak RSS of each (one process each, so peak RSS is per job count), then the
-# end-to-end rate against the bare Parquet writer (cargo bench --bench sweep).
+# Sweep throughput (issue 14), all figures from one run:
+# - three phenomenological sweeps of case 1 end to end into the contract dataset, on 1 and on
+#   2 threads: sweeps/bench-stiffness-300k.toml (stiffness grid, 36 M rows; the geometry is
+#   the same in every job), sweeps/bench-geometry-300k.toml (ring teeth x spacing: the phasing
+#   changes with every job) and sweeps/bench-wide-20k.toml (harmonics 10, sidebands 20,
+#   intermod 5);
+# - the vectorised numpy + pyarrow peer (scripts/peer_numpy.py) writing the same line table
+#   (checked equal to gearsweep's by scripts/test.sh) for each, and the ratio;
+# - on-disk size of each dataset, and, with OLD=path/to/an/older/gearsweep, the older build's
+#   time and size on 2 threads for the same spec (its ratio to today's size);
+# - peak RSS at 300 000 and 3 000 000 jobs (sweeps/bench-stiffness-3m.toml; skip with QUICK=1).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --quiet
+if [ ! -x .venv/bin/python ]; then
+    python3 -m venv .venv
+fi
+.venv/bin/python -m pip install --quiet --disable-pip-version-check -r scripts/requirements.txt
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-for spec in sweeps/bench-300k.toml sweeps/bench-1m.toml; do
-    echo "== $spec"
-    target/release/gearsweep run "$spec" --out "$work/out" --threads 2 2>&1 | tail -n 1
+bin=target/release/gearsweep
+
+# run BIN SPEC THREADS -> "seconds rss_kib bytes rows"
+run() {
     rm -rf "$work/out"
+    local t0 t1 rss
+    t0=$(date +%s.%N)
+    /usr/bin/env time -f "%M" -o "$work/rss" "$1" run "$2" --out "$work/out" --threads "$3" \
+        --quiet > "$work/log" 2>&1
+    t1=$(date +%s.%N)
+    rss=$(tail -n 1 "$work/rss")
+    local bytes rows
+    bytes=$(du -sb "$work/out/sidebands" "$work/out/jobs" | awk '{s += $1} END {print s}')
+    rows=$(grep -o '[0-9]* rows in' "$work/log" | head -n 1 | cut -d' ' -f1)
+    echo "$(awk "BEGIN {print $t1 - $t0}") $rss $bytes ${rows:-?}"
+}
+
+for spec in sweeps/bench-stiffness-300k.toml sweeps/bench-geometry-300k.toml \
+    sweeps/bench-wide-20k.toml; do
+    echo "== $spec"
+    read -r t1 rss1 _ rows < <(run "$bin" "$spec" 1)
+    read -r t2 rss2 bytes2 _ < <(run "$bin" "$spec" 2)
+    t0=$(date +%s.%N)
+    .venv/bin/python scripts/peer_numpy.py "$spec" "$work/peer.parquet" > "$work/peer.log"
+    tp=$(awk "BEGIN {print $(date +%s.%N) - $t0}")
+    peer_bytes=$(stat -c %s "$work/peer.parquet")
+    rm -f "$work/peer.parquet"
+    printf '  gearsweep 1 thread:  %6.2f s, peak RSS %4d MiB (%s rows)\n' "$t1" $((rss1 / 1024)) "$rows"
+    printf '  gearsweep 2 threads: %6.2f s, peak RSS %4d MiB, %.1f MB on disk; 2 vs 1 thread %.2fx\n' \
+        "$t2" $((rss2 / 1024)) "$(awk "BEGIN {print $bytes2 / 1e6}")" "$(awk "BEGIN {print $t1 / $t2}")"
+    printf '  numpy + pyarrow peer: %6.2f s (sidebands only, %.1f MB): gearsweep (2 threads) %.1fx faster\n' \
+        "$tp" "$(awk "BEGIN {print $peer_bytes / 1e6}")" "$(awk "BEGIN {print $tp / $t2}")"
+    if [ -n "${OLD:-}" ]; then
+        read -r to _ bytes_o _ < <(run "$OLD" "$spec" 2)
+        printf '  older build (%s), 2 threads: %6.2f s, %.1f MB; size today / older %.3f\n' \
+            "$OLD" "$to" "$(awk "BEGIN {print $bytes_o / 1e6}")" "$(awk "BEGIN {print $bytes2 / $bytes_o}")"
+    fi
 done
-echo "== end to end vs bare writer (300 000 jobs, 2 threads)"
-cargo bench --quiet --bench sweep -- 300000 2
+if [ "${QUICK:-0}" != 1 ]; then
+    echo "== peak RSS in the job count (stiffness grid, 2 threads)"
+    for spec in sweeps/bench-stiffness-300k.toml sweeps/bench-stiffness-3m.toml; do
+        read -r t rss _ rows < <(run "$bin" "$spec" 2)
+        printf '  %s: %s rows in %.1f s, peak RSS %d MiB\n' "$spec" "$rows" "$t" $((rss / 1024))
+    done
+fi

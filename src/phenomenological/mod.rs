@@ -33,4 +33,4 @@
 mod model;
 pub mod synth;
 
-pub use model::Model;
+pub use model::{Model, ModelInputs};

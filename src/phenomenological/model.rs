@@ -78,6 +78,63 @@ impl StageModel {
     }
 }
 
+/// Everything of a design the phenomenological model reads ([`Model::new`] and its
+/// [`LineList`]): two designs with equal inputs have identical spectra for any output range.
+/// A sweep that varies only what the model does not read (mesh stiffness, masses, bearings,
+/// lumped settings) computes its spectrum once per geometry and reuses it
+/// ([`crate::sweep::job`]); a test varies every registry parameter and checks that equal
+/// inputs mean equal spectra.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelInputs {
+    stages: Vec<StageInputs>,
+    intermod_depth: f64,
+    pairing: crate::gearbox::IntermodPairing,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+struct StageInputs {
+    index: u8,
+    sun_teeth: u32,
+    ring_teeth: u32,
+    spacing_deg: Vec<f64>,
+    load_share: Vec<f64>,
+    profile_contact_ratio: f64,
+    overlap_ratio: f64,
+    mesh_vibration: MeshVibration,
+    window_factor: f64,
+    sensor_angle_rad: f64,
+    group: Group,
+    carrier_hz: f64,
+}
+
+impl ModelInputs {
+    /// The inputs of `design`.
+    pub fn of(design: &Design) -> Self {
+        ModelInputs {
+            stages: design
+                .stages
+                .iter()
+                .map(|s| StageInputs {
+                    index: s.index,
+                    sun_teeth: s.sun_teeth,
+                    ring_teeth: s.ring_teeth,
+                    spacing_deg: s.spacing_deg.clone(),
+                    load_share: s.load_share.clone(),
+                    profile_contact_ratio: s.profile_contact_ratio,
+                    overlap_ratio: s.overlap_ratio,
+                    mesh_vibration: s.mesh_vibration.clone(),
+                    window_factor: s.window_factor,
+                    sensor_angle_rad: s.sensor_angle_rad,
+                    group: s.classification.group,
+                    carrier_hz: s.carrier_hz,
+                })
+                .collect(),
+            intermod_depth: design.phenomenological.intermod_depth,
+            pairing: design.phenomenological.intermod_pairing,
+        }
+    }
+}
+
 /// The phenomenological model of one design for one output range.
 #[derive(Debug, Clone)]
 pub struct Model {
@@ -283,4 +340,87 @@ pub(crate) struct SynthStage<'a> {
     pub mod_zr: i64,
     pub mod_spacing_deg: &'a [f64],
     pub g: &'a [Complex64],
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gearbox::{load, registry, Override, Source};
+    use crate::param::ParamKind;
+
+    /// The spectrum cache's key is complete: every registry parameter of case 1, changed
+    /// alone, either changes [`ModelInputs`] or leaves the spectrum bit for bit the same (so a
+    /// sweep that reuses a spectrum for equal inputs writes what it would have computed).
+    /// Parameters the model reads must change the key.
+    #[test]
+    fn equal_model_inputs_mean_equal_spectra_for_every_parameter() {
+        let range = OutputRange::default();
+        let base_sets: Vec<Override> = vec!["assembly=\"warn\"".parse().unwrap()];
+        let base = load(&Source::Preset("feki2017-case1".into()), &base_sets).unwrap();
+        let base_key = ModelInputs::of(&base);
+        let base_lines = Model::new(&base, &range).spectrum(true);
+        let mut changed_key = Vec::new();
+        let mut tried = 0;
+        for (p, shown) in registry::defaults() {
+            let value = match p.kind() {
+                ParamKind::Float => match shown.parse::<f64>() {
+                    Ok(v) if v != 0.0 => format!("{:?}", v * 1.07),
+                    Ok(_) => "0.25".to_string(),
+                    Err(_) => continue,
+                },
+                ParamKind::Integer => match shown.parse::<i64>() {
+                    Ok(v) => format!("{}", v + 1),
+                    Err(_) => continue,
+                },
+                ParamKind::FloatList => match p.path() {
+                    s if s.ends_with("spacing_deg") => "[0.0, 118.0, 242.0]".into(),
+                    s if s.ends_with("load_share") => "[1.0, 0.9, 1.1]".into(),
+                    s if s.ends_with("mesh_amplitudes") => "[0.5, 0.2, 0.1]".into(),
+                    s if s.ends_with("mesh_phases_deg") => continue, // needs amplitudes
+                    _ => "[3.0, 900.0]".into(),
+                },
+                ParamKind::String => match p.path() {
+                    "phenomenological.intermod_pairing" => "\"common\"".into(),
+                    "lumped.method" => "\"newmark\"".into(),
+                    "lumped.damping" => "\"rayleigh\"".into(),
+                    "name" => "\"other\"".into(),
+                    _ => continue,
+                },
+            };
+            let mut sets = base_sets.clone();
+            sets.push(format!("{}={value}", p.path()).parse().unwrap());
+            let Ok(d) = load(&Source::Preset("feki2017-case1".into()), &sets) else {
+                continue; // an invalid value for this parameter
+            };
+            tried += 1;
+            let key = ModelInputs::of(&d);
+            if key == base_key {
+                let lines = Model::new(&d, &range).spectrum(true);
+                assert!(
+                    lines == base_lines,
+                    "{} = {value}: same model inputs, other lines",
+                    p.path()
+                );
+            } else {
+                changed_key.push(p.path().to_string());
+            }
+        }
+        assert!(tried > 60, "{tried} parameters tried");
+        for must in [
+            "input_speed_hz",
+            "stage1.ring_teeth",
+            "stage1.spacing_deg",
+            "stage1.load_share",
+            "stage1.profile_contact_ratio",
+            "stage2.sun_teeth",
+            "stage1.sensor_angle_deg",
+            "phenomenological.intermod_depth",
+            "phenomenological.intermod_pairing",
+        ] {
+            assert!(
+                changed_key.iter().any(|c| c == must),
+                "{must} must change the key"
+            );
+        }
+    }
 }

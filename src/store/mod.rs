@@ -2,6 +2,7 @@
 //! and DuckDB read as two tables, `jobs` and `sidebands`.
 //!
 //! - [`schema`]: the tables' columns and the column buffers workers fill.
+//! - [`encode`]: row groups encoded off the writer thread (by the workers, in parallel).
 //! - [`part`]: atomic part files (temporary name, finish, fsync, rename, directory fsync).
 //! - [`writer`]: the single writer that rolls part pairs over by size and age.
 //! - [`dataset`]: the directory: manifest, per-shard lock, resume, cleanup.
@@ -14,6 +15,7 @@
 
 pub mod dataset;
 pub mod diff;
+pub mod encode;
 pub mod part;
 pub mod read;
 pub mod schema;

@@ -5,12 +5,14 @@
 //! `DIR/NAME.parquet`, and the directory is fsynced. A crash leaves at most a `.tmp` file,
 //! which the next run of the same shard removes.
 
+use super::encode::{EncodedGroup, OpenGroup, TableEncoder};
 use arrow_array::RecordBatch;
 use arrow_schema::SchemaRef;
 use parquet::arrow::ArrowWriter;
-use parquet::basic::{Compression, ZstdLevel};
+use parquet::basic::{Compression, Encoding, ZstdLevel};
 use parquet::file::metadata::KeyValue;
 use parquet::file::properties::{EnabledStatistics, WriterProperties, WriterVersion};
+use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::types::ColumnPath;
 use std::fs::File;
 use std::io::BufWriter;
@@ -36,8 +38,9 @@ impl StoreError {
     }
 }
 
-/// Writer properties of every part: Parquet 2, ZSTD, chunk statistics, dictionary encoding
-/// for ids, orders and strings (not for measured floats), footer metadata.
+/// Writer properties of every part: Parquet 2, ZSTD level 3, chunk statistics, footer
+/// metadata; per column (measured with scripts/bench-sweep.sh, issue 14): dictionaries for
+/// strings only, `job_id` delta-encoded, orders and floats plain.
 pub(crate) fn writer_properties(
     schema: &SchemaRef,
     row_group_rows: usize,
@@ -58,8 +61,24 @@ pub(crate) fn writer_properties(
                 .collect(),
         ));
     for f in schema.fields() {
+        let c = ColumnPath::from(f.name().as_str());
+        let name = f.name().as_str();
         if f.data_type() == &arrow_schema::DataType::Float64 {
-            b = b.set_column_dictionary_enabled(ColumnPath::from(f.name().as_str()), false);
+            // Measured floats: plain (a dictionary only costs; byte-stream-split made the
+            // geometry sweep's sidebands 1.56x larger).
+            b = b.set_column_dictionary_enabled(c, false);
+        } else if name == "job_id" {
+            // Ids only grow: deltas of 0 and 1 pack to a bit or less per row.
+            b = b
+                .set_column_dictionary_enabled(c.clone(), false)
+                .set_column_encoding(c, Encoding::DELTA_BINARY_PACKED);
+        } else if matches!(name, "stage" | "k" | "q" | "l") {
+            // Small orders: plain values that ZSTD compresses as well as a dictionary would
+            // (1.2x the dictionary's bytes for the stiffness sweep, the same for the geometry
+            // sweep), without hashing every value.
+            b = b
+                .set_column_dictionary_enabled(c.clone(), false)
+                .set_column_encoding(c, Encoding::PLAIN);
         }
     }
     b.build()
@@ -72,45 +91,108 @@ pub(crate) fn sync_dir(dir: &Path) -> Result<(), StoreError> {
         .map_err(|e| StoreError::new(dir, format!("cannot sync directory: {e}")))
 }
 
-/// A part being written.
+/// A part being written: row groups encoded here from raw batches ([`PartWriter::write`]) or
+/// elsewhere ([`PartWriter::append`]), in the order they come.
 pub(crate) struct PartWriter {
     tmp: PathBuf,
     dest: PathBuf,
-    writer: Option<ArrowWriter<BufWriter<File>>>,
+    writer: Option<SerializedFileWriter<BufWriter<File>>>,
+    /// Encodes raw batches with the part's own properties.
+    encoder: TableEncoder,
+    /// The row group raw batches are filling.
+    open: Option<OpenGroup>,
+    row_group_rows: usize,
     rows: u64,
 }
 
 impl PartWriter {
-    /// Starts `DIR/NAME.parquet` (written as `DIR/.NAME.tmp`).
+    /// Starts `DIR/NAME.parquet` (written as `DIR/.NAME.tmp`); raw batches are cut into row
+    /// groups of `row_group_rows` rows.
     pub fn create(
         dir: &Path,
         name: &str,
         schema: &SchemaRef,
         props: WriterProperties,
+        row_group_rows: usize,
     ) -> Result<Self, StoreError> {
         let tmp = dir.join(format!(".{name}.tmp"));
         let dest = dir.join(format!("{name}.parquet"));
         let file =
             File::create(&tmp).map_err(|e| StoreError::new(&tmp, format!("cannot create: {e}")))?;
-        let writer = ArrowWriter::try_new(
+        // The Arrow writer puts the Arrow schema into the footer metadata; its file writer and
+        // column-writer factory then take row groups encoded anywhere.
+        let (writer, factory) = ArrowWriter::try_new(
             BufWriter::with_capacity(1 << 20, file),
             schema.clone(),
             Some(props),
         )
+        .and_then(|w| w.into_serialized_writer())
         .map_err(|e| StoreError::new(&tmp, e))?;
         Ok(PartWriter {
             tmp,
             dest,
             writer: Some(writer),
+            encoder: TableEncoder::from_factory(schema, factory),
+            open: None,
+            row_group_rows: row_group_rows.max(1),
             rows: 0,
         })
     }
 
-    /// Appends a batch.
+    /// Appends a batch, encoded here into row groups of `row_group_rows` rows.
     pub fn write(&mut self, batch: &RecordBatch) -> Result<(), StoreError> {
+        let mut at = 0;
+        while at < batch.num_rows() {
+            if self.open.is_none() {
+                self.open = Some(self.encoder.start().map_err(|e| self.named(e))?);
+            }
+            let open = self.open.as_mut().expect("opened above");
+            let n = (self.row_group_rows - open.rows()).min(batch.num_rows() - at);
+            open.write(&batch.slice(at, n))
+                .map_err(|e| StoreError::new(&self.tmp, format!("{}: {}", e.path, e.message)))?;
+            at += n;
+            self.rows += n as u64;
+            if open.rows() >= self.row_group_rows {
+                self.flush_open()?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Appends a row group encoded elsewhere (after the rows written before it).
+    pub fn append(&mut self, group: EncodedGroup) -> Result<(), StoreError> {
+        self.flush_open()?;
+        self.rows += group.rows as u64;
+        self.append_group(group)
+    }
+
+    fn named(&self, e: StoreError) -> StoreError {
+        StoreError::new(&self.tmp, format!("{}: {}", e.path, e.message))
+    }
+
+    /// Closes the row group raw batches were filling, if any.
+    fn flush_open(&mut self) -> Result<(), StoreError> {
+        match self.open.take() {
+            Some(open) => {
+                let group = open.finish().map_err(|e| self.named(e))?;
+                self.append_group(group)
+            }
+            None => Ok(()),
+        }
+    }
+
+    fn append_group(&mut self, group: EncodedGroup) -> Result<(), StoreError> {
+        if group.rows == 0 {
+            return Ok(());
+        }
         let w = self.writer.as_mut().expect("part is open");
-        w.write(batch).map_err(|e| StoreError::new(&self.tmp, e))?;
-        self.rows += batch.num_rows() as u64;
+        let tmp = &self.tmp;
+        let mut rg = w.next_row_group().map_err(|e| StoreError::new(tmp, e))?;
+        for c in group.chunks {
+            c.append_to_row_group(&mut rg)
+                .map_err(|e| StoreError::new(tmp, e))?;
+        }
+        rg.close().map_err(|e| StoreError::new(tmp, e))?;
         Ok(())
     }
 
@@ -121,6 +203,7 @@ impl PartWriter {
 
     /// Finishes, fsyncs and renames the part into place; returns its path.
     pub fn commit(mut self) -> Result<PathBuf, StoreError> {
+        self.flush_open()?;
         let w = self.writer.take().expect("part is open");
         let buf = w.into_inner().map_err(|e| StoreError::new(&self.tmp, e))?;
         let file = buf

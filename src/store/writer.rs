@@ -1,7 +1,9 @@
-//! The writer: the only code that writes parts. It receives finished chunks (record batches
-//! built by the workers) and rolls part pairs over by size and age.
+//! The writer: the only code that writes parts. It receives finished chunks, either record
+//! batches built by the workers ([`Chunk`], encoded here) or row groups the workers encoded
+//! themselves ([`EncodedChunk`], only appended here), and rolls part pairs over by size and age.
 
 use super::dataset::{part_name, KEY_FORMAT, KEY_SPEC_HASH};
+use super::encode::{EncodedGroup, TableEncoder};
 use super::part::{sync_dir, writer_properties, PartWriter, StoreError};
 use arrow_array::RecordBatch;
 use arrow_schema::SchemaRef;
@@ -16,6 +18,18 @@ pub struct Chunk {
     pub jobs: RecordBatch,
     /// `sidebands` rows.
     pub sidebands: RecordBatch,
+    /// Jobs by status: ok, failed, infeasible.
+    pub statuses: [u64; 3],
+}
+
+/// The results of a run of consecutive jobs as finished row groups (one per table), encoded
+/// by the worker that ran them ([`Writer::encoders`]).
+#[derive(Debug)]
+pub struct EncodedChunk {
+    /// The `jobs` row group.
+    pub jobs: EncodedGroup,
+    /// The `sidebands` row group.
+    pub sidebands: EncodedGroup,
     /// Jobs by status: ok, failed, infeasible.
     pub statuses: [u64; 3],
 }
@@ -92,8 +106,34 @@ impl Writer {
         }
     }
 
+    /// Encoders of the two tables (`jobs`, `sidebands`) with the parts' own properties, for
+    /// workers that encode their row groups themselves.
+    pub fn encoders(&self) -> Result<(TableEncoder, TableEncoder), StoreError> {
+        Ok((
+            TableEncoder::new(&self.cfg.jobs_schema, self.jobs_props.clone())?,
+            TableEncoder::new(&self.cfg.sidebands_schema, self.sb_props.clone())?,
+        ))
+    }
+
     /// Appends a chunk; commits the part pair when it is full or old.
     pub fn write(&mut self, chunk: &Chunk) -> Result<(), StoreError> {
+        let open = self.open()?;
+        open.sidebands.write(&chunk.sidebands)?;
+        open.jobs.write(&chunk.jobs)?;
+        self.count(chunk.statuses)
+    }
+
+    /// Appends a chunk of row groups encoded elsewhere; commits the part pair when it is full
+    /// or old.
+    pub fn write_encoded(&mut self, chunk: EncodedChunk) -> Result<(), StoreError> {
+        let open = self.open()?;
+        open.sidebands.append(chunk.sidebands)?;
+        open.jobs.append(chunk.jobs)?;
+        self.count(chunk.statuses)
+    }
+
+    /// The open part pair (opened if none is).
+    fn open(&mut self) -> Result<&mut Open, StoreError> {
         if self.open.is_none() {
             let name = part_name(self.cfg.shard.0, self.cfg.shard.1, self.seq);
             self.open = Some(Open {
@@ -102,21 +142,26 @@ impl Writer {
                     &name,
                     &self.cfg.jobs_schema,
                     self.jobs_props.clone(),
+                    self.cfg.row_group_rows,
                 )?,
                 sidebands: PartWriter::create(
                     &self.cfg.dir.join("sidebands"),
                     &name,
                     &self.cfg.sidebands_schema,
                     self.sb_props.clone(),
+                    self.cfg.row_group_rows,
                 )?,
                 since: Instant::now(),
                 statuses: [0; 3],
             });
         }
-        let open = self.open.as_mut().expect("opened above");
-        open.sidebands.write(&chunk.sidebands)?;
-        open.jobs.write(&chunk.jobs)?;
-        for (a, b) in open.statuses.iter_mut().zip(chunk.statuses) {
+        Ok(self.open.as_mut().expect("opened above"))
+    }
+
+    /// Counts a chunk's jobs; commits the part pair when it is full or old.
+    fn count(&mut self, statuses: [u64; 3]) -> Result<(), StoreError> {
+        let open = self.open.as_mut().expect("a chunk was written");
+        for (a, b) in open.statuses.iter_mut().zip(statuses) {
             *a += b;
         }
         if open.sidebands.rows() >= self.cfg.part_rows || open.since.elapsed() >= self.cfg.part_age

@@ -1,17 +1,25 @@
 //! The executor: jobs on a rayon pool, results to one writer thread over a bounded channel.
 //!
-//! Pending job ids (this shard's, minus the finished ones when resuming) are cut into chunks of
-//! consecutive ids; waves of chunks run on the pool, each worker owning its buffers
-//! (`map_init`); a wave's chunks go to the writer in order through a bounded channel, so
+//! Pending job ids (this shard's, minus the finished ones when resuming) are cut into units of
+//! consecutive ids; one long-lived task per pool thread takes units in turn, each worker
+//! owning its buffers; units go to the writer in unit order through a bounded channel, so
 //! memory is flat in the job count and the rows are the same for any thread count.
+//!
+//! Fast sweeps (no lumped model) encode in the workers: a unit is one row group of each table
+//! (about `row_group_rows` sideband rows at most, from the output range's line count), run in
+//! sub-chunks of at most [`CHUNK_ROWS`] rows that are encoded as they come
+//! ([`crate::store::encode`]), and the writer only appends the finished row groups. Encoding
+//! is then spread over every core instead of the one writer thread. Lumped sweeps (slow jobs)
+//! send one job's batches at a time and the writer encodes them into its row groups.
 
 use super::job::{self, JobContext, Workspace};
 use super::plan::{Plan, Shard};
 use super::progress::{Progress, ProgressMode};
 use super::spec::Spec;
 use crate::store::dataset::{self, DatasetError, Manifest, OpenMode};
+use crate::store::encode::TableEncoder;
 use crate::store::schema::{sidebands_schema, JobsLayout, SidebandColumns};
-use crate::store::writer::{Chunk, Writer, WriterConfig, WriterStats};
+use crate::store::writer::{Chunk, EncodedChunk, Writer, WriterConfig, WriterStats};
 use crate::store::StoreError;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -113,6 +121,27 @@ pub fn chunk_jobs(spec: &Spec) -> usize {
     (CHUNK_ROWS / rows).clamp(1, CHUNK_JOBS)
 }
 
+/// What goes to the writer: batches to encode there, or row groups encoded by a worker.
+enum Piece {
+    Raw(Chunk),
+    Encoded(EncodedChunk),
+}
+
+/// Jobs per unit of a sweep whose workers encode (no lumped model): one row group of at most
+/// `row_group_rows` sideband rows, and no more than a part's `part_rows` (a part commits
+/// after whole units), counting every line of the output range (cancelled lines are not
+/// written, so row groups come out smaller by that fraction); at least one chunk.
+pub fn unit_jobs(spec: &Spec) -> usize {
+    let rows = spec.output.range.line_count(2).max(1) * spec.models.len().max(1);
+    let unit_rows = spec.output.row_group_rows.min(spec.output.part_rows) as usize;
+    (unit_rows / rows).max(chunk_jobs(spec))
+}
+
+/// Whether a sweep's workers encode their own row groups (no lumped model: fast jobs).
+pub fn encode_in_workers(spec: &Spec) -> bool {
+    !spec.models.contains(&super::spec::ModelKind::Lumped)
+}
+
 /// Peak resident set size of this process (`VmHWM`), bytes.
 pub fn peak_rss_bytes() -> Option<u64> {
     let s = std::fs::read_to_string("/proc/self/status").ok()?;
@@ -146,6 +175,34 @@ pub fn jobs_layout(spec: &Spec) -> JobsLayout {
         stages,
         spec.models.contains(&super::spec::ModelKind::Lumped),
     )
+}
+
+/// Runs a unit of consecutive jobs in chunks of `chunk` ids, each encoded into the unit's row
+/// groups as it comes.
+fn run_unit(
+    ctx: &JobContext<'_>,
+    layout: &JobsLayout,
+    ws: &mut Workspace,
+    ids: &[u64],
+    chunk: usize,
+    enc: &(TableEncoder, TableEncoder),
+) -> Result<EncodedChunk, StoreError> {
+    let mut jobs = enc.0.start()?;
+    let mut sidebands = enc.1.start()?;
+    let mut statuses = [0u64; 3];
+    for part in ids.chunks(chunk.max(1)) {
+        let c = run_chunk(ctx, layout, ws, part)?;
+        jobs.write(&c.jobs)?;
+        sidebands.write(&c.sidebands)?;
+        for (a, b) in statuses.iter_mut().zip(c.statuses) {
+            *a += b;
+        }
+    }
+    Ok(EncodedChunk {
+        jobs: jobs.finish()?,
+        sidebands: sidebands.finish()?,
+        statuses,
+    })
 }
 
 fn run_chunk(
@@ -208,14 +265,33 @@ pub fn run(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Summary, RunErr
     });
     let pending_total = shard_jobs - already_done;
     let mut progress = Progress::new(opts.progress, pending_total);
-    // Chunks computed ahead of the writer: enough to keep it busy, few enough for flat memory.
-    let max_in_flight = threads * 4;
-    let (tx, rx) = sync_channel::<Chunk>(max_in_flight);
+    let encoders = if encode_in_workers(spec) {
+        Some(writer.encoders()?)
+    } else {
+        None
+    };
+    let chunk_jobs = chunk_jobs(spec);
+    let unit_jobs = if encoders.is_some() {
+        unit_jobs(spec)
+    } else {
+        chunk_jobs
+    };
+    // Units computed ahead of the writer: enough to keep it busy, few enough for flat memory
+    // (encoded units are whole row groups: fewer of them).
+    let max_in_flight = if encoders.is_some() {
+        threads * 2
+    } else {
+        threads * 4
+    };
+    let (tx, rx) = sync_channel::<Piece>(max_in_flight);
 
     let stats = std::thread::scope(|scope| -> Result<WriterStats, RunError> {
         let writer_thread = scope.spawn(move || -> Result<WriterStats, StoreError> {
-            for chunk in rx {
-                writer.write(&chunk)?;
+            for piece in rx {
+                match piece {
+                    Piece::Raw(chunk) => writer.write(&chunk)?,
+                    Piece::Encoded(chunk) => writer.write_encoded(chunk)?,
+                }
             }
             writer.finish()
         });
@@ -227,10 +303,9 @@ pub fn run(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Summary, RunErr
             stop: false,
         });
         let permits = Semaphore::new(max_in_flight);
-        let chunk_jobs = chunk_jobs(spec);
         let mut failure: Option<StoreError> = None;
         let (res_tx, res_rx) =
-            std::sync::mpsc::channel::<(u64, usize, Result<Chunk, StoreError>)>();
+            std::sync::mpsc::channel::<(u64, usize, Result<Piece, StoreError>)>();
         // One long-lived task per pool thread pulls chunks of consecutive ids until none are
         // left. Waiting (for a permit, for the writer) sleeps instead of spinning, so the
         // writer keeps its core. At most `max_in_flight` chunks are computed ahead of the
@@ -238,8 +313,8 @@ pub fn run(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Summary, RunErr
         // thread count.
         pool.in_place_scope(|s| {
             for _ in 0..threads {
-                let (res_tx, work, permits, ctx, layout) =
-                    (res_tx.clone(), &work, &permits, &ctx, &layout);
+                let (res_tx, work, permits, ctx, layout, encoders) =
+                    (res_tx.clone(), &work, &permits, &ctx, &layout, &encoders);
                 s.spawn(move |_| {
                     let mut ws = Workspace::default();
                     loop {
@@ -249,7 +324,7 @@ pub fn run(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Summary, RunErr
                             let ids: Vec<u64> = if w.stop {
                                 Vec::new()
                             } else {
-                                w.pending.by_ref().take(chunk_jobs).collect()
+                                w.pending.by_ref().take(unit_jobs).collect()
                             };
                             if ids.is_empty() {
                                 permits.release();
@@ -258,7 +333,11 @@ pub fn run(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Summary, RunErr
                             w.next_seq += 1;
                             (w.next_seq - 1, ids)
                         };
-                        let r = run_chunk(ctx, layout, &mut ws, &ids);
+                        let r = match encoders {
+                            Some(enc) => run_unit(ctx, layout, &mut ws, &ids, chunk_jobs, enc)
+                                .map(Piece::Encoded),
+                            None => run_chunk(ctx, layout, &mut ws, &ids).map(Piece::Raw),
+                        };
                         if res_tx.send((seq, ids.len(), r)).is_err() {
                             return;
                         }
@@ -267,7 +346,7 @@ pub fn run(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Summary, RunErr
             }
             drop(res_tx);
             let mut next_send = 0u64;
-            let mut ready: BTreeMap<u64, (usize, Result<Chunk, StoreError>)> = BTreeMap::new();
+            let mut ready: BTreeMap<u64, (usize, Result<Piece, StoreError>)> = BTreeMap::new();
             for (seq, n, r) in res_rx.iter() {
                 ready.insert(seq, (n, r));
                 while let Some((n, r)) = ready.remove(&next_send) {

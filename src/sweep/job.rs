@@ -7,7 +7,7 @@
 use super::plan::Plan;
 use super::spec::{ModelKind, Spec};
 use crate::gearbox::{self, Design, Gearbox};
-use crate::phenomenological::Model;
+use crate::phenomenological::{Model, ModelInputs};
 use crate::spectrum::{Line, OutputRange};
 use crate::store::schema::{JobRow, LumpedRow, SidebandColumns, StageRow, Status};
 use std::time::Instant;
@@ -57,7 +57,11 @@ impl<'a> JobContext<'a> {
 /// A worker's reusable buffers.
 #[derive(Debug, Default)]
 pub struct Workspace {
+    /// The phenomenological lines of the last job that computed them...
     lines: Vec<Line>,
+    /// ... and that job's model inputs: a job with the same inputs (a sweep over what the
+    /// model does not read, such as mesh stiffness) has the same lines and reuses them.
+    lines_of: Option<ModelInputs>,
     /// Sideband rows of the worker's previous chunk (a capacity hint).
     pub rows_hint: usize,
 }
@@ -114,8 +118,13 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
         for &m in ctx.models {
             match m {
                 ModelKind::Phenomenological => {
-                    ws.lines.clear();
-                    Model::new(&d, &ctx.range).spectrum_into(ctx.keep_cancelled, &mut ws.lines);
+                    let inputs = ModelInputs::of(&d);
+                    if ws.lines_of.as_ref() != Some(&inputs) {
+                        ws.lines_of.take();
+                        ws.lines.clear();
+                        Model::new(&d, &ctx.range).spectrum_into(ctx.keep_cancelled, &mut ws.lines);
+                        ws.lines_of = Some(inputs);
+                    }
                     for l in &ws.lines {
                         let g = d.stages[l.stage as usize - 1].classification.group;
                         out.push(id, m, g, l);
