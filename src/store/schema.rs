@@ -136,6 +136,23 @@ impl SidebandColumns {
         self.phasing.push(line.phasing);
     }
 
+    /// Appends one job's copy of a block of lines (column by column: the block of a geometry
+    /// is reused by every job that shares it).
+    pub fn extend_block(&mut self, job_id: u64, model: ModelKind, block: &LineBlock) {
+        let n = block.len();
+        self.job_id.extend(std::iter::repeat_n(job_id, n));
+        self.model.extend(std::iter::repeat_n(model.index(), n));
+        self.stage.extend_from_slice(&block.stage);
+        self.group.extend_from_slice(&block.group);
+        self.k.extend_from_slice(&block.k);
+        self.q.extend_from_slice(&block.q);
+        self.l.extend_from_slice(&block.l);
+        self.freq_hz.extend_from_slice(&block.freq_hz);
+        self.amplitude.extend_from_slice(&block.amplitude);
+        self.phase_rad.extend_from_slice(&block.phase_rad);
+        self.phasing.extend_from_slice(&block.phasing);
+    }
+
     /// Drops rows beyond `len` (a job that failed half-way).
     pub fn truncate(&mut self, len: usize) {
         self.job_id.truncate(len);
@@ -170,6 +187,59 @@ impl SidebandColumns {
                 Arc::new(Float64Array::from(s.phasing)),
             ],
         )
+    }
+}
+
+/// A job's lines of one model in column form, without the job id and model (see
+/// [`SidebandColumns::extend_block`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LineBlock {
+    stage: Vec<u8>,
+    group: Vec<i32>,
+    k: Vec<i32>,
+    q: Vec<i32>,
+    l: Vec<i32>,
+    freq_hz: Vec<f64>,
+    amplitude: Vec<f64>,
+    phase_rad: Vec<f64>,
+    phasing: Vec<f64>,
+}
+
+impl LineBlock {
+    /// Empties the block (keeping its buffers).
+    pub fn clear(&mut self) {
+        self.stage.clear();
+        self.group.clear();
+        self.k.clear();
+        self.q.clear();
+        self.l.clear();
+        self.freq_hz.clear();
+        self.amplitude.clear();
+        self.phase_rad.clear();
+        self.phasing.clear();
+    }
+
+    /// Appends a line of a stage whose group is `group`.
+    pub fn push(&mut self, group: Group, line: &Line) {
+        self.stage.push(line.stage);
+        self.group.push(group_key(group));
+        self.k.push(line.k);
+        self.q.push(line.q);
+        self.l.push(line.l);
+        self.freq_hz.push(line.freq_hz);
+        self.amplitude.push(line.amplitude);
+        self.phase_rad.push(line.phase_rad);
+        self.phasing.push(line.phasing);
+    }
+
+    /// Lines held.
+    pub fn len(&self) -> usize {
+        self.stage.len()
+    }
+
+    /// Whether no line is held.
+    pub fn is_empty(&self) -> bool {
+        self.stage.is_empty()
     }
 }
 

@@ -9,7 +9,7 @@ use super::spec::{ModelKind, Spec};
 use crate::gearbox::{self, Design, Gearbox};
 use crate::phenomenological::{Model, ModelInputs};
 use crate::spectrum::{Line, OutputRange};
-use crate::store::schema::{JobRow, LumpedRow, SidebandColumns, StageRow, Status};
+use crate::store::schema::{JobRow, LineBlock, LumpedRow, SidebandColumns, StageRow, Status};
 use std::time::Instant;
 
 /// What every job of a sweep shares.
@@ -57,8 +57,10 @@ impl<'a> JobContext<'a> {
 /// A worker's reusable buffers.
 #[derive(Debug, Default)]
 pub struct Workspace {
-    /// The phenomenological lines of the last job that computed them...
+    /// Scratch lines of the phenomenological model.
     lines: Vec<Line>,
+    /// The phenomenological lines of the last job that computed them, as columns...
+    block: LineBlock,
     /// ... and that job's model inputs: a job with the same inputs (a sweep over what the
     /// model does not read, such as mesh stiffness) has the same lines and reuses them.
     lines_of: Option<ModelInputs>,
@@ -123,12 +125,14 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
                         ws.lines_of.take();
                         ws.lines.clear();
                         Model::new(&d, &ctx.range).spectrum_into(ctx.keep_cancelled, &mut ws.lines);
+                        ws.block.clear();
+                        for l in &ws.lines {
+                            let g = d.stages[l.stage as usize - 1].classification.group;
+                            ws.block.push(g, l);
+                        }
                         ws.lines_of = Some(inputs);
                     }
-                    for l in &ws.lines {
-                        let g = d.stages[l.stage as usize - 1].classification.group;
-                        out.push(id, m, g, l);
-                    }
+                    out.extend_block(id, m, &ws.block);
                 }
                 ModelKind::Lumped => {
                     let o = crate::lumped::solve(&d, &ctx.range)
