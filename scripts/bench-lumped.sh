@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Lumped-model figures (issues 4 and 13): one case-1 job by each method (harmonic balance, the
 # default, and Newmark at its default step) from one criterion run; sweeps/bench-lumped.toml by
-# each method on 1 and 2 threads; 10 000 designs by harmonic balance on 2 threads with peak RSS
+# each method on 1 and 2 threads; 200 designs by harmonic balance on 1 and 2 threads (thread
+# scaling); 10 000 designs by harmonic balance on 2 threads with peak RSS
 # (skip with QUICK=1); the Newmark step (criterion).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,6 +19,10 @@ for method in harmonic-balance newmark; do
             > "$work/$method.toml"
         "$bin" run "$work/$method.toml" --out "$work/$method-$t" --threads "$t" 2>&1 | tail -n 1
     done
+done
+for t in 1 2; do
+    echo "== sweeps/bench-lumped-200.toml (harmonic balance), $t thread(s)"
+    "$bin" run sweeps/bench-lumped-200.toml --out "$work/200-$t" --threads "$t" 2>&1 | tail -n 1
 done
 if [ "${QUICK:-0}" != 1 ]; then
     echo "== sweeps/bench-lumped-10k.toml (harmonic balance, 2 threads): wall time, peak RSS"

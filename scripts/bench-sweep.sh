@@ -27,12 +27,12 @@ run() {
     local t0 t1 rss
     t0=$(date +%s.%N)
     /usr/bin/env time -f "%M" -o "$work/rss" "$1" run "$2" --out "$work/out" --threads "$3" \
-        --quiet > "$work/log" 2>&1
+        > "$work/log" 2>&1
     t1=$(date +%s.%N)
     rss=$(tail -n 1 "$work/rss")
     local bytes rows
     bytes=$(du -sb "$work/out/sidebands" "$work/out/jobs" | awk '{s += $1} END {print s}')
-    rows=$(grep -o '[0-9]* rows in' "$work/log" | head -n 1 | cut -d' ' -f1)
+    rows=$(grep -o '[0-9]* rows in' "$work/log" | head -n 1 | cut -d' ' -f1 || true)
     echo "$(awk "BEGIN {print $t1 - $t0}") $rss $bytes ${rows:-?}"
 }
 

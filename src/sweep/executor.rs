@@ -128,14 +128,24 @@ enum Piece {
 }
 
 /// Jobs per unit of a sweep whose workers encode (no lumped model): one row group of at most
-/// `row_group_rows` sideband rows, and no more than a part's `part_rows` (a part commits
-/// after whole units), counting every line of the output range (cancelled lines are not
+/// `row_group_rows` sideband rows, no more than a part's `part_rows` (a part commits after
+/// whole units) and no more than [`UNIT_ROWS`], counting every line of the output range (cancelled lines are not
 /// written, so row groups come out smaller by that fraction); at least one chunk.
 pub fn unit_jobs(spec: &Spec) -> usize {
     let rows = spec.output.range.line_count(2).max(1) * spec.models.len().max(1);
-    let unit_rows = spec.output.row_group_rows.min(spec.output.part_rows) as usize;
+    let unit_rows = spec
+        .output
+        .row_group_rows
+        .min(spec.output.part_rows)
+        .min(UNIT_ROWS as u64) as usize;
     (unit_rows / rows).max(chunk_jobs(spec))
 }
+
+/// Sideband rows per worker-encoded unit at most: an open row group holds its encoded pages
+/// in memory until it is finished (about 8 bytes a row for incompressible floats), so this
+/// bounds the memory per worker (peak RSS 65 MiB for the geometry bench sweep on 2 threads,
+/// 141 MiB with 1 M-row units, for the same bytes on disk).
+pub const UNIT_ROWS: usize = 1 << 18;
 
 /// Whether a sweep's workers encode their own row groups (no lumped model: fast jobs).
 pub fn encode_in_workers(spec: &Spec) -> bool {
@@ -276,14 +286,15 @@ pub fn run(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Summary, RunErr
     } else {
         chunk_jobs
     };
-    // Units computed ahead of the writer: enough to keep it busy, few enough for flat memory
-    // (encoded units are whole row groups: fewer of them).
-    let max_in_flight = if encoders.is_some() {
-        threads * 2
+    // Units computed ahead of the writer: enough to keep it busy, few enough for flat memory.
+    // Encoded units are whole row groups (several MB each for incompressible floats): one
+    // per worker and two ahead, one waiting in the writer's channel.
+    let (max_in_flight, queued) = if encoders.is_some() {
+        (threads + 2, 1)
     } else {
-        threads * 4
+        (threads * 4, threads * 4)
     };
-    let (tx, rx) = sync_channel::<Piece>(max_in_flight);
+    let (tx, rx) = sync_channel::<Piece>(queued);
 
     let stats = std::thread::scope(|scope| -> Result<WriterStats, RunError> {
         let writer_thread = scope.spawn(move || -> Result<WriterStats, StoreError> {
