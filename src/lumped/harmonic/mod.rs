@@ -85,6 +85,7 @@
 mod kernels;
 mod lattice;
 mod operator;
+mod pool;
 mod sensor;
 mod stability;
 
@@ -348,7 +349,7 @@ fn solve_on(
     // The kept half of the lattice (the rest are the conjugate mirrors), the centre last.
     let nh = op.nh;
     // The static deflections at the mean stiffness, at (0, 0) only.
-    let mut b = vec![ZERO; op.len()];
+    let mut b = pool::take(op.len());
     let p00 = nh - 1;
     debug_assert_eq!(lattice.index(0, 0), Some(p00));
     for i in 0..modal.w.len() {
@@ -363,23 +364,39 @@ fn solve_on(
     // Solve for the dynamic part `e = d - b` (`b`: the static deflections at the mean
     // stiffness), `e + G Gamma e = -G Gamma b`, so that rounding scales with the dynamic
     // response, not with the static one (the planet phasing cancels lines to that level).
-    let mut rhs = vec![ZERO; op.len()];
-    let mut work = vec![ZERO; op.len()];
+    let mut rhs = pool::take(op.len());
+    let mut work = pool::take(op.len());
     op.apply(&b, &mut rhs, &mut work);
     for (y, bb) in rhs.iter_mut().zip(&b) {
         *y = bb - *y; // exact at (0, 0), where Gamma b vanishes
     }
-    let mut e = vec![ZERO; op.len()];
+    let mut e = pool::take(op.len());
     if let Some(st) = start {
+        let snp = st.lattice.points();
         for (k, l, p) in lattice.iter().take(nh) {
+            // One lookup per point (zero outside the previous lattice).
+            let Some(q) = st.lattice.index(k, l) else {
+                for m in 0..r {
+                    e[m * nh + p] = -b[m * nh + p];
+                }
+                continue;
+            };
             for m in 0..r {
-                e[m * nh + p] = st.get(m, k, l) - b[m * nh + p];
+                e[m * nh + p] = st.d[m * snp + q] - b[m * nh + p];
             }
         }
     }
     let (iterations, residual) = gmres(&op, &rhs, &mut e, settings, probe)?;
-    let f = op.expand(&op.dynamic_forces(&e, &b));
-    let d = op.expand(&e.iter().zip(&b).map(|(e, b)| e + b).collect::<Vec<_>>());
+    let forces = op.dynamic_forces(&e, &b);
+    let f = op.expand(&forces);
+    pool::give(forces);
+    for (ei, bi) in e.iter_mut().zip(&b) {
+        *ei += bi;
+    }
+    let d = op.expand(&e);
+    for v in [e, b, rhs, work] {
+        pool::give(v);
+    }
     let sol = ContactSolution {
         lattice: lattice.clone(),
         r,

@@ -12,6 +12,7 @@
 
 use super::kernels::{accumulate, axpy, axpy2_real, axpy_real, dot, mul_add, mul_by, mul_into};
 use super::lattice::Lattice;
+use super::pool;
 use super::{HbError, HbSettings, Modal, C64, ZERO};
 use crate::lumped::assembly::Assembly;
 use std::cell::RefCell;
@@ -69,6 +70,15 @@ enum Write {
     Skip,
 }
 
+impl Drop for Operator {
+    fn drop(&mut self) {
+        pool::give(std::mem::take(&mut self.g));
+        let [a, b] = std::mem::take(&mut *self.scratch.borrow_mut());
+        pool::give(a);
+        pool::give(b);
+    }
+}
+
 impl Operator {
     /// The operator on `lattice`; the blocks of the points `previous` has are copied from it
     /// (a block depends on its point's frequency only).
@@ -91,7 +101,7 @@ impl Operator {
                 pm[pi * nm + i] = modal.a[i * r + a] * modal.a[i * r + b];
             }
         }
-        let mut g = vec![ZERO; pairs.len() * nh];
+        let mut g = pool::take(pairs.len() * nh);
         // The points whose blocks must be formed (the rest are copied: a kept point of this
         // lattice is a kept point of any lattice that has it), with their frequencies.
         let mut todo: Vec<(usize, f64)> = Vec::with_capacity(nh);
@@ -188,7 +198,7 @@ impl Operator {
             .max(gather.len())
             .max(longest);
         Operator {
-            scratch: RefCell::new([vec![ZERO; scratch_len], vec![ZERO; scratch_len]]),
+            scratch: RefCell::new([pool::take(scratch_len), pool::take(scratch_len)]),
             nh,
             gather,
             columns,
@@ -335,7 +345,7 @@ impl Operator {
     /// The whole lattice's coefficients (`x[m * np + p]`) from the kept halves.
     pub(super) fn expand(&self, x: &[C64]) -> Vec<C64> {
         let (np, nh) = (self.np, self.nh);
-        let mut out = vec![ZERO; self.r * np];
+        let mut out = pool::take(self.r * np);
         for m in 0..self.r {
             let (src, dst) = (&x[m * nh..(m + 1) * nh], &mut out[m * np..(m + 1) * np]);
             dst[..nh].copy_from_slice(src);
@@ -350,9 +360,13 @@ impl Operator {
     /// static part `b` of the deflections (the static force `k_mean b` left out), kept points.
     pub(super) fn dynamic_forces(&self, e: &[C64], b: &[C64]) -> Vec<C64> {
         let nh = self.nh;
-        let total: Vec<C64> = e.iter().zip(b).map(|(e, b)| e + b).collect();
-        let mut f = vec![ZERO; e.len()];
+        let mut total = pool::take(e.len());
+        for ((t, e), b) in total.iter_mut().zip(e).zip(b) {
+            *t = e + b;
+        }
+        let mut f = pool::take(e.len());
         self.fluctuation(&total, &mut f);
+        pool::give(total);
         for m in 0..self.r {
             let k = self.k_mean[m];
             for (fi, ei) in f[m * nh..(m + 1) * nh]
@@ -426,14 +440,17 @@ pub(super) fn gmres(
         return Ok((0, 0.0));
     }
     let m = s.restart.max(2);
-    let mut work = vec![ZERO; n];
-    let mut ax = vec![ZERO; n];
+    // The iteration's vectors go back to the thread's pool at every exit.
+    let mut bufs = Bufs {
+        work: pool::take(n),
+        ax: pool::take(n),
+        v: vec![pool::take(n)],
+    };
+    let Bufs { work, ax, v } = &mut bufs;
     let mut its = 0;
-    // The Krylov basis, kept allocated across restarts.
-    let mut v: Vec<Vec<C64>> = vec![vec![ZERO; n]];
     loop {
-        op.apply(x, &mut ax, &mut work);
-        for ((r, b), a) in v[0].iter_mut().zip(b).zip(&ax) {
+        op.apply(x, ax, work);
+        for ((r, b), a) in v[0].iter_mut().zip(b).zip(ax.iter()) {
             *r = b - a;
         }
         let beta = op.norm(&v[0]);
@@ -453,7 +470,8 @@ pub(super) fn gmres(
                 residual: rel,
             });
         }
-        v[0].iter_mut().for_each(|z| *z /= beta);
+        let inv = 1.0 / beta;
+        v[0].iter_mut().for_each(|z| *z *= inv);
         let mut h = vec![vec![ZERO; m]; m + 1]; // h[row][col]
         let mut cs = vec![ZERO; m];
         let mut sn = vec![ZERO; m];
@@ -462,11 +480,11 @@ pub(super) fn gmres(
         let mut j = 0;
         while j < m && its < s.max_iterations {
             if v.len() <= j + 1 {
-                v.push(vec![ZERO; n]);
+                v.push(pool::take(n));
             }
             let (head, tail) = v.split_at_mut(j + 1);
             let w = &mut tail[0];
-            op.apply(&head[j], w, &mut work);
+            op.apply(&head[j], w, work);
             for i in 0..=j {
                 let hij = op.dot(&head[i], w);
                 h[i][j] = hij;
@@ -496,7 +514,8 @@ pub(super) fn gmres(
             if g[j].norm() / bn <= 0.1 * target || hn == 0.0 {
                 break;
             }
-            w.iter_mut().for_each(|z| *z /= hn);
+            let inv = 1.0 / hn;
+            w.iter_mut().for_each(|z| *z *= inv);
         }
         // Back substitution.
         let mut y = vec![ZERO; j];
@@ -509,6 +528,23 @@ pub(super) fn gmres(
         }
         for (i, yi) in y.iter().enumerate() {
             axpy(*yi, &v[i], x);
+        }
+    }
+}
+
+/// GMRES's vectors (work, product, Krylov basis), returned to the pool when dropped.
+struct Bufs {
+    work: Vec<C64>,
+    ax: Vec<C64>,
+    v: Vec<Vec<C64>>,
+}
+
+impl Drop for Bufs {
+    fn drop(&mut self) {
+        pool::give(std::mem::take(&mut self.work));
+        pool::give(std::mem::take(&mut self.ax));
+        for v in self.v.drain(..) {
+            pool::give(v);
         }
     }
 }
