@@ -364,8 +364,9 @@ fn solve_on(
     // Solve for the dynamic part `e = d - b` (`b`: the static deflections at the mean
     // stiffness), `e + G Gamma e = -G Gamma b`, so that rounding scales with the dynamic
     // response, not with the static one (the planet phasing cancels lines to that level).
-    let mut rhs = pool::take(op.len());
-    let mut work = pool::take(op.len());
+    // Both written in full by `apply`.
+    let mut rhs = pool::take_dirty(op.len());
+    let mut work = pool::take_dirty(op.len());
     op.apply(&b, &mut rhs, &mut work);
     for (y, bb) in rhs.iter_mut().zip(&b) {
         *y = bb - *y; // exact at (0, 0), where Gamma b vanishes

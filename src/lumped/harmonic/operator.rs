@@ -101,7 +101,8 @@ impl Operator {
                 pm[pi * nm + i] = modal.a[i * r + a] * modal.a[i * r + b];
             }
         }
-        let mut g = pool::take(pairs.len() * nh);
+        // Every kept point's blocks are copied or formed below.
+        let mut g = pool::take_dirty(pairs.len() * nh);
         // The points whose blocks must be formed (the rest are copied: a kept point of this
         // lattice is a kept point of any lattice that has it), with their frequencies.
         let mut todo: Vec<(usize, f64)> = Vec::with_capacity(nh);
@@ -345,7 +346,7 @@ impl Operator {
     /// The whole lattice's coefficients (`x[m * np + p]`) from the kept halves.
     pub(super) fn expand(&self, x: &[C64]) -> Vec<C64> {
         let (np, nh) = (self.np, self.nh);
-        let mut out = pool::take(self.r * np);
+        let mut out = pool::take_dirty(self.r * np); // written in full below
         for m in 0..self.r {
             let (src, dst) = (&x[m * nh..(m + 1) * nh], &mut out[m * np..(m + 1) * np]);
             dst[..nh].copy_from_slice(src);
@@ -385,21 +386,18 @@ impl Operator {
 fn convolve(coef: &[f64], u: &[C64], dst: &mut [C64]) {
     let n = u.len();
     if n <= SHORT {
-        // Short rows and columns (most of a plus): a plain loop, no kernel calls.
-        for j in 0..n {
-            let mut acc = ZERO;
-            for (h, &c) in coef.iter().enumerate().take(n - 1) {
-                let s = h + 1;
-                let mut pair = ZERO;
-                if j >= s {
-                    pair += u[j - s];
-                }
-                if j + s < n {
-                    pair += u[j + s];
-                }
-                acc += c * pair;
+        // Short rows and columns (most of a plus): plain shifted loops, no kernel calls and
+        // no branches in the inner loop.
+        for (h, &c) in coef.iter().enumerate().take(n.saturating_sub(1)) {
+            let s = h + 1;
+            for (d, x) in dst[s..].iter_mut().zip(&u[..n - s]) {
+                d.re += c * x.re;
+                d.im += c * x.im;
             }
-            dst[j] += acc;
+            for (d, x) in dst[..n - s].iter_mut().zip(&u[s..]) {
+                d.re += c * x.re;
+                d.im += c * x.im;
+            }
         }
         return;
     }
@@ -441,10 +439,11 @@ pub(super) fn gmres(
     }
     let m = s.restart.max(2);
     // The iteration's vectors go back to the thread's pool at every exit.
+    // Each is written in full before it is read (`apply` overwrites its output and scratch).
     let mut bufs = Bufs {
-        work: pool::take(n),
-        ax: pool::take(n),
-        v: vec![pool::take(n)],
+        work: pool::take_dirty(n),
+        ax: pool::take_dirty(n),
+        v: vec![pool::take_dirty(n)],
     };
     let Bufs { work, ax, v } = &mut bufs;
     let mut its = 0;
@@ -480,7 +479,7 @@ pub(super) fn gmres(
         let mut j = 0;
         while j < m && its < s.max_iterations {
             if v.len() <= j + 1 {
-                v.push(pool::take(n));
+                v.push(pool::take_dirty(n));
             }
             let (head, tail) = v.split_at_mut(j + 1);
             let w = &mut tail[0];

@@ -2,24 +2,22 @@
 //!
 //! A job allocates and frees a few dozen vectors of 100 KB to 1 MB (the Krylov basis, the
 //! blocks `G`, right-hand sides); fresh pages of such sizes cost a page fault each on first
-//! touch, which measured about a sixth of a job. A thread keeps what it freed, up to
-//! [`KEEP`] buffers, and hands them out again zeroed.
+//! touch. A thread keeps what it freed, up to [`KEEP`] buffers, and hands them out again.
 
 use super::{C64, ZERO};
 use std::cell::RefCell;
 
 /// Buffers a thread keeps at most.
-const KEEP: usize = 48;
+const KEEP: usize = 32;
 
 thread_local! {
     static FREE: RefCell<Vec<Vec<C64>>> = const { RefCell::new(Vec::new()) };
 }
 
-/// A zeroed vector of `n` values, recycled where possible.
-pub(super) fn take(n: usize) -> Vec<C64> {
-    let reused = FREE.with(|f| {
+/// The smallest kept buffer with room for `n` values, taken out of the pool.
+fn reuse(n: usize) -> Option<Vec<C64>> {
+    FREE.with(|f| {
         let mut f = f.borrow_mut();
-        // The smallest buffer that is large enough.
         let best = f
             .iter()
             .enumerate()
@@ -27,8 +25,12 @@ pub(super) fn take(n: usize) -> Vec<C64> {
             .min_by_key(|(_, v)| v.capacity())
             .map(|(i, _)| i);
         best.map(|i| f.swap_remove(i))
-    });
-    match reused {
+    })
+}
+
+/// A zeroed vector of `n` values, recycled where possible.
+pub(super) fn take(n: usize) -> Vec<C64> {
+    match reuse(n) {
         Some(mut v) => {
             v.clear();
             v.resize(n, ZERO);
@@ -38,7 +40,20 @@ pub(super) fn take(n: usize) -> Vec<C64> {
     }
 }
 
-/// Returns a vector for reuse by this thread.
+/// A vector of `n` values holding whatever they held before: only for buffers the caller
+/// overwrites in full before reading them.
+pub(super) fn take_dirty(n: usize) -> Vec<C64> {
+    match reuse(n) {
+        Some(mut v) => {
+            v.resize(n, ZERO);
+            v
+        }
+        None => vec![ZERO; n],
+    }
+}
+
+/// Returns a vector for reuse by this thread (the smallest kept one makes room for it when
+/// the pool is full).
 pub(super) fn give(v: Vec<C64>) {
     if v.capacity() == 0 {
         return;
