@@ -1,9 +1,11 @@
 #!/usr/bin/env python3
-"""Checks that pandas and polars load a gearsweep dataset with the contract's dtypes
+"""Checks that pandas, polars and DuckDB load a gearsweep dataset with the contract's dtypes
 (engine.md), and that the content is consistent. Prints 'N passed, M failed'."""
 import json
 import sys
 
+import duckdb
+import numpy as np
 import pandas as pd
 import polars as pl
 import pyarrow.parquet as pq
@@ -55,6 +57,24 @@ def main(dataset: str, expect_jobs: int) -> None:
         check("polars jobs.stage1_spacing_deg", pj.schema["stage1_spacing_deg"] == pl.List(pl.Float64),
               str(pj.schema["stage1_spacing_deg"]))
     check("polars and pandas agree", psb.height == len(sb) and pj.height == len(jobs))
+
+    # DuckDB reads the part globs of both tables: the same rows, the dictionary strings as
+    # text, and the same values (a sum per group and stage, to rounding).
+    con = duckdb.connect()
+    sbg = f"{dataset}/sidebands/*.parquet"
+    jg = f"{dataset}/jobs/*.parquet"
+    n_sb, n_ids = con.execute(f"select count(*), count(distinct job_id) from read_parquet('{sbg}')").fetchone()
+    n_jobs = con.execute(f"select count(*) from read_parquet('{jg}')").fetchone()[0]
+    check("duckdb row counts", n_sb == len(sb) and n_jobs == len(jobs)
+          and n_ids == sb["job_id"].nunique(), f"{n_sb} {n_jobs}")
+    types = {r[0]: r[1] for r in con.execute(f"describe select * from read_parquet('{sbg}')").fetchall()}
+    check("duckdb sidebands types", types.get("group") == "VARCHAR" and types.get("job_id") == "UBIGINT"
+          and types.get("k") == "INTEGER" and types.get("amplitude") == "DOUBLE", str(types))
+    dsum = con.execute(f"select \"group\", stage, sum(amplitude) from read_parquet('{sbg}') "
+                       "group by all order by all").fetchall()
+    psum = sb.groupby([sb["group"].astype(str), "stage"], observed=True)["amplitude"].sum()
+    check("duckdb and pandas agree on the values",
+          len(dsum) == len(psum) and all(np.isclose(v, psum[(g, st)], rtol=1e-12, atol=0) for g, st, v in dsum))
 
     meta = pq.ParquetFile(next(__import__("pathlib").Path(dataset, "sidebands").glob("*.parquet"))).metadata.metadata
     manifest = json.load(open(f"{dataset}/manifest.json"))

@@ -123,3 +123,103 @@ impl EncodedGroup {
         self.rows
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::group::Group;
+    use crate::models::ModelKind;
+    use crate::spectrum::Line;
+    use crate::store::part::{writer_properties, PartWriter};
+    use crate::store::schema::{sidebands_schema, SidebandColumns};
+
+    fn batch(first_job: u64, jobs: u64) -> RecordBatch {
+        let mut sb = SidebandColumns::default();
+        for id in first_job..first_job + jobs {
+            for k in 1..=3 {
+                for q in -4..=4 {
+                    let x = (id * 31 + k as u64 * 7) as f64 + q as f64 * 0.37;
+                    let line = Line {
+                        stage: 1,
+                        k,
+                        q,
+                        l: 0,
+                        freq_hz: 100.0 * k as f64 + q as f64,
+                        amplitude: x.sin().abs(),
+                        phase_rad: x.cos(),
+                        phasing: 1.0,
+                    };
+                    sb.push(id, ModelKind::Phenomenological, Group::D, &line);
+                }
+            }
+        }
+        sb.take_batch(&sidebands_schema()).unwrap()
+    }
+
+    /// A part's bytes do not depend on who encoded its row groups: batches encoded by the
+    /// part writer and row groups encoded elsewhere and appended give the same file.
+    #[test]
+    fn appended_row_groups_give_the_same_file_as_batches_written_by_the_part() {
+        let dir = std::env::temp_dir().join(format!("gearsweep-encode-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let schema = sidebands_schema();
+        let props = || writer_properties(&schema, 270, &[("k".into(), "v".into())]);
+        // Three chunks of 10 jobs (270 rows each): one row group per chunk either way.
+        let chunks: Vec<RecordBatch> = (0..3).map(|c| batch(c * 10, 10)).collect();
+        let mut raw = PartWriter::create(&dir, "raw", &schema, props(), 270).unwrap();
+        for c in &chunks {
+            raw.write(c).unwrap();
+        }
+        let raw = raw.commit().unwrap();
+        let enc = TableEncoder::new(&schema, props()).unwrap();
+        let mut app = PartWriter::create(&dir, "app", &schema, props(), 270).unwrap();
+        for c in &chunks {
+            let mut g = enc.start().unwrap();
+            g.write(c).unwrap();
+            assert_eq!(g.rows(), 270);
+            app.append(g.finish().unwrap()).unwrap();
+        }
+        assert_eq!(app.rows(), 810);
+        let app = app.commit().unwrap();
+        let (a, b) = (std::fs::read(&raw).unwrap(), std::fs::read(&app).unwrap());
+        assert!(a.len() > 1000);
+        assert!(a == b, "{} bytes against {}", a.len(), b.len());
+        // And the file holds the rows, in three row groups.
+        let r =
+            parquet::file::reader::SerializedFileReader::new(std::fs::File::open(&app).unwrap())
+                .unwrap();
+        use parquet::file::reader::FileReader;
+        assert_eq!(r.metadata().num_row_groups(), 3);
+        assert_eq!(r.metadata().file_metadata().num_rows(), 810);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// Batches written to a part are cut into row groups of exactly `row_group_rows` rows
+    /// (the last one shorter), whatever the batch sizes.
+    #[test]
+    fn batches_are_cut_into_row_groups_of_the_given_size() {
+        use parquet::file::reader::FileReader;
+        let dir = std::env::temp_dir().join(format!("gearsweep-cut-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let schema = sidebands_schema();
+        let props = writer_properties(&schema, 300, &[]);
+        let mut w = PartWriter::create(&dir, "cut", &schema, props, 300).unwrap();
+        for (first, jobs) in [(0, 7), (7, 13), (20, 10)] {
+            w.write(&batch(first, jobs)).unwrap(); // 189, 351 and 270 rows
+        }
+        let path = w.commit().unwrap();
+        let r =
+            parquet::file::reader::SerializedFileReader::new(std::fs::File::open(&path).unwrap())
+                .unwrap();
+        let sizes: Vec<i64> = r
+            .metadata()
+            .row_groups()
+            .iter()
+            .map(|g| g.num_rows())
+            .collect();
+        assert_eq!(sizes, vec![300, 300, 210]);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
