@@ -112,7 +112,8 @@ pub const CHUNK_ROWS: usize = 80_000;
 
 /// Jobs per chunk for a sweep: [`CHUNK_JOBS`], fewer when the output range makes many lines
 /// per job (at most [`CHUNK_ROWS`] rows per chunk, counting every line of two stages and every
-/// model), one for lumped sweeps (a job takes about a second, so parts commit often).
+/// model), one for lumped sweeps (10-40 ms a job by harmonic balance, about a second by
+/// Newmark: the writer encodes their few rows as they come, and parts commit often).
 pub fn chunk_jobs(spec: &Spec) -> usize {
     if spec.models.contains(&super::spec::ModelKind::Lumped) {
         return 1;
@@ -143,7 +144,7 @@ pub fn unit_jobs(spec: &Spec) -> usize {
 
 /// Sideband rows per worker-encoded unit at most: an open row group holds its encoded pages
 /// in memory until it is finished (about 8 bytes a row for incompressible floats), so this
-/// bounds the memory per worker (peak RSS 65 MiB for the geometry bench sweep on 2 threads,
+/// bounds the memory per worker (peak RSS 71 MiB for the geometry bench sweep on 2 threads,
 /// 141 MiB with 1 M-row units, for the same bytes on disk).
 pub const UNIT_ROWS: usize = 1 << 18;
 
