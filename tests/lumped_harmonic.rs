@@ -469,3 +469,56 @@ fn lines_do_not_depend_on_the_output_range() {
     );
     assert!(worst < 1e-9, "{worst:e}");
 }
+
+/// A single-stage gearbox (case 1 without its second stage, group D planets with unequal
+/// loads): the lattice is one row, completed from its own mirror half. Harmonic balance
+/// against Newmark's Richardson extrapolation (half and a quarter of the default step, three
+/// times the default transient): every line within 60 dB of the strongest to 1e-3.
+#[test]
+fn a_single_stage_gearbox_matches_newmark() {
+    let one_stage = |extra: &[String]| -> Design {
+        let mut gb = common::gearbox("feki2017-case1");
+        gb.stage2 = None;
+        let mut sets: Vec<String> = vec![
+            "stage1.spacing_deg=[0.0, 110.0, 235.0]".into(),
+            "stage1.load_share=[1.0, 0.8, 1.2]".into(),
+            "assembly=\"warn\"".into(),
+        ];
+        sets.extend(extra.iter().cloned());
+        let sets: Vec<gearsweep::gearbox::Override> =
+            sets.iter().map(|s| s.parse().unwrap()).collect();
+        gearsweep::gearbox::overrides::apply(&mut gb, &sets).unwrap();
+        gb.validate().unwrap()
+    };
+    let d = one_stage(&[]);
+    assert_eq!(d.stages.len(), 1);
+    let r = OutputRange::default();
+    let hb = harmonic::run_with(&d, &r, &by_bin()).unwrap();
+    assert_eq!(hb.l2, 0);
+    let sys = System::new(&d);
+    let p = plan(&d, &sys).unwrap();
+    let nm = |divide: f64| {
+        let extra = vec![
+            format!("lumped.dt_s={:e}", p.dt / divide),
+            format!(
+                "lumped.transient_s={:e}",
+                3.0 * p.transient_steps as f64 * p.dt
+            ),
+        ];
+        run::run(&one_stage(&extra), &r).unwrap().lines
+    };
+    let (half, quarter) = (nm(2.0), nm(4.0));
+    assert_eq!(hb.lines.len(), quarter.len());
+    let rich: Vec<Complex64> = quarter
+        .iter()
+        .zip(&half)
+        .map(|(q, h)| (4.0 * phasor(q) - phasor(h)) / 3.0)
+        .collect();
+    let (rel, ph, n) = worst(&hb.lines, &rich, 60.0);
+    println!(
+        "single stage: {n} lines within 60 dB: rel {rel:.2e}, phase {ph:.2e} rad ({} points)",
+        hb.points
+    );
+    assert!(n >= 10, "{n} lines");
+    assert!(rel < 1e-3 && ph < 1e-3, "{rel:e} {ph:e}");
+}
