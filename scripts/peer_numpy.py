@@ -158,22 +158,21 @@ def run(spec_path, out_path):
             part = need[b0:b0 + batch]
             res = lines(uniq[part, 0].astype(np.int64), uniq[part, 1:], K, Q, L)
             for gi, g in enumerate(part):
-                cols = []
+                # Per geometry: its kept lines of both stages as 9 columns (stage, group, k, q,
+                # l, freq, amplitude, phase, phasing).
+                per_stage = []
                 for st in res:
                     m = st["kept"][gi]
-                    cols.append((st["stage"], st["group"][gi], st["k"][m], st["q"][m], st["l"][m],
-                                 st["freq"][gi][m], st["amp"][gi][m], st["phase"][gi][m],
-                                 st["phasing"][gi][m]))
-                cache[g] = [np.concatenate(x) if i >= 2 else x for i, x in enumerate(zip(*cols))]
-                cache[g][0] = np.concatenate([np.full(len(c[2]), c[0], np.uint8) for c in cols])
-                cache[g][1] = np.concatenate([np.full(len(c[2]), c[1], np.int32) for c in cols])
+                    n = int(m.sum())
+                    per_stage.append((np.full(n, st["stage"], np.uint8),
+                                      np.full(n, st["group"][gi], np.int32),
+                                      st["k"][m], st["q"][m], st["l"][m], st["freq"][gi][m],
+                                      st["amp"][gi][m], st["phase"][gi][m], st["phasing"][gi][m]))
+                cache[g] = [np.concatenate(c) for c in zip(*per_stage)]
         # The block's rows: each job's geometry's lines with its id.
         counts = np.array([len(cache[g][2]) for g in gs])
         if len(np.unique(gs)) == 1:
-            c = cache[gs[0]]
-            rep = lambda a: np.tile(a, len(ids))  # noqa: E731
-            cols = [c[i] for i in range(9)]
-            stacked = [rep(a) for a in cols]
+            stacked = [np.tile(c, len(ids)) for c in cache[gs[0]]]
         else:
             stacked = [np.concatenate([cache[g][i] for g in gs]) for i in range(9)]
         job_id = np.repeat(ids.astype(np.uint64), counts)

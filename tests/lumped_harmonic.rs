@@ -247,6 +247,16 @@ fn newmark(d: &Design, preset: &str, sets: &[&str], divide: f64, transient: f64)
         .lines
 }
 
+/// Newmark's lines extrapolated to a zero step from a quarter and a half of the step (second
+/// order: `(4 c_(dt/4) - c_(dt/2)) / 3`).
+fn richardson(quarter: &[Line], half: &[Line]) -> Vec<Complex64> {
+    quarter
+        .iter()
+        .zip(half)
+        .map(|(q, h)| (4.0 * phasor(q) - phasor(h)) / 3.0)
+        .collect()
+}
+
 /// Worst relative error `|c - c_ref| / |c_ref|` (amplitude and phase at once) of the lines
 /// within `db` of the strongest, and the worst phase difference, rad.
 fn worst(hb: &[Line], reference: &[Complex64], db: f64) -> (f64, f64, usize) {
@@ -289,11 +299,7 @@ fn harmonic_balance_matches_newmark_on_both_cases() {
             assert_eq!(a.phasing, b.phasing);
         }
         let plain: Vec<Complex64> = quarter.iter().map(phasor).collect();
-        let rich: Vec<Complex64> = quarter
-            .iter()
-            .zip(&half)
-            .map(|(q, h)| (4.0 * phasor(q) - phasor(h)) / 3.0)
-            .collect();
+        let rich = richardson(&quarter, &half);
         println!(
             "{preset}: K1 {} L2 {} GMRES {} its, residual {:.1e}, truncation change {:.1e}, margin {:.1}",
             hb.k1, hb.l2, hb.iterations, hb.residual, hb.truncation_change, hb.stability_margin
@@ -359,11 +365,7 @@ fn harmonic_balance_matches_newmark_on_groups_c_and_d_with_unequal_loads() {
         let half = newmark(&d, preset, sets, 2.0, 3.0);
         let quarter = newmark(&d, preset, sets, 4.0, 3.0);
         assert_eq!(hb.lines.len(), quarter.len());
-        let rich: Vec<Complex64> = quarter
-            .iter()
-            .zip(&half)
-            .map(|(q, h)| (4.0 * phasor(q) - phasor(h)) / 3.0)
-            .collect();
+        let rich = richardson(&quarter, &half);
         let (rel, ph, n) = worst(&hb.lines, &rich, 60.0);
         println!(
             "group {name}: {n} lines within 60 dB: rel {rel:.2e}, phase {ph:.2e} rad ({} points)",
@@ -509,11 +511,7 @@ fn a_single_stage_gearbox_matches_newmark() {
     };
     let (half, quarter) = (nm(2.0), nm(4.0));
     assert_eq!(hb.lines.len(), quarter.len());
-    let rich: Vec<Complex64> = quarter
-        .iter()
-        .zip(&half)
-        .map(|(q, h)| (4.0 * phasor(q) - phasor(h)) / 3.0)
-        .collect();
+    let rich = richardson(&quarter, &half);
     let (rel, ph, n) = worst(&hb.lines, &rich, 60.0);
     println!(
         "single stage: {n} lines within 60 dB: rel {rel:.2e}, phase {ph:.2e} rad ({} points)",

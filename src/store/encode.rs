@@ -133,6 +133,14 @@ mod tests {
     use crate::store::part::{writer_properties, PartWriter};
     use crate::store::schema::{sidebands_schema, SidebandColumns};
 
+    /// An empty directory of this test process.
+    fn fresh_dir(name: &str) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("gearsweep-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
     fn batch(first_job: u64, jobs: u64) -> RecordBatch {
         let mut sb = SidebandColumns::default();
         for id in first_job..first_job + jobs {
@@ -160,9 +168,7 @@ mod tests {
     /// part writer and row groups encoded elsewhere and appended give the same file.
     #[test]
     fn appended_row_groups_give_the_same_file_as_batches_written_by_the_part() {
-        let dir = std::env::temp_dir().join(format!("gearsweep-encode-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
+        let dir = fresh_dir("encode");
         let schema = sidebands_schema();
         let props = || writer_properties(&schema, 270, &[("k".into(), "v".into())]);
         // Three chunks of 10 jobs (270 rows each): one row group per chunk either way.
@@ -200,9 +206,7 @@ mod tests {
     #[test]
     fn batches_are_cut_into_row_groups_of_the_given_size() {
         use parquet::file::reader::FileReader;
-        let dir = std::env::temp_dir().join(format!("gearsweep-cut-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
+        let dir = fresh_dir("cut");
         let schema = sidebands_schema();
         let props = writer_properties(&schema, 300, &[]);
         let mut w = PartWriter::create(&dir, "cut", &schema, props, 300).unwrap();

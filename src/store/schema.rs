@@ -77,20 +77,12 @@ pub fn sidebands_schema() -> SchemaRef {
     ]))
 }
 
-/// Column buffers of `sidebands` rows.
+/// Column buffers of `sidebands` rows: the job id and model of each row beside its line.
 #[derive(Debug, Default, Clone)]
 pub struct SidebandColumns {
     job_id: Vec<u64>,
     model: Vec<i32>,
-    stage: Vec<u8>,
-    group: Vec<i32>,
-    k: Vec<i32>,
-    q: Vec<i32>,
-    l: Vec<i32>,
-    freq_hz: Vec<f64>,
-    amplitude: Vec<f64>,
-    phase_rad: Vec<f64>,
-    phasing: Vec<f64>,
+    lines: LineBlock,
 }
 
 impl SidebandColumns {
@@ -99,15 +91,7 @@ impl SidebandColumns {
         SidebandColumns {
             job_id: Vec::with_capacity(rows),
             model: Vec::with_capacity(rows),
-            stage: Vec::with_capacity(rows),
-            group: Vec::with_capacity(rows),
-            k: Vec::with_capacity(rows),
-            q: Vec::with_capacity(rows),
-            l: Vec::with_capacity(rows),
-            freq_hz: Vec::with_capacity(rows),
-            amplitude: Vec::with_capacity(rows),
-            phase_rad: Vec::with_capacity(rows),
-            phasing: Vec::with_capacity(rows),
+            lines: LineBlock::with_capacity(rows),
         }
     }
 
@@ -125,15 +109,7 @@ impl SidebandColumns {
     pub fn push(&mut self, job_id: u64, model: ModelKind, group: Group, line: &Line) {
         self.job_id.push(job_id);
         self.model.push(model.index());
-        self.stage.push(line.stage);
-        self.group.push(group_key(group));
-        self.k.push(line.k);
-        self.q.push(line.q);
-        self.l.push(line.l);
-        self.freq_hz.push(line.freq_hz);
-        self.amplitude.push(line.amplitude);
-        self.phase_rad.push(line.phase_rad);
-        self.phasing.push(line.phasing);
+        self.lines.push(group, line);
     }
 
     /// Appends one job's copy of a block of lines (column by column: the block of a geometry
@@ -142,56 +118,45 @@ impl SidebandColumns {
         let n = block.len();
         self.job_id.extend(std::iter::repeat_n(job_id, n));
         self.model.extend(std::iter::repeat_n(model.index(), n));
-        self.stage.extend_from_slice(&block.stage);
-        self.group.extend_from_slice(&block.group);
-        self.k.extend_from_slice(&block.k);
-        self.q.extend_from_slice(&block.q);
-        self.l.extend_from_slice(&block.l);
-        self.freq_hz.extend_from_slice(&block.freq_hz);
-        self.amplitude.extend_from_slice(&block.amplitude);
-        self.phase_rad.extend_from_slice(&block.phase_rad);
-        self.phasing.extend_from_slice(&block.phasing);
+        self.lines.extend(block);
     }
 
     /// Drops rows beyond `len` (a job that failed half-way).
     pub fn truncate(&mut self, len: usize) {
         self.job_id.truncate(len);
         self.model.truncate(len);
-        self.stage.truncate(len);
-        self.group.truncate(len);
-        self.k.truncate(len);
-        self.q.truncate(len);
-        self.l.truncate(len);
-        self.freq_hz.truncate(len);
-        self.amplitude.truncate(len);
-        self.phase_rad.truncate(len);
-        self.phasing.truncate(len);
+        self.lines.truncate(len);
     }
 
     /// Moves the rows into a record batch.
     pub fn take_batch(&mut self, schema: &SchemaRef) -> Result<RecordBatch, ArrowError> {
-        let s = std::mem::take(self);
+        let SidebandColumns {
+            job_id,
+            model,
+            lines: l,
+        } = std::mem::take(self);
         RecordBatch::try_new(
             schema.clone(),
             vec![
-                Arc::new(UInt64Array::from(s.job_id)),
-                dict(Int32Array::from(s.model), &MODELS)?,
-                Arc::new(UInt8Array::from(s.stage)),
-                dict(Int32Array::from(s.group), &GROUPS)?,
-                Arc::new(Int32Array::from(s.k)),
-                Arc::new(Int32Array::from(s.q)),
-                Arc::new(Int32Array::from(s.l)),
-                Arc::new(Float64Array::from(s.freq_hz)),
-                Arc::new(Float64Array::from(s.amplitude)),
-                Arc::new(Float64Array::from(s.phase_rad)),
-                Arc::new(Float64Array::from(s.phasing)),
+                Arc::new(UInt64Array::from(job_id)),
+                dict(Int32Array::from(model), &MODELS)?,
+                Arc::new(UInt8Array::from(l.stage)),
+                dict(Int32Array::from(l.group), &GROUPS)?,
+                Arc::new(Int32Array::from(l.k)),
+                Arc::new(Int32Array::from(l.q)),
+                Arc::new(Int32Array::from(l.l)),
+                Arc::new(Float64Array::from(l.freq_hz)),
+                Arc::new(Float64Array::from(l.amplitude)),
+                Arc::new(Float64Array::from(l.phase_rad)),
+                Arc::new(Float64Array::from(l.phasing)),
             ],
         )
     }
 }
 
-/// A job's lines of one model in column form, without the job id and model (see
-/// [`SidebandColumns::extend_block`]).
+/// Lines of the `sidebands` table in column form, without the job id and model: the line
+/// columns of [`SidebandColumns`], and a job's lines kept for reuse
+/// ([`SidebandColumns::extend_block`]).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct LineBlock {
     stage: Vec<u8>,
@@ -206,17 +171,37 @@ pub struct LineBlock {
 }
 
 impl LineBlock {
+    /// Empty columns with room for `rows` lines.
+    pub fn with_capacity(rows: usize) -> Self {
+        LineBlock {
+            stage: Vec::with_capacity(rows),
+            group: Vec::with_capacity(rows),
+            k: Vec::with_capacity(rows),
+            q: Vec::with_capacity(rows),
+            l: Vec::with_capacity(rows),
+            freq_hz: Vec::with_capacity(rows),
+            amplitude: Vec::with_capacity(rows),
+            phase_rad: Vec::with_capacity(rows),
+            phasing: Vec::with_capacity(rows),
+        }
+    }
+
     /// Empties the block (keeping its buffers).
     pub fn clear(&mut self) {
-        self.stage.clear();
-        self.group.clear();
-        self.k.clear();
-        self.q.clear();
-        self.l.clear();
-        self.freq_hz.clear();
-        self.amplitude.clear();
-        self.phase_rad.clear();
-        self.phasing.clear();
+        self.truncate(0);
+    }
+
+    /// Drops lines beyond `len`.
+    pub fn truncate(&mut self, len: usize) {
+        self.stage.truncate(len);
+        self.group.truncate(len);
+        self.k.truncate(len);
+        self.q.truncate(len);
+        self.l.truncate(len);
+        self.freq_hz.truncate(len);
+        self.amplitude.truncate(len);
+        self.phase_rad.truncate(len);
+        self.phasing.truncate(len);
     }
 
     /// Appends a line of a stage whose group is `group`.
@@ -230,6 +215,19 @@ impl LineBlock {
         self.amplitude.push(line.amplitude);
         self.phase_rad.push(line.phase_rad);
         self.phasing.push(line.phasing);
+    }
+
+    /// Appends every line of `other`.
+    pub fn extend(&mut self, other: &LineBlock) {
+        self.stage.extend_from_slice(&other.stage);
+        self.group.extend_from_slice(&other.group);
+        self.k.extend_from_slice(&other.k);
+        self.q.extend_from_slice(&other.q);
+        self.l.extend_from_slice(&other.l);
+        self.freq_hz.extend_from_slice(&other.freq_hz);
+        self.amplitude.extend_from_slice(&other.amplitude);
+        self.phase_rad.extend_from_slice(&other.phase_rad);
+        self.phasing.extend_from_slice(&other.phasing);
     }
 
     /// Lines held.
