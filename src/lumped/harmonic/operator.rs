@@ -10,7 +10,9 @@
 //! row for stage-1 contacts, between rows for stage-2 contacts) and the per-point products by
 //! the blocks `G_p` run over contiguous memory.
 
-use super::kernels::{accumulate, axpy, axpy2_real, axpy_real, dot, mul_add, mul_by, mul_into};
+use super::kernels::{
+    axpy_f64, block_product, convolve_padded, dot_f64, gram, mul_by, mul_into, reals, reals_mut,
+};
 use super::lattice::Lattice;
 use super::pool;
 use super::{HbError, HbSettings, Modal, C64, ZERO};
@@ -24,6 +26,18 @@ const SHORT: usize = 24;
 /// Points per block when forming `G`: the modes' inverses of a block stay in cache.
 const CHUNK: usize = 64;
 
+/// Where the block entry of `pair` at point `p` is stored: the points in pairs, each pair of
+/// points holding every block entry of both (`[pair][point of the two]`), so that the block
+/// product reads its blocks in one stream.
+pub(super) fn block_at(npairs: usize, pair: usize, p: usize) -> usize {
+    (p / 2) * 2 * npairs + 2 * pair + p % 2
+}
+
+/// The length of the block storage of `nh` points.
+fn block_len(npairs: usize, nh: usize) -> usize {
+    nh.div_ceil(2) * 2 * npairs
+}
+
 /// `x -> x + G Gamma x` on one lattice.
 pub(super) struct Operator {
     /// The lattice.
@@ -34,9 +48,9 @@ pub(super) struct Operator {
     pub np: usize,
     /// Points kept, `np / 2 + 1` (the centre `(0, 0)` is point `nh - 1`).
     pub nh: usize,
-    /// `(a, b)`, `a <= b`: the entries of the symmetric blocks.
-    pairs: Vec<(usize, usize)>,
-    /// `G_ab` at every kept point: `g[pair * nh + p]`.
+    /// The pair of every `(a, b)`: `index[a r + b]`.
+    index: Vec<usize>,
+    /// `G_ab` at every kept point, two points at a time: `g[block_at(npairs, pair, p)]`.
     g: Vec<C64>,
     /// The contacts of each axis (`k`: stage-1 contacts, `l`: stage 2).
     contacts: [Vec<usize>; 2],
@@ -56,7 +70,7 @@ pub(super) struct Operator {
     k_mean: Vec<f64>,
     /// Two buffers of `np` values the convolutions reuse on every product (a column or the
     /// whole row `l = 0`, mirrors included).
-    scratch: RefCell<[Vec<C64>; 2]>,
+    scratch: RefCell<[Vec<C64>; 3]>,
 }
 
 /// Where the convolution of a gathered point goes.
@@ -73,9 +87,9 @@ enum Write {
 impl Drop for Operator {
     fn drop(&mut self) {
         pool::give(std::mem::take(&mut self.g));
-        let [a, b] = std::mem::take(&mut *self.scratch.borrow_mut());
-        pool::give(a);
-        pool::give(b);
+        for v in std::mem::take(&mut *self.scratch.borrow_mut()) {
+            pool::give(v);
+        }
     }
 }
 
@@ -102,7 +116,14 @@ impl Operator {
             }
         }
         // Every kept point's blocks are copied or formed below.
-        let mut g = pool::take_dirty(pairs.len() * nh);
+        let npairs = pairs.len();
+        let mut g = pool::take_dirty(block_len(npairs, nh));
+        if nh % 2 == 1 {
+            // The second point of the last pair does not exist: zero, not stale.
+            for pi in 0..npairs {
+                g[block_at(npairs, pi, nh)] = ZERO;
+            }
+        }
         // The points whose blocks must be formed (the rest are copied: a kept point of this
         // lattice is a kept point of any lattice that has it), with their frequencies.
         let mut todo: Vec<(usize, f64)> = Vec::with_capacity(nh);
@@ -110,7 +131,7 @@ impl Operator {
             match previous.and_then(|o| o.lattice.index(k, l).map(|q| (o, q))) {
                 Some((o, q)) => {
                     for pi in 0..pairs.len() {
-                        g[pi * nh + p] = o.g[pi * o.nh + q];
+                        g[block_at(npairs, pi, p)] = o.g[block_at(npairs, pi, q)];
                     }
                 }
                 None => todo.push((p, TAU * (k as f64 * base_hz[0] + l as f64 * base_hz[1]))),
@@ -118,8 +139,8 @@ impl Operator {
         }
         let mut inv_re = vec![0.0; nm * CHUNK];
         let mut inv_im = vec![0.0; nm * CHUNK];
-        let mut acc_re = [0.0; CHUNK];
-        let mut acc_im = [0.0; CHUNK];
+        let mut out_re = vec![0.0; pairs.len() * CHUNK];
+        let mut out_im = vec![0.0; pairs.len() * CHUNK];
         for chunk in todo.chunks(CHUNK) {
             let n = chunk.len();
             for i in 0..nm {
@@ -132,24 +153,20 @@ impl Operator {
                     inv_im[i * CHUNK + j] = -im / d;
                 }
             }
+            gram(
+                &pm,
+                nm,
+                &inv_re,
+                &inv_im,
+                CHUNK,
+                n,
+                &mut out_re,
+                &mut out_im,
+            );
             for pi in 0..pairs.len() {
-                acc_re[..n].fill(0.0);
-                acc_im[..n].fill(0.0);
-                let row = &pm[pi * nm..(pi + 1) * nm];
-                for (i, &s) in row.iter().enumerate() {
-                    if s == 0.0 {
-                        continue;
-                    }
-                    accumulate(
-                        s,
-                        &inv_re[i * CHUNK..i * CHUNK + n],
-                        &inv_im[i * CHUNK..i * CHUNK + n],
-                        &mut acc_re[..n],
-                        &mut acc_im[..n],
-                    );
-                }
                 for j in 0..n {
-                    g[pi * nh + chunk[j].0] = C64::new(acc_re[j], acc_im[j]);
+                    let o = pi * CHUNK + j;
+                    g[block_at(npairs, pi, chunk[j].0)] = C64::new(out_re[o], out_im[o]);
                 }
             }
         }
@@ -194,19 +211,29 @@ impl Operator {
                 }
             }
         }
+        let longest_coef = coef.iter().map(Vec::len).max().unwrap_or(0);
         let longest = columns.iter().map(|&(_, lk)| 2 * lk + 1).max().unwrap_or(1);
         let scratch_len = (2 * lattice.half_width(0).unwrap_or(0) + 1)
             .max(gather.len())
             .max(longest);
+        let mut index = vec![0; r * r];
+        for (pi, &(a, b)) in pairs.iter().enumerate() {
+            index[a * r + b] = pi;
+            index[b * r + a] = pi;
+        }
         Operator {
-            scratch: RefCell::new([pool::take(scratch_len), pool::take(scratch_len)]),
+            index,
+            scratch: RefCell::new([
+                pool::take(scratch_len),
+                pool::take(scratch_len),
+                pool::take(scratch_len + 2 * longest_coef),
+            ]),
             nh,
             gather,
             columns,
             lattice: lattice.clone(),
             r,
             np,
-            pairs,
             g,
             contacts,
             coef,
@@ -240,7 +267,7 @@ impl Operator {
         let (nh, lat) = (self.nh, &self.lattice);
         gx.fill(ZERO);
         let mut scratch = self.scratch.borrow_mut();
-        let [v, acc] = &mut *scratch;
+        let [v, acc, pad] = &mut *scratch;
         let big_k = lat.k_max();
         let big_l = lat.l_max();
         for &m in &self.contacts[0] {
@@ -254,7 +281,7 @@ impl Operator {
                 if i < big_l {
                     mul_into(&x[base..base + n], ro, u);
                     let dst = &mut gx[base..base + n];
-                    convolve(coef, u, dst);
+                    convolve(coef, u, dst, pad);
                     mul_by(ro, dst, true);
                 } else {
                     // Row l = 0: k <= 0 kept (k = j - kh), k > 0 the conjugates of k < 0.
@@ -268,7 +295,7 @@ impl Operator {
                     }
                     let a = &mut acc[..n];
                     a.fill(ZERO);
-                    convolve(coef, u, a);
+                    convolve(coef, u, a, pad);
                     for j in 0..=kh {
                         gx[base + j] = a[j] * ro[j].conj();
                     }
@@ -290,7 +317,7 @@ impl Operator {
             acc[..ng].fill(ZERO);
             for &(c0, lk) in &self.columns {
                 let n = 2 * lk + 1;
-                convolve(coef, &v[c0..c0 + n], &mut acc[c0..c0 + n]);
+                convolve(coef, &v[c0..c0 + n], &mut acc[c0..c0 + n], pad);
             }
             let dst = &mut gx[m * nh..(m + 1) * nh];
             for (ai, &(q, ri, w)) in acc.iter().zip(&self.gather) {
@@ -315,14 +342,7 @@ impl Operator {
     pub(super) fn apply(&self, x: &[C64], y: &mut [C64], gx: &mut [C64]) {
         let nh = self.nh;
         self.fluctuation(x, gx);
-        y.copy_from_slice(x);
-        for (pi, &(a, b)) in self.pairs.iter().enumerate() {
-            let g = &self.g[pi * nh..(pi + 1) * nh];
-            mul_add(g, &gx[b * nh..(b + 1) * nh], &mut y[a * nh..(a + 1) * nh]);
-            if a != b {
-                mul_add(g, &gx[a * nh..(a + 1) * nh], &mut y[b * nh..(b + 1) * nh]);
-            }
-        }
+        block_product(&self.g, &self.index, self.r, nh, x, gx, y);
         self.real_centre(y);
     }
 
@@ -330,7 +350,7 @@ impl Operator {
     /// from the kept halves: `2 Re` of the kept points' sum less the real centre's term. It is
     /// real for coefficients with the mirror symmetry, so GMRES runs with real scalars.
     pub(super) fn dot(&self, a: &[C64], b: &[C64]) -> C64 {
-        let half = dot(a, b).re;
+        let half = dot_f64(reals(a), reals(b));
         let c = self.nh - 1;
         let centre: f64 = (0..self.r)
             .map(|m| a[m * self.nh + c].re * b[m * self.nh + c].re)
@@ -382,13 +402,21 @@ impl Operator {
 }
 
 /// `dst[j] += sum_(s >= 1) c_s (u[j - s] + u[j + s])` over the `u` that exist (`c_s =
-/// coef[s - 1]`).
-fn convolve(coef: &[f64], u: &[C64], dst: &mut [C64]) {
+/// coef[s - 1]`), `pad`: scratch.
+///
+/// A long `u` is copied between zeros (as many as the shifts that reach inside it), so the
+/// convolution ([`convolve_padded`]) runs without a branch or a bound, each output summed in
+/// registers over the shifts.
+fn convolve(coef: &[f64], u: &[C64], dst: &mut [C64], pad: &mut Vec<C64>) {
     let n = u.len();
+    let hm = coef.len().min(n.saturating_sub(1));
+    if hm == 0 {
+        return;
+    }
     if n <= SHORT {
-        // Short rows and columns (most of a plus): plain shifted loops, no kernel calls and
-        // no branches in the inner loop.
-        for (h, &c) in coef.iter().enumerate().take(n.saturating_sub(1)) {
+        // Short rows and columns (most of a plus): plain shifted loops over the neighbours
+        // that exist (padding would double their work).
+        for (h, &c) in coef.iter().enumerate().take(hm) {
             let s = h + 1;
             for (d, x) in dst[s..].iter_mut().zip(&u[..n - s]) {
                 d.re += c * x.re;
@@ -401,18 +429,11 @@ fn convolve(coef: &[f64], u: &[C64], dst: &mut [C64]) {
         }
         return;
     }
-    for (h, &c) in coef.iter().enumerate().take(n.saturating_sub(1)) {
-        let s = h + 1;
-        if n > 2 * s {
-            // Both neighbours in the middle, one at each end.
-            axpy2_real(c, &u[..n - 2 * s], &u[2 * s..], &mut dst[s..n - s]);
-            axpy_real(c, &u[n - 2 * s..n - s], &mut dst[n - s..]);
-            axpy_real(c, &u[s..2 * s], &mut dst[..s]);
-        } else {
-            axpy_real(c, &u[..n - s], &mut dst[s..]);
-            axpy_real(c, &u[s..], &mut dst[..n - s]);
-        }
-    }
+    pad.clear();
+    pad.resize(hm, ZERO);
+    pad.extend_from_slice(u);
+    pad.resize(n + 2 * hm, ZERO);
+    convolve_padded(&coef[..hm], reals(pad), reals_mut(dst));
 }
 
 /// Restarted GMRES on `op x = b` from `x`; returns (iterations, relative residual).
@@ -487,7 +508,8 @@ pub(super) fn gmres(
             for i in 0..=j {
                 let hij = op.dot(&head[i], w);
                 h[i][j] = hij;
-                axpy(-hij, &head[i], w);
+                // Every scalar of the iteration is real (the operator's inner product).
+                axpy_f64(-hij.re, reals(&head[i]), reals_mut(w));
             }
             let hn = op.norm(w);
             h[j + 1][j] = C64::new(hn, 0.0);
@@ -526,7 +548,7 @@ pub(super) fn gmres(
             y[i] = t / h[i][i];
         }
         for (i, yi) in y.iter().enumerate() {
-            axpy(*yi, &v[i], x);
+            axpy_f64(yi.re, reals(&v[i]), reals_mut(x));
         }
     }
 }
