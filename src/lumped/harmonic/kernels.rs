@@ -39,45 +39,37 @@ kernel! {
         let n2 = dst.len();
         assert!(up.len() >= n2 + 4 * hm);
         let mut j = 0;
-        // Sixteen reals (four vectors, four independent sums) per pass.
+        // Sixteen reals (four vectors, four independent sums) per pass, then four, then one.
         while j + 16 <= n2 {
-            let mut acc = [0.0; 16];
-            for (s1, &c) in coef.iter().enumerate() {
-                let s = s1 + 1;
-                let lo = &up[j + 2 * (hm - s)..j + 2 * (hm - s) + 16];
-                let hi = &up[j + 2 * (hm + s)..j + 2 * (hm + s) + 16];
-                for t in 0..16 {
-                    acc[t] += c * (lo[t] + hi[t]);
-                }
-            }
-            for t in 0..16 {
-                dst[j + t] += acc[t];
-            }
+            conv_pass::<16>(coef, up, dst, j);
             j += 16;
         }
         while j + 4 <= n2 {
-            let mut acc = [0.0; 4];
-            for (s1, &c) in coef.iter().enumerate() {
-                let s = s1 + 1;
-                let lo = &up[j + 2 * (hm - s)..j + 2 * (hm - s) + 4];
-                let hi = &up[j + 2 * (hm + s)..j + 2 * (hm + s) + 4];
-                for t in 0..4 {
-                    acc[t] += c * (lo[t] + hi[t]);
-                }
-            }
-            for t in 0..4 {
-                dst[j + t] += acc[t];
-            }
+            conv_pass::<4>(coef, up, dst, j);
             j += 4;
         }
-        for jj in j..n2 {
-            let mut acc = 0.0;
-            for (s1, &c) in coef.iter().enumerate() {
-                let s = s1 + 1;
-                acc += c * (up[jj + 2 * (hm - s)] + up[jj + 2 * (hm + s)]);
-            }
-            dst[jj] += acc;
+        while j < n2 {
+            conv_pass::<1>(coef, up, dst, j);
+            j += 1;
         }
+    }
+}
+
+/// `W` outputs of [`convolve_padded`] from real `j` on, summed in registers over the shifts.
+#[inline(always)]
+fn conv_pass<const W: usize>(coef: &[f64], up: &[f64], dst: &mut [f64], j: usize) {
+    let hm = coef.len();
+    let mut acc = [0.0; W];
+    for (s1, &c) in coef.iter().enumerate() {
+        let s = s1 + 1;
+        let lo = &up[j + 2 * (hm - s)..j + 2 * (hm - s) + W];
+        let hi = &up[j + 2 * (hm + s)..j + 2 * (hm + s) + W];
+        for t in 0..W {
+            acc[t] += c * (lo[t] + hi[t]);
+        }
+    }
+    for t in 0..W {
+        dst[j + t] += acc[t];
     }
 }
 
