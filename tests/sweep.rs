@@ -756,9 +756,14 @@ fn a_panicking_job_is_only_its_failed_row() {
         .unwrap();
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{stderr}");
-    assert!(!stderr.contains("internal error"), "{stderr}");
-    assert!(!stderr.contains("injected"), "{stderr}");
+    // No panic message or backtrace reaches the user; the run summary names the reason.
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(!stderr.contains("backtrace"), "{stderr}");
     assert!(stderr.contains("2 ok, 1 failed"), "{stderr}");
+    assert!(
+        stderr.contains("gearsweep: 1 failed: internal error (panic): injected failure in job 1"),
+        "{stderr}"
+    );
     let status = gearsweep(&["status", out.to_str().unwrap(), "--json"]);
     let v: serde_json::Value = serde_json::from_slice(&status.stdout).unwrap();
     assert_eq!(v["failures"][0]["job_id"], 1);

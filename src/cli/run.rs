@@ -93,9 +93,29 @@ pub(super) fn run(a: &RunArgs) -> Result<(), CliError> {
             summary.shard_jobs
         );
     }
-    if w.jobs > 0 && failed == w.jobs {
+    // The three most frequent kinds of reason, even with --quiet when no job is ok.
+    let none_ok = w.jobs > 0 && ok == 0;
+    if !a.quiet || none_ok {
+        for r in summary.reasons.iter().take(3) {
+            eprintln!(
+                "gearsweep: {} {}: {}",
+                r.count,
+                r.status.as_str(),
+                if r.count == 1 { &r.example } else { &r.kind }
+            );
+        }
+        if summary.reasons.len() > 3 {
+            let rest: u64 = summary.reasons[3..].iter().map(|r| r.count).sum();
+            eprintln!(
+                "gearsweep: {rest} more job(s) with {} other reason(s): see the error column of {}/jobs",
+                summary.reasons.len() - 3,
+                a.out.display()
+            );
+        }
+    }
+    if none_ok {
         return Err(CliError::failure(format!(
-            "every job failed; see the error column of {}/jobs",
+            "no job is ok ({failed} failed, {infeasible} infeasible); see the error column of {}/jobs",
             a.out.display()
         )));
     }

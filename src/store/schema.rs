@@ -16,6 +16,11 @@
 //! lumped_iterations uint64, lumped_residual float64` (the last four null for Newmark). A swept parameter whose column name
 //! is one of these is written once.
 //!
+//! Sweeps with `[tolerances]` add, after the swept parameters, a column per toleranced
+//! parameter that no axis sweeps (its drawn value; a swept one holds the drawn value in its
+//! own column), `design_point uint64` and `replicate uint64`, and per stage
+//! `stageS_nominal_group dict<string>` (the group without the errors) after `stageS_group`.
+//!
 //! Dictionary columns are `Dictionary(Int32, Utf8)` over fixed value lists, so they load as
 //! pandas `category` and polars `Categorical`.
 
@@ -242,7 +247,7 @@ impl LineBlock {
 }
 
 /// The job status.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Status {
     /// Every model ran.
     Ok,
@@ -318,12 +323,64 @@ pub struct JobRow {
     pub warnings: Option<String>,
     /// Time spent on the job, s.
     pub elapsed_s: f64,
-    /// Swept parameter values, in axis order.
+    /// Swept parameter values, in axis order (a toleranced axis: the drawn value).
     pub params: Vec<ParamValue>,
+    /// Drawn values of the toleranced parameters without an axis, in tolerance order (None
+    /// where the job's design point could not be built).
+    pub drawn: Vec<Option<ParamValue>>,
+    /// Tolerances: the job's design point.
+    pub design_point: Option<u64>,
+    /// Tolerances: the job's replicate of its design point.
+    pub replicate: Option<u64>,
+    /// Tolerances: per stage, the group of the design point without its errors.
+    pub nominal_groups: Vec<Option<Group>>,
     /// Per stage of the base (None where the design could not be built).
     pub stages: Vec<Option<StageRow>>,
     /// What the lumped model's integrator did (jobs that ran the lumped model only).
     pub lumped: Option<LumpedRow>,
+}
+
+/// The column type of a parameter kind.
+fn param_type(kind: ParamKind) -> DataType {
+    match kind {
+        ParamKind::Integer => DataType::Int64,
+        ParamKind::Float => DataType::Float64,
+        ParamKind::String => DataType::Utf8,
+        ParamKind::FloatList => {
+            DataType::List(Arc::new(Field::new("item", DataType::Float64, true)))
+        }
+    }
+}
+
+/// A parameter column of `kind` (`None`: null).
+fn param_column<'a>(
+    kind: ParamKind,
+    vals: impl Iterator<Item = Option<&'a ParamValue>>,
+) -> ArrayRef {
+    match kind {
+        ParamKind::Integer => Arc::new(Int64Array::from_iter(
+            vals.map(|v| v.and_then(ParamValue::as_int)),
+        )),
+        ParamKind::Float => Arc::new(Float64Array::from_iter(
+            vals.map(|v| v.and_then(ParamValue::as_f64)),
+        )),
+        ParamKind::String => Arc::new(StringArray::from_iter(
+            vals.map(|v| v.and_then(ParamValue::as_text)),
+        )),
+        ParamKind::FloatList => {
+            let mut b = ListBuilder::new(Float64Builder::new());
+            for v in vals {
+                match v.and_then(ParamValue::as_list) {
+                    Some(xs) => {
+                        b.values().append_slice(xs);
+                        b.append(true);
+                    }
+                    None => b.append(false),
+                }
+            }
+            Arc::new(b.finish())
+        }
+    }
 }
 
 /// The layout of the `jobs` table of one sweep.
@@ -335,6 +392,11 @@ pub struct JobsLayout {
     pub stages: usize,
     /// Whether the sweep runs the lumped model (adds `lumped_steps`, `lumped_dof`).
     pub lumped: bool,
+    /// Tolerances: the columns of the toleranced parameters without an axis.
+    pub drawn: Vec<(String, ParamKind)>,
+    /// Whether the sweep has tolerances (adds `design_point`, `replicate` and the stages'
+    /// `nominal_group`).
+    pub tolerances: bool,
     schema: SchemaRef,
     /// Per swept parameter: whether its column is written (false when a stage column has
     /// the same name).
@@ -346,6 +408,18 @@ pub struct JobsLayout {
 impl JobsLayout {
     /// The layout for swept parameters `params` and a base of `stages` stages.
     pub fn new(params: Vec<(String, ParamKind)>, stages: usize, lumped: bool) -> Self {
+        Self::with_tolerances(params, stages, lumped, Vec::new(), false)
+    }
+
+    /// [`JobsLayout::new`] for a sweep with tolerances: `drawn` are the columns of the
+    /// toleranced parameters that no axis sweeps.
+    pub fn with_tolerances(
+        params: Vec<(String, ParamKind)>,
+        stages: usize,
+        lumped: bool,
+        drawn: Vec<(String, ParamKind)>,
+        tolerances: bool,
+    ) -> Self {
         let mut fields = vec![
             Field::new("job_id", DataType::UInt64, false),
             Field::new("status", dict_type(), false),
@@ -364,19 +438,25 @@ impl JobsLayout {
             let clash = stage_cols.contains(name);
             param_written.push(!clash);
             if !clash {
-                let dt = match kind {
-                    ParamKind::Integer => DataType::Int64,
-                    ParamKind::Float => DataType::Float64,
-                    ParamKind::String => DataType::Utf8,
-                    ParamKind::FloatList => {
-                        DataType::List(Arc::new(Field::new("item", DataType::Float64, true)))
-                    }
-                };
-                fields.push(Field::new(name, dt, true));
+                fields.push(Field::new(name, param_type(*kind), true));
             }
+        }
+        for (name, kind) in &drawn {
+            fields.push(Field::new(name, param_type(*kind), true));
+        }
+        if tolerances {
+            fields.push(Field::new("design_point", DataType::UInt64, true));
+            fields.push(Field::new("replicate", DataType::UInt64, true));
         }
         for s in 1..=stages {
             fields.push(Field::new(format!("stage{s}_group"), dict_type(), true));
+            if tolerances {
+                fields.push(Field::new(
+                    format!("stage{s}_nominal_group"),
+                    dict_type(),
+                    true,
+                ));
+            }
             fields.push(Field::new(
                 format!("stage{s}_planets"),
                 DataType::Int64,
@@ -422,6 +502,8 @@ impl JobsLayout {
             params,
             stages,
             lumped,
+            drawn,
+            tolerances,
             schema: Arc::new(Schema::new(fields)),
             param_written,
             stage_fixed,
@@ -452,31 +534,23 @@ impl JobsLayout {
             )),
         ];
         for (a, (_, kind)) in self.params.iter().enumerate() {
-            if !self.param_written[a] {
-                continue;
+            if self.param_written[a] {
+                cols.push(param_column(*kind, rows.iter().map(|r| Some(&r.params[a]))));
             }
-            let vals = rows.iter().map(|r| &r.params[a]);
-            let col: ArrayRef = match kind {
-                ParamKind::Integer => Arc::new(Int64Array::from_iter(vals.map(ParamValue::as_int))),
-                ParamKind::Float => Arc::new(Float64Array::from_iter(vals.map(ParamValue::as_f64))),
-                ParamKind::String => {
-                    Arc::new(StringArray::from_iter(vals.map(ParamValue::as_text)))
-                }
-                ParamKind::FloatList => {
-                    let mut b = ListBuilder::new(Float64Builder::new());
-                    for v in vals {
-                        match v.as_list() {
-                            Some(xs) => {
-                                b.values().append_slice(xs);
-                                b.append(true);
-                            }
-                            None => b.append(false),
-                        }
-                    }
-                    Arc::new(b.finish())
-                }
-            };
-            cols.push(col);
+        }
+        for (e, (_, kind)) in self.drawn.iter().enumerate() {
+            cols.push(param_column(
+                *kind,
+                rows.iter().map(|r| r.drawn.get(e).and_then(Option::as_ref)),
+            ));
+        }
+        if self.tolerances {
+            cols.push(Arc::new(UInt64Array::from_iter(
+                rows.iter().map(|r| r.design_point),
+            )));
+            cols.push(Arc::new(UInt64Array::from_iter(
+                rows.iter().map(|r| r.replicate),
+            )));
         }
         for s in 0..self.stages {
             let st = |r: &JobRow| r.stages.get(s).copied().flatten();
@@ -492,6 +566,14 @@ impl JobsLayout {
                     .collect(),
                 &GROUPS,
             )?);
+            if self.tolerances {
+                cols.push(dict(
+                    rows.iter()
+                        .map(|r| r.nominal_groups.get(s).copied().flatten().map(group_key))
+                        .collect(),
+                    &GROUPS,
+                )?);
+            }
             cols.push(Arc::new(Int64Array::from_iter(rows.iter().map(|r| {
                 if self.stage_fixed[s][0] {
                     swept_int(r, "planets")

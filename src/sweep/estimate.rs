@@ -7,7 +7,7 @@
 //! unless the spec keeps them) times the number of models: the lumped model writes the same
 //! lines.
 
-use super::job::{design, JobContext};
+use super::job::{build, JobContext};
 use super::{Plan, Shard, Spec};
 use crate::phenomenological::Model;
 use std::collections::BTreeMap;
@@ -83,7 +83,7 @@ pub(crate) fn estimate_sampled(spec: &Spec, plan: &Plan, shard: Shard, sample: u
     let mut rows = 0u64;
     let mut lines = Vec::new();
     for &id in &examined {
-        match design(&ctx, id).and_then(|d| d.feasibility().map(|_| d).map_err(|e| e.to_string())) {
+        match build(&ctx, &ctx.plan.job(id)).and_then(|b| b.feasibility.map(|_| b.design)) {
             Ok(d) => {
                 let key = d
                     .stages

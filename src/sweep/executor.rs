@@ -52,6 +52,8 @@ pub struct Summary {
     pub elapsed: Duration,
     /// Peak resident memory of the process, bytes (Linux).
     pub peak_rss_bytes: Option<u64>,
+    /// Why this run's failed and infeasible jobs were so, by kind, most frequent first.
+    pub reasons: Vec<super::job::ReasonCount>,
 }
 
 /// Why a run stopped.
@@ -181,10 +183,22 @@ pub fn manifest(spec: &Spec, plan: &Plan, shards: u64) -> Manifest {
 pub fn jobs_layout(spec: &Spec) -> JobsLayout {
     let params = spec.axes.iter().map(|a| (a.column(), a.kind)).collect();
     let stages = spec.base_gearbox.stages().count();
-    JobsLayout::new(
+    let drawn = match &spec.tolerances {
+        None => Vec::new(),
+        Some(t) => t
+            .entries
+            .iter()
+            .zip(super::job::tolerance_axes(spec))
+            .filter(|(_, axis)| axis.is_none())
+            .map(|(e, _)| (e.resolved.column(), e.kind))
+            .collect(),
+    };
+    JobsLayout::with_tolerances(
         params,
         stages,
         spec.models.contains(&super::spec::ModelKind::Lumped),
+        drawn,
+        spec.tolerances.is_some(),
     )
 }
 
@@ -404,5 +418,6 @@ pub fn run(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Summary, RunErr
         written: stats,
         elapsed: start.elapsed(),
         peak_rss_bytes: peak_rss_bytes(),
+        reasons: ctx.reasons.lock().map(|r| r.sorted()).unwrap_or_default(),
     })
 }

@@ -4,9 +4,11 @@
 //! parameters, assembly under `require`) is `infeasible` with the reason; a model error or a
 //! panic is `failed` with the message; either way the job is a row.
 
-use super::plan::Plan;
-use super::spec::{ModelKind, Spec};
+use super::plan::{Job, Plan};
+use super::spec::{ModelKind, Spec, Tolerances};
 use crate::gearbox::{self, Design, Gearbox};
+use crate::group::Group;
+use crate::param::ParamValue;
 use crate::phenomenological::{Model, ModelInputs};
 use crate::spectrum::{Line, OutputRange};
 use crate::store::schema::{JobRow, LineBlock, LumpedRow, SidebandColumns, StageRow, Status};
@@ -27,6 +29,13 @@ pub struct JobContext<'a> {
     pub keep_cancelled: bool,
     /// Stages of the base gearbox.
     pub stages: usize,
+    /// Manufacturing tolerances drawn around every design point.
+    pub tolerances: Option<&'a Tolerances>,
+    /// Per tolerance entry: the axis of the same parameter, if one is swept (the drawn value
+    /// then replaces the axis value in the row; otherwise it has a column of its own).
+    pub tolerance_axes: Vec<Option<usize>>,
+    /// Why jobs of this run failed or were infeasible, counted ([`Reasons`]).
+    pub reasons: std::sync::Mutex<Reasons>,
     /// Fault injection for tests of the failure path: the job with this id writes a line
     /// and then panics half-way. Read once per sweep from the environment variable
     /// [`INJECT_PANIC_ENV`]; `None` in normal use.
@@ -47,11 +56,94 @@ impl<'a> JobContext<'a> {
             range: spec.output.range,
             keep_cancelled: spec.output.keep_cancelled,
             stages: spec.base_gearbox.stages().count(),
+            tolerances: spec.tolerances.as_ref(),
+            tolerance_axes: tolerance_axes(spec),
+            reasons: Default::default(),
             inject_panic: std::env::var(INJECT_PANIC_ENV)
                 .ok()
                 .and_then(|v| v.parse().ok()),
         }
     }
+}
+
+/// The reasons of a run's failed and infeasible jobs, counted by kind: a reason's numbers are
+/// replaced by `#` (a planet's angle, a frequency), so that jobs that fail the same way count
+/// together; one full reason of each kind is kept as an example.
+#[derive(Debug, Default)]
+pub struct Reasons {
+    counts: std::collections::HashMap<(Status, String), (u64, String)>,
+}
+
+/// One kind of reason, with its count.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReasonCount {
+    /// `failed` or `infeasible`.
+    pub status: Status,
+    /// The reason with its numbers replaced by `#`.
+    pub kind: String,
+    /// One reason of this kind, as given.
+    pub example: String,
+    /// Jobs.
+    pub count: u64,
+}
+
+impl Reasons {
+    /// Counts one job's reason.
+    pub fn add(&mut self, status: Status, reason: &str) {
+        let e = self
+            .counts
+            .entry((status, reason_kind(reason)))
+            .or_insert_with(|| (0, reason.to_string()));
+        e.0 += 1;
+    }
+
+    /// Every kind, most frequent first (ties by text).
+    pub fn sorted(&self) -> Vec<ReasonCount> {
+        let mut v: Vec<ReasonCount> = self
+            .counts
+            .iter()
+            .map(|((status, kind), (count, example))| ReasonCount {
+                status: *status,
+                kind: kind.clone(),
+                example: example.clone(),
+                count: *count,
+            })
+            .collect();
+        v.sort_by(|a, b| b.count.cmp(&a.count).then_with(|| a.kind.cmp(&b.kind)));
+        v
+    }
+}
+
+/// A reason with its numbers (runs of digits, with their sign, point and exponent) replaced
+/// by `#`, except stage numbers (`stage 1` stays `stage 1`).
+pub fn reason_kind(reason: &str) -> String {
+    let mut out = String::with_capacity(reason.len());
+    let b = reason.as_bytes();
+    let mut i = 0;
+    while i < b.len() {
+        let c = b[i];
+        let starts = c.is_ascii_digit()
+            || ((c == b'-' || c == b'.') && b.get(i + 1).is_some_and(u8::is_ascii_digit));
+        if starts && !out.ends_with("stage ") {
+            let mut j = i + 1;
+            while j < b.len()
+                && (b[j].is_ascii_digit()
+                    || b[j] == b'.'
+                    || ((b[j] == b'e' || b[j] == b'E')
+                        && b.get(j + 1)
+                            .is_some_and(|n| n.is_ascii_digit() || *n == b'-')))
+            {
+                j += if b[j] == b'e' || b[j] == b'E' { 2 } else { 1 };
+            }
+            out.push('#');
+            i = j;
+        } else {
+            let ch = reason[i..].chars().next().expect("in bounds");
+            out.push(ch);
+            i += ch.len_utf8();
+        }
+    }
+    out
 }
 
 /// A worker's reusable buffers.
@@ -68,13 +160,69 @@ pub struct Workspace {
     pub rows_hint: usize,
 }
 
+/// Per tolerance entry of `spec`: the axis that sweeps the same parameter, if any.
+pub fn tolerance_axes(spec: &Spec) -> Vec<Option<usize>> {
+    spec.tolerances.as_ref().map_or(Vec::new(), |t| {
+        t.entries
+            .iter()
+            .map(|e| spec.axes.iter().position(|a| a.param == e.param))
+            .collect()
+    })
+}
+
+/// A job's design and what its tolerances drew.
+#[derive(Debug)]
+pub struct Built {
+    /// The design, validated.
+    pub design: Design,
+    /// The drawn values, in tolerance entry order (empty without tolerances).
+    pub drawn: Vec<ParamValue>,
+    /// Per stage: the group of the design point without its errors (tolerances only).
+    pub nominal_groups: Vec<Option<Group>>,
+    /// Whether the design can be assembled (the assembly policy's verdict): judged on the
+    /// design point, not on its drawn errors (the carrier's pin-hole errors do not change
+    /// which planets the ring and sun let in; a design point that mounts stays mountable).
+    pub feasibility: Result<Vec<String>, String>,
+}
+
 /// Builds job `id`'s design: its parameters set on the base gearbox through the registry
 /// (the same setters and planet-count rule as `--set`), then validated.
 pub fn design(ctx: &JobContext<'_>, id: u64) -> Result<Design, String> {
-    let job = ctx.plan.job(id);
+    build(ctx, &ctx.plan.job(id)).map(|b| b.design)
+}
+
+/// [`design`], with the tolerance draws: the design point's gearbox is built and validated
+/// (its groups are the nominal ones), then the replicate's errors are drawn around its values
+/// and the result validated again.
+pub fn build(ctx: &JobContext<'_>, job: &Job) -> Result<Built, String> {
     let mut gb = ctx.base_gearbox.clone();
-    gearbox::registry::apply(&mut gb, ctx.plan.assignments(&job)).map_err(|e| e.to_string())?;
-    gb.validate().map_err(|e| e.to_string())
+    gearbox::registry::apply(&mut gb, ctx.plan.assignments(job)).map_err(|e| e.to_string())?;
+    let verdict = |d: &Design| d.feasibility().map_err(|e| e.reasons.join("; "));
+    let (Some(tol), Some(rep)) = (ctx.tolerances, job.replicate) else {
+        let design = gb.validate().map_err(|e| e.to_string())?;
+        return Ok(Built {
+            feasibility: verdict(&design),
+            design,
+            drawn: Vec::new(),
+            nominal_groups: Vec::new(),
+        });
+    };
+    let nominal = gb
+        .validate()
+        .map_err(|e| format!("the design point is invalid: {e}"))?;
+    let nominal_groups = (0..ctx.stages)
+        .map(|s| nominal.stages.get(s).map(|st| st.classification.group))
+        .collect();
+    let drawn = tol.apply(&mut gb, job.point, rep)?;
+    let design = gb
+        .validate()
+        .map_err(|e| format!("with the drawn manufacturing errors: {e}"))?;
+    Ok(Built {
+        feasibility: verdict(&nominal),
+        design,
+        drawn,
+        nominal_groups,
+    })
 }
 
 fn stage_rows(d: &Design, stages: usize) -> Vec<Option<StageRow>> {
@@ -102,20 +250,42 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
         warnings: None,
         elapsed_s: 0.0,
         params: job.values.clone(),
+        drawn: vec![None; ctx.tolerance_axes.iter().filter(|a| a.is_none()).count()],
+        design_point: job.replicate.map(|_| job.point),
+        replicate: job.replicate,
+        nominal_groups: if job.replicate.is_some() {
+            vec![None; ctx.stages]
+        } else {
+            Vec::new()
+        },
         stages: vec![None; ctx.stages],
         lumped: None,
     };
     let rows_before = out.len();
     let result = crate::panics::catch_in_job(|| -> Result<(), (Status, String)> {
-        let d = design(ctx, id).map_err(|e| (Status::Infeasible, e))?;
+        let built = build(ctx, &job).map_err(|e| (Status::Infeasible, e))?;
+        let mut own = 0;
+        for (v, axis) in built.drawn.into_iter().zip(&ctx.tolerance_axes) {
+            match axis {
+                Some(a) => row.params[*a] = v,
+                None => {
+                    row.drawn[own] = Some(v);
+                    own += 1;
+                }
+            }
+        }
+        if !built.nominal_groups.is_empty() {
+            row.nominal_groups = built.nominal_groups;
+        }
+        let (d, feasibility) = (built.design, built.feasibility);
         if ctx.inject_panic == Some(id) {
             injected_panic(id, out);
         }
         row.stages = stage_rows(&d, ctx.stages);
-        match d.feasibility() {
+        match feasibility {
             Ok(w) if !w.is_empty() => row.warnings = Some(w.join("; ")),
             Ok(_) => {}
-            Err(e) => return Err((Status::Infeasible, e.reasons.join("; "))),
+            Err(e) => return Err((Status::Infeasible, e)),
         }
         for &m in ctx.models {
             match m {
@@ -169,6 +339,11 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
             row.error = Some(format!("internal error (panic): {msg}"));
         }
     }
+    if let Some(e) = &row.error {
+        if let Ok(mut r) = ctx.reasons.lock() {
+            r.add(row.status, e);
+        }
+    }
     row.elapsed_s = start.elapsed().as_secs_f64();
     row
 }
@@ -185,13 +360,30 @@ fn injected_panic(id: u64, out: &mut SidebandColumns) {
         phase_rad: 0.0,
         phasing: 1.0,
     };
-    out.push(id, ModelKind::Phenomenological, crate::group::Group::A, &l);
+    out.push(id, ModelKind::Phenomenological, Group::A, &l);
     panic!("injected failure in job {id}");
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn reasons_count_together_whatever_their_numbers() {
+        assert_eq!(
+            reason_kind("stage 2: planet 3 at 239.976 deg cannot be mounted: 1.5e-3 is -4"),
+            "stage 2: planet # at # deg cannot be mounted: # is #"
+        );
+        let mut r = Reasons::default();
+        r.add(Status::Infeasible, "stage 1: planet 2 at 119.98 deg");
+        r.add(Status::Infeasible, "stage 1: planet 2 at 120.01 deg");
+        r.add(Status::Failed, "GMRES did not converge (12 iterations)");
+        let s = r.sorted();
+        assert_eq!(s.len(), 2);
+        assert_eq!((s[0].status, s[0].count), (Status::Infeasible, 2));
+        assert_eq!(s[0].example, "stage 1: planet 2 at 119.98 deg");
+        assert_eq!(s[1].kind, "GMRES did not converge (# iterations)");
+    }
     use crate::sweep::Spec;
     #[test]
     fn a_panicking_job_is_a_failed_row_and_leaves_no_lines() {

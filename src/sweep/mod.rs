@@ -11,6 +11,7 @@ pub mod plan;
 pub mod progress;
 pub(crate) mod sampling;
 pub mod spec;
+pub mod tolerance;
 
 pub use executor::{run, RunError, RunOptions, Summary};
 pub use plan::{Plan, Shard};

@@ -9,7 +9,16 @@
 //! - zip: level `i` of every axis;
 //! - random: `u = unit(seed, i, axis)`;
 //! - lhs: `u = (perm_axis(i) + unit(seed, i, axis)) / n`, with a seeded bijection per axis;
-//! - sobol: point `i` of the Sobol sequence with a seeded digital shift per axis.
+//! - sobol: point `i` of the Sobol sequence with a seeded digital shift per axis;
+//! - saltelli: base row `b = i / (D + 2)`, slot `s = i % (D + 2)`: point `b` of the
+//!   `2 D`-dimensional shifted Sobol sequence gives `A` (its first `D` coordinates) and `B`
+//!   (the last `D`); slot 0 is `A`, slot `j` (1..=D) is `A` with axis `j - 1` from `B`
+//!   (`AB_j`), slot `D + 1` is `B`: SALib's `sobol.sample(..., calc_second_order=False)`
+//!   order, so the outputs feed `SALib.analyze.sobol.analyze` as they are.
+//!
+//! With `[tolerances]` every design point above has `R` replicates, the replicate fastest:
+//! job `i` is replicate `i % R` of design point `i / R` (its drawn values are made with the
+//! job's gearbox, [`super::tolerance`]).
 
 use super::sampling::{self, Permutation};
 use super::spec::{Axis, DesignKind, Spec};
@@ -90,6 +99,10 @@ pub struct Plan {
     seed: u64,
     perms: Vec<Permutation>,
     shifts: Vec<u32>,
+    /// Replicates per design point (1 without tolerances).
+    replicates: u64,
+    /// Whether the spec has tolerances (then jobs carry their replicate).
+    toleranced: bool,
 }
 
 /// One job: its id and the value of every axis.
@@ -97,7 +110,11 @@ pub struct Plan {
 pub struct Job {
     /// Job id (= plan index).
     pub id: u64,
-    /// One value per axis, in axis order, of the axis parameter's kind.
+    /// The design point (the job id without tolerances).
+    pub point: u64,
+    /// The replicate of the design point (specs with tolerances only).
+    pub replicate: Option<u64>,
+    /// One value per axis, in axis order, of the axis parameter's kind (the design point's).
     pub values: Vec<ParamValue>,
 }
 
@@ -105,15 +122,20 @@ impl Plan {
     /// The plan of a checked spec.
     pub fn new(spec: &Spec) -> Plan {
         let axes = spec.axes.clone();
-        let count = match spec.design {
+        let points = match spec.design {
             DesignKind::Grid => axes.iter().map(|a| a.len().unwrap_or(1)).product(),
             DesignKind::Zip => axes.first().and_then(Axis::len).unwrap_or(1),
+            DesignKind::Saltelli => spec.samples.unwrap_or(1) * (axes.len() as u64 + 2),
             _ => spec.samples.unwrap_or(1),
         };
+        let replicates = spec.tolerances.as_ref().map_or(1, |t| t.replicates);
+        let count = points * replicates;
+        // The Latin hypercube strata run over the design points.
         let perms = (0..axes.len() as u64)
-            .map(|a| Permutation::new(count, sampling::hash3(spec.seed, 0x4c48_5300, a)))
+            .map(|a| Permutation::new(points, sampling::hash3(spec.seed, 0x4c48_5300, a)))
             .collect();
-        let shifts = (0..axes.len() as u64)
+        // Saltelli draws 2 D Sobol dimensions.
+        let shifts = (0..2 * axes.len() as u64)
             .map(|a| (sampling::hash3(spec.seed, 0x5342_4c00, a) >> 32) as u32)
             .collect();
         Plan {
@@ -123,6 +145,8 @@ impl Plan {
             seed: spec.seed,
             perms,
             shifts,
+            replicates,
+            toleranced: spec.tolerances.is_some(),
         }
     }
 
@@ -141,9 +165,31 @@ impl Plan {
         &self.axes
     }
 
+    /// Design points (jobs without their replicates).
+    pub fn points(&self) -> u64 {
+        self.count / self.replicates
+    }
+
+    /// Replicates per design point (1 without tolerances).
+    pub fn replicates(&self) -> u64 {
+        self.replicates
+    }
+
     /// Job `id` (`id < len()`).
     pub fn job(&self, id: u64) -> Job {
-        let values = match self.design {
+        let (point, rep) = (id / self.replicates, id % self.replicates);
+        Job {
+            id,
+            point,
+            replicate: self.toleranced.then_some(rep),
+            values: self.point_values(point),
+        }
+    }
+
+    /// The axis values of design point `id`.
+    fn point_values(&self, id: u64) -> Vec<ParamValue> {
+        let points = self.points();
+        match self.design {
             DesignKind::Grid => {
                 let mut rest = id;
                 let mut vals = vec![ParamValue::Int(0); self.axes.len()];
@@ -167,7 +213,7 @@ impl Plan {
                 .enumerate()
                 .map(|(a, axis)| {
                     let stratum = self.perms[a].apply(id) as f64;
-                    let u = (stratum + sampling::unit(self.seed, id, a as u64)) / self.count as f64;
+                    let u = (stratum + sampling::unit(self.seed, id, a as u64)) / points as f64;
                     axis.sample(u.min(1.0 - f64::EPSILON))
                 })
                 .collect(),
@@ -177,8 +223,21 @@ impl Plan {
                 .enumerate()
                 .map(|(a, axis)| axis.sample(sampling::sobol(id, a, self.shifts[a])))
                 .collect(),
-        };
-        Job { id, values }
+            DesignKind::Saltelli => {
+                let d = self.axes.len();
+                let (base, slot) = (id / (d as u64 + 2), (id % (d as u64 + 2)) as usize);
+                self.axes
+                    .iter()
+                    .enumerate()
+                    .map(|(a, axis)| {
+                        // Slot 0: A; slot a + 1: A with axis a from B; slot D + 1: B.
+                        let from_b = slot == d + 1 || slot == a + 1;
+                        let dim = if from_b { d + a } else { a };
+                        axis.sample(sampling::sobol(base, dim, self.shifts[dim]))
+                    })
+                    .collect()
+            }
+        }
     }
 
     /// The job's parameters with their values, in axis order (resolved once per sweep).

@@ -63,9 +63,10 @@ impl Permutation {
 }
 
 /// Largest dimension count of [`sobol`].
-pub(crate) const SOBOL_DIMENSIONS: usize = 16;
+pub(crate) const SOBOL_DIMENSIONS: usize = 32;
 
-/// `(s, a, m_1..m_s)` of dimensions 2..=16 (Joe & Kuo, new-joe-kuo-6.21201).
+/// `(s, a, m_1..m_s)` of dimensions 2..=32 (Joe & Kuo, new-joe-kuo-6.21201, the table SciPy's
+/// `qmc.Sobol` also uses).
 const SOBOL_TABLE: [(u32, u32, &[u32]); SOBOL_DIMENSIONS - 1] = [
     (1, 0, &[1]),
     (2, 1, &[1, 3]),
@@ -82,6 +83,22 @@ const SOBOL_TABLE: [(u32, u32, &[u32]); SOBOL_DIMENSIONS - 1] = [
     (6, 1, &[1, 3, 3, 9, 7, 49]),
     (6, 13, &[1, 1, 1, 15, 21, 21]),
     (6, 16, &[1, 3, 1, 13, 27, 49]),
+    (6, 19, &[1, 1, 1, 15, 7, 5]),
+    (6, 22, &[1, 3, 1, 15, 13, 25]),
+    (6, 25, &[1, 1, 5, 5, 19, 61]),
+    (7, 1, &[1, 3, 7, 11, 23, 15, 103]),
+    (7, 4, &[1, 3, 7, 13, 13, 15, 69]),
+    (7, 7, &[1, 1, 3, 13, 7, 35, 63]),
+    (7, 8, &[1, 3, 5, 9, 1, 25, 53]),
+    (7, 14, &[1, 3, 1, 13, 9, 35, 107]),
+    (7, 19, &[1, 3, 1, 5, 27, 61, 31]),
+    (7, 21, &[1, 1, 5, 11, 19, 41, 61]),
+    (7, 28, &[1, 3, 5, 3, 3, 13, 69]),
+    (7, 31, &[1, 1, 7, 13, 1, 19, 1]),
+    (7, 32, &[1, 3, 7, 5, 13, 19, 59]),
+    (7, 37, &[1, 1, 3, 9, 25, 29, 41]),
+    (7, 41, &[1, 3, 5, 13, 23, 1, 55]),
+    (7, 42, &[1, 3, 7, 3, 13, 59, 17]),
 ];
 
 /// Direction numbers `v_1..v_32` (scaled to 32 bits) of a dimension (0-based).
@@ -173,6 +190,46 @@ mod tests {
                 hits[(x * (1u64 << (m - a)) + y) as usize] += 1;
             }
             assert!(hits.iter().all(|&h| h == 1), "box 2^-{a} x 2^-{}", m - a);
+        }
+    }
+
+    #[test]
+    fn sobol_matches_scipy() {
+        // SciPy 1.17 `qmc.Sobol(32, scramble=False).random(8)`, dimensions 17, 24 and 32
+        // (0-based 16, 23, 31), times 2^32. SciPy walks the sequence in Gray-code order:
+        // its point n is point n ^ (n >> 1) here.
+        let want: [(usize, [u64; 8]); 3] = [
+            (
+                16,
+                [
+                    0, 2147483648, 3221225472, 1073741824, 1610612736, 3758096384, 2684354560,
+                    536870912,
+                ],
+            ),
+            (
+                23,
+                [
+                    0, 2147483648, 1073741824, 3221225472, 3758096384, 1610612736, 2684354560,
+                    536870912,
+                ],
+            ),
+            (
+                31,
+                [
+                    0, 2147483648, 1073741824, 3221225472, 536870912, 2684354560, 1610612736,
+                    3758096384,
+                ],
+            ),
+        ];
+        for (dim, w) in want {
+            for (n, &x) in w.iter().enumerate() {
+                let n = n as u64;
+                assert_eq!(
+                    sobol(n ^ (n >> 1), dim, 0) * 4_294_967_296.0,
+                    x as f64,
+                    "dim {dim} point {n}"
+                );
+            }
         }
     }
 

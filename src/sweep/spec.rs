@@ -41,6 +41,8 @@
 
 use super::axis::{check_axis, RawAxis};
 pub use super::axis::{Axis, Levels};
+use super::tolerance::check_tolerances;
+pub use super::tolerance::{Spread, Tolerance, Tolerances};
 use crate::gearbox::{self, overrides, Gearbox, Source};
 use crate::spectrum::OutputRange;
 use serde::Deserialize;
@@ -73,8 +75,12 @@ pub enum DesignKind {
     Random,
     /// Latin hypercube samples (one sample per stratum of every axis).
     Lhs,
-    /// Scrambled Sobol points (at most 16 axes).
+    /// Scrambled Sobol points (at most 32 axes).
     Sobol,
+    /// Saltelli's cross-sampled Sobol points for first-order and total sensitivity indices:
+    /// `samples` base rows of `D + 2` jobs each (`A`, `AB_1 .. AB_D`, `B`: SALib's order for
+    /// `calc_second_order = False`), at most 16 axes.
+    Saltelli,
 }
 
 impl DesignKind {
@@ -82,7 +88,7 @@ impl DesignKind {
     pub fn sampled(self) -> bool {
         matches!(
             self,
-            DesignKind::Random | DesignKind::Lhs | DesignKind::Sobol
+            DesignKind::Random | DesignKind::Lhs | DesignKind::Sobol | DesignKind::Saltelli
         )
     }
 }
@@ -132,6 +138,8 @@ pub struct Spec {
     pub axes: Vec<Axis>,
     /// What is written, and how parts are cut.
     pub output: OutputSpec,
+    /// Monte Carlo draws of manufacturing errors around every design point (`[tolerances]`).
+    pub tolerances: Option<Tolerances>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -154,6 +162,8 @@ struct RawSpec {
     axis: Vec<RawAxis>,
     #[serde(default)]
     output: RawOutput,
+    #[serde(default)]
+    tolerances: Option<Table>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -289,16 +299,14 @@ impl Spec {
                 ))
             }
             (true, Some(n)) => Some(n as u64),
-            (false, Some(n)) => {
-                return Err(ctx.err(
-                    "samples",
-                    Some(n.to_string()),
-                    format!(
-                        "only random, lhs and sobol designs take samples (design is \"{}\")",
-                        design_name(design)
-                    ),
-                ))
-            }
+            (false, Some(n)) => return Err(ctx.err(
+                "samples",
+                Some(n.to_string()),
+                format!(
+                    "only random, lhs, sobol and saltelli designs take samples (design is \"{}\")",
+                    design_name(design)
+                ),
+            )),
             (false, None) => None,
         };
         let seed = match raw.seed {
@@ -357,6 +365,31 @@ impl Spec {
                     ),
                 ))
             }
+            DesignKind::Saltelli
+                if axes.is_empty() || 2 * axes.len() > super::sampling::SOBOL_DIMENSIONS =>
+            {
+                return Err(ctx.err(
+                    "axis",
+                    None,
+                    format!(
+                        "saltelli needs 1 to {} axes ({} given)",
+                        super::sampling::SOBOL_DIMENSIONS / 2,
+                        axes.len()
+                    ),
+                ))
+            }
+            DesignKind::Saltelli => {
+                let n = samples.unwrap_or(1);
+                if n.checked_mul(axes.len() as u64 + 2)
+                    .is_none_or(|c| c > MAX_JOBS)
+                {
+                    return Err(ctx.err(
+                        "samples",
+                        Some(n.to_string()),
+                        format!("saltelli runs samples x (axes + 2) jobs: more than {MAX_JOBS}"),
+                    ));
+                }
+            }
             _ => {}
         }
         if design == DesignKind::Grid {
@@ -403,6 +436,30 @@ impl Spec {
                 "must be at least 0.1 s",
             ));
         }
+        let tolerances = match raw.tolerances {
+            None => None,
+            Some(t) => Some(check_tolerances(&ctx, t, &base_gearbox)?),
+        };
+        if let Some(t) = &tolerances {
+            let points = match design {
+                DesignKind::Grid => axes
+                    .iter()
+                    .fold(1u64, |c, a| c.saturating_mul(a.len().unwrap_or(1))),
+                DesignKind::Zip => axes.first().and_then(Axis::len).unwrap_or(1),
+                DesignKind::Saltelli => samples.unwrap_or(1).saturating_mul(axes.len() as u64 + 2),
+                _ => samples.unwrap_or(1),
+            };
+            if points
+                .checked_mul(t.replicates)
+                .is_none_or(|c| c > MAX_JOBS)
+            {
+                return Err(ctx.err(
+                    "tolerances.replicates",
+                    Some(t.replicates.to_string()),
+                    format!("design points x replicates is more than {MAX_JOBS} jobs"),
+                ));
+            }
+        }
         let output = OutputSpec {
             range,
             keep_cancelled: o.keep_cancelled,
@@ -427,12 +484,13 @@ impl Spec {
             seed,
             axes,
             output,
+            tolerances,
         })
     }
 
     /// The resolved spec as JSON: everything that decides the jobs and their results.
     pub fn resolved_json(&self) -> serde_json::Value {
-        serde_json::json!({
+        let mut v = serde_json::json!({
             "name": self.name,
             "base": self.base,
             "base_gearbox": serde_json::to_value(&self.base_tree).unwrap_or_default(),
@@ -449,7 +507,15 @@ impl Spec {
             },
             "gearsweep_version": env!("CARGO_PKG_VERSION"),
             "format_version": crate::store::FORMAT_VERSION,
-        })
+        });
+        // Only when given, so that the hash of a spec without tolerances is unchanged.
+        if let (Some(t), Some(obj)) = (&self.tolerances, v.as_object_mut()) {
+            obj.insert(
+                "tolerances".into(),
+                serde_json::to_value(t).unwrap_or_default(),
+            );
+        }
+        v
     }
 
     /// A stable hash of [`Spec::resolved_json`] (FNV-1a 64, hex): a resumed or sharded run
@@ -473,6 +539,7 @@ pub(crate) fn design_name(d: DesignKind) -> &'static str {
         DesignKind::Random => "random",
         DesignKind::Lhs => "lhs",
         DesignKind::Sobol => "sobol",
+        DesignKind::Saltelli => "saltelli",
     }
 }
 
