@@ -2,7 +2,7 @@
 # The whole test suite: formatting, lints, the Rust tests, and the Python loading checks
 # (pandas and polars read a result dataset with the contract's dtypes; the polars +
 # matplotlib figure example runs; the numpy + pyarrow peer of the sweep bench writes the same
-# line table), scripts/nightly.sh on simulated nights, and a sharded
+# line table; sensitivity indices equal SALib's, summaries numpy's), scripts/nightly.sh on simulated nights, and a sharded
 # sweep as Slurm job arrays on a private
 # single-node cluster (scripts/slurm-local-test.sh; installs slurm-wlm and munge with apt-get
 # when missing). Installs what it needs: Python packages into a local venv (.venv), Debian
@@ -37,6 +37,9 @@ target/release/gearsweep run sweeps/feki2017.toml --out "$work/feki2017" --quiet
 .venv/bin/python scripts/load_results.py "$work/feki2017" > "$work/example.txt"
 echo "scripts/load_results.py ran ($(wc -l < "$work/example.txt") lines of output)"
 MPLBACKEND=Agg .venv/bin/python scripts/plot_example.py "$work/feki2017" "$work/figures"
+
+echo "== statistics against SALib and numpy: Sobol' indices, tolerance draws, summaries"
+.venv/bin/python scripts/check_statistics.py target/release/gearsweep "$work/statistics"
 
 echo "== the numpy + pyarrow peer of scripts/bench-sweep.sh writes gearsweep's line table"
 cat > "$work/peer-stiffness.toml" <<'SPEC'

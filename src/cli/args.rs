@@ -34,6 +34,68 @@ pub enum Command {
     Status(StatusArgs),
     /// Compare two datasets job by job and line by line; exit 1 when they differ.
     Diff(DiffArgs),
+    /// Sobol' first-order and total indices of a line over a `saltelli` dataset (SALib's
+    /// estimators and order).
+    Sensitivity(SensitivityArgs),
+    /// Count, mean and percentiles of a line's amplitude per group and parameter value.
+    Summary(SummaryArgs),
+}
+
+/// The line a dataset command reads.
+#[derive(Debug, Args)]
+pub struct LineArgs {
+    /// The line: its orders K,Q,L (e.g. 1,0,0 for the stage's mesh line).
+    #[arg(long, value_name = "K,Q,L", allow_hyphen_values = true)]
+    pub line: String,
+    /// The stage of the line.
+    #[arg(long, default_value_t = 1)]
+    pub stage: u8,
+    /// The model whose rows are read (default: the dataset's only model).
+    #[arg(long, value_enum)]
+    pub model: Option<ModelArg>,
+}
+
+/// What `sensitivity` analyses of the line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MetricArg {
+    /// The amplitude.
+    Amplitude,
+    /// The level in dB re the job's strongest line (-300 dB for a cancelled line).
+    Db,
+}
+
+/// `sensitivity` arguments.
+#[derive(Debug, Args)]
+pub struct SensitivityArgs {
+    /// A dataset of a `design = "saltelli"` sweep.
+    #[arg(value_name = "DIR")]
+    pub dir: PathBuf,
+    /// The line.
+    #[command(flatten)]
+    pub line: LineArgs,
+    /// What is analysed.
+    #[arg(long, value_enum, default_value_t = MetricArg::Amplitude)]
+    pub metric: MetricArg,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `summary` arguments.
+#[derive(Debug, Args)]
+pub struct SummaryArgs {
+    /// A dataset directory.
+    #[arg(value_name = "DIR")]
+    pub dir: PathBuf,
+    /// The line.
+    #[command(flatten)]
+    pub line: LineArgs,
+    /// Also per value of this jobs column or parameter path (repeatable).
+    #[arg(long, value_name = "PARAM")]
+    pub by: Vec<String>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// `diff` arguments.

@@ -1,6 +1,7 @@
 //! The command line: raw arguments (`args`) are turned into library calls; errors map to
 //! the exit codes of engine.md ([`exit`]).
 
+mod analysis;
 pub(crate) mod args;
 mod classify;
 mod diff;
@@ -87,6 +88,8 @@ fn run(cli: Cli) -> Result<(), CliError> {
         Command::Plot(a) => plot::run(&a),
         Command::Status(a) => status::run(&a),
         Command::Diff(a) => diff::run(&a),
+        Command::Sensitivity(a) => analysis::sensitivity(&a),
+        Command::Summary(a) => analysis::summary(&a),
     }
 }
 

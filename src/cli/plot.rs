@@ -230,7 +230,7 @@ fn dataset_series(
     ))
 }
 
-fn parse_line(s: &str) -> Result<(i32, i32, i32), CliError> {
+pub(super) fn parse_line(s: &str) -> Result<(i32, i32, i32), CliError> {
     let parts: Vec<&str> = s.split(',').map(str::trim).collect();
     let bad = || {
         CliError::usage(format!(

@@ -299,14 +299,16 @@ impl Spec {
                 ))
             }
             (true, Some(n)) => Some(n as u64),
-            (false, Some(n)) => return Err(ctx.err(
-                "samples",
-                Some(n.to_string()),
-                format!(
+            (false, Some(n)) => {
+                return Err(ctx.err(
+                    "samples",
+                    Some(n.to_string()),
+                    format!(
                     "only random, lhs, sobol and saltelli designs take samples (design is \"{}\")",
                     design_name(design)
                 ),
-            )),
+                ))
+            }
             (false, None) => None,
         };
         let seed = match raw.seed {

@@ -1,0 +1,154 @@
+//! One line's value in every job of a dataset: the input of `sensitivity` and `summary`.
+
+use crate::store::dataset::{read_manifest, Manifest};
+use crate::store::read::{committed_parts, read_part, Value};
+use std::collections::HashMap;
+use std::path::Path;
+
+/// The dB level of a line whose amplitude is zero (cancelled by the phasing, or outside the
+/// window): `20 log10(1e-15)`, the rounding level of a line relative to the strongest.
+pub const DB_FLOOR: f64 = -300.0;
+
+/// Which line, of which model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LineQuery {
+    /// The model's name (`phenomenological`, `lumped`); `None`: the dataset's only model.
+    pub model: Option<String>,
+    /// The stage, 1 or 2.
+    pub stage: u8,
+    /// Orders `(k, q, l)`.
+    pub line: (i32, i32, i32),
+}
+
+/// A job's status and its value of the line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JobLine {
+    /// `ok`, `failed` or `infeasible`.
+    pub status: String,
+    /// The line's amplitude (0 where the job has no row of it: a cancelled line).
+    pub amplitude: f64,
+    /// Its level in dB re the job's strongest line of the model ([`DB_FLOOR`] at zero).
+    pub level_db: f64,
+}
+
+/// The line in every job, with the dataset's manifest and the model read.
+#[derive(Debug, Clone)]
+pub struct LineData {
+    /// The dataset's manifest.
+    pub manifest: Manifest,
+    /// The model whose rows were read.
+    pub model: String,
+    /// Per job id.
+    pub jobs: HashMap<u64, JobLine>,
+}
+
+/// Why a line could not be read.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct DataError(pub String);
+
+/// The models a dataset's spec ran.
+pub fn models_of(m: &Manifest) -> Vec<String> {
+    m.spec_resolved["models"]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .filter_map(|v| v.as_str().map(str::to_string))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// Reads the line of `q` in every committed job of `dir`.
+pub fn line_data(dir: &Path, q: &LineQuery) -> Result<LineData, DataError> {
+    let err = |e: crate::store::StoreError| DataError(e.to_string());
+    let manifest = read_manifest(dir).map_err(err)?.ok_or_else(|| {
+        DataError(format!(
+            "{}: not a gearsweep dataset (no manifest.json)",
+            dir.display()
+        ))
+    })?;
+    let models = models_of(&manifest);
+    let model = match &q.model {
+        Some(m) if models.contains(m) => m.clone(),
+        Some(m) => {
+            return Err(DataError(format!(
+                "--model {m}: the dataset has {}",
+                models.join(", ")
+            )))
+        }
+        None if models.len() == 1 => models[0].clone(),
+        None => {
+            return Err(DataError(format!(
+                "the dataset has several models ({}): choose one with --model",
+                models.join(", ")
+            )))
+        }
+    };
+    let stages = manifest.spec_resolved["base_gearbox"]
+        .get("stage2")
+        .map_or(1, |_| 2);
+    if q.stage == 0 || q.stage > stages {
+        return Err(DataError(format!(
+            "--stage {}: the dataset's gearbox has {stages} stage(s)",
+            q.stage
+        )));
+    }
+    let mut jobs: HashMap<u64, JobLine> = HashMap::new();
+    for part in committed_parts(dir, "jobs").map_err(err)? {
+        read_part(&part, &["job_id", "status"], |row| {
+            if let (Some(id), Value::Str(s)) = (row[0].as_u64(), &row[1]) {
+                jobs.insert(
+                    id,
+                    JobLine {
+                        status: s.clone(),
+                        amplitude: 0.0,
+                        level_db: DB_FLOOR,
+                    },
+                );
+            }
+        })
+        .map_err(err)?;
+    }
+    // The line's amplitude and the strongest line of each job.
+    let mut top: HashMap<u64, f64> = HashMap::new();
+    let (k, qq, l) = q.line;
+    let cols = ["job_id", "model", "stage", "k", "q", "l", "amplitude"];
+    for part in committed_parts(dir, "sidebands").map_err(err)? {
+        read_part(&part, &cols, |row| {
+            let Value::Str(m) = &row[1] else { return };
+            if *m != model {
+                return;
+            }
+            let (Some(id), Some(a)) = (row[0].as_u64(), row[6].as_f64()) else {
+                return;
+            };
+            let t = top.entry(id).or_insert(0.0);
+            *t = t.max(a);
+            let int = |v: &Value| v.as_f64().map(|x| x as i64);
+            if int(&row[2]) == Some(i64::from(q.stage))
+                && int(&row[3]) == Some(i64::from(k))
+                && int(&row[4]) == Some(i64::from(qq))
+                && int(&row[5]) == Some(i64::from(l))
+            {
+                if let Some(j) = jobs.get_mut(&id) {
+                    j.amplitude = a;
+                }
+            }
+        })
+        .map_err(err)?;
+    }
+    for (id, j) in jobs.iter_mut() {
+        let t = top.get(id).copied().unwrap_or(0.0);
+        j.level_db = if j.amplitude > 0.0 && t > 0.0 {
+            (20.0 * (j.amplitude / t).log10()).max(DB_FLOOR)
+        } else {
+            DB_FLOOR
+        };
+    }
+    Ok(LineData {
+        manifest,
+        model,
+        jobs,
+    })
+}
