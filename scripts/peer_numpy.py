@@ -101,7 +101,8 @@ def lines(zr1, sp1, K, Q, L):
         tq = cis_neg_deg(qq[None, :, None] * sp[:, None, :])
         tl = cis_neg_deg(np.mod((ll * mod_zr)[None, :, None] * sp_mod[:, None, :], 360.0))
         s = ((tk * tq) * tl).sum(axis=2)  # weights all 1
-        kept = (s.real**2 + s.imag**2) > (ZERO_PHASING * n) ** 2
+        # Cancelled by the phasing, or zeroed exactly by the window (q = +-2N, +-3N, ...).
+        kept = ((s.real**2 + s.imag**2) > (ZERO_PHASING * n) ** 2) & (alpha(qq, rho) != 0.0)[None, :]
         gline = gl[ll + L] if stage == 1 else np.ones(len(ll))
         c = alpha(qq, rho)[None, :] * beta[kk - 1][None, :] * gline[None, :] * s
         index = (kk[None, :] * zr + qq[None, :]) * cu + (ll * mod_zr * r)[None, :]

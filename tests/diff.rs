@@ -6,7 +6,7 @@ mod common;
 use common::parquet::row_count;
 use common::{dataset, fresh_dir, gearsweep};
 use gearsweep::store::diff::{diff, DiffOptions};
-use gearsweep::store::read::committed_parts;
+use gearsweep::store::read::{committed_parts, read_table};
 
 const SPEC: &str = "name = \"d\"\nbase = \"feki2017-case1\"\ndesign = \"grid\"\n\
 [[axis]]\nparam = \"input_speed_hz\"\nrange = { from = 5.0, to = 10.0, steps = 300 }\n\
@@ -48,7 +48,7 @@ fn lost_parts_are_removed_jobs_and_lines() {
     );
     // the same in many passes over ranges of job ids
     let many = DiffOptions {
-        lines_per_pass: 5000,
+        lines_per_pass: 2000,
         ..DiffOptions::default()
     };
     let rm = diff(&a, &b, &many).unwrap();
@@ -80,9 +80,25 @@ fn lost_parts_are_removed_jobs_and_lines() {
 #[test]
 fn changed_physics_is_reported_and_tolerances_decide() {
     let d = fresh_dir("diff", "changed");
-    let a = dataset(&d, "a", SPEC, &[]);
+    // The window of width Tc/N zeroes q = +-2N, +-3N (N = 3, Q = 6) exactly: such lines are
+    // written only with keep_cancelled, at amplitude 0.
+    let windowed = |dir: &std::path::Path| {
+        read_table(dir, "sidebands", &["q", "amplitude"], |r| {
+            r[0].as_f64()
+                .is_some_and(|q| q.abs() >= 6.0 && q % 3.0 == 0.0)
+        })
+        .unwrap()
+        .rows
+    };
+    let plain = dataset(&d, "plain", SPEC, &[]);
+    assert!(windowed(&plain).is_empty());
+    let all = SPEC.replace("[output]\n", "[output]\nkeep_cancelled = true\n");
+    let a = dataset(&d, "a", &all, &[]);
+    let zeroed = windowed(&a);
+    assert!(!zeroed.is_empty());
+    assert!(zeroed.iter().all(|r| r[1].as_f64() == Some(0.0)));
     // a wider sensor window changes every amplitude but no job column or frequency
-    let wider = SPEC.replace(
+    let wider = all.replace(
         "[output]",
         "[gearbox]\nstage1.window_factor = 1.02\nstage2.window_factor = 1.02\n[output]",
     );
@@ -108,7 +124,7 @@ fn changed_physics_is_reported_and_tolerances_decide() {
     let r = diff(&a, &b, &loose).unwrap();
     assert!(r.agree(), "{:?}", r.largest);
     // a changed parameter of the plan: the jobs column differs
-    let other = SPEC.replace("values = [150, 153]", "values = [150, 156]");
+    let other = all.replace("values = [150, 153]", "values = [150, 156]");
     let c = dataset(&d, "c", &other, &[]);
     let r = diff(&a, &c, &DiffOptions::default()).unwrap();
     assert_eq!(r.jobs_changed, 300, "{r:?}");

@@ -203,10 +203,20 @@ fn default_output_omits_cancelled_lines_only() {
     let m = Model::new(&design("feki2017-case2", &[]), &OutputRange::default());
     let all = m.spectrum(true);
     let kept = m.spectrum(false);
+    // Cancelled by the phasing, or by the window: alpha_q = 0 at q = +-2N, +-3N (N = 3 here),
+    // sinc(q / N) / (1 - (q / N)^2) at integer q / N beyond 1.
+    let windowed = |l: &gearsweep::spectrum::Line| l.q.abs() >= 6 && l.q % 3 == 0;
+    assert!(all
+        .iter()
+        .filter(|l| windowed(l))
+        .all(|l| l.amplitude == 0.0));
     assert_eq!(
         kept.len(),
-        all.iter().filter(|l| l.phasing > ZERO_PHASING).count()
+        all.iter()
+            .filter(|l| l.phasing > ZERO_PHASING && !windowed(l))
+            .count()
     );
+    assert!(kept.iter().all(|l| l.amplitude > 0.0));
     assert!(kept.len() < all.len());
     // Group B: no line at the stage-1 mesh frequency and its non-multiple-of-N harmonics.
     assert!(!kept

@@ -271,14 +271,20 @@ impl Model {
 
     /// Appends every line of the output range to `out` (the [`LineList`]'s, in its order),
     /// with its analytic amplitude and phase. Lines with phasing factor at or below
-    /// [`crate::spectrum::ZERO_PHASING`] are skipped unless `keep_cancelled`. Allocates
-    /// nothing beyond `out`'s growth.
+    /// [`crate::spectrum::ZERO_PHASING`] are skipped unless `keep_cancelled`, and so are the
+    /// lines the window zeroes exactly (`alpha_q = 0` at `q = +-2N, +-3N, ...` for the Hann
+    /// lobe of width `Tc / N`): both are zero by construction, not by the design's numbers.
+    /// Allocates nothing beyond `out`'s growth.
     pub fn spectrum_into(&self, keep_cancelled: bool, out: &mut Vec<Line>) {
         let f0 = self.grid().base_hz;
         let q_max = self.range().sidebands as i64;
         self.lines.for_each(keep_cancelled, |t| {
             let s = &self.stages[t.stage as usize - 1];
-            let aqb = s.alpha_q[(t.q + q_max) as usize] * s.beta[t.k as usize - 1];
+            let alpha = s.alpha_q[(t.q + q_max) as usize];
+            if !keep_cancelled && alpha.re == 0.0 && alpha.im == 0.0 {
+                return;
+            }
+            let aqb = alpha * s.beta[t.k as usize - 1];
             let c = aqb * s.g(t.l) * t.phasing_sum;
             let (freq, phase) = fold_line(t.index, c, f0);
             out.push(Line {
