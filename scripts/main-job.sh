@@ -1,7 +1,11 @@
 #!/usr/bin/env bash
 # The main job: build gearsweep and run sweeps/feki2017.toml, the paper's two cases with every
 # model available, into out/feki2017 (a Parquet dataset), then print the stage-1 mesh lines
-# of both cases and draw their spectra. Re-running resumes (and does nothing once complete).
+# of both cases and draw their spectra. Then a real exploration (sweeps/explore.toml: a
+# Saltelli design over ring teeth x planet spacing x ring mesh stiffness, both models) with
+# its Sobol' indices and its ring teeth x spacing map, and a tolerance study of case 1
+# (sweeps/tolerance-case1.toml) with the spread of the lines the errors bring back. About a
+# minute on 2 cores after the build. Re-running resumes (and does nothing once complete).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --quiet
@@ -17,3 +21,25 @@ for job in 0 1; do
 done
 echo "dataset: out/feki2017 (load it with: python scripts/load_results.py out/feki2017)"
 echo "figures: out/feki2017-job0.png (case 1), out/feki2017-job1.png (case 2)"
+
+# The exploration: which design choice drives the first carrier sideband of the stage-1 mesh
+# line, (k, q, l) = (1, 1, 0), which equal spacing cancels for Zr1 = 150 (group A)?
+gs=target/release/gearsweep
+$gs run sweeps/explore.toml --out out/explore --resume
+$gs plot map --dataset out/explore --x stage1.ring_teeth --y stage1.spacing_deg \
+    --line 1,1,0 --db -o out/explore-map.png
+for model in phenomenological lumped; do
+    $gs sensitivity out/explore --line 1,1,0 --model "$model" --metric db \
+        | tee "out/explore-sensitivity-$model.txt"
+    $gs sensitivity out/explore --line 1,1,0 --model "$model" --metric db --json \
+        > "out/explore-sensitivity-$model.json"
+done
+
+# The tolerance study: case 1 with planet position, load share and stiffness errors.
+$gs run sweeps/tolerance-case1.toml --out out/tolerance-case1 --resume
+for model in phenomenological lumped; do
+    $gs summary out/tolerance-case1 --line 1,1,0 --model "$model" --by stage1_nominal_group \
+        | tee "out/tolerance-case1-summary-$model.txt"
+done
+echo "exploration: out/explore (map out/explore-map.png, indices out/explore-sensitivity-*.txt)"
+echo "tolerances: out/tolerance-case1 (spread out/tolerance-case1-summary-*.txt)"
