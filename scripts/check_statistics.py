@@ -169,8 +169,8 @@ seed = 3
         assert row["count"] == mask.sum(), row
         for name, x in [("amplitude", a[mask]), ("level_db", db[mask])]:
             s = row[name]
-            want = [x.mean(), *np.percentile(x, [5, 50, 95])]
-            have = [s["mean"], s["p5"], s["p50"], s["p95"]]
+            want = [x.mean(), *np.percentile(x, [5, 25, 50, 75, 95]), x.min(), x.max()]
+            have = [s["mean"], s["p5"], s["p25"], s["p50"], s["p75"], s["p95"], s["min"], s["max"]]
             assert np.allclose(have, want, rtol=1e-12, atol=1e-12 * abs(x).max()), (row, want)
         checked += 1
     assert checked >= 4, got

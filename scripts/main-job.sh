@@ -33,13 +33,18 @@ for model in phenomenological lumped; do
         | tee "out/explore-sensitivity-$model.txt"
     $gs sensitivity out/explore --line 1,1,0 --model "$model" --metric db --json \
         > "out/explore-sensitivity-$model.json"
+    $gs plot sensitivity --dataset out/explore --line 1,1,0 --model "$model" --metric db \
+        -o "out/explore-sensitivity-$model.png"
 done
 
-# The tolerance study: case 1 with planet position, load share and stiffness errors.
+# The tolerance study: case 1 and an unequally spaced variant with planet position, load
+# share and stiffness errors.
 $gs run sweeps/tolerance-case1.toml --out out/tolerance-case1 --resume
 for model in phenomenological lumped; do
     $gs summary out/tolerance-case1 --line 1,1,0 --model "$model" --by stage1_nominal_group \
         | tee "out/tolerance-case1-summary-$model.txt"
+    $gs plot dist --dataset out/tolerance-case1 --line 1,1,0 --model "$model" --db \
+        --by stage1_nominal_group -o "out/tolerance-case1-$model.png"
 done
-echo "exploration: out/explore (map out/explore-map.png, indices out/explore-sensitivity-*.txt)"
-echo "tolerances: out/tolerance-case1 (spread out/tolerance-case1-summary-*.txt)"
+echo "exploration: out/explore (map out/explore-map.png, indices out/explore-sensitivity-*)"
+echo "tolerances: out/tolerance-case1 (spread out/tolerance-case1-summary-*.txt, box plots out/tolerance-case1-*.png)"

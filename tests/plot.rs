@@ -500,3 +500,156 @@ fn plot_mistakes_are_exit_2_with_one_line_and_nothing_written() {
         assert!(!out.exists(), "{args:?} wrote a figure");
     }
 }
+
+#[test]
+fn a_stage_zoom_draws_that_stage_s_harmonic_and_sidebands_only() {
+    let d = fresh_dir("plot", "zoom");
+    let out = d.join("s1.svg");
+    ok(&[
+        "plot",
+        "spectrum",
+        "--preset",
+        "feki2017-case2",
+        "--stage",
+        "1",
+        "--db",
+        "--labels",
+        "100",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let design = common::design("feki2017-case2", &["assembly=\"ignore\""]);
+    let lines = Model::new(&design, &default_range()).spectrum(false);
+    // Stage 1, k = 1, at or above -80 dB of the strongest of them.
+    let chosen: Vec<Line> = lines
+        .iter()
+        .filter(|l| l.stage == 1 && l.k == 1)
+        .copied()
+        .collect();
+    let want = visible(&chosen, 1e-4)[0];
+    assert!(want > 5, "{want}");
+    assert_eq!(count(&out, "polyline", STAGE1), want);
+    assert_eq!(count(&out, "polyline", STAGE2), 0);
+    let labels: Vec<String> = texts(&out)
+        .into_iter()
+        .filter(|t| t.split(',').count() == 3 && t.split(',').all(|x| x.parse::<i32>().is_ok()))
+        .collect();
+    assert!(!labels.is_empty());
+    assert!(labels.iter().all(|t| t.starts_with("1,")), "{labels:?}");
+    // A window: the lines within it, of both stages unless --stage.
+    let win = d.join("win.svg");
+    let (f, span) = (design.stages[0].mesh_hz, 8.0 * design.stages[0].carrier_hz);
+    ok(&[
+        "plot",
+        "spectrum",
+        "--preset",
+        "feki2017-case2",
+        "--around",
+        &f.to_string(),
+        "--span",
+        &span.to_string(),
+        "--db",
+        "-o",
+        win.to_str().unwrap(),
+    ]);
+    let inside: Vec<Line> = lines
+        .iter()
+        .filter(|l| (l.freq_hz - f).abs() <= span / 2.0)
+        .copied()
+        .collect();
+    let want = visible(&inside, 1e-4);
+    assert_eq!(count(&win, "polyline", STAGE1), want[0]);
+    assert_eq!(count(&win, "polyline", STAGE2), want[1]);
+    // An empty window is a usage error, and nothing is written.
+    let empty = d.join("empty.svg");
+    let o = gearsweep(&[
+        "plot",
+        "spectrum",
+        "--preset",
+        "feki2017-case2",
+        "--around",
+        "1e6",
+        "--span",
+        "1",
+        "-o",
+        empty.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!empty.exists());
+}
+
+#[test]
+fn sensitivity_bars_and_box_plots_show_what_the_commands_print() {
+    let d = fresh_dir("plot", "stats");
+    let ds = common::dataset(
+        &d,
+        "sal",
+        "base = \"feki2017-case1\"\ndesign = \"saltelli\"\nsamples = 32\n[gearbox]\nassembly = \"warn\"\n\
+         [[axis]]\nparam = \"stage1.ring_teeth\"\nrange = { from = 146, to = 154 }\n\
+         [[axis]]\nparam = \"stage1.spacing_deg\"\nvalues = [[0, 120, 240], [0, 118, 242]]\n",
+        &[],
+    );
+    let out = d.join("sens.svg");
+    ok(&[
+        "plot",
+        "sensitivity",
+        "--dataset",
+        ds.to_str().unwrap(),
+        "--line",
+        "1,1,0",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let t = texts(&out);
+    for p in ["stage1.ring_teeth", "stage1.spacing_deg"] {
+        assert!(t.iter().any(|s| s == p), "{t:?}");
+    }
+    // Two bars per parameter, in the S1 and ST colours.
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert_eq!(
+        text.matches("fill=\"#1F77B4\"").count(),
+        2 + 1,
+        "two S1 bars and the legend"
+    );
+    assert_eq!(
+        text.matches("fill=\"#FF7F0E\"").count(),
+        2 + 1,
+        "two ST bars and the legend"
+    );
+    let dist = d.join("dist.svg");
+    ok(&[
+        "plot",
+        "dist",
+        "--dataset",
+        ds.to_str().unwrap(),
+        "--line",
+        "1,1,0",
+        "--by",
+        "stage1.spacing_deg",
+        "--db",
+        "-o",
+        dist.to_str().unwrap(),
+    ]);
+    let t = texts(&dist);
+    let summary = common::stdout(&gearsweep(&[
+        "summary",
+        ds.to_str().unwrap(),
+        "--line",
+        "1,1,0",
+        "--by",
+        "stage1.spacing_deg",
+        "--json",
+    ]));
+    let v: serde_json::Value = serde_json::from_str(&summary).unwrap();
+    let rows = v["rows"].as_array().unwrap();
+    assert!(rows.len() >= 3, "{rows:?}");
+    for r in rows {
+        let label = format!(
+            "{} = {} ({})",
+            r["by"].as_str().unwrap(),
+            r["value"].as_str().unwrap(),
+            r["count"]
+        );
+        assert!(t.contains(&label), "{label} not in {t:?}");
+    }
+}

@@ -179,8 +179,12 @@ pub struct Stats {
     pub mean: f64,
     /// 5th percentile.
     pub p5: f64,
+    /// 25th percentile.
+    pub p25: f64,
     /// Median.
     pub p50: f64,
+    /// 75th percentile.
+    pub p75: f64,
     /// 95th percentile.
     pub p95: f64,
     /// Smallest.
@@ -210,7 +214,9 @@ impl Stats {
         Stats {
             mean: x.iter().sum::<f64>() / x.len() as f64,
             p5: percentile(&s, 5.0),
+            p25: percentile(&s, 25.0),
             p50: percentile(&s, 50.0),
+            p75: percentile(&s, 75.0),
             p95: percentile(&s, 95.0),
             min: s[0],
             max: s[s.len() - 1],

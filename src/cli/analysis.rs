@@ -1,10 +1,14 @@
 //! `gearsweep sensitivity` and `gearsweep summary`: statistics of one line over a dataset.
 
-use super::args::{LineArgs, MetricArg, SensitivityArgs, SummaryArgs};
-use super::plot::parse_line;
+use super::args::{
+    LineArgs, MetricArg, PlotDistArgs, PlotSensitivityArgs, SensitivityArgs, SummaryArgs,
+};
+use super::plot::{parse_line, plot_error};
 use super::{emit, CliError};
 use crate::analysis::{self, LineQuery, Metric};
 use crate::models::ModelKind;
+use crate::plot::stats::{DistBox, DistFigure, IndexBars, SensitivityFigure};
+use crate::plot::Format;
 
 fn query(a: &LineArgs) -> Result<LineQuery, CliError> {
     Ok(LineQuery {
@@ -27,12 +31,89 @@ fn label(l: &analysis::LineLabel) -> String {
     )
 }
 
-pub(super) fn sensitivity(a: &SensitivityArgs) -> Result<(), CliError> {
-    let q = query(&a.line)?;
-    let metric = match a.metric {
+fn metric(m: MetricArg) -> Metric {
+    match m {
         MetricArg::Amplitude => Metric::Amplitude,
         MetricArg::Db => Metric::Db,
+    }
+}
+
+fn metric_name(m: Metric) -> &'static str {
+    match m {
+        Metric::Amplitude => "amplitude",
+        Metric::Db => "level in dB",
+    }
+}
+
+pub(super) fn plot_sensitivity(a: &PlotSensitivityArgs) -> Result<(), CliError> {
+    Format::of(&a.out).map_err(plot_error)?;
+    let q = query(&a.line)?;
+    let m = metric(a.metric);
+    let s = analysis::sensitivity(&a.dataset, &q, m).map_err(|e| CliError::usage(e.0))?;
+    let fig = SensitivityFigure {
+        title: format!("Sobol' indices: {}", label(&s.line)),
+        subtitle: format!(
+            "{} of {} base rows, {}; {}",
+            s.base_rows,
+            s.design_base_rows,
+            metric_name(m),
+            a.dataset.display()
+        ),
+        bars: s
+            .parameters
+            .iter()
+            .map(|p| IndexBars {
+                param: p.param.clone(),
+                s1: (p.s1, p.s1_conf),
+                st: (p.st, p.st_conf),
+            })
+            .collect(),
+        size: (a.size.0, a.size.1),
     };
+    fig.render(&a.out).map_err(plot_error)?;
+    eprintln!("gearsweep: wrote {}", a.out.display());
+    Ok(())
+}
+
+pub(super) fn plot_dist(a: &PlotDistArgs) -> Result<(), CliError> {
+    Format::of(&a.out).map_err(plot_error)?;
+    let q = query(&a.line)?;
+    let s = analysis::summary(&a.dataset, &q, &a.by).map_err(|e| CliError::usage(e.0))?;
+    let fig = DistFigure {
+        title: format!("Distribution: {}", label(&s.line)),
+        subtitle: format!(
+            "{} ok jobs; boxes p25-p75 with the median, whiskers p5-p95, dots the mean; {}",
+            s.ok_jobs,
+            a.dataset.display()
+        ),
+        value_label: if a.db {
+            "level, dB re the job's strongest line".into()
+        } else {
+            "amplitude".into()
+        },
+        boxes: s
+            .rows
+            .iter()
+            .map(|r| {
+                let st = if a.db { &r.level_db } else { &r.amplitude };
+                DistBox {
+                    label: format!("{} = {}", r.by, r.value),
+                    count: r.count,
+                    percentiles: [st.p5, st.p25, st.p50, st.p75, st.p95],
+                    mean: st.mean,
+                }
+            })
+            .collect(),
+        size: (a.size.0, a.size.1),
+    };
+    fig.render(&a.out).map_err(plot_error)?;
+    eprintln!("gearsweep: wrote {}", a.out.display());
+    Ok(())
+}
+
+pub(super) fn sensitivity(a: &SensitivityArgs) -> Result<(), CliError> {
+    let q = query(&a.line)?;
+    let metric = metric(a.metric);
     let s = analysis::sensitivity(&a.dir, &q, metric).map_err(|e| CliError::usage(e.0))?;
     if a.json {
         return emit_json(&s);
@@ -40,10 +121,7 @@ pub(super) fn sensitivity(a: &SensitivityArgs) -> Result<(), CliError> {
     let mut t = format!(
         "Sobol' indices of the {} ({}), {} of {} base rows{}{}\n",
         label(&s.line),
-        match metric {
-            Metric::Amplitude => "amplitude",
-            Metric::Db => "level in dB",
-        },
+        metric_name(metric),
         s.base_rows,
         s.design_base_rows,
         if s.left_out.is_empty() {

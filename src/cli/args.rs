@@ -152,6 +152,55 @@ pub enum PlotCommand {
     /// One line's amplitude over two swept parameters of a dataset, as a heatmap with the
     /// A/B/C/D regions marked.
     Map(PlotMapArgs),
+    /// Bars of the Sobol' indices S1 and ST of a line with their 95% intervals (a
+    /// `saltelli` dataset, as `gearsweep sensitivity`).
+    Sensitivity(PlotSensitivityArgs),
+    /// Box plots of a line's amplitude or level per group and per value of each --by column
+    /// (as `gearsweep summary`): boxes p25-p75 with the median, whiskers p5-p95, the mean.
+    Dist(PlotDistArgs),
+}
+
+/// `plot sensitivity` arguments.
+#[derive(Debug, Args)]
+pub struct PlotSensitivityArgs {
+    /// A dataset of a `design = "saltelli"` sweep.
+    #[arg(long, value_name = "DIR")]
+    pub dataset: PathBuf,
+    /// The line.
+    #[command(flatten)]
+    pub line: LineArgs,
+    /// What is analysed.
+    #[arg(long, value_enum, default_value_t = MetricArg::Amplitude)]
+    pub metric: MetricArg,
+    /// Figure size in pixels.
+    #[arg(long, default_value = "1000x600", value_name = "WxH")]
+    pub size: Size,
+    /// The figure file: .svg or .png.
+    #[arg(long, short, value_name = "FILE")]
+    pub out: PathBuf,
+}
+
+/// `plot dist` arguments.
+#[derive(Debug, Args)]
+pub struct PlotDistArgs {
+    /// A dataset directory.
+    #[arg(long, value_name = "DIR")]
+    pub dataset: PathBuf,
+    /// The line.
+    #[command(flatten)]
+    pub line: LineArgs,
+    /// Also per value of this jobs column or parameter path (repeatable).
+    #[arg(long, value_name = "PARAM")]
+    pub by: Vec<String>,
+    /// The level in dB re each job's strongest line instead of the amplitude.
+    #[arg(long)]
+    pub db: bool,
+    /// Figure size in pixels.
+    #[arg(long, default_value = "1000x600", value_name = "WxH")]
+    pub size: Size,
+    /// The figure file: .svg or .png.
+    #[arg(long, short, value_name = "FILE")]
+    pub out: PathBuf,
 }
 
 /// Which models a spectrum figure shows.
@@ -224,6 +273,19 @@ pub struct PlotSpectrumArgs {
     /// How many of the strongest lines carry a k,q,l label.
     #[arg(long, default_value_t = 12, value_name = "N")]
     pub labels: usize,
+    /// Only this stage's lines; without --around, its mesh harmonic --harmonic and the
+    /// sidebands around it (like the paper's Figs. 3-6).
+    #[arg(long, value_name = "S")]
+    pub stage: Option<u8>,
+    /// The mesh harmonic shown with --stage (and no --around).
+    #[arg(long, default_value_t = 1, value_name = "K", requires = "stage")]
+    pub harmonic: i32,
+    /// Centre of the frequency window, Hz (with --span).
+    #[arg(long, value_name = "HZ", requires = "span")]
+    pub around: Option<f64>,
+    /// Width of the frequency window, Hz (with --around).
+    #[arg(long, value_name = "HZ", requires = "around")]
+    pub span: Option<f64>,
     /// Figure size in pixels.
     #[arg(long, default_value = "1200x600", value_name = "WxH")]
     pub size: Size,

@@ -20,10 +20,12 @@ pub(super) fn run(a: &PlotArgs) -> Result<(), CliError> {
     match &a.what {
         PlotCommand::Spectrum(s) => spectrum(s),
         PlotCommand::Map(m) => map(m),
+        PlotCommand::Sensitivity(a) => super::analysis::plot_sensitivity(a),
+        PlotCommand::Dist(a) => super::analysis::plot_dist(a),
     }
 }
 
-fn plot_error(e: PlotError) -> CliError {
+pub(super) fn plot_error(e: PlotError) -> CliError {
     match e {
         e @ (PlotError::Extension { .. }
         | PlotError::NotAFile { .. }
@@ -123,17 +125,82 @@ fn spectrum(a: &PlotSpectrumArgs) -> Result<(), CliError> {
             )
         }
     };
+    let (series, window, note) = zoom(a, series)?;
     let fig = SpectrumFigure {
         title,
-        subtitle,
+        subtitle: if note.is_empty() {
+            subtitle
+        } else {
+            format!("{subtitle}; {note}")
+        },
         series,
         scale,
         labels: a.labels,
+        window,
         size: (a.size.0, a.size.1),
     };
     fig.render(&a.out).map_err(plot_error)?;
     eprintln!("gearsweep: wrote {}", a.out.display());
     Ok(())
+}
+
+/// The series kept by a zoom, the frequency window and a note for the subtitle.
+type Zoomed = (Vec<Series>, Option<(f64, f64)>, String);
+
+/// `--stage`, `--harmonic`, `--around` and `--span`: the lines kept and the frequency window
+/// (with a note for the subtitle).
+fn zoom(a: &PlotSpectrumArgs, mut series: Vec<Series>) -> Result<Zoomed, CliError> {
+    if let Some(st) = a.stage {
+        if !(1..=2).contains(&st) {
+            return Err(CliError::usage(format!("--stage {st}: give 1 or 2")));
+        }
+        for s in &mut series {
+            s.lines.retain(|l| l.stage == st);
+        }
+    }
+    if let (Some(f), Some(span)) = (a.around, a.span) {
+        if !(f.is_finite() && f >= 0.0) {
+            return Err(CliError::usage(format!(
+                "--around {f}: give a frequency in Hz, 0 or above"
+            )));
+        }
+        if !(span.is_finite() && span > 0.0) {
+            return Err(CliError::usage(format!(
+                "--span {span}: give a positive width in Hz"
+            )));
+        }
+        let (lo, hi) = ((f - span / 2.0).max(0.0), f + span / 2.0);
+        for s in &mut series {
+            s.lines.retain(|l| l.freq_hz >= lo && l.freq_hz <= hi);
+        }
+        return Ok((series, Some((lo, hi)), format!("{lo:.1} to {hi:.1} Hz")));
+    }
+    let Some(st) = a.stage else {
+        return Ok((series, None, String::new()));
+    };
+    let k = a.harmonic;
+    for s in &mut series {
+        s.lines.retain(|l| l.k == k);
+    }
+    let freqs: Vec<f64> = series
+        .iter()
+        .flat_map(|s| s.lines.iter().filter(|l| l.amplitude > 0.0))
+        .map(|l| l.freq_hz)
+        .filter(|f| f.is_finite())
+        .collect();
+    if freqs.is_empty() {
+        return Err(CliError::usage(format!(
+            "--stage {st} --harmonic {k}: no line of that stage and mesh harmonic to draw"
+        )));
+    }
+    let lo = freqs.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = freqs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let pad = ((hi - lo) * 0.06).max(hi * 1e-3).max(1e-9);
+    Ok((
+        series,
+        Some(((lo - pad).max(0.0), hi + pad)),
+        format!("stage {st}, mesh harmonic k = {k} and its sidebands"),
+    ))
 }
 
 fn as_i32(v: &Value) -> i32 {

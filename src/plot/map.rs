@@ -4,7 +4,7 @@
 //! large enough to hold it. Cells without data (no job, or only failed jobs) are grey.
 
 use super::spectrum::title_block;
-use super::{short_number, viridis, with_backend, write_atomic, PlotError};
+use super::{render_to, short_number, viridis, Draw, PlotError};
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 
@@ -59,21 +59,21 @@ impl MapFigure {
     /// Draws the map to `path` (`.svg` or `.png`).
     pub fn render(&self, path: &Path) -> Result<(), PlotError> {
         let (nx, ny) = (self.x_ticks.len(), self.y_ticks.len());
-        if nx == 0 || ny == 0 || self.values.len() != nx * ny || self.groups.len() != nx * ny {
-            return Err(PlotError::Empty(format!(
-                "{}: the map has no cells",
-                path.display()
-            )));
-        }
-        if self.values.iter().all(|v| v.is_none()) {
-            return Err(PlotError::Empty(format!(
-                "{}: no cell of the map has a value (no finished job has the line)",
-                path.display()
-            )));
-        }
-        write_atomic(path, self.size, |backend| {
-            with_backend!(backend, self.size, |root| self.draw(&root))
-        })
+        let empty =
+            if nx == 0 || ny == 0 || self.values.len() != nx * ny || self.groups.len() != nx * ny {
+                Some("the map has no cells".to_string())
+            } else if self.values.iter().all(|v| v.is_none()) {
+                Some("no cell of the map has a value (no finished job has the line)".to_string())
+            } else {
+                None
+            };
+        render_to(self, path, empty)
+    }
+}
+
+impl Draw for MapFigure {
+    fn size(&self) -> (u32, u32) {
+        self.size
     }
 
     fn draw<DB: plotters::prelude::DrawingBackend>(

@@ -1,6 +1,7 @@
-//! Figures: line spectra like the paper's Figs. 3-6 ([`spectrum`]) and sweep maps
-//! ([`map`], whose cells [`map_data`] reads and aggregates from a dataset), drawn with
-//! plotters to SVG or PNG (chosen by the file extension).
+//! Figures: line spectra like the paper's Figs. 3-6 ([`spectrum`]), sweep maps ([`map`],
+//! whose cells [`map_data`] reads and aggregates from a dataset), Sobol' index bars and box
+//! plots of a line's distribution ([`stats`]), drawn with plotters to SVG or PNG (chosen by
+//! the file extension).
 //!
 //! Text is laid out and rasterised with DejaVu Sans embedded in the binary
 //! (`assets/DejaVuSans.ttf`, Bitstream Vera licence in `assets/DejaVuSans-LICENSE.txt`), so no
@@ -11,6 +12,7 @@
 pub mod map;
 pub mod map_data;
 pub mod spectrum;
+pub mod stats;
 
 use plotters::style::RGBColor;
 use std::path::{Path, PathBuf};
@@ -186,6 +188,88 @@ pub(crate) fn write_atomic(
         let _ = std::fs::remove_file(&tmp);
         fail(e.to_string())
     })
+}
+
+/// A figure plotters draws on any backend ([`render_to`]).
+pub(crate) trait Draw {
+    /// Pixels.
+    fn size(&self) -> (u32, u32);
+    /// Draws the whole figure on `root`.
+    fn draw<DB: plotters::prelude::DrawingBackend>(
+        &self,
+        root: &plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<(), String>;
+}
+
+/// Draws `fig` to `path` (atomically, [`write_atomic`]), or fails with `empty` (why there is
+/// nothing to draw) without touching the file.
+pub(crate) fn render_to<F: Draw>(
+    fig: &F,
+    path: &Path,
+    empty: Option<String>,
+) -> Result<(), PlotError> {
+    if let Some(why) = empty {
+        return Err(PlotError::Empty(format!("{}: {why}", path.display())));
+    }
+    let size = fig.size();
+    write_atomic(path, size, |backend| {
+        with_backend!(backend, size, |root| fig.draw(&root))
+    })
+}
+
+/// A white page with the title block; returns the area below it.
+pub(crate) fn titled_page<DB: plotters::prelude::DrawingBackend>(
+    root: &plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+    subtitle: &str,
+) -> Result<plotters::prelude::DrawingArea<DB, plotters::coord::Shift>, String> {
+    use plotters::prelude::*;
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let (top, body) = root.split_vertically(58);
+    spectrum::title_block(&top, title, subtitle).map_err(|e| e.to_string())?;
+    Ok(body)
+}
+
+/// How a legend entry shows its colour.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Swatch {
+    /// A filled square.
+    Square,
+    /// An open circle.
+    Circle,
+}
+
+/// One legend entry at pixel `(x0, y)` of `root`: the swatch, then the text.
+pub(crate) fn legend_entry<DB: plotters::prelude::DrawingBackend>(
+    root: &plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    (x0, y): (i32, i32),
+    colour: RGBColor,
+    swatch: Swatch,
+    text: &str,
+) -> Result<(), String> {
+    use plotters::prelude::*;
+    use plotters::style::text_anchor::{HPos, Pos, VPos};
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    match swatch {
+        Swatch::Square => root
+            .draw(&Rectangle::new(
+                [(x0, y - 6), (x0 + 12, y + 6)],
+                colour.filled(),
+            ))
+            .map_err(e)?,
+        Swatch::Circle => root
+            .draw(&Circle::new((x0 + 6, y), 5, colour.stroke_width(1)))
+            .map_err(e)?,
+    }
+    root.draw(&Text::new(
+        text.to_string(),
+        (x0 + 18, y),
+        ("sans-serif", 13)
+            .into_font()
+            .color(&BLACK)
+            .pos(Pos::new(HPos::Left, VPos::Center)),
+    ))
+    .map_err(e)
 }
 
 /// Where a figure is drawn (the figure modules open the plotters backend themselves).

@@ -9,7 +9,7 @@
 //! scale; lines below are left out (the lumped spectrum carries every line of the output
 //! range down to the leakage floor).
 
-use super::{stage_colour, with_backend, write_atomic, PlotError};
+use super::{legend_entry, stage_colour, with_backend, write_atomic, PlotError, Swatch};
 use crate::spectrum::Line;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
@@ -91,6 +91,9 @@ pub struct SpectrumFigure {
     pub scale: Scale,
     /// How many of the strongest lines of the first series carry a `k,q,l` label.
     pub labels: usize,
+    /// The frequency axis, Hz (`None`: from 0 to just above the highest line). Lines outside
+    /// are not drawn.
+    pub window: Option<(f64, f64)>,
     /// Pixels.
     pub size: (u32, u32),
 }
@@ -98,31 +101,41 @@ pub struct SpectrumFigure {
 impl SpectrumFigure {
     /// Draws the figure to `path` (`.svg` or `.png`).
     pub fn render(&self, path: &Path) -> Result<(), PlotError> {
-        let fmax = self
-            .series
-            .iter()
-            .flat_map(|s| s.visible(self.scale))
-            .map(|(l, _)| l.freq_hz)
-            .fold(0.0, f64::max);
-        if fmax.is_nan() || fmax <= 0.0 {
+        let inside = |f: f64| self.window.is_none_or(|(lo, hi)| f >= lo && f <= hi);
+        let freqs = || {
+            self.series
+                .iter()
+                .flat_map(|s| s.visible(self.scale))
+                .map(|(l, _)| l.freq_hz)
+                .filter(|&f| inside(f))
+        };
+        let fmax = freqs().fold(0.0, f64::max);
+        if freqs().next().is_none() || fmax.is_nan() || (self.window.is_none() && fmax <= 0.0) {
             return Err(PlotError::Empty(format!(
-                "{}: no line to draw (every amplitude is zero or below the floor)",
-                path.display()
+                "{}: no line to draw (every amplitude is zero or below the floor{})",
+                path.display(),
+                if self.window.is_some() {
+                    ", or no line in the frequency window"
+                } else {
+                    ""
+                }
             )));
         }
+        let x = self.window.unwrap_or((0.0, fmax * 1.06));
         write_atomic(path, self.size, |backend| {
-            with_backend!(backend, self.size, |root| self.draw(&root, fmax * 1.06))
+            with_backend!(backend, self.size, |root| self.draw(&root, x))
         })
     }
 
     fn draw<DB: plotters::prelude::DrawingBackend>(
         &self,
         root: &plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
-        xmax: f64,
+        (xmin, xmax): (f64, f64),
     ) -> Result<(), String> {
         use plotters::prelude::*;
         let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         root.fill(&WHITE).map_err(e)?;
+        let inside = |f: f64| f >= xmin && f <= xmax;
         let (ylo, yhi, ydesc) = match self.scale {
             Scale::Linear => (0.0, 1.15, "relative amplitude"),
             Scale::Db { floor } => (floor, 8.0, "relative amplitude, dB"),
@@ -133,7 +146,7 @@ impl SpectrumFigure {
             .margin(12)
             .x_label_area_size(48)
             .y_label_area_size(70)
-            .build_cartesian_2d(0.0..xmax, ylo..yhi)
+            .build_cartesian_2d(xmin..xmax, ylo..yhi)
             .map_err(e)?;
         chart
             .configure_mesh()
@@ -148,6 +161,9 @@ impl SpectrumFigure {
         let base = ylo;
         for s in &self.series {
             for (l, rel) in s.visible(self.scale) {
+                if !inside(l.freq_hz) {
+                    continue;
+                }
                 let c = stage_colour(l.stage);
                 let y = self.scale.y(rel);
                 match s.marker {
@@ -170,6 +186,7 @@ impl SpectrumFigure {
         // Labels: the strongest lines of the first series, skipping crowded ones.
         if let Some(first) = self.series.first() {
             let mut lines = first.visible(self.scale);
+            lines.retain(|(l, _)| inside(l.freq_hz));
             lines.sort_by(|a, b| b.1.total_cmp(&a.1));
             let mut placed: Vec<f64> = Vec::new();
             let style = ("sans-serif", 12)
@@ -180,7 +197,10 @@ impl SpectrumFigure {
                 if placed.len() >= self.labels {
                     break;
                 }
-                if placed.iter().any(|&f| (f - l.freq_hz).abs() < 0.035 * xmax) {
+                if placed
+                    .iter()
+                    .any(|&f| (f - l.freq_hz).abs() < 0.035 * (xmax - xmin))
+                {
                     continue;
                 }
                 placed.push(l.freq_hz);
@@ -217,23 +237,11 @@ impl SpectrumFigure {
         let x0 = w as i32 - 330;
         for (i, (c, marker, text)) in entries.iter().enumerate() {
             let y = 80 + 20 * i as i32;
-            match marker {
-                Marker::Stem => root
-                    .draw(&Rectangle::new([(x0, y - 6), (x0 + 12, y + 6)], c.filled()))
-                    .map_err(e)?,
-                Marker::Circle => root
-                    .draw(&Circle::new((x0 + 6, y), 5, c.stroke_width(1)))
-                    .map_err(e)?,
-            }
-            root.draw(&Text::new(
-                text.clone(),
-                (x0 + 18, y),
-                ("sans-serif", 13)
-                    .into_font()
-                    .color(&BLACK)
-                    .pos(Pos::new(HPos::Left, VPos::Center)),
-            ))
-            .map_err(e)?;
+            let swatch = match marker {
+                Marker::Stem => Swatch::Square,
+                Marker::Circle => Swatch::Circle,
+            };
+            legend_entry(root, (x0, y), *c, swatch, text)?;
         }
         Ok(())
     }
