@@ -51,6 +51,31 @@ pub(super) fn run(a: &PlanArgs) -> Result<(), CliError> {
         };
         text.push_str(&format!("  axis {}: {desc}\n", ax.param));
     }
+    if let Some(t) = &spec.tolerances {
+        let each = t
+            .entries
+            .iter()
+            .map(|e| match e.spread {
+                crate::sweep::Spread::Sd(x) => format!("{} sd {x}", e.param),
+                crate::sweep::Spread::RelSd(x) => format!("{} rel_sd {x}", e.param),
+            })
+            .collect::<Vec<_>>()
+            .join(", ");
+        text.push_str(&format!(
+            "tolerances: {} replicates of each of {} design points (seed {}): {each}\n",
+            t.replicates,
+            plan.points(),
+            t.seed
+        ));
+    }
+    if spec.design == crate::sweep::spec::DesignKind::Saltelli {
+        text.push_str(&format!(
+            "saltelli: {} base rows of {} jobs (A, AB_1..AB_{}, B)\n",
+            spec.samples.unwrap_or(0),
+            spec.axes.len() + 2,
+            spec.axes.len()
+        ));
+    }
     text.push_str(&format!(
         "jobs: {} in the plan, {total} in shard {shard}\n",
         plan.len()

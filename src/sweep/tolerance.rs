@@ -63,7 +63,8 @@ pub struct Tolerances {
     pub replicates: u64,
     /// Seed of the draws.
     pub seed: u64,
-    /// The toleranced parameters, in spec order.
+    /// The toleranced parameters, in key order (sorted by path: the order of their columns
+    /// and of the draws' keys).
     pub entries: Vec<Tolerance>,
 }
 
