@@ -74,6 +74,33 @@ fn conv_pass<const W: usize>(coef: &[f64], up: &[f64], dst: &mut [f64], j: usize
 }
 
 kernel! {
+    /// The symmetric convolution along the rows of a row-major block of `u.len() / w` rows
+    /// of `w` reals: `dst[i] += sum_s coef[s - 1] (u[i - s] + u[i + s])` over the rows
+    /// `i +- s` that exist, each row an axpy of `w` contiguous reals (every column of the
+    /// block at once).
+    fn convolve_rows(coef: &[f64], u: &[f64], dst: &mut [f64], w: usize) {
+        let nl = u.len() / w;
+        assert!(u.len() == nl * w && dst.len() == u.len());
+        for i in 0..nl {
+            let d = &mut dst[i * w..(i + 1) * w];
+            for (s1, &c) in coef.iter().enumerate().take(nl.saturating_sub(1)) {
+                let s = s1 + 1;
+                if i >= s {
+                    for (dj, uj) in d.iter_mut().zip(&u[(i - s) * w..(i - s + 1) * w]) {
+                        *dj += c * uj;
+                    }
+                }
+                if i + s < nl {
+                    for (dj, uj) in d.iter_mut().zip(&u[(i + s) * w..(i + s + 1) * w]) {
+                        *dj += c * uj;
+                    }
+                }
+            }
+        }
+    }
+}
+
+kernel! {
     /// `y += a x` over reals.
     fn axpy_f64(a: f64, x: &[f64], y: &mut [f64]) {
         for (yi, xi) in y.iter_mut().zip(x) {
@@ -317,6 +344,28 @@ mod tests {
         }
         let d: f64 = xr.iter().zip(yr).map(|(a, b)| a * b).sum();
         assert!((dot_f64(xr, yr) - d).abs() < 1e-13);
+        // The block convolution: every column of a row-major block convolved on its own.
+        let coef3 = [0.5, -0.25, 0.125];
+        for (rows, cols) in [(1usize, 3usize), (2, 1), (5, 2), (9, 4)] {
+            let u = v(rows * cols, 0.61);
+            let y0 = v(rows * cols, 1.7);
+            let mut y = y0.clone();
+            convolve_rows(&coef3, reals(&u), reals_mut(&mut y), 2 * cols);
+            for c in 0..cols {
+                for i in 0..rows {
+                    let mut want = y0[i * cols + c];
+                    for s in 1..=coef3.len() {
+                        if i >= s {
+                            want += coef3[s - 1] * u[(i - s) * cols + c];
+                        }
+                        if i + s < rows {
+                            want += coef3[s - 1] * u[(i + s) * cols + c];
+                        }
+                    }
+                    assert!((y[i * cols + c] - want).norm() < 1e-14, "{rows}x{cols}");
+                }
+            }
+        }
         // The padded convolution against its definition, for rows shorter and longer than
         // the shifts.
         let coef = [0.7, -0.3, 0.11, 0.05, -0.02];

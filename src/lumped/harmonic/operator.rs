@@ -11,7 +11,8 @@
 //! the blocks `G_p` run over contiguous memory.
 
 use super::kernels::{
-    axpy_f64, block_product, convolve_padded, dot_f64, gram, mul_by, mul_into, reals, reals_mut,
+    axpy_f64, block_product, convolve_padded, convolve_rows, dot_f64, gram, mul_by, mul_into,
+    reals, reals_mut,
 };
 use super::lattice::Lattice;
 use super::pool;
@@ -59,13 +60,17 @@ pub(super) struct Operator {
     /// Per contact: `e^{j 2 pi n lag}` for `n = -N..=N` (`N` the lattice's largest order
     /// along the contact's axis), at `[n + N]`.
     rot: Vec<Vec<C64>>,
-    /// The points of the columns `k <= 0` (`k` ascending, `l` ascending within a column):
-    /// stage-2 contacts are convolved along these. Per point: the kept point that holds it
-    /// (itself, or its mirror, then conjugated), its row index `l + L`, and what the
-    /// convolution's result at the point writes ([`Write`]).
+    /// The points of the columns `k <= 0`, along which stage-2 contacts are convolved, in
+    /// blocks: the short columns of one length side by side, row by row (`l` ascending, then
+    /// `k` ascending within a row), so that one convolution along `l` serves them all with
+    /// long contiguous rows (a plus's columns `|k| > T`); a long column alone (`l`
+    /// ascending), convolved in registers. Per point: the kept point that holds it (itself, or its mirror, then
+    /// conjugated), its row index `l + L`, and what the convolution's result at the point
+    /// writes ([`Write`]).
     gather: Vec<(usize, usize, Write)>,
-    /// Per column `k <= 0`: its first entry in `gather` and `L_k`.
-    columns: Vec<(usize, usize)>,
+    /// Per block: its first entry in `gather`, its rows `2 L_k + 1` and its columns (1 for a
+    /// column-major long column).
+    blocks: Vec<(usize, usize, usize)>,
     /// Mean stiffness per contact.
     k_mean: Vec<f64>,
     /// Two buffers of `np` values the convolutions reuse on every product (a column or the
@@ -195,24 +200,47 @@ impl Operator {
         let big_k = lattice.k_max() as i64;
         let big_l = lattice.l_max() as i64;
         let mut gather = Vec::with_capacity(np / 2 + lattice.l_max() + 1);
-        let mut columns = Vec::with_capacity(big_k as usize + 1);
+        // Columns k <= 0 by length L_k (ascending k within a length).
+        let mut by_length: Vec<(usize, Vec<i64>)> = Vec::new();
         for k in -big_k..=0 {
             let lk = lattice.column(k).unwrap_or(0);
-            columns.push((gather.len(), lk));
-            for l in -(lk as i64)..=lk as i64 {
-                if let Some(p) = lattice.index(k, l) {
-                    let ri = (l + big_l) as usize;
-                    if p < nh {
-                        gather.push((p, ri, Write::Direct));
-                    } else {
-                        let w = if k == 0 { Write::Skip } else { Write::Mirror };
-                        gather.push((np - 1 - p, ri, w));
-                    }
+            match by_length.iter_mut().find(|(l, _)| *l == lk) {
+                Some((_, ks)) => ks.push(k),
+                None => by_length.push((lk, vec![k])),
+            }
+        }
+        // A gathered point: the kept point holding (k, l), its row index, what it writes.
+        let point = |k: i64, l: i64| {
+            let p = lattice
+                .index(k, l)
+                .expect("a column holds its rows |l| <= L_k");
+            let ri = (l + big_l) as usize;
+            if p < nh {
+                (p, ri, Write::Direct)
+            } else {
+                let w = if k == 0 { Write::Skip } else { Write::Mirror };
+                (np - 1 - p, ri, w)
+            }
+        };
+        let mut blocks = Vec::with_capacity(by_length.len());
+        for (lk, ks) in &by_length {
+            let (rows, ls) = (2 * lk + 1, -(*lk as i64)..=*lk as i64);
+            if rows <= SHORT {
+                // Short columns side by side: one convolution along l serves them all.
+                blocks.push((gather.len(), rows, ks.len()));
+                for l in ls {
+                    gather.extend(ks.iter().map(|&k| point(k, l)));
+                }
+            } else {
+                // Long columns one by one, each summed in registers.
+                for &k in ks {
+                    blocks.push((gather.len(), rows, 1));
+                    gather.extend(ls.clone().map(|l| point(k, l)));
                 }
             }
         }
         let longest_coef = coef.iter().map(Vec::len).max().unwrap_or(0);
-        let longest = columns.iter().map(|&(_, lk)| 2 * lk + 1).max().unwrap_or(1);
+        let longest = blocks.iter().map(|&(_, n, _)| n).max().unwrap_or(1);
         let scratch_len = (2 * lattice.half_width(0).unwrap_or(0) + 1)
             .max(gather.len())
             .max(longest);
@@ -230,7 +258,7 @@ impl Operator {
             ]),
             nh,
             gather,
-            columns,
+            blocks,
             lattice: lattice.clone(),
             r,
             np,
@@ -260,8 +288,8 @@ impl Operator {
     /// so the convolution itself runs with real coefficients.
     ///
     /// Rows `l < 0` are kept whole; row `l = 0` is completed from its mirror half, convolved
-    /// and its kept half written back. Stage-2 contacts run down the columns `k <= 0`, each
-    /// completed from mirrors; a column's result at a mirrored point is the conjugate of the
+    /// and its kept half written back. Stage-2 contacts run down the columns `k <= 0`
+    /// (gathered in blocks of one length, convolved a block at a time), completed from mirrors; a column's result at a mirrored point is the conjugate of the
     /// result at the kept point of column `-k`, which is written so.
     pub(super) fn fluctuation(&self, x: &[C64], gx: &mut [C64]) {
         let (nh, lat) = (self.nh, &self.lattice);
@@ -315,9 +343,18 @@ impl Operator {
             }
             let ng = self.gather.len();
             acc[..ng].fill(ZERO);
-            for &(c0, lk) in &self.columns {
-                let n = 2 * lk + 1;
-                convolve(coef, &v[c0..c0 + n], &mut acc[c0..c0 + n], pad);
+            for &(c0, rows, cols) in &self.blocks {
+                let n = rows * cols;
+                if cols == 1 {
+                    convolve(coef, &v[c0..c0 + n], &mut acc[c0..c0 + n], pad);
+                } else {
+                    convolve_rows(
+                        coef,
+                        reals(&v[c0..c0 + n]),
+                        reals_mut(&mut acc[c0..c0 + n]),
+                        2 * cols,
+                    );
+                }
             }
             let dst = &mut gx[m * nh..(m + 1) * nh];
             for (ai, &(q, ri, w)) in acc.iter().zip(&self.gather) {
