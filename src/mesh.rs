@@ -76,13 +76,21 @@ impl HelicalMesh {
 /// `K` is part of the physics, not of the output range: given (`lumped.mesh_harmonics`) or
 /// automatic ([`automatic_harmonics`]): every harmonic larger than [`AUTO_TOLERANCE`] of
 /// the largest is kept.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct MeshStiffness {
     /// `2 c_h` for `h = 1..=K`.
     amplitudes: Vec<f64>,
     /// The series sampled at [`TABLE_POINTS`] points of one period, for [`MeshStiffness::eval`]
-    /// (shared by the clones every contact of a stage holds).
-    table: std::sync::Arc<[f64]>,
+    /// (shared by the clones every contact of a stage holds). Sampled on the first
+    /// [`MeshStiffness::eval`]: the frequency-domain solution reads the coefficients only.
+    table: std::sync::Arc<std::sync::OnceLock<Box<[f64]>>>,
+}
+
+impl PartialEq for MeshStiffness {
+    /// Equal series (the table is a function of the amplitudes).
+    fn eq(&self, other: &Self) -> bool {
+        self.amplitudes == other.amplitudes
+    }
 }
 
 /// Points per period of the sampled series (a power of two): cubic interpolation between
@@ -131,19 +139,18 @@ impl MeshStiffness {
     }
 
     fn from_amplitudes(amplitudes: Vec<f64>) -> Self {
-        let mut s = MeshStiffness {
+        MeshStiffness {
             amplitudes,
-            table: std::sync::Arc::from(Vec::new()),
-        };
-        if !s.amplitudes.is_empty() {
-            // One point before the period and two after it, so an interpolation reads four
-            // consecutive entries without wrapping.
-            let table: Vec<f64> = (-1..TABLE_POINTS as i64 + 2)
-                .map(|i| s.series(i as f64 / TABLE_POINTS as f64))
-                .collect();
-            s.table = std::sync::Arc::from(table);
+            table: Default::default(),
         }
-        s
+    }
+
+    /// The sampled series: one point before the period and two after it, so an
+    /// interpolation reads four consecutive entries without wrapping.
+    fn sampled(&self) -> Box<[f64]> {
+        (-1..TABLE_POINTS as i64 + 2)
+            .map(|i| self.series(i as f64 / TABLE_POINTS as f64))
+            .collect()
     }
 
     /// A constant stiffness (`k = k_mean`).
@@ -176,13 +183,9 @@ impl MeshStiffness {
         let u = (tau - tau.floor()) * TABLE_POINTS as f64;
         let i = (u as usize).min(TABLE_POINTS - 1);
         let x = u - i as f64;
+        let table = self.table.get_or_init(|| self.sampled());
         // Entries i - 1 .. i + 2 of the period sit at i .. i + 3 of the padded table.
-        let [p0, p1, p2, p3] = [
-            self.table[i],
-            self.table[i + 1],
-            self.table[i + 2],
-            self.table[i + 3],
-        ];
+        let [p0, p1, p2, p3] = [table[i], table[i + 1], table[i + 2], table[i + 3]];
         p1 + 0.5
             * x
             * (p2 - p0
