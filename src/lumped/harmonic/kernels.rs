@@ -132,7 +132,9 @@ kernel! {
 /// the sum over `b` in order, with `G_ab,p = g[block_at(npairs, idx[a r + b], p)]` (the
 /// symmetric blocks stored once per pair, [`block_at`]). The AVX2 path takes two points at a
 /// time, reads their blocks in one stream, shuffles `gx` once per point pair and uses no fused
-/// multiply-add: both paths give identical numbers.
+/// multiply-add: both paths give identical numbers. With `sparse`, a point pair whose `gx` is
+/// zero is copied (`y = x` there) without its products.
+#[allow(clippy::too_many_arguments)]
 pub(super) fn block_product(
     g: &[C64],
     idx: &[usize],
@@ -141,6 +143,7 @@ pub(super) fn block_product(
     x: &[C64],
     gx: &[C64],
     y: &mut [C64],
+    sparse: bool,
 ) {
     assert!(idx.len() == r * r && x.len() == r * nh && gx.len() == r * nh && y.len() == r * nh);
     let npairs = r * (r + 1) / 2;
@@ -150,7 +153,7 @@ pub(super) fn block_product(
     {
         if r <= MAX_AVX_CONTACTS && std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has AVX2; the bounds were asserted above.
-            unsafe { block_product_avx2(g, idx, r, npairs, nh, x, gx, y) };
+            unsafe { block_product_avx2(g, idx, r, npairs, nh, x, gx, y, sparse) };
             done = nh - nh % 2;
         }
     }
@@ -198,6 +201,7 @@ unsafe fn block_product_avx2(
     x: &[C64],
     gx: &[C64],
     y: &mut [C64],
+    sparse: bool,
 ) {
     use std::arch::x86_64::*;
     // `Complex<f64>` is `repr(C)` `{re, im}`: two complex values per 256-bit vector.
@@ -211,10 +215,21 @@ unsafe fn block_product_avx2(
     let mut gxs = [_mm256_setzero_pd(); MAX_AVX_CONTACTS];
     let mut p = 0;
     while p + 2 <= nh {
+        let mut any = _mm256_setzero_pd();
         for b in 0..r {
             let v = _mm256_loadu_pd(gxp.add(2 * (b * nh + p)));
             gxv[b] = v;
             gxs[b] = _mm256_permute_pd(v, 0b0101); // [x.im, x.re]
+            any = _mm256_or_pd(any, v);
+        }
+        if sparse && _mm256_testz_si256(_mm256_castpd_si256(any), _mm256_castpd_si256(any)) == 1 {
+            // Every gx of the two points is +-0: y = x there.
+            for a in 0..r {
+                let o = 2 * (a * nh + p);
+                _mm256_storeu_pd(yp.add(o), _mm256_loadu_pd(xp.add(o)));
+            }
+            p += 2;
+            continue;
         }
         let base = gp.add(2 * block_at(npairs, 0, p));
         for a in 0..r {
@@ -404,7 +419,18 @@ mod tests {
             let g = v(nh.div_ceil(2) * 2 * npairs, 0.77);
             let (xs, gxs) = (v(r * nh, 0.41), v(r * nh, 1.9));
             let mut y = vec![C64::new(0.0, 0.0); r * nh];
-            block_product(&g, &idx, r, nh, &xs, &gxs, &mut y);
+            block_product(&g, &idx, r, nh, &xs, &gxs, &mut y, false);
+            // The sparse path skips the point pairs whose gx is zero, with the same result.
+            let mut holed = gxs.clone();
+            for b in 0..r {
+                for p in (0..nh).filter(|p| p % 4 < 2) {
+                    holed[b * nh + p] = C64::new(0.0, 0.0);
+                }
+            }
+            let (mut dense, mut sparse) = (y.clone(), y.clone());
+            block_product(&g, &idx, r, nh, &xs, &holed, &mut dense, false);
+            block_product(&g, &idx, r, nh, &xs, &holed, &mut sparse, true);
+            assert_eq!(dense, sparse, "nh = {nh}");
             let mut z = vec![C64::new(9.0, 9.0); r * nh];
             block_product_scalar(&g, &idx, r, nh, &xs, &gxs, &mut z, 0);
             assert_eq!(y, z, "nh = {nh}");

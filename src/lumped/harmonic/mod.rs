@@ -367,7 +367,7 @@ fn solve_on(
     // Both written in full by `apply`.
     let mut rhs = pool::take_dirty(op.len());
     let mut work = pool::take_dirty(op.len());
-    op.apply(&b, &mut rhs, &mut work);
+    op.apply_sparse(&b, &mut rhs, &mut work);
     for (y, bb) in rhs.iter_mut().zip(&b) {
         *y = bb - *y; // exact at (0, 0), where Gamma b vanishes
     }

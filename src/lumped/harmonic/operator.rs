@@ -289,9 +289,17 @@ impl Operator {
     ///
     /// Rows `l < 0` are kept whole; row `l = 0` is completed from its mirror half, convolved
     /// and its kept half written back. Stage-2 contacts run down the columns `k <= 0`
-    /// (gathered in blocks of one length, convolved a block at a time), completed from mirrors; a column's result at a mirrored point is the conjugate of the
-    /// result at the kept point of column `-k`, which is written so.
+    /// (gathered in blocks of one length, convolved a block at a time), completed from
+    /// mirrors; a column's result at a mirrored point is the conjugate of the result at the
+    /// kept point of column `-k`, which is written so.
     pub(super) fn fluctuation(&self, x: &[C64], gx: &mut [C64]) {
+        self.fluctuation_of(x, gx, false)
+    }
+
+    /// [`Operator::fluctuation`]; with `sparse`, rows and column blocks of `x` that are zero
+    /// are skipped (their result is zero: the same numbers, less work for a sparse `x`).
+    fn fluctuation_of(&self, x: &[C64], gx: &mut [C64], sparse: bool) {
+        let zero = |z: &[C64]| sparse && z.iter().all(|c| *c == ZERO);
         let (nh, lat) = (self.nh, &self.lattice);
         gx.fill(ZERO);
         let mut scratch = self.scratch.borrow_mut();
@@ -306,6 +314,10 @@ impl Operator {
                 let base = m * nh + start;
                 let ro = &rot[big_k - kh..big_k + kh + 1];
                 let u = &mut v[..n];
+                // Row l = 0 keeps its half k <= 0.
+                if zero(&x[base..base + if i < big_l { n } else { kh + 1 }]) {
+                    continue;
+                }
                 if i < big_l {
                     mul_into(&x[base..base + n], ro, u);
                     let dst = &mut gx[base..base + n];
@@ -345,6 +357,9 @@ impl Operator {
             acc[..ng].fill(ZERO);
             for &(c0, rows, cols) in &self.blocks {
                 let n = rows * cols;
+                if zero(&v[c0..c0 + n]) {
+                    continue;
+                }
                 if cols == 1 {
                     convolve(coef, &v[c0..c0 + n], &mut acc[c0..c0 + n], pad);
                 } else {
@@ -377,9 +392,19 @@ impl Operator {
 
     /// `y = x + G Gamma x` (`gx`: scratch).
     pub(super) fn apply(&self, x: &[C64], y: &mut [C64], gx: &mut [C64]) {
+        self.apply_of(x, y, gx, false)
+    }
+
+    /// [`Operator::apply`] for a sparse `x` (the static deflections, at the centre only):
+    /// the zero rows, column blocks and point pairs are skipped, with the same result.
+    pub(super) fn apply_sparse(&self, x: &[C64], y: &mut [C64], gx: &mut [C64]) {
+        self.apply_of(x, y, gx, true)
+    }
+
+    fn apply_of(&self, x: &[C64], y: &mut [C64], gx: &mut [C64], sparse: bool) {
         let nh = self.nh;
-        self.fluctuation(x, gx);
-        block_product(&self.g, &self.index, self.r, nh, x, gx, y);
+        self.fluctuation_of(x, gx, sparse);
+        block_product(&self.g, &self.index, self.r, nh, x, gx, y, sparse);
         self.real_centre(y);
     }
 
@@ -477,7 +502,8 @@ fn convolve(coef: &[f64], u: &[C64], dst: &mut [C64], pad: &mut Vec<C64>) {
 ///
 /// It stops at the relative residual [`HbSettings::gmres_tol`], or, with `probe > 0`, as soon
 /// as the residual is `probe` times the starting one (a correction to a warm start known to
-/// that relative accuracy), whichever comes first.
+/// that relative accuracy), whichever comes first. A full solve confirms its residual with
+/// one more product; a probe returns GMRES's own estimate. A zero start takes no product.
 ///
 /// With the operator's real inner product every scalar of the iteration is real, so the
 /// iterates keep the mirror symmetry of the kept halves.
@@ -505,10 +531,17 @@ pub(super) fn gmres(
     };
     let Bufs { work, ax, v } = &mut bufs;
     let mut its = 0;
+    // A zero start has the residual b: no product needed.
+    let mut zero_start = x.iter().all(|z| *z == ZERO);
     loop {
-        op.apply(x, ax, work);
-        for ((r, b), a) in v[0].iter_mut().zip(b).zip(ax.iter()) {
-            *r = b - a;
+        if zero_start {
+            v[0].copy_from_slice(b);
+            zero_start = false;
+        } else {
+            op.apply(x, ax, work);
+            for ((r, b), a) in v[0].iter_mut().zip(b).zip(ax.iter()) {
+                *r = b - a;
+            }
         }
         let beta = op.norm(&v[0]);
         if !beta.is_finite() {
@@ -569,7 +602,9 @@ pub(super) fn gmres(
             g[j] = cs[j].conj() * g[j];
             its += 1;
             j += 1;
-            if g[j].norm() / bn <= 0.1 * target || hn == 0.0 {
+            // A full solve aims below its target so that the confirming product passes.
+            let aim = if probe > 0.0 { target } else { 0.1 * target };
+            if g[j].norm() / bn <= aim || hn == 0.0 {
                 break;
             }
             let inv = 1.0 / hn;
@@ -586,6 +621,13 @@ pub(super) fn gmres(
         }
         for (i, yi) in y.iter().enumerate() {
             axpy_f64(yi.re, reals(&v[i]), reals_mut(x));
+        }
+        // A probe's answer is judged to about `probe` relative accuracy: the residual
+        // GMRES estimates is enough, without a product to confirm it (a full solve
+        // confirms its residual at the top of the loop).
+        let estimate = g[j].norm() / bn;
+        if probe > 0.0 && estimate <= target {
+            return Ok((its, estimate));
         }
     }
 }
@@ -690,6 +732,21 @@ mod tests {
                 "{got} vs {full}"
             );
             assert_eq!(op.expand(&half(&x, r, np)), x);
+            // The sparse product of a centre-only vector (the static deflections) equals the
+            // dense one, number for number.
+            let mut c = vec![ZERO; op.len()];
+            for m in 0..r {
+                c[m * op.nh + op.nh - 1] = C64::new(0.7 + m as f64, 0.0);
+            }
+            let (mut dense, mut sparse, mut w) = (
+                vec![ZERO; op.len()],
+                vec![ZERO; op.len()],
+                vec![ZERO; op.len()],
+            );
+            op.apply(&c, &mut dense, &mut w);
+            op.apply_sparse(&c, &mut sparse, &mut w);
+            assert_eq!(dense, sparse);
+            assert!(dense.iter().filter(|z| **z != ZERO).count() > r);
         }
     }
 }
