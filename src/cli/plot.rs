@@ -217,7 +217,7 @@ fn dataset_series(
     let names = column_names(dir, "jobs").map_err(store_error)?;
     let groups: Vec<String> = names
         .iter()
-        .filter(|c| c.starts_with("stage") && c.ends_with("_group"))
+        .filter(|c| c.starts_with("stage") && c.ends_with("_group") && !c.contains("nominal"))
         .cloned()
         .collect();
     let mut cols = vec!["job_id", "status", "error"];

@@ -49,6 +49,10 @@ pub(super) fn margin_of(
         let big = TAU * base_hz[stage];
         // |a_i| over the stage's contacts: |p| <= max |gamma| |a_i| |a_j| (Cauchy-Schwarz)
         // bounds a pair's margin from below, so pairs that cannot beat the best are skipped.
+        // The modes by frequency.
+        let mut order: Vec<usize> = (0..nm).collect();
+        order.sort_by(|&a, &b| modal.w[a].total_cmp(&modal.w[b]));
+        let ws: Vec<f64> = order.iter().map(|&i| modal.w[i]).collect();
         let na: Vec<f64> = (0..nm)
             .map(|i| {
                 ms.iter()
@@ -61,8 +65,13 @@ pub(super) fn margin_of(
             let gam: Vec<C64> = ms.iter().map(|&m| gamma(asm, m, h)).collect();
             let gmax = gam.iter().map(|g| g.norm()).fold(0.0, f64::max);
             let om = h as f64 * big;
-            for i in 0..nm {
-                for j in i..nm {
+            for (si, &i) in order.iter().enumerate() {
+                // The partners near the resonance, |om - w_i - w_j| <= om / 2: a window of
+                // the sorted frequencies (each unordered pair once, si <= sj).
+                let (lo, hi) = (0.5 * om - ws[si], 1.5 * om - ws[si]);
+                let from = ws.partition_point(|&w| w < lo).max(si);
+                let to = ws.partition_point(|&w| w <= hi).max(from);
+                for &j in &order[from..to] {
                     let sigma = om - modal.w[i] - modal.w[j];
                     // Far from the resonance the pair is stable by a wide margin.
                     if sigma.abs() > 0.5 * om {
@@ -98,4 +107,77 @@ pub(super) fn margin_of(
         }
     }
     best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::Setup;
+    use super::*;
+    use crate::gearbox::{load, Source};
+
+    /// Every pair of every harmonic, as the definition reads (no window, no bound).
+    fn brute_force(asm: &Assembly, modal: &Modal, base_hz: [f64; 2]) -> f64 {
+        let r = asm.contacts.len();
+        let nm = modal.w.len();
+        let mut best = f64::INFINITY;
+        for stage in 0..2 {
+            let ms: Vec<usize> = (0..r)
+                .filter(|&m| (asm.contacts[m].stage == 0) == (stage == 0))
+                .collect();
+            let hmax = ms
+                .iter()
+                .map(|&m| asm.contacts[m].waveform.harmonics())
+                .max();
+            for h in 1..=hmax.unwrap_or(0) as i64 {
+                let om = h as f64 * TAU * base_hz[stage];
+                for i in 0..nm {
+                    for j in i..nm {
+                        let sigma = om - modal.w[i] - modal.w[j];
+                        if sigma.abs() > 0.5 * om {
+                            continue;
+                        }
+                        let (mi, mj) = (0.5 * modal.c[i], 0.5 * modal.c[j]);
+                        let numerator = if i == j {
+                            sigma * sigma / 4.0 + mi * mi
+                        } else {
+                            sigma * sigma * mi * mj / ((mi + mj) * (mi + mj)) + mi * mj
+                        };
+                        let p: C64 = ms
+                            .iter()
+                            .map(|&m| gamma(asm, m, h) * modal.a[i * r + m] * modal.a[j * r + m])
+                            .sum();
+                        let lambda = p.norm_sqr() / (16.0 * modal.w[i] * modal.w[j]);
+                        if lambda > 0.0 {
+                            best = best.min(numerator / (4.0 * lambda));
+                        }
+                    }
+                }
+            }
+        }
+        best
+    }
+
+    #[test]
+    fn the_windowed_search_finds_the_smallest_margin_of_every_pair() {
+        // The paper's cases, and case 1 at input speeds that put mesh harmonics near
+        // combination resonances (small margins).
+        for (preset, speeds) in [
+            ("feki2017-case1", vec![7.166, 30.0, 55.0, 120.0]),
+            ("feki2017-case2", vec![6.8944, 40.0]),
+        ] {
+            for speed in speeds {
+                let sets: [crate::gearbox::Override; 1] =
+                    [format!("input_speed_hz={speed}").parse().unwrap()];
+                let d = load(&Source::Preset(preset.into()), &sets).unwrap();
+                let setup = Setup::new(&d);
+                let asm = &setup.sys.assembly;
+                let got = margin_of(asm, &setup.modal, setup.base_hz).0;
+                let want = brute_force(asm, &setup.modal, setup.base_hz);
+                assert!(
+                    (got - want).abs() <= 1e-12 * want.abs(),
+                    "{preset} at {speed} Hz: {got} vs {want}"
+                );
+            }
+        }
+    }
 }
