@@ -29,6 +29,19 @@ pub fn parametric_margin(
     margin_of(asm, &modal, base_hz)
 }
 
+/// The contacts of a stage (0-based) and their largest stiffness harmonic.
+fn stage_contacts(asm: &Assembly, stage: usize) -> (Vec<usize>, i64) {
+    let ms: Vec<usize> = (0..asm.contacts.len())
+        .filter(|&m| (asm.contacts[m].stage == 0) == (stage == 0))
+        .collect();
+    let hmax = ms
+        .iter()
+        .map(|&m| asm.contacts[m].waveform.harmonics())
+        .max()
+        .unwrap_or(0) as i64;
+    (ms, hmax)
+}
+
 pub(super) fn margin_of(
     asm: &Assembly,
     modal: &Modal,
@@ -38,14 +51,7 @@ pub(super) fn margin_of(
     let nm = modal.w.len();
     let mut best = (f64::INFINITY, 0, 0, 0.0, 0.0);
     for stage in 0..2 {
-        let ms: Vec<usize> = (0..r)
-            .filter(|&m| (asm.contacts[m].stage == 0) == (stage == 0))
-            .collect();
-        let hmax = ms
-            .iter()
-            .map(|&m| asm.contacts[m].waveform.harmonics())
-            .max()
-            .unwrap_or(0) as i64;
+        let (ms, hmax) = stage_contacts(asm, stage);
         let big = TAU * base_hz[stage];
         // |a_i| over the stage's contacts: |p| <= max |gamma| |a_i| |a_j| (Cauchy-Schwarz)
         // bounds a pair's margin from below, so pairs that cannot beat the best are skipped.
@@ -121,14 +127,8 @@ mod tests {
         let nm = modal.w.len();
         let mut best = f64::INFINITY;
         for stage in 0..2 {
-            let ms: Vec<usize> = (0..r)
-                .filter(|&m| (asm.contacts[m].stage == 0) == (stage == 0))
-                .collect();
-            let hmax = ms
-                .iter()
-                .map(|&m| asm.contacts[m].waveform.harmonics())
-                .max();
-            for h in 1..=hmax.unwrap_or(0) as i64 {
+            let (ms, hmax) = stage_contacts(asm, stage);
+            for h in 1..=hmax {
                 let om = h as f64 * TAU * base_hz[stage];
                 for i in 0..nm {
                     for j in i..nm {
