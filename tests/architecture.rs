@@ -142,9 +142,11 @@ fn dependencies_point_one_way() {
         ("param", &["gearbox", "sweep", "store", "cli"]),
         ("models", &["sweep", "store", "cli", "plot"]),
         // The store writes and reads datasets; it does not know how sweeps are planned.
-        ("store", &["sweep", "cli", "plot"]),
-        ("sweep", &["cli", "plot"]),
-        ("plot", &["cli", "sweep"]),
+        ("store", &["sweep", "cli", "plot", "analysis"]),
+        ("sweep", &["cli", "plot", "analysis"]),
+        ("plot", &["cli", "sweep", "analysis"]),
+        // Statistics read datasets; the commands and figures call them, not the reverse.
+        ("analysis", &["cli", "plot"]),
     ];
     for (from, tos) in forbidden {
         for to in tos {
