@@ -29,6 +29,19 @@ pub fn parametric_margin(
     margin_of(asm, &modal, base_hz)
 }
 
+/// `4 Lambda` at the boundary of the tongue of modes `i`, `j` detuned by `sigma` (the
+/// numerator of a pair's margin, see [`parametric_margin`]).
+fn threshold(modal: &Modal, i: usize, j: usize, sigma: f64) -> f64 {
+    let (mi, mj) = (0.5 * modal.c[i], 0.5 * modal.c[j]);
+    if i == j {
+        sigma * sigma / 4.0 + mi * mi
+    } else if mi * mj > 0.0 {
+        sigma * sigma * mi * mj / ((mi + mj) * (mi + mj)) + mi * mj
+    } else {
+        sigma * sigma / 4.0
+    }
+}
+
 /// The contacts of a stage (0-based) and their largest stiffness harmonic.
 fn stage_contacts(asm: &Assembly, stage: usize) -> (Vec<usize>, i64) {
     let ms: Vec<usize> = (0..asm.contacts.len())
@@ -83,14 +96,7 @@ pub(super) fn margin_of(
                     if sigma.abs() > 0.5 * om {
                         continue;
                     }
-                    let (mi, mj) = (0.5 * modal.c[i], 0.5 * modal.c[j]);
-                    let numerator = if i == j {
-                        sigma * sigma / 4.0 + mi * mi
-                    } else if mi * mj > 0.0 {
-                        sigma * sigma * mi * mj / ((mi + mj) * (mi + mj)) + mi * mj
-                    } else {
-                        sigma * sigma / 4.0
-                    };
+                    let numerator = threshold(modal, i, j, sigma);
                     let bound = (gmax * na[i] * na[j]).powi(2) / (16.0 * modal.w[i] * modal.w[j]);
                     if bound == 0.0 || numerator / (4.0 * bound) >= best.0 {
                         continue;
@@ -136,12 +142,7 @@ mod tests {
                         if sigma.abs() > 0.5 * om {
                             continue;
                         }
-                        let (mi, mj) = (0.5 * modal.c[i], 0.5 * modal.c[j]);
-                        let numerator = if i == j {
-                            sigma * sigma / 4.0 + mi * mi
-                        } else {
-                            sigma * sigma * mi * mj / ((mi + mj) * (mi + mj)) + mi * mj
-                        };
+                        let numerator = threshold(modal, i, j, sigma);
                         let p: C64 = ms
                             .iter()
                             .map(|&m| gamma(asm, m, h) * modal.a[i * r + m] * modal.a[j * r + m])
