@@ -74,6 +74,9 @@ impl fmt::Display for Group {
 }
 
 /// The group of a stage and why.
+///
+/// The reasons are worded on demand ([`Classification::reasons`]): a sweep classifies every
+/// job's stages, and only the CLI's `classify` reads the sentences.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Classification {
     /// The group (A, B, C or D).
@@ -82,9 +85,9 @@ pub struct Classification {
     pub equal_spacing: bool,
     /// Condition 2 holds.
     pub in_phase: bool,
-    /// One sentence per finding: which planet broke which condition and by how much, or
-    /// why a condition holds.
-    pub reasons: Vec<String>,
+    ring_teeth: u32,
+    spacing_deg: Vec<f64>,
+    tol: Tolerances,
 }
 
 /// Distance of `x` from the nearest integer.
@@ -98,51 +101,13 @@ pub fn classify(ring_teeth: u32, spacing_deg: &[f64], tol: &Tolerances) -> Class
     let n = spacing_deg.len().max(1);
     let pitch = 360.0 / n as f64;
     let zr = f64::from(ring_teeth);
-    let mut reasons = Vec::new();
-
-    let mut equal_spacing = true;
-    for (i, &psi) in spacing_deg.iter().enumerate() {
-        let want = pitch * i as f64;
-        if (psi - want).abs() > tol.spacing_tol_deg {
-            equal_spacing = false;
-            reasons.push(format!(
-                "planet {} at {:.3} deg; equal spacing needs {:.3} deg",
-                i + 1,
-                psi,
-                want
-            ));
-        }
-    }
-    if equal_spacing {
-        reasons.push(format!("{n} planets equally spaced every {pitch:.3} deg"));
-    }
-
-    let mut in_phase = true;
-    for (i, &psi) in spacing_deg.iter().enumerate() {
-        let gamma = zr * psi / 360.0;
-        if frac_distance(gamma) > tol.phase_tol {
-            in_phase = false;
-            reasons.push(format!(
-                "planet {}: gamma = Zr psi / 360 = {} * {:.3} / 360 = {:.3} is not an integer (out-of-phase meshing)",
-                i + 1,
-                ring_teeth,
-                psi,
-                gamma
-            ));
-        }
-    }
-    if in_phase {
-        if equal_spacing && n > 1 {
-            reasons.push(format!(
-                "in-phase meshing: Zr / N = {ring_teeth} / {n} is an integer"
-            ));
-        } else {
-            reasons.push(
-                "in-phase meshing: gamma = Zr psi / 360 is an integer for every planet".into(),
-            );
-        }
-    }
-
+    let equal_spacing = spacing_deg
+        .iter()
+        .enumerate()
+        .all(|(i, &psi)| (psi - pitch * i as f64).abs() <= tol.spacing_tol_deg);
+    let in_phase = spacing_deg
+        .iter()
+        .all(|&psi| frac_distance(zr * psi / 360.0) <= tol.phase_tol);
     let group = match (equal_spacing, in_phase) {
         (true, true) => Group::A,
         (true, false) => Group::B,
@@ -153,7 +118,59 @@ pub fn classify(ring_teeth: u32, spacing_deg: &[f64], tol: &Tolerances) -> Class
         group,
         equal_spacing,
         in_phase,
-        reasons,
+        ring_teeth,
+        spacing_deg: spacing_deg.to_vec(),
+        tol: *tol,
+    }
+}
+
+impl Classification {
+    /// One sentence per finding: which planet broke which condition and by how much, or why
+    /// a condition holds.
+    pub fn reasons(&self) -> Vec<String> {
+        let (spacing_deg, tol, ring_teeth) = (&self.spacing_deg, &self.tol, self.ring_teeth);
+        let n = spacing_deg.len().max(1);
+        let pitch = 360.0 / n as f64;
+        let zr = f64::from(ring_teeth);
+        let mut reasons = Vec::new();
+        for (i, &psi) in spacing_deg.iter().enumerate() {
+            let want = pitch * i as f64;
+            if (psi - want).abs() > tol.spacing_tol_deg {
+                reasons.push(format!(
+                    "planet {} at {:.3} deg; equal spacing needs {:.3} deg",
+                    i + 1,
+                    psi,
+                    want
+                ));
+            }
+        }
+        if self.equal_spacing {
+            reasons.push(format!("{n} planets equally spaced every {pitch:.3} deg"));
+        }
+        for (i, &psi) in spacing_deg.iter().enumerate() {
+            let gamma = zr * psi / 360.0;
+            if frac_distance(gamma) > tol.phase_tol {
+                reasons.push(format!(
+                    "planet {}: gamma = Zr psi / 360 = {} * {:.3} / 360 = {:.3} is not an integer (out-of-phase meshing)",
+                    i + 1,
+                    ring_teeth,
+                    psi,
+                    gamma
+                ));
+            }
+        }
+        if self.in_phase {
+            if self.equal_spacing && n > 1 {
+                reasons.push(format!(
+                    "in-phase meshing: Zr / N = {ring_teeth} / {n} is an integer"
+                ));
+            } else {
+                reasons.push(
+                    "in-phase meshing: gamma = Zr psi / 360 is an integer for every planet".into(),
+                );
+            }
+        }
+        reasons
     }
 }
 

@@ -120,13 +120,13 @@ fn table_1_groups_with_reasons() {
     assert_eq!(a.group, Group::A);
     let b = classify(152, &[0.0, 120.0, 240.0], &tol);
     assert_eq!(b.group, Group::B);
-    assert!(b.reasons.iter().any(|r| r.contains("50.667")));
+    assert!(b.reasons().iter().any(|r| r.contains("50.667")));
     let c = classify(150, &[0.0, 108.0, 240.0], &tol);
     assert_eq!(c.group, Group::C);
     let d = classify(150, &[0.0, 118.0, 242.0], &tol);
     assert_eq!(d.group, Group::D);
     assert!(d
-        .reasons
+        .reasons()
         .iter()
         .any(|r| r == "planet 2 at 118.000 deg; equal spacing needs 120.000 deg"));
     // Tolerances are parameters: 0.01 deg off is equal under a 0.1 deg tolerance only.

@@ -32,7 +32,7 @@ pub(super) fn run(a: &ClassifyArgs) -> Result<(), CliError> {
     };
     let c = classify(zr, &spacing, &tol);
     let mut text = format!("group {}: {}\n", c.group, c.group.description());
-    for r in &c.reasons {
+    for r in &c.reasons() {
         text.push_str(&format!("  - {r}\n"));
     }
     if let Some(zs) = a.sun_teeth {
