@@ -38,7 +38,7 @@ impl StoreError {
     }
 }
 
-/// Writer properties of every part: Parquet 2, ZSTD level 3, chunk statistics, footer
+/// Writer properties of every part: Parquet 2, ZSTD level 1, chunk statistics, footer
 /// metadata; per column (measured with scripts/bench-sweep.sh, issue 14): dictionaries for
 /// strings only, `job_id` delta-encoded, orders and floats plain.
 pub(crate) fn writer_properties(
@@ -49,7 +49,10 @@ pub(crate) fn writer_properties(
     let mut b = WriterProperties::builder()
         .set_writer_version(WriterVersion::PARQUET_2_0)
         .set_compression(Compression::ZSTD(
-            ZstdLevel::try_new(3).expect("level 3 is valid"),
+            // Level 1 (measured with scripts/bench-sweep.sh, best of 3): 19% faster than 3 on
+            // the stiffness grid with half the bytes (13.3 against 25.7 MB), 8% faster on the
+            // geometry grid at the same size (611 MB), 13% faster on the wide range at 1.03x.
+            ZstdLevel::try_new(1).expect("level 1 is valid"),
         ))
         .set_statistics_enabled(EnabledStatistics::Chunk)
         .set_max_row_group_row_count(Some(row_group_rows))
