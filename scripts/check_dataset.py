@@ -28,7 +28,7 @@ def main(dataset: str, expect_jobs: int) -> None:
     jobs = pd.read_parquet(f"{dataset}/jobs")
     want = {
         "job_id": "uint64", "model": "category", "stage": "uint8", "group": "category",
-        "k": "int32", "q": "int32", "l": "int32", "freq_hz": "float64",
+        "k": "int32", "q": "int32", "l": "int32", "r": "int32", "freq_hz": "float64",
         "amplitude": "float64", "phase_rad": "float64", "phasing": "float64",
     }
     for col, dt in want.items():
@@ -48,7 +48,7 @@ def main(dataset: str, expect_jobs: int) -> None:
     psb = pl.read_parquet(f"{dataset}/sidebands/*.parquet")
     pj = pl.read_parquet(f"{dataset}/jobs/*.parquet")
     pw = {"job_id": pl.UInt64, "model": pl.Categorical, "stage": pl.UInt8,
-          "group": pl.Categorical, "k": pl.Int32, "q": pl.Int32, "l": pl.Int32,
+          "group": pl.Categorical, "k": pl.Int32, "q": pl.Int32, "l": pl.Int32, "r": pl.Int32,
           "freq_hz": pl.Float64, "amplitude": pl.Float64}
     for col, dt in pw.items():
         check(f"polars sidebands.{col}", psb.schema[col] == dt, str(psb.schema[col]))
@@ -79,13 +79,33 @@ def main(dataset: str, expect_jobs: int) -> None:
     meta = pq.ParquetFile(next(__import__("pathlib").Path(dataset, "sidebands").glob("*.parquet"))).metadata.metadata
     manifest = json.load(open(f"{dataset}/manifest.json"))
     check("footer spec hash", meta.get(b"gearsweep.spec_hash", b"").decode() == manifest["spec_hash"])
-    check("footer format version", meta.get(b"gearsweep.format_version") == b"1")
+    check("footer format version", meta.get(b"gearsweep.format_version") == b"2")
 
     # Physics spot check: group A stage-1 lines obey the selection rule (k Zr + q + l Zr2) mod N = 0.
-    a = sb[(sb["stage"] == 1) & (sb["group"] == "A") & (sb["model"] == "phenomenological")].merge(jobs[["job_id", "stage1_ring_teeth", "stage2_ring_teeth", "stage1_planets"]], on="job_id")
+    # (Fault-free lines only; a planet fault breaks the planet symmetry by design.)
+    healthy = jobs["job_id"]
+    if "stage1_fault_member" in jobs.columns and "stage1_fault_depth" in jobs.columns:
+        healthy = jobs[(jobs["stage1_fault_member"].astype(str) != "planet") | (jobs["stage1_fault_depth"] == 0)]["job_id"]
+    a = sb[(sb["stage"] == 1) & (sb["group"] == "A") & (sb["model"] == "phenomenological") & (sb["r"] == 0) & sb["job_id"].isin(healthy)].merge(jobs[["job_id", "stage1_ring_teeth", "stage2_ring_teeth", "stage1_planets"]], on="job_id")
     if len(a):
         rule = (a["k"] * a["stage1_ring_teeth"] + a["q"] + a["l"] * a["stage2_ring_teeth"]) % a["stage1_planets"]
         check("group A selection rule in the data", (rule == 0).all())
+
+    # Tooth faults (format 2): the labels are in the jobs table; depth 0 means no fault lines,
+    # a sun or planet fault of depth > 0 has fault lines (r != 0), a ring fault none (its
+    # fault frequency is fc: its lines are the carrier sidebands).
+    if "stage1_fault_depth" in jobs.columns:
+        lab = sb.merge(jobs[["job_id", "stage1_fault_depth"] + (["stage1_fault_member"] if "stage1_fault_member" in jobs.columns else [])], on="job_id")
+        check("depth 0: no fault lines", (lab[lab["stage1_fault_depth"] == 0]["r"] == 0).all())
+        if "stage1_fault_member" in lab.columns:
+            member = lab["stage1_fault_member"].astype(str)
+            for m in ["sun", "planet"]:
+                sel = lab[(member == m) & (lab["stage1_fault_depth"] > 0)]
+                if len(sel):
+                    check(f"{m} faults have fault lines", (sel["r"] != 0).any())
+                    check(f"{m} fault lines are stage-1 lines", (sel[sel["r"] != 0]["stage"] == 1).all())
+            ring = lab[member == "ring"]
+            check("ring faults have no r != 0 lines", (ring["r"] == 0).all())
 
     if "lumped" in set(sb["model"].astype(str)):
         check("pandas jobs.lumped_steps", str(jobs["lumped_steps"].dtype) in ("uint64", "UInt64"), str(jobs["lumped_steps"].dtype))

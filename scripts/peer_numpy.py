@@ -6,7 +6,8 @@ A vectorised numpy implementation of the phenomenological line table of the pape
 alpha_q e^{-j q theta1} beta_k g_l S with the planet phasing sum
 S = sum_i W_i e^{-j [(k Zr + q) psi_i + l Zr2 psi_i2]}), for a grid spec over
 stage1.ring_teeth, stage1.spacing_deg and the mesh stiffnesses (which the model does not read),
-written with pyarrow as ZSTD Parquet with the contract columns of the sidebands table.
+written with pyarrow as ZSTD Parquet with the contract columns of the sidebands table
+(format 2: `r` is 0, the designs are fault-free).
 
 It computes each distinct geometry once (numpy over geometries x lines x planets) and repeats
 its lines per job, as a careful user would. `--check DIR` compares its rows with a gearsweep
@@ -140,7 +141,8 @@ def run(spec_path, out_path):
     schema = pa.schema([
         ("job_id", pa.uint64()), ("model", pa.dictionary(pa.int32(), pa.utf8())),
         ("stage", pa.uint8()), ("group", pa.dictionary(pa.int32(), pa.utf8())),
-        ("k", pa.int32()), ("q", pa.int32()), ("l", pa.int32()), ("freq_hz", pa.float64()),
+        ("k", pa.int32()), ("q", pa.int32()), ("l", pa.int32()), ("r", pa.int32()),
+        ("freq_hz", pa.float64()),
         ("amplitude", pa.float64()), ("phase_rad", pa.float64()), ("phasing", pa.float64()),
     ])
     groups = pa.array(["A", "B", "C", "D"])
@@ -184,7 +186,8 @@ def run(spec_path, out_path):
             pa.array(stacked[0]),
             pa.DictionaryArray.from_arrays(pa.array(stacked[1]), groups),
             pa.array(stacked[2].astype(np.int32)), pa.array(stacked[3].astype(np.int32)),
-            pa.array(stacked[4].astype(np.int32)), pa.array(stacked[5]), pa.array(stacked[6]),
+            pa.array(stacked[4].astype(np.int32)), pa.array(np.zeros(n, np.int32)),
+            pa.array(stacked[5]), pa.array(stacked[6]),
             pa.array(stacked[7]), pa.array(stacked[8]),
         ], schema=schema)
         writer.write_table(table)
@@ -199,7 +202,7 @@ def check(out_path, dataset):
     import glob
     mine = pq.read_table(out_path).to_pandas()
     theirs = pq.ParquetDataset(sorted(glob.glob(f"{dataset}/sidebands/*.parquet"))).read().to_pandas()
-    key = ["job_id", "stage", "k", "q", "l"]
+    key = ["job_id", "stage", "k", "q", "l", "r"]
     mine = mine.sort_values(key).reset_index(drop=True)
     theirs = theirs.sort_values(key).reset_index(drop=True)
     assert len(mine) == len(theirs), f"rows: peer {len(mine)}, gearsweep {len(theirs)}"

@@ -34,6 +34,8 @@ target/release/gearsweep run sweeps/ring-spacing-stiffness.toml --out "$work/stu
 .venv/bin/python scripts/check_dataset.py "$work/study" 80
 target/release/gearsweep run sweeps/feki2017.toml --out "$work/feki2017" --quiet
 .venv/bin/python scripts/check_dataset.py "$work/feki2017" 2
+target/release/gearsweep run sweeps/faults.toml --out "$work/faults" --quiet
+.venv/bin/python scripts/check_dataset.py "$work/faults" 24
 .venv/bin/python scripts/load_results.py "$work/feki2017" > "$work/example.txt"
 echo "scripts/load_results.py ran ($(wc -l < "$work/example.txt") lines of output)"
 MPLBACKEND=Agg .venv/bin/python scripts/plot_example.py "$work/feki2017" "$work/figures"

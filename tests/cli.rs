@@ -25,19 +25,20 @@ fn spectrum_csv_has_the_sidebands_columns_and_parses() {
     let mut rows = out.lines();
     assert_eq!(
         rows.next().unwrap(),
-        "model,stage,group,k,q,l,freq_hz,amplitude,phase_rad,phasing"
+        "model,stage,group,k,q,l,r,freq_hz,amplitude,phase_rad,phasing"
     );
     let mut n = 0;
     for r in rows {
         let f: Vec<&str> = r.split(',').collect();
-        assert_eq!(f.len(), 10);
+        assert_eq!(f.len(), 11);
         assert_eq!(f[0], "phenomenological");
         let stage: u8 = f[1].parse().unwrap();
         assert_eq!(f[2], if stage == 1 { "B" } else { "A" });
         let k: i32 = f[3].parse().unwrap();
         let q: i32 = f[4].parse().unwrap();
         let l: i32 = f[5].parse().unwrap();
-        let p: f64 = f[9].parse().unwrap();
+        assert_eq!(f[6], "0", "a healthy design has no fault orders");
+        let p: f64 = f[10].parse().unwrap();
         assert!(p > 1e-9 && p <= 1.0 + 1e-12);
         // Group B stage 1 (Zr1 = 152, N = 3): only (152 k + q + 90 l) mod 3 == 0 is written.
         if stage == 1 {

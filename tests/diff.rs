@@ -147,3 +147,111 @@ fn changed_physics_is_reported_and_tolerances_decide() {
         assert_eq!(o.status.code(), Some(2), "{args:?}");
     }
 }
+
+/// Rewrites a dataset as format version 1 wrote it: the `sidebands` parts without `r`, and
+/// version 1 in every footer and in the manifest.
+fn as_format_1(dir: &std::path::Path) {
+    use arrow_array::RecordBatch;
+    use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+    use parquet::arrow::ArrowWriter;
+    use parquet::file::metadata::KeyValue;
+    use parquet::file::properties::WriterProperties;
+    for table in ["jobs", "sidebands"] {
+        for part in committed_parts(dir, table).unwrap() {
+            let b = ParquetRecordBatchReaderBuilder::try_new(std::fs::File::open(&part).unwrap())
+                .unwrap();
+            let mut meta: Vec<KeyValue> = b
+                .metadata()
+                .file_metadata()
+                .key_value_metadata()
+                .cloned()
+                .unwrap_or_default();
+            for kv in &mut meta {
+                if kv.key == "gearsweep.format_version" {
+                    kv.value = Some("1".into());
+                }
+            }
+            let batches: Vec<RecordBatch> = b.build().unwrap().map(|x| x.unwrap()).collect();
+            let batches: Vec<RecordBatch> = batches
+                .into_iter()
+                .map(|x| match x.schema().index_of("r") {
+                    Ok(i) => {
+                        let mut x = x;
+                        x.remove_column(i);
+                        x
+                    }
+                    Err(_) => x,
+                })
+                .collect();
+            let props = WriterProperties::builder()
+                .set_key_value_metadata(Some(meta))
+                .build();
+            let schema = batches[0].schema();
+            let mut w =
+                ArrowWriter::try_new(std::fs::File::create(&part).unwrap(), schema, Some(props))
+                    .unwrap();
+            for x in &batches {
+                w.write(x).unwrap();
+            }
+            w.close().unwrap();
+        }
+    }
+    let m = dir.join("manifest.json");
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&m).unwrap()).unwrap();
+    v["format_version"] = 1.into();
+    std::fs::write(&m, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+}
+
+/// Format version 2 added `r`: a version-1 dataset still reads (`status`, `diff`, figures)
+/// with `r = 0`, agrees with the same sweep written today, and is refused for resuming with
+/// the reason.
+#[test]
+fn a_format_1_dataset_reads_as_fault_free_lines_and_is_not_resumed() {
+    let d = fresh_dir("diff", "format1");
+    let spec = "name = \"f\"\nbase = \"feki2017-case2\"\ndesign = \"grid\"\n\
+[[axis]]\nparam = \"stage1.ring_teeth\"\nvalues = [150, 151, 152]\n";
+    let old = dataset(&d, "old", spec, &[]);
+    let new = dataset(&d, "new", spec, &[]);
+    as_format_1(&old);
+    let cols = gearsweep::store::read::column_names(&old, "sidebands").unwrap();
+    assert!(!cols.contains(&"r".to_string()), "{cols:?}");
+    let r = diff(&old, &new, &DiffOptions::default()).unwrap();
+    assert!(r.agree(), "{r:?}");
+    assert!(r.lines_compared > 50, "{r:?}");
+    let t = read_table(&old, "sidebands", &["job_id", "r"], |_| true).unwrap();
+    assert!(!t.rows.is_empty());
+    assert!(t
+        .rows
+        .iter()
+        .all(|row| row[1] == gearsweep::store::read::Value::Int(0)));
+    let o = gearsweep(&["status", old.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", common::stderr(&o));
+    let png = d.join("old.png");
+    let o = gearsweep(&[
+        "plot",
+        "spectrum",
+        "--dataset",
+        old.to_str().unwrap(),
+        "--job",
+        "2", // Zr = 152: the one design of the three that mounts
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    let file = d.join("old.toml");
+    let o = gearsweep(&[
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        old.to_str().unwrap(),
+        "--resume",
+        "--quiet",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = common::stderr(&o);
+    assert!(
+        e.contains("format version 1") && e.lines().count() == 1,
+        "{e}"
+    );
+}

@@ -4,39 +4,13 @@
 mod common;
 
 use common::*;
-use gearsweep::phenomenological::synth::{
-    estimate_line, fft_coefficients, synthesize, SynthesisSettings,
-};
+use gearsweep::phenomenological::synth::SynthesisSettings;
 use gearsweep::phenomenological::Model;
 use gearsweep::spectrum::{HannWindow, OutputRange, ZERO_PHASING};
 
-/// Tolerance of the analytic-vs-synthesized check, relative to the strongest line.
-const SYNTH_TOL: f64 = 1e-9;
-
 fn check_synthesis(name: &str, d: &gearsweep::gearbox::Design, range: OutputRange) {
-    let model = Model::new(d, &range);
-    let lines = model.spectrum(true);
-    let max = lines.iter().map(|l| l.amplitude).fold(0.0, f64::max);
-    assert!(max > 0.0, "{name}: no line");
-    let synth = synthesize(&model, &SynthesisSettings::default());
-    let coeffs = fft_coefficients(&synth.samples);
-    let mut worst = 0.0_f64;
-    for l in &lines {
-        let idx = model.freq_index(l.stage, l.k.into(), l.q.into(), l.l.into());
-        let analytic = model.coefficient_at(idx);
-        let measured = estimate_line(&coeffs, idx);
-        let err = (analytic - measured).norm() * 2.0;
-        worst = worst.max(err / max);
-        assert!(
-            err <= SYNTH_TOL * max,
-            "{name}: line stage {} (k, q, l) = ({}, {}, {}) at {} Hz: analytic {analytic}, FFT {measured}",
-            l.stage,
-            l.k,
-            l.q,
-            l.l,
-            l.freq_hz
-        );
-    }
+    let alias = SynthesisSettings::default().alias_sidebands;
+    let (lines, worst) = check_synthesis_with(name, d, range, alias);
     eprintln!(
         "{name}: {} lines, worst relative error {worst:.2e}",
         lines.len()
@@ -79,6 +53,7 @@ fn analytic_spectrum_matches_synthesized_signal_group_d_unequal_loads() {
             harmonics: 3,
             sidebands: 8,
             intermod: 2,
+            ..Default::default()
         },
     );
 }
@@ -95,6 +70,7 @@ fn analytic_spectrum_matches_synthesized_signal_single_stage() {
             harmonics: 2,
             sidebands: 10,
             intermod: 0,
+            ..Default::default()
         },
     );
 }
@@ -121,8 +97,8 @@ fn fast_spectrum_equals_direct_terms_including_folded_negative_frequencies() {
     for d in &designs {
         let m = Model::new(d, &OutputRange::default());
         for l in m.spectrum(true) {
-            let r = m.line(l.stage, l.k.into(), l.q.into(), l.l.into());
-            if m.freq_index(l.stage, l.k.into(), l.q.into(), l.l.into()) < 0 {
+            let r = m.line(l.stage, l.k.into(), l.q.into(), l.l.into(), l.r.into());
+            if m.freq_index(l.stage, l.k.into(), l.q.into(), l.l.into(), l.r.into()) < 0 {
                 negatives += 1;
             }
             assert!((l.freq_hz - r.freq_hz).abs() <= 1e-12 * r.freq_hz.max(1.0));
@@ -239,6 +215,7 @@ fn phase_bookkeeping_of_tables_3_to_5() {
             harmonics: 3,
             sidebands: 3,
             intermod: 3,
+            ..Default::default()
         },
     );
     let third = |x: i64| x.rem_euclid(3) as f64 / 3.0;
@@ -288,7 +265,7 @@ fn phase_bookkeeping_of_tables_3_to_5() {
     for k in 1..=3 {
         for q in -3..=3 {
             let c = constructive(k, q, 0);
-            assert_eq!(c, m.phasing(1, k, q, 0) > 0.5, "(k, q) = ({k}, {q})");
+            assert_eq!(c, m.phasing(1, k, q, 0, 0) > 0.5, "(k, q) = ({k}, {q})");
             if c {
                 kq.push((k, q));
             }
@@ -312,9 +289,9 @@ fn group_c_has_the_same_relative_sidebands_for_every_harmonic_and_symmetric_magn
     let d = group_c_unequal();
     let m = Model::new(&d, &OutputRange::default());
     for q in -6..=6 {
-        let p1 = m.phasing(1, 1, q, 0);
+        let p1 = m.phasing(1, 1, q, 0, 0);
         for k in 2..=3 {
-            assert!((m.phasing(1, k, q, 0) - p1).abs() < 1e-12, "k {k} q {q}");
+            assert!((m.phasing(1, k, q, 0, 0) - p1).abs() < 1e-12, "k {k} q {q}");
         }
     }
     // Equal loads: |S(q)| = |S(-q)| (the loads here are unequal on purpose; check equal loads).
@@ -329,7 +306,7 @@ fn group_c_has_the_same_relative_sidebands_for_every_harmonic_and_symmetric_magn
     let m = Model::new(&d, &OutputRange::default());
     for k in 1..=3 {
         for q in 1..=6 {
-            assert!((m.phasing(1, k, q, 0) - m.phasing(1, k, -q, 0)).abs() < 1e-12);
+            assert!((m.phasing(1, k, q, 0, 0) - m.phasing(1, k, -q, 0, 0)).abs() < 1e-12);
         }
     }
 }
@@ -337,7 +314,7 @@ fn group_c_has_the_same_relative_sidebands_for_every_harmonic_and_symmetric_magn
 #[test]
 fn group_b_sidebands_are_asymmetric_and_group_d_is_richer_than_a() {
     let b = Model::new(&design("feki2017-case2", &[]), &OutputRange::default());
-    let asym = (1..=6).any(|q| (b.phasing(1, 1, q, 0) - b.phasing(1, 1, -q, 0)).abs() > 0.5);
+    let asym = (1..=6).any(|q| (b.phasing(1, 1, q, 0, 0) - b.phasing(1, 1, -q, 0, 0)).abs() > 0.5);
     assert!(asym);
     let a = Model::new(&design("feki2017-case1", &[]), &OutputRange::default())
         .spectrum(false)

@@ -84,6 +84,7 @@ fn default_range() -> OutputRange {
         harmonics: 3,
         sidebands: 6,
         intermod: 3,
+        ..Default::default()
     }
 }
 

@@ -30,9 +30,22 @@ fn spec_err(text: &str) -> String {
         .to_string()
 }
 
-/// Sideband rows as comparable tuples, sorted: (job, model, stage, group, k, q, l, bits of
+/// Sideband rows as comparable tuples, sorted: (job, model, stage, group, k, q, l, r, bits of
 /// freq, amplitude, phase, phasing).
-type Row = (u64, String, u8, String, i32, i32, i32, u64, u64, u64, u64);
+type Row = (
+    u64,
+    String,
+    u8,
+    String,
+    i32,
+    i32,
+    i32,
+    i32,
+    u64,
+    u64,
+    u64,
+    u64,
+);
 
 fn dict_str(col: &dyn Array, i: usize) -> String {
     let d = col.as_dictionary::<Int32Type>();
@@ -54,10 +67,11 @@ fn sideband_rows(out: &Path) -> Vec<Row> {
                 b.column(4).as_primitive::<Int32Type>().value(i),
                 b.column(5).as_primitive::<Int32Type>().value(i),
                 b.column(6).as_primitive::<Int32Type>().value(i),
-                f(7),
+                b.column(7).as_primitive::<Int32Type>().value(i),
                 f(8),
                 f(9),
                 f(10),
+                f(11),
             ));
         }
     }
@@ -309,6 +323,7 @@ fn results_equal_the_model_computed_directly() {
                 l.k,
                 l.q,
                 l.l,
+                l.r,
                 l.freq_hz.to_bits(),
                 l.amplitude.to_bits(),
                 l.phase_rad.to_bits(),
@@ -535,7 +550,7 @@ fn cli_run_prints_a_summary_and_refuses_a_second_fresh_run() {
     let manifest: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
     assert_eq!(manifest["job_count"], 2);
-    assert_eq!(manifest["format_version"], 1);
+    assert_eq!(manifest["format_version"], 2);
     let o = gearsweep(&["run", spec, "--out", out.to_str().unwrap(), "--quiet"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--resume"));
@@ -812,11 +827,11 @@ fn a_sweep_over_lumped_methods_records_each_and_they_agree() {
         }
     }
     let rows = sideband_rows(&out);
-    let top = rows.iter().map(|r| f64::from_bits(r.8)).fold(0.0, f64::max);
+    let top = rows.iter().map(|r| f64::from_bits(r.9)).fold(0.0, f64::max);
     let by_job = |j: u64| -> Vec<f64> {
         let mut v: Vec<_> = rows.iter().filter(|r| r.0 == j).collect();
-        v.sort_by_key(|r| (r.2, r.4, r.5, r.6));
-        v.iter().map(|r| f64::from_bits(r.8)).collect()
+        v.sort_by_key(|r| (r.2, r.4, r.5, r.6, r.7));
+        v.iter().map(|r| f64::from_bits(r.9)).collect()
     };
     let (nm, hb) = (by_job(0), by_job(1));
     assert_eq!(nm.len(), hb.len());

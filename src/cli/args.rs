@@ -448,6 +448,14 @@ pub struct RangeArgs {
         allow_negative_numbers = true
     )]
     pub intermod: u32,
+    /// Fault orders r = -R..R of a stage with a sun or planet tooth fault.
+    #[arg(
+        long,
+        default_value_t = 6,
+        value_name = "R",
+        allow_negative_numbers = true
+    )]
+    pub faults: u32,
 }
 
 /// `classify` arguments.

@@ -250,10 +250,11 @@ fn dataset_series(
             k: as_i32(&r[3]),
             q: as_i32(&r[4]),
             l: as_i32(&r[5]),
-            freq_hz: r[6].as_f64().unwrap_or(f64::NAN),
-            amplitude: r[7].as_f64().unwrap_or(0.0),
-            phase_rad: r[8].as_f64().unwrap_or(0.0),
-            phasing: r[9].as_f64().unwrap_or(0.0),
+            r: as_i32(&r[6]),
+            freq_hz: r[7].as_f64().unwrap_or(f64::NAN),
+            amplitude: r[8].as_f64().unwrap_or(0.0),
+            phase_rad: r[9].as_f64().unwrap_or(0.0),
+            phasing: r[10].as_f64().unwrap_or(0.0),
         });
     }
     let mut series = Vec::new();

@@ -14,7 +14,7 @@ pub(super) fn mib(b: u64) -> f64 {
 /// The library's refusal with the flag that would change the answer.
 fn refusal_with_hint(r: &Refusal) -> String {
     let hint = match r {
-        Refusal::NotADataset { .. } => String::new(),
+        Refusal::NotADataset { .. } | Refusal::FormatVersion { .. } => String::new(),
         Refusal::NotEmpty { .. } => " (choose an empty or new --out)".into(),
         Refusal::OtherSweep { .. } => "; choose another --out, or --overwrite to replace it".into(),
         Refusal::ShardCount { started, .. } => {

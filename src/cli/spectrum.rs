@@ -2,7 +2,7 @@
 
 use super::args::{GearboxArgs, ModelArg, RangeArgs, SpectrumArgs};
 use super::{emit, CliError};
-use crate::gearbox::{load, Design, Source};
+use crate::gearbox::{load, Design, FaultMember, Source};
 use crate::models::ModelKind;
 use crate::phenomenological::Model;
 use crate::spectrum::{Line, OutputRange};
@@ -34,6 +34,7 @@ pub(super) fn load_design(a: &GearboxArgs) -> Result<(Design, Source), CliError>
 
 pub(super) fn output_range(r: &RangeArgs) -> Result<OutputRange, CliError> {
     OutputRange::new(r.harmonics.into(), r.sidebands.into(), r.intermod.into())
+        .and_then(|o| o.with_faults(r.faults.into()))
         .map_err(|e| CliError::usage(format!("--{e}")))
 }
 
@@ -64,6 +65,28 @@ fn header(d: &Design) -> String {
             st.carrier_hz,
             st.mesh_hz
         ));
+        if let Some(f) = &st.fault {
+            let z = f64::from(f.teeth);
+            s.push_str(&format!(
+                "# stage {} fault: {} tooth{}, depth {}, width {} mesh periods, fault frequency fm / {} = {:.4} Hz{}\n",
+                st.index,
+                f.member.as_str(),
+                if f.member == FaultMember::Planet {
+                    format!(" of planet {}", f.planet + 1)
+                } else {
+                    String::new()
+                },
+                f.depth,
+                f.width,
+                f.teeth,
+                st.mesh_hz / z,
+                if f.member == FaultMember::Ring {
+                    " (= fc: its lines are the carrier sidebands, r = 0)"
+                } else {
+                    ""
+                }
+            ));
+        }
     }
     s
 }
@@ -91,15 +114,16 @@ pub(super) fn run(a: &SpectrumArgs) -> Result<(), CliError> {
     let group = |l: &Line| design.stages[l.stage as usize - 1].classification.group;
     let mut text = String::new();
     if a.csv {
-        text.push_str("model,stage,group,k,q,l,freq_hz,amplitude,phase_rad,phasing\n");
+        text.push_str("model,stage,group,k,q,l,r,freq_hz,amplitude,phase_rad,phasing\n");
         for l in &lines {
             text.push_str(&format!(
-                "{model_name},{},{},{},{},{},{},{},{},{}\n",
+                "{model_name},{},{},{},{},{},{},{},{},{},{}\n",
                 l.stage,
                 group(l),
                 l.k,
                 l.q,
                 l.l,
+                l.r,
                 l.freq_hz,
                 l.amplitude,
                 l.phase_rad,
@@ -110,17 +134,18 @@ pub(super) fn run(a: &SpectrumArgs) -> Result<(), CliError> {
         text.push_str(&header(&design));
         text.push_str(&note);
         text.push_str(&format!(
-            "{:>5} {:>5} {:>4} {:>5} {:>4} {:>14} {:>13} {:>10} {:>8}\n",
-            "stage", "group", "k", "q", "l", "freq_hz", "amplitude", "phase_rad", "phasing"
+            "{:>5} {:>5} {:>4} {:>5} {:>4} {:>4} {:>14} {:>13} {:>10} {:>8}\n",
+            "stage", "group", "k", "q", "l", "r", "freq_hz", "amplitude", "phase_rad", "phasing"
         ));
         for l in &lines {
             text.push_str(&format!(
-                "{:>5} {:>5} {:>4} {:>5} {:>4} {:>14.6} {:>13.6e} {:>10.6} {:>8.6}\n",
+                "{:>5} {:>5} {:>4} {:>5} {:>4} {:>4} {:>14.6} {:>13.6e} {:>10.6} {:>8.6}\n",
                 l.stage,
                 group(l).as_str(),
                 l.k,
                 l.q,
                 l.l,
+                l.r,
                 l.freq_hz,
                 l.amplitude,
                 l.phase_rad,

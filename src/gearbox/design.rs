@@ -1,5 +1,6 @@
 //! A validated gearbox: typed values, SI units, derived kinematics.
 
+use super::fault::FaultDesign;
 use super::geometry::StageGeometry;
 use super::model::{
     AssemblyPolicy, Body, Coupling, LumpedSettings, PhenomenologicalSettings, Tolerances,
@@ -70,6 +71,8 @@ pub struct StageDesign {
     pub mesh_hz: f64,
     /// The A/B/C/D group of the stage.
     pub classification: Classification,
+    /// The stage's tooth fault (`None`: healthy, or a fault of depth 0).
+    pub fault: Option<FaultDesign>,
 }
 
 impl StageDesign {

@@ -12,6 +12,7 @@
 
 mod assembly;
 mod design;
+pub mod fault;
 mod geometry;
 mod model;
 pub mod overrides;
@@ -20,6 +21,7 @@ pub mod registry;
 mod validate;
 
 pub use design::{Design, Infeasible, MeshVibration, StageDesign};
+pub use fault::{FaultDesign, FaultMember};
 pub use geometry::StageGeometry;
 pub use model::{
     AssemblyPolicy, Body, Coupling, DampingModel, Gearbox, IntermodPairing, LumpedMethod,

@@ -5,6 +5,7 @@
 //! rejected by [`crate::gearbox::validate`] with the field and value named, never by a type
 //! error deep in the model.
 
+pub use super::fault::FaultMember;
 pub use crate::group::Tolerances;
 use serde::{Deserialize, Serialize};
 
@@ -142,6 +143,23 @@ pub struct Stage {
     /// Phases of the explicit mesh harmonics, degrees (absent: 0). Needs `mesh_amplitudes`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mesh_phases_deg: Option<Vec<f64>>,
+    /// The member carrying a faulty tooth (`none`, `sun`, `planet`, `ring`;
+    /// [`super::fault`]).
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub fault_member: FaultMember,
+    /// The faulty planet (1-based), for `fault_member = "planet"`.
+    #[serde(default = "one_i", skip_serializing_if = "is_one_i")]
+    pub fault_planet: i64,
+    /// Relative mesh stiffness loss at the centre of the faulty tooth's contact, `0..=1`
+    /// (0: no fault).
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub fault_depth: f64,
+    /// Width of the stiffness dip, mesh periods.
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub fault_width: f64,
+    /// Where the faulty tooth is at `t = 0`, degrees ([`super::fault`] module docs).
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub fault_angle_deg: f64,
     /// The carrier (lumped-parameter model).
     pub carrier: Body,
     /// The fixed ring (lumped-parameter model).
@@ -157,6 +175,18 @@ fn default_profile_contact_ratio() -> f64 {
 }
 fn one() -> f64 {
     1.0
+}
+fn one_i() -> i64 {
+    1
+}
+fn is_one(x: &f64) -> bool {
+    *x == 1.0
+}
+fn is_one_i(x: &i64) -> bool {
+    *x == 1
+}
+fn is_default<T: Default + PartialEq>(x: &T) -> bool {
+    *x == T::default()
 }
 
 /// Coupling of carrier 1 to sun 2 (paper `K_c = diag(0, 0, K_a, 0, 0, K_t)`): the shaft between

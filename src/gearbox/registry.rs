@@ -22,6 +22,7 @@
 //! The serde structs of `gearbox::model` define the file format; a test checks that the
 //! registry's concrete paths are exactly the leaf paths a serialised gearbox has.
 
+use super::fault::FaultMember;
 use super::model::{
     AssemblyPolicy, Body, DampingModel, Gearbox, IntermodPairing, LumpedMethod, Stage,
 };
@@ -188,6 +189,12 @@ const METHOD: [(&str, LumpedMethod); 2] = [
 const DAMPING: [(&str, DampingModel); 2] = [
     ("modal", DampingModel::Modal),
     ("rayleigh", DampingModel::Rayleigh),
+];
+const FAULT: [(&str, FaultMember); 4] = [
+    ("none", FaultMember::None),
+    ("sun", FaultMember::Sun),
+    ("planet", FaultMember::Planet),
+    ("ring", FaultMember::Ring),
 ];
 const PAIRING: [(&str, IntermodPairing); 3] = [
     ("auto", IntermodPairing::Auto),
@@ -659,6 +666,52 @@ fn build() -> Vec<ParamInfo> {
                 stage_list!(mesh_phases_deg, no_default)
             )
         },
+        entry!(
+            "stageS.fault_member",
+            String,
+            "",
+            Rule::Choice(&["none", "sun", "planet", "ring"]),
+            "tooth fault: none | sun | planet | ring (the member with the faulty tooth)",
+            Access::Stage {
+                get: |s| Some(ParamValue::Text(name_of(s.fault_member, &FAULT).into())),
+                set: |s, v| {
+                    s.fault_member = choice(v, &FAULT)?;
+                    Ok(())
+                },
+            }
+        ),
+        entry!(
+            "stageS.fault_planet",
+            Integer,
+            "planet",
+            closed(1.0, MAX_PLANETS as f64),
+            "the faulty planet (1-based), for fault_member = planet",
+            stage_int!(fault_planet)
+        ),
+        entry!(
+            "stageS.fault_depth",
+            Float,
+            "",
+            closed(0.0, 1.0),
+            "relative mesh stiffness loss at the faulty tooth's contact centre (0: no fault)",
+            stage_float!(fault_depth)
+        ),
+        entry!(
+            "stageS.fault_width",
+            Float,
+            "mesh periods",
+            above(0.0, 1e4),
+            "width of the raised-cosine stiffness dip of the faulty tooth",
+            stage_float!(fault_width)
+        ),
+        entry!(
+            "stageS.fault_angle_deg",
+            Float,
+            "deg",
+            Rule::Finite,
+            "where the faulty tooth is at t = 0 (sun: short of planet 1; planet: past its ring contact; ring: past the sensor)",
+            stage_float!(fault_angle_deg)
+        ),
         entry!(
             "stageS.BODY.mass_kg",
             Float,
@@ -1153,6 +1206,12 @@ mod tests {
             s.mesh_amplitudes = Some(vec![1.0]);
             s.mesh_phases_deg = Some(vec![0.0]);
             s.overlap_ratio = Some(1.3);
+            // The fault fields are written only when they differ from no fault.
+            s.fault_member = crate::gearbox::FaultMember::Sun;
+            s.fault_planet = 2;
+            s.fault_depth = 0.1;
+            s.fault_width = 0.5;
+            s.fault_angle_deg = 3.0;
         }
         gb.lumped.rayleigh_hz = vec![100.0, 1000.0];
         let tree = toml::Value::try_from(&gb).unwrap();

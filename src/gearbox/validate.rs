@@ -3,6 +3,7 @@
 
 use super::assembly;
 use super::design::{Design, MeshVibration, StageDesign};
+use super::fault::{FaultDesign, FaultMember};
 use super::geometry::{overlap_ratio, StageGeometry};
 use super::model::{Body, DampingModel, Gearbox, IntermodPairing, LumpedSettings, Stage};
 use super::registry::{self, Param, Rule};
@@ -277,6 +278,55 @@ fn body_fields(b: &Body) -> Result<Body, InvalidField> {
     Ok(*b)
 }
 
+/// The stage's tooth fault: depth and width in range, the planet one of the stage's, the dips
+/// of one contact no wider than their spacing (a planet's two flanks share its `Zp` mesh
+/// periods, so each dip is at most `Zp / 2` wide there).
+fn fault(
+    s: &Stage,
+    n: usize,
+    teeth: [u32; 3],
+    spacing_deg: &[f64],
+) -> Result<Option<FaultDesign>, InvalidField> {
+    let depth = num!("fault_depth", s.fault_depth)?;
+    let width = num!("fault_width", s.fault_width)?;
+    let angle = num!("fault_angle_deg", s.fault_angle_deg)?;
+    if s.fault_planet < 1 || s.fault_planet > n as i64 {
+        return Err(bad(
+            "fault_planet",
+            s.fault_planet.to_string(),
+            format!("must be a planet of the stage, 1 to {n}"),
+        ));
+    }
+    let (z, flanks, name) = match s.fault_member {
+        FaultMember::Sun => (teeth[0], 1.0, "sun"),
+        FaultMember::Planet => (teeth[1], 2.0, "planet"),
+        FaultMember::Ring => (teeth[2], 1.0, "ring"),
+        FaultMember::None => (u32::MAX, 1.0, "none"),
+    };
+    if width > f64::from(z) / flanks {
+        return Err(bad(
+            "fault_width",
+            fmt_value(width),
+            format!(
+                "the dips of a {name} fault repeat every {} mesh periods{}: at most {}",
+                z,
+                if flanks > 1.0 { " on two flanks" } else { "" },
+                fmt_value(f64::from(z) / flanks)
+            ),
+        ));
+    }
+    Ok(FaultDesign::new(
+        s.fault_member,
+        (s.fault_planet - 1) as usize,
+        depth,
+        width,
+        angle,
+        teeth,
+        spacing_deg,
+        s.sensor_angle_deg,
+    ))
+}
+
 fn stage(index: u8, s: &Stage, sun_hz: f64, gb: &Gearbox) -> Result<StageDesign, InvalidField> {
     stage_fields(index, s, sun_hz, gb)
         .map_err(|e| e.prefixed(if index == 1 { "stage1" } else { "stage2" }))
@@ -408,6 +458,7 @@ fn stage_fields(
         }
     };
 
+    let fault = fault(s, n, [zs, zp, zr], &spacing_deg)?;
     let carrier_hz = sun_hz * f64::from(zs) / f64::from(zs + zr);
     Ok(StageDesign {
         index,
@@ -415,6 +466,7 @@ fn stage_fields(
         planet_teeth: zp,
         ring_teeth: zr,
         classification: classify(zr, &spacing_deg, &tol),
+        fault,
         spacing_deg,
         load_share,
         sun_mesh_stiffness,

@@ -16,6 +16,14 @@ pub enum SolveError {
     /// The harmonic balance failed (no convergence, an instability, a truncation limit).
     #[error(transparent)]
     HarmonicBalance(#[from] HbError),
+    /// The design has a tooth fault, which the lumped model does not model yet.
+    #[error("lumped: stage {stage} has a {member} tooth fault, which the lumped model does not model yet (the phenomenological model does); set stage{stage}.fault_depth = 0 or run the phenomenological model only")]
+    Fault {
+        /// The faulty stage (1-based).
+        stage: u8,
+        /// The faulty member.
+        member: &'static str,
+    },
 }
 
 /// What a lumped job produced, whichever the method.
@@ -42,7 +50,21 @@ pub struct Outcome {
 }
 
 /// Runs the lumped model of a design by its `lumped.method`.
+///
+/// A design with a tooth fault is refused ([`SolveError::Fault`]): the lumped model's
+/// stiffness dips are not built yet, and a healthy spectrum labelled with a fault would be
+/// wrong.
 pub fn solve(d: &Design, range: &OutputRange) -> Result<Outcome, SolveError> {
+    if let Some((s, f)) = d
+        .stages
+        .iter()
+        .find_map(|s| s.fault.as_ref().map(|f| (s.index, f)))
+    {
+        return Err(SolveError::Fault {
+            stage: s,
+            member: f.member.as_str(),
+        });
+    }
     match d.lumped.method {
         LumpedMethod::Newmark => {
             let o = run::run(d, range)?;

@@ -1,6 +1,6 @@
 //! The analytic line spectrum of the phenomenological model (see the module docs).
 
-use crate::gearbox::{Design, MeshVibration, StageDesign};
+use crate::gearbox::{Design, FaultDesign, FaultMember, MeshVibration, StageDesign};
 use crate::group::Group;
 use crate::mesh::HelicalMesh;
 use crate::spectrum::{fold_line, FrequencyGrid, HannWindow, Line, LineList, OutputRange};
@@ -12,6 +12,8 @@ use rustfft::num_complex::Complex64;
 struct StageModel {
     group: Group,
     window: HannWindow,
+    /// A ring tooth fault: it shapes every planet's window alike.
+    ring_fault: Option<RingFault>,
     theta1: f64,
     /// `beta_k`, `k = 1..=K`.
     beta: Vec<Complex64>,
@@ -19,6 +21,76 @@ struct StageModel {
     g: Vec<Complex64>,
     /// `alpha_q e^{-j q theta_1}`, `[q + Q]`.
     alpha_q: Vec<Complex64>,
+}
+
+/// A ring tooth fault seen through the transmission window. Every planet passes the faulty
+/// tooth `u_f` carrier turns after the sensor (the same for all planets: the tooth is fixed
+/// like the sensor), so its signal is `a(u) (1 - d H(u - u_f))` with `H` the dip train in
+/// carrier turns (raised cosines of width `rho_d = w / Zr`, one per turn): the fault only
+/// reshapes the window, and the planet phasing of every line is the healthy one. The
+/// reshaped window's coefficients are exact: `alpha'_q = alpha_q - d J_q` with
+/// `J_q = int a(u) H(u - u_f) e^{-j 2 pi q u} du`, the product of two raised cosines
+/// integrated term by term over their overlap ([`RingFault::coefficient`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct RingFault {
+    depth: f64,
+    /// Dip width over the carrier period.
+    rho_d: f64,
+    /// Carrier turns from the sensor to the faulty tooth, in `[-1/2, 1/2)`.
+    u_f: f64,
+}
+
+impl RingFault {
+    fn of(s: &StageDesign) -> Option<RingFault> {
+        let f = s.fault.as_ref()?;
+        if f.member != FaultMember::Ring {
+            return None;
+        }
+        let zr = f64::from(s.ring_teeth);
+        let u = (f.centres[0][0] / zr - s.sensor_angle_rad / std::f64::consts::TAU).rem_euclid(1.0);
+        Some(RingFault {
+            depth: f.depth,
+            rho_d: f.width / zr,
+            u_f: if u >= 0.5 { u - 1.0 } else { u },
+        })
+    }
+
+    /// `J_q` for the window `w` (see the type's docs): `cos^2 = 1/2 + e^{2jx}/4 + e^{-2jx}/4`
+    /// for both lobes gives nine exponentials, each integrated in closed form over each
+    /// overlap of the window with an image of the dip.
+    fn coefficient(&self, w: &HannWindow, q: i64) -> Complex64 {
+        use std::f64::consts::{PI, TAU};
+        let c = |a: i64| if a == 0 { 0.5 } else { 0.25 };
+        let mut total = Complex64::new(0.0, 0.0);
+        for n in -1..=1 {
+            let uc = self.u_f + n as f64;
+            let lo = (-0.5 * w.rho).max(uc - 0.5 * self.rho_d);
+            let hi = (0.5 * w.rho).min(uc + 0.5 * self.rho_d);
+            if lo >= hi {
+                continue;
+            }
+            let (mid, len) = (0.5 * (lo + hi), hi - lo);
+            for a in -1..=1i64 {
+                for b in -1..=1i64 {
+                    let omega = TAU * (a as f64 / w.rho + b as f64 / self.rho_d - q as f64);
+                    let x = omega * len / TAU;
+                    let sinc = if x == 0.0 {
+                        1.0
+                    } else {
+                        (PI * x).sin() / (PI * x)
+                    };
+                    let phase = omega * mid - TAU * b as f64 * uc / self.rho_d;
+                    total += Complex64::from_polar(c(a) * c(b) * len * sinc, phase);
+                }
+            }
+        }
+        total
+    }
+
+    /// `alpha'_q`.
+    fn alpha(&self, w: &HannWindow, q: i64) -> Complex64 {
+        Complex64::new(w.alpha(q), 0.0) - self.depth * self.coefficient(w, q)
+    }
 }
 
 fn mesh_coefficients(s: &StageDesign, count: usize) -> Vec<Complex64> {
@@ -70,11 +142,27 @@ impl StageModel {
         }
     }
 
-    /// Two-sided complex coefficient of term `(k, q, l)` with phasing sum `phasing_sum`
-    /// (direct, any orders).
-    fn term(&self, k: i64, q: i64, l: i64, phasing_sum: Complex64) -> Complex64 {
-        let a = self.window.alpha(q) * Complex64::from_polar(1.0, -(q as f64) * self.theta1);
-        a * self.beta(k) * self.g(l) * phasing_sum
+    /// The (reshaped, with a ring fault) window coefficient `alpha_q`.
+    fn alpha(&self, q: i64) -> Complex64 {
+        match &self.ring_fault {
+            Some(f) => f.alpha(&self.window, q),
+            None => Complex64::new(self.window.alpha(q), 0.0),
+        }
+    }
+
+    /// Two-sided complex coefficient of term `(k, q, l)` with fault factor `fault_amp` and
+    /// phasing sum `phasing_sum` (direct, any orders).
+    fn term(&self, k: i64, q: i64, l: i64, fault_amp: f64, phasing_sum: Complex64) -> Complex64 {
+        let a = self.alpha(q) * Complex64::from_polar(1.0, -(q as f64) * self.theta1);
+        a * self.beta(k) * self.g(l) * fault_amp * phasing_sum
+    }
+}
+
+fn gcd(a: i64, b: i64) -> i64 {
+    if b == 0 {
+        a.abs()
+    } else {
+        gcd(b, a % b)
     }
 }
 
@@ -105,6 +193,7 @@ struct StageInputs {
     sensor_angle_rad: f64,
     group: Group,
     carrier_hz: f64,
+    fault: Option<FaultDesign>,
 }
 
 impl ModelInputs {
@@ -127,6 +216,7 @@ impl ModelInputs {
                     sensor_angle_rad: s.sensor_angle_rad,
                     group: s.classification.group,
                     carrier_hz: s.carrier_hz,
+                    fault: s.fault.clone(),
                 })
                 .collect(),
             intermod_depth: design.phenomenological.intermod_depth,
@@ -140,6 +230,8 @@ impl ModelInputs {
 pub struct Model {
     stages: Vec<StageModel>,
     lines: LineList,
+    /// Per stage: its tooth fault (for the synthesis).
+    faults: Vec<Option<FaultDesign>>,
 }
 
 impl Model {
@@ -166,13 +258,21 @@ impl Model {
                     Vec::new()
                 };
                 let window = HannWindow::of_stage(s);
+                let ring_fault = RingFault::of(s);
                 let theta1 = s.sensor_angle_rad;
                 let alpha_q = (-q_max..=q_max)
-                    .map(|q| window.alpha(q) * Complex64::from_polar(1.0, -(q as f64) * theta1))
+                    .map(|q| {
+                        let a = match &ring_fault {
+                            Some(f) => f.alpha(&window, q),
+                            None => Complex64::new(window.alpha(q), 0.0),
+                        };
+                        a * Complex64::from_polar(1.0, -(q as f64) * theta1)
+                    })
                     .collect();
                 StageModel {
                     group: s.classification.group,
                     window,
+                    ring_fault,
                     theta1,
                     beta: mesh_coefficients(s, k_max),
                     g,
@@ -180,7 +280,11 @@ impl Model {
                 }
             })
             .collect();
-        Model { stages, lines }
+        Model {
+            stages,
+            lines,
+            faults: design.stages.iter().map(|s| s.fault.clone()).collect(),
+        }
     }
 
     /// The frequency grid.
@@ -198,38 +302,51 @@ impl Model {
         self.stages[stage as usize - 1].group
     }
 
-    /// Frequency of term `(k, q, l)` of a stage in units of `f0` (may be negative).
-    pub fn freq_index(&self, stage: u8, k: i64, q: i64, l: i64) -> i64 {
-        self.lines.freq_index(stage, k, q, l)
+    /// Frequency of term `(k, q, l, r)` of a stage in units of `f0` (may be negative).
+    pub fn freq_index(&self, stage: u8, k: i64, q: i64, l: i64, r: i64) -> i64 {
+        self.lines.freq_index(stage, k, q, l, r)
     }
 
-    /// Two-sided complex coefficient of term `(k, q, l)` of a stage, for any orders (`q`
-    /// outside the output range included; `k` and `l` beyond the mesh harmonics give 0).
-    pub fn term(&self, stage: u8, k: i64, q: i64, l: i64) -> Complex64 {
-        self.stages[stage as usize - 1].term(k, q, l, self.lines.phasing_sum(stage, k, q, l))
+    /// Two-sided complex coefficient of term `(k, q, l, r)` of a stage, for any orders (`q`
+    /// and `r` outside the output range included; `k` and `l` beyond the mesh harmonics give
+    /// 0; `r != 0` gives 0 without a sun or planet fault).
+    pub fn term(&self, stage: u8, k: i64, q: i64, l: i64, r: i64) -> Complex64 {
+        self.stages[stage as usize - 1].term(
+            k,
+            q,
+            l,
+            self.lines.fault_amp(stage, r),
+            self.lines.phasing_sum(stage, k, q, l, r),
+        )
     }
 
-    /// The single-sided line of term `(k, q, l)` of a stage, computed directly from the
+    /// The single-sided line of term `(k, q, l, r)` of a stage, computed directly from the
     /// closed forms (no precomputed tables): the reference for [`Model::spectrum_into`].
-    pub fn line(&self, stage: u8, k: i64, q: i64, l: i64) -> Line {
-        let c = self.term(stage, k, q, l);
+    pub fn line(&self, stage: u8, k: i64, q: i64, l: i64, r: i64) -> Line {
+        let c = self.term(stage, k, q, l, r);
         let (freq_hz, phase_rad) =
-            fold_line(self.freq_index(stage, k, q, l), c, self.grid().base_hz);
+            fold_line(self.freq_index(stage, k, q, l, r), c, self.grid().base_hz);
         Line {
             stage,
             k: k as i32,
             q: q as i32,
             l: l as i32,
+            r: r as i32,
             freq_hz,
             amplitude: 2.0 * c.norm(),
             phase_rad,
-            phasing: self.phasing(stage, k, q, l),
+            phasing: self.phasing(stage, k, q, l, r),
         }
     }
 
-    /// Planet phasing factor `P` of term `(k, q, l)` of a stage.
-    pub fn phasing(&self, stage: u8, k: i64, q: i64, l: i64) -> f64 {
-        self.lines.phasing(stage, k, q, l)
+    /// Planet phasing factor `P` of term `(k, q, l, r)` of a stage.
+    pub fn phasing(&self, stage: u8, k: i64, q: i64, l: i64, r: i64) -> f64 {
+        self.lines.phasing(stage, k, q, l, r)
+    }
+
+    /// Fault orders of a stage's lines (`R` with a sun or planet fault, else 0).
+    pub fn fault_orders(&self, stage: u8) -> i64 {
+        self.lines.fault_orders(stage)
     }
 
     /// The paper's phase bookkeeping (Tables 3-5) of planet `planet` (0-based) for term
@@ -249,19 +366,35 @@ impl Model {
     /// The full two-sided spectrum at frequency `index * f0`: the sum of every term of the
     /// signal at that frequency (all `q`, all signs of `k` and `l`). This is what an FFT of the
     /// synthesized signal measures.
+    ///
+    /// With a sun or planet fault the fault orders `|r| <= FAULT_SUM` are summed too (the
+    /// product of the window's and the dip's coefficients falls as `|r|^-6`).
     pub fn coefficient_at(&self, index: i64) -> Complex64 {
+        /// Fault orders summed by [`Model::coefficient_at`].
+        const FAULT_SUM: i64 = 4000;
         let mut total = Complex64::new(0.0, 0.0);
-        let r = self.grid().r;
+        let r2 = self.grid().r;
         for (s, stage) in self.stages.iter().zip(1u8..) {
             let geo = self.lines.stage(stage);
             let k_max = s.beta.len() as i64;
             let lm = s.l_max();
+            let (rm, fu) = geo.fault.as_ref().map_or((0, 0), |f| (FAULT_SUM, f.units));
+            let cu = geo.carrier_units;
+            // Only the orders `r` with `r fu = rem (mod cu)` land on a carrier sideband: one
+            // in every `cu / gcd(fu, cu)`.
+            let step = if fu == 0 { 1 } else { cu / gcd(fu, cu) };
             for k in (-k_max..=k_max).filter(|&k| k != 0) {
                 for l in -lm..=lm {
-                    let rem = index - l * geo.mod_zr * r;
-                    if rem % geo.carrier_units == 0 {
-                        let q = rem / geo.carrier_units - k * geo.zr;
-                        total += self.term(stage, k, q, l);
+                    let rem = index - l * geo.mod_zr * r2;
+                    let Some(r0) = (0..step).find(|r| (rem - r * fu) % cu == 0) else {
+                        continue;
+                    };
+                    let first = r0 - (rm + r0).div_euclid(step) * step;
+                    let mut r = first;
+                    while r <= rm {
+                        let q = (rem - r * fu) / cu - k * geo.zr;
+                        total += self.term(stage, k, q, l, r);
+                        r += step;
                     }
                 }
             }
@@ -284,14 +417,18 @@ impl Model {
             if !keep_cancelled && alpha.re == 0.0 && alpha.im == 0.0 {
                 return;
             }
+            if !keep_cancelled && t.fault_amp == 0.0 {
+                return; // a fault order the dip's spectrum zeroes exactly
+            }
             let aqb = alpha * s.beta[t.k as usize - 1];
-            let c = aqb * s.g(t.l) * t.phasing_sum;
+            let c = aqb * s.g(t.l) * (t.fault_amp * t.phasing_sum);
             let (freq, phase) = fold_line(t.index, c, f0);
             out.push(Line {
                 stage: t.stage,
                 k: t.k as i32,
                 q: t.q as i32,
                 l: t.l as i32,
+                r: t.r as i32,
                 freq_hz: freq,
                 amplitude: 2.0 * (c.re * c.re + c.im * c.im).sqrt(),
                 phase_rad: phase,
@@ -327,6 +464,7 @@ impl Model {
                     mod_zr: geo.mod_zr,
                     mod_spacing_deg: &geo.mod_spacing_deg,
                     g: &s.g,
+                    fault: self.faults[stage as usize - 1].as_ref(),
                 }
             })
             .collect()
@@ -346,6 +484,8 @@ pub(crate) struct SynthStage<'a> {
     pub mod_zr: i64,
     pub mod_spacing_deg: &'a [f64],
     pub g: &'a [Complex64],
+    /// The stage's tooth fault (the dips are applied in the time domain).
+    pub fault: Option<&'a FaultDesign>,
 }
 
 #[cfg(test)]

@@ -11,6 +11,10 @@
 //! The window's spectrum decays as `q^-3`; the sample rate is chosen so that carrier
 //! sidebands up to [`SynthesisSettings::alias_sidebands`] are below the Nyquist frequency,
 //! which puts the aliasing error near `1e-12` of the strongest line for the default.
+//!
+//! A tooth fault multiplies each planet's term by `1 - d D_i(t)`, its dips evaluated in the
+//! time domain ([`crate::gearbox::FaultDesign::dips_at`]) over the period the fault
+//! frequency lengthens ([`crate::spectrum::FrequencyGrid::with_faults`]).
 
 use super::model::{Model, SynthStage};
 use rustfft::num_complex::Complex64;
@@ -105,7 +109,18 @@ fn add_stage(s: &SynthStage<'_>, m: i64, out: &mut [f64]) {
                     frac(modm - (s.mod_zr as f64 * s.mod_spacing_deg[i] / 360.0)),
                 )
             };
-            *x += s.weights[i] * a * v * u;
+            // The tooth fault in the time domain: the dips of the planet's contacts at the
+            // mesh position `fm t` (mesh periods, reduced modulo the dips' period `Z` in
+            // integers).
+            let fault = match s.fault {
+                Some(f) => {
+                    let z = i64::from(f.teeth);
+                    let pos = ((mesh_units * n) % (z * m)) as f64 / m as f64;
+                    1.0 - f.depth * f.dips_at(i, pos)
+                }
+                None => 1.0,
+            };
+            *x += s.weights[i] * a * v * u * fault;
         }
     }
 }

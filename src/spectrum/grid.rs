@@ -22,6 +22,10 @@ pub fn fold_line(index: i64, c: Complex64, f0: f64) -> (f64, f64) {
 /// Every line frequency is an integer multiple of a base frequency `f0`: `fc1 = p f0`,
 /// `fc2 = r f0` with `r / p = Zs2 / (Zs2 + Zr2)` in lowest terms. The sensor signal is periodic
 /// with period `1 / f0`.
+///
+/// With a sun or planet tooth fault ([`FrequencyGrid::with_faults`]) the fault frequency
+/// `fm / Z` of each faulty stage is a multiple of `f0` too: `f0` is divided by the smallest
+/// `D` that makes `Zr fc / (Z f0)` an integer (the signal's period grows `D` times).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FrequencyGrid {
     /// `f0`, Hz.
@@ -30,6 +34,8 @@ pub struct FrequencyGrid {
     pub p: i64,
     /// `fc2 / f0` (0 for a single stage).
     pub r: i64,
+    /// Per stage: its fault frequency over `f0` (0 without a sun or planet fault).
+    pub fault_units: [i64; 2],
 }
 
 fn gcd(a: i64, b: i64) -> i64 {
@@ -49,6 +55,7 @@ impl FrequencyGrid {
                 base_hz: fc1,
                 p: 1,
                 r: 0,
+                fault_units: [0, 0],
             },
             Some(s2) => {
                 let zs = i64::from(s2.sun_teeth);
@@ -59,9 +66,39 @@ impl FrequencyGrid {
                     base_hz: fc1 / p as f64,
                     p,
                     r: zs / g,
+                    fault_units: [0, 0],
                 }
             }
         }
+    }
+
+    /// The grid of a design with the fault frequencies of its sun and planet faults (a ring
+    /// fault's is `fc`, already on the grid; [`crate::gearbox::fault`]).
+    pub fn with_faults(design: &Design) -> Self {
+        use crate::gearbox::FaultMember;
+        let mut g = FrequencyGrid::new(design);
+        let faulty = |s: &crate::gearbox::StageDesign| {
+            s.fault
+                .as_ref()
+                .filter(|f| f.member != FaultMember::Ring)
+                .map(|f| i64::from(f.teeth))
+        };
+        for (si, s) in design.stages.iter().enumerate() {
+            let Some(z) = faulty(s) else { continue };
+            let cu = if si == 0 { g.p } else { g.r };
+            let d = z / gcd(z, i64::from(s.ring_teeth) * cu);
+            g.base_hz /= d as f64;
+            g.p *= d;
+            g.r *= d;
+        }
+        // Scaling for one stage keeps the other's units divisible.
+        for (si, s) in design.stages.iter().enumerate() {
+            if let Some(z) = faulty(s) {
+                let cu = if si == 0 { g.p } else { g.r };
+                g.fault_units[si] = i64::from(s.ring_teeth) * cu / z;
+            }
+        }
+        g
     }
 }
 

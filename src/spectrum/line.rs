@@ -2,7 +2,8 @@
 
 /// Which lines to compute: mesh harmonics `k = 1..=harmonics`, carrier sidebands
 /// `q = -sidebands..=sidebands`, stage-2 mesh harmonics `l = -intermod..=intermod` modulating
-/// stage 1.
+/// stage 1, and for a stage with a sun or planet tooth fault the fault orders
+/// `r = -faults..=faults` ([`crate::gearbox::fault`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct OutputRange {
     /// Mesh harmonics `K` (`k = 1..=K`). The models' mesh vibration holds these harmonics.
@@ -12,6 +13,8 @@ pub struct OutputRange {
     /// Intermodulation orders `L` (`l = -L..=L`); also the harmonics of the stage-2
     /// modulation of stage 1.
     pub intermod: u32,
+    /// Fault orders `R` (`r = -R..=R`) of a stage with a sun or planet tooth fault.
+    pub faults: u32,
 }
 
 impl Default for OutputRange {
@@ -20,9 +23,13 @@ impl Default for OutputRange {
             harmonics: 3,
             sidebands: 6,
             intermod: 3,
+            faults: DEFAULT_FAULT_ORDERS,
         }
     }
 }
+
+/// Fault orders of the default output range.
+pub const DEFAULT_FAULT_ORDERS: u32 = 6;
 
 /// Largest orders accepted (beyond them the line count is not useful).
 pub const MAX_ORDER: u32 = 1000;
@@ -31,7 +38,7 @@ pub const MAX_ORDER: u32 = 1000;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
 #[error("{setting} = {value}: must be from {lo} to {hi}")]
 pub struct RangeError {
-    /// Which order: `harmonics`, `sidebands` or `intermod`.
+    /// Which order: `harmonics`, `sidebands`, `intermod` or `faults`.
     pub setting: &'static str,
     /// The value given.
     pub value: i64,
@@ -61,7 +68,31 @@ impl OutputRange {
             harmonics: order("harmonics", harmonics, 1)?,
             sidebands: order("sidebands", sidebands, 0)?,
             intermod: order("intermod", intermod, 0)?,
+            faults: DEFAULT_FAULT_ORDERS,
         })
+    }
+
+    /// The range with `faults` fault orders, checked like the other orders (0 to
+    /// [`MAX_ORDER`]).
+    pub fn with_faults(self, faults: i64) -> Result<Self, RangeError> {
+        if faults < 0 || faults > i64::from(MAX_ORDER) {
+            return Err(RangeError {
+                setting: "faults",
+                value: faults,
+                lo: 0,
+                hi: MAX_ORDER,
+            });
+        }
+        Ok(OutputRange {
+            faults: faults as u32,
+            ..self
+        })
+    }
+
+    /// Lines per job at most, counting the fault orders of both stages (for sizing buffers
+    /// and row groups of sweeps that may have faults).
+    pub fn line_count_with_faults(&self, stages: usize) -> usize {
+        self.line_count(stages) * (2 * self.faults as usize + 1)
     }
 
     /// Number of lines of a gearbox with `stages` stages (before filtering).
@@ -99,6 +130,9 @@ pub struct Line {
     pub q: i32,
     /// Mesh harmonic of the other stage (0 when none).
     pub l: i32,
+    /// Order of the stage's fault frequency (0 for fault-free lines; see
+    /// [`crate::gearbox::fault`]).
+    pub r: i32,
     /// Frequency in the inertial frame, Hz.
     pub freq_hz: f64,
     /// Single-sided amplitude.
@@ -120,7 +154,8 @@ mod tests {
             Ok(OutputRange {
                 harmonics: 3,
                 sidebands: 6,
-                intermod: 3
+                intermod: 3,
+                faults: DEFAULT_FAULT_ORDERS,
             })
         );
         assert!(OutputRange::new(1, 0, 0).is_ok());
@@ -130,5 +165,9 @@ mod tests {
         assert_eq!(OutputRange::new(3, -1, 3).unwrap_err().setting, "sidebands");
         assert_eq!(OutputRange::new(3, 6, 1001).unwrap_err().value, 1001);
         assert!(OutputRange::new(3, 6, i64::MAX).is_err());
+        let r = OutputRange::default();
+        assert_eq!(r.with_faults(0).unwrap().faults, 0);
+        assert_eq!(r.with_faults(-1).unwrap_err().setting, "faults");
+        assert_eq!(r.with_faults(1001).unwrap_err().value, 1001);
     }
 }

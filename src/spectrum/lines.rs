@@ -57,20 +57,116 @@ pub(crate) struct StagePhasing {
     tab_q: Vec<Complex64>,
     /// `e^{-j l Zr2 psi_i2}`, `[i][l + L]`.
     tab_l: Vec<Complex64>,
+    /// The stage's sun or planet fault (phenomenological lists only).
+    pub(crate) fault: Option<FaultPhasing>,
+}
+
+/// The fault orders of a stage with a sun or planet tooth fault ([`crate::gearbox::fault`]).
+///
+/// Planet `i`'s mesh stiffness is scaled by `M_i(t) = 1 - d sum_c D(fm t - c) = sum_r
+/// m_ir e^{j 2 pi r f_fault t}` (its contacts' dip trains), `m_i0 = 1 - d d_0 n_i` (`n_i`
+/// contacts) and `m_ir = -d d_r sum_c e^{-j 2 pi r c / Z}`. A line `(k, q, l, r)` is written
+/// `A_r S`: the amplitude factor `A_0 = max_i m_i0`, `A_r = -d d_r n` (`n` the contacts of a
+/// faulty planet: 1 for the sun, 2 for a planet's two flanks), and the phasing sum
+/// `S = sum_i W_i e^{-j [(k Zr + q) psi_i + l Zr2 psi_i2]} u_ir` with `u_i0 = m_i0 / A_0`
+/// and `u_ir = (1/n) sum_c e^{-j 2 pi r c / Z}`, so that `|S| <= sum W_i` and `P` stays in
+/// `[0, 1]`.
+#[derive(Debug, Clone)]
+pub(crate) struct FaultPhasing {
+    /// The fault.
+    fault: crate::gearbox::FaultDesign,
+    /// `f_fault / f0`.
+    pub(crate) units: i64,
+    /// Fault orders `R`.
+    pub(crate) r_max: i64,
+    /// `A_0 = max_i m_i0`.
+    a0: f64,
+    /// Contacts of a faulty planet `n`.
+    contacts: f64,
+    /// `u_ir`, `[i][r + R]`.
+    tab: Vec<Complex64>,
+}
+
+impl FaultPhasing {
+    fn new(fault: &crate::gearbox::FaultDesign, units: i64, r_max: i64) -> Self {
+        let d0 = fault.dip_coefficient(0);
+        let a0 = fault
+            .centres
+            .iter()
+            .map(|c| 1.0 - fault.depth * d0 * c.len() as f64)
+            .fold(0.0, f64::max);
+        let contacts = fault.centres.iter().map(Vec::len).max().unwrap_or(1).max(1) as f64;
+        let mut f = FaultPhasing {
+            fault: fault.clone(),
+            units,
+            r_max,
+            a0,
+            contacts,
+            tab: Vec::new(),
+        };
+        f.tab = (0..fault.centres.len())
+            .flat_map(|i| (-r_max..=r_max).map(move |r| (i, r)))
+            .map(|(i, r)| f.unit_direct(i, r))
+            .collect();
+        f
+    }
+
+    /// `A_r` for any order.
+    pub(crate) fn amp(&self, r: i64) -> f64 {
+        if r == 0 {
+            self.a0
+        } else {
+            -self.fault.depth * self.fault.dip_coefficient(r) * self.contacts
+        }
+    }
+
+    /// `u_ir` (direct, any order).
+    fn unit_direct(&self, i: usize, r: i64) -> Complex64 {
+        let c = &self.fault.centres[i];
+        if r == 0 {
+            let m = 1.0 - self.fault.depth * self.fault.dip_coefficient(0) * c.len() as f64;
+            return Complex64::new(if self.a0 > 0.0 { m / self.a0 } else { 0.0 }, 0.0);
+        }
+        let z = f64::from(self.fault.teeth);
+        c.iter()
+            .map(|&ci| cis_neg_deg(360.0 * (r as f64 * ci / z).rem_euclid(1.0)))
+            .sum::<Complex64>()
+            / self.contacts
+    }
+
+    /// `u_ir` from the table (`|r| <= R`).
+    #[inline]
+    fn unit(&self, i: usize, r: i64) -> Complex64 {
+        self.tab[i * (2 * self.r_max as usize + 1) + (r + self.r_max) as usize]
+    }
 }
 
 impl StagePhasing {
-    /// `S = sum_i W_i e^{-j [(k Zr + q) psi_i + l Zr2 psi_i2]}` (direct, any orders).
-    fn phasing_sum(&self, k: i64, q: i64, l: i64) -> Complex64 {
+    /// `S = sum_i W_i e^{-j [(k Zr + q) psi_i + l Zr2 psi_i2]} u_ir` (direct, any orders;
+    /// `u_ir` the fault's, [`FaultPhasing`]; a stage without a fault has only `r = 0`).
+    fn phasing_sum(&self, k: i64, q: i64, l: i64, r: i64) -> Complex64 {
         (0..self.spacing_deg.len())
             .map(|i| {
                 let mut deg = ((k * self.zr + q) as f64 * self.spacing_deg[i]).rem_euclid(360.0);
                 if l != 0 {
                     deg += (l * self.mod_zr) as f64 * self.mod_spacing_deg[i];
                 }
-                self.weights[i] * cis_neg_deg(deg)
+                let u = match &self.fault {
+                    Some(f) => f.unit_direct(i, r),
+                    None if r == 0 => Complex64::new(1.0, 0.0),
+                    None => Complex64::new(0.0, 0.0),
+                };
+                self.weights[i] * cis_neg_deg(deg) * u
             })
             .sum()
+    }
+
+    /// The line's fault amplitude factor `A_r` (1 without a fault at `r = 0`, else 0).
+    fn fault_amp(&self, r: i64) -> f64 {
+        match &self.fault {
+            Some(f) => f.amp(r),
+            None => f64::from(u8::from(r == 0)),
+        }
     }
 }
 
@@ -85,9 +181,13 @@ pub struct LineTerm {
     pub q: i64,
     /// Stage-2 mesh harmonic modulating stage 1 (0 for stage 2 and a single stage).
     pub l: i64,
+    /// Order of the stage's fault frequency (0 without a sun or planet fault).
+    pub r: i64,
+    /// The fault's amplitude factor `A_r` ([`FaultPhasing`]; 1 without a fault).
+    pub fault_amp: f64,
     /// Frequency in units of `f0` (negative: the line folds, see [`super::fold_line`]).
     pub index: i64,
-    /// Phasing sum `S = sum_i W_i e^{-j [(k Zr + q) psi_i + l Zr2 psi_i2]}`.
+    /// Phasing sum `S = sum_i W_i e^{-j [(k Zr + q) psi_i + l Zr2 psi_i2]} u_ir`.
     pub phasing_sum: Complex64,
     /// Phasing factor `P = |S| / sum W_i` in `[0, 1]`.
     pub phasing: f64,
@@ -104,6 +204,7 @@ impl LineTerm {
             k: self.k as i32,
             q: self.q as i32,
             l: self.l as i32,
+            r: self.r as i32,
             freq_hz,
             amplitude: 2.0 * c.norm(),
             phase_rad,
@@ -134,7 +235,13 @@ impl LineList {
     }
 
     fn build(design: &Design, range: &OutputRange, stage2_intermod: bool) -> Self {
-        let grid = FrequencyGrid::new(design);
+        // The lumped model has no fault orders (it refuses faulty designs).
+        let faults = !stage2_intermod;
+        let grid = if faults {
+            FrequencyGrid::with_faults(design)
+        } else {
+            FrequencyGrid::new(design)
+        };
         let k_max = range.harmonics as usize;
         let q_max = range.sidebands as i64;
         let two = design.stages.len() == 2;
@@ -194,6 +301,11 @@ impl LineList {
                     tab_k,
                     tab_q,
                     tab_l,
+                    fault: s
+                        .fault
+                        .as_ref()
+                        .filter(|f| faults && f.member != crate::gearbox::FaultMember::Ring)
+                        .map(|f| FaultPhasing::new(f, grid.fault_units[si], range.faults as i64)),
                 }
             })
             .collect();
@@ -219,30 +331,44 @@ impl LineList {
         &self.stages[stage as usize - 1]
     }
 
-    /// Frequency of term `(k, q, l)` of a stage in units of `f0` (may be negative).
-    pub fn freq_index(&self, stage: u8, k: i64, q: i64, l: i64) -> i64 {
+    /// Frequency of term `(k, q, l, r)` of a stage in units of `f0` (may be negative).
+    pub fn freq_index(&self, stage: u8, k: i64, q: i64, l: i64, r: i64) -> i64 {
         let s = self.stage(stage);
         let mut idx = (k * s.zr + q) * s.carrier_units;
         if l != 0 {
             idx += l * s.mod_zr * s.mod_carrier_units;
         }
+        if let Some(f) = &s.fault {
+            idx += r * f.units;
+        }
         idx
     }
 
-    /// Phasing sum `S` of term `(k, q, l)` of a stage, for any orders (direct, no tables).
-    pub(crate) fn phasing_sum(&self, stage: u8, k: i64, q: i64, l: i64) -> Complex64 {
-        self.stage(stage).phasing_sum(k, q, l)
+    /// Phasing sum `S` of term `(k, q, l, r)` of a stage, for any orders (direct, no tables).
+    pub(crate) fn phasing_sum(&self, stage: u8, k: i64, q: i64, l: i64, r: i64) -> Complex64 {
+        self.stage(stage).phasing_sum(k, q, l, r)
     }
 
-    /// Planet phasing factor `P` of term `(k, q, l)` of a stage, for any orders.
-    pub fn phasing(&self, stage: u8, k: i64, q: i64, l: i64) -> f64 {
+    /// The fault amplitude factor `A_r` of a stage's order `r` ([`FaultPhasing`]; 1 at
+    /// `r = 0` and 0 elsewhere for a stage without a sun or planet fault).
+    pub(crate) fn fault_amp(&self, stage: u8, r: i64) -> f64 {
+        self.stage(stage).fault_amp(r)
+    }
+
+    /// Fault orders of a stage's lines (`R`; 0 without a sun or planet fault).
+    pub fn fault_orders(&self, stage: u8) -> i64 {
+        self.stage(stage).fault.as_ref().map_or(0, |f| f.r_max)
+    }
+
+    /// Planet phasing factor `P` of term `(k, q, l, r)` of a stage, for any orders.
+    pub fn phasing(&self, stage: u8, k: i64, q: i64, l: i64, r: i64) -> f64 {
         let s = self.stage(stage);
-        s.phasing_sum(k, q, l).norm() / s.weight_sum
+        s.phasing_sum(k, q, l, r).norm() / s.weight_sum
     }
 
-    /// Calls `f` on every line of the output range, in the output order: stage 1 `(k, q, l)`
-    /// by `k`, then `q`, then `l`, then stage 2 the same (`l = 0` only in the phenomenological
-    /// list). Lines whose phasing factor is at or
+    /// Calls `f` on every line of the output range, in the output order: stage 1 `(k, q, l,
+    /// r)` by `k`, then `q`, then `l`, then `r`, then stage 2 the same (`l = 0` only in the
+    /// phenomenological list, `r = 0` only without a sun or planet fault). Lines whose phasing factor is at or
     /// below [`ZERO_PHASING`] are skipped unless `keep_cancelled`. Allocates nothing.
     #[inline]
     pub(crate) fn for_each(&self, keep_cancelled: bool, mut f: impl FnMut(&LineTerm)) {
@@ -255,31 +381,41 @@ impl LineList {
             let nl = 2 * lm as usize + 1;
             let inv_w = 1.0 / s.weight_sum;
             let zero2 = (ZERO_PHASING * s.weight_sum).powi(2);
+            let (rm, fault_units) = s.fault.as_ref().map_or((0, 0), |f| (f.r_max, f.units));
             for k in 1..=k_max {
                 for (qi, q) in (-q_max..=q_max).enumerate() {
                     for (li, l) in (-lm..=lm).enumerate() {
-                        let mut sum = Complex64::new(0.0, 0.0);
-                        for i in 0..n {
-                            sum += s.weights[i]
-                                * (s.tab_k[i * k_max + k - 1] * s.tab_q[i * nq + qi])
-                                * s.tab_l[i * nl + li];
+                        for r in -rm..=rm {
+                            let mut sum = Complex64::new(0.0, 0.0);
+                            for i in 0..n {
+                                let mut term = s.weights[i]
+                                    * (s.tab_k[i * k_max + k - 1] * s.tab_q[i * nq + qi])
+                                    * s.tab_l[i * nl + li];
+                                if let Some(f) = &s.fault {
+                                    term *= f.unit(i, r);
+                                }
+                                sum += term;
+                            }
+                            // |sum| without hypot; cancelled lines stop at the squared test.
+                            let sum2 = sum.re * sum.re + sum.im * sum.im;
+                            if sum2 <= zero2 && !keep_cancelled {
+                                continue;
+                            }
+                            let k = k as i64;
+                            f(&LineTerm {
+                                stage: s.index,
+                                k,
+                                q,
+                                l,
+                                r,
+                                fault_amp: s.fault_amp(r),
+                                index: (k * s.zr + q) * s.carrier_units
+                                    + l * s.mod_zr * s.mod_carrier_units
+                                    + r * fault_units,
+                                phasing_sum: sum,
+                                phasing: sum2.sqrt() * inv_w,
+                            });
                         }
-                        // |sum| without hypot; cancelled lines stop at the squared test.
-                        let sum2 = sum.re * sum.re + sum.im * sum.im;
-                        if sum2 <= zero2 && !keep_cancelled {
-                            continue;
-                        }
-                        let k = k as i64;
-                        f(&LineTerm {
-                            stage: s.index,
-                            k,
-                            q,
-                            l,
-                            index: (k * s.zr + q) * s.carrier_units
-                                + l * s.mod_zr * s.mod_carrier_units,
-                            phasing_sum: sum,
-                            phasing: sum2.sqrt() * inv_w,
-                        });
                     }
                 }
             }
@@ -303,9 +439,9 @@ mod tests {
             let mut count = 0;
             list.for_each(true, |t| {
                 count += 1;
-                let direct = list.phasing_sum(t.stage, t.k, t.q, t.l);
+                let direct = list.phasing_sum(t.stage, t.k, t.q, t.l, t.r);
                 assert!((t.phasing_sum - direct).norm() <= 1e-12, "{preset} {t:?}");
-                assert_eq!(t.index, list.freq_index(t.stage, t.k, t.q, t.l));
+                assert_eq!(t.index, list.freq_index(t.stage, t.k, t.q, t.l, t.r));
             });
             assert_eq!(count, range.line_count(d.stages.len()), "{preset}");
             let mut kept = 0;
@@ -320,11 +456,11 @@ mod tests {
             let mut n = 0;
             lumped.for_each(true, |t| {
                 n += 1;
-                assert_eq!(t.index, lumped.freq_index(t.stage, t.k, t.q, t.l));
+                assert_eq!(t.index, lumped.freq_index(t.stage, t.k, t.q, t.l, t.r));
                 if t.stage == 2 {
                     let fm1 = i64::from(d.stages[0].ring_teeth) * lumped.grid().p;
-                    assert_eq!(t.index, list.freq_index(2, t.k, t.q, 0) + t.l * fm1);
-                    assert!((t.phasing - list.phasing(2, t.k, t.q, 0)).abs() < 1e-12);
+                    assert_eq!(t.index, list.freq_index(2, t.k, t.q, 0, 0) + t.l * fm1);
+                    assert!((t.phasing - list.phasing(2, t.k, t.q, 0, 0)).abs() < 1e-12);
                 }
             });
             assert_eq!(n, range.lumped_line_count(d.stages.len()), "{preset}");

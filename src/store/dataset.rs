@@ -79,6 +79,16 @@ pub enum Refusal {
         /// This spec's hash.
         this_hash: String,
     },
+    /// The dataset was written in another format version (it is read, not continued).
+    #[error("{dir} was written in dataset format version {found} (this gearsweep writes version {this}); it can be read (status, diff, figures) but not resumed: write to a new --out or use --overwrite")]
+    FormatVersion {
+        /// The directory.
+        dir: String,
+        /// The dataset's version.
+        found: u32,
+        /// This build's version.
+        this: u32,
+    },
     /// The dataset was started with another shard count.
     #[error("{dir} was started with {started} shard(s); this run uses {this}")]
     ShardCount {
@@ -430,6 +440,14 @@ pub fn open(
             }
         }
         (Some(_), OpenMode::Overwrite) => {}
+        (Some(m), _) if m.format_version != manifest.format_version => {
+            return Err(Refusal::FormatVersion {
+                dir: shown.to_string(),
+                found: m.format_version,
+                this: manifest.format_version,
+            }
+            .into());
+        }
         (Some(m), _) if m.spec_hash != manifest.spec_hash => {
             return Err(Refusal::OtherSweep {
                 dir: shown.to_string(),

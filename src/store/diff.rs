@@ -138,7 +138,7 @@ impl DiffReport {
 /// A line, compact.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Row {
-    key: (u64, u8, u8, i32, i32, i32),
+    key: (u64, u8, u8, i32, i32, i32, i32),
     v: [f64; 4],
 }
 
@@ -161,7 +161,10 @@ fn lines(dir: &Path, (lo, hi): (u64, u64)) -> Result<Vec<Row>, StoreError> {
         let bad = |c: &str| StoreError::new(&path, format!("column '{c}' has an unexpected type"));
         for batch in reader {
             let batch: RecordBatch = batch.map_err(|e| StoreError::new(&path, e))?;
-            let col = |i: usize| batch.column(at[i]);
+            // A version-1 part has no `r`: its lines are fault-free.
+            let zeros: arrow_array::ArrayRef =
+                std::sync::Arc::new(arrow_array::Int32Array::from(vec![0; batch.num_rows()]));
+            let col = |i: usize| at[i].map_or(&zeros, |a| batch.column(a));
             let job = col(0)
                 .as_primitive_opt::<UInt64Type>()
                 .ok_or_else(|| bad("job_id"))?;
@@ -182,11 +185,11 @@ fn lines(dir: &Path, (lo, hi): (u64, u64)) -> Result<Vec<Row>, StoreError> {
             let stage = col(2)
                 .as_primitive_opt::<UInt8Type>()
                 .ok_or_else(|| bad("stage"))?;
-            let ints: Vec<_> = (3..6)
+            let ints: Vec<_> = (3..7)
                 .map(|i| col(i).as_primitive_opt::<Int32Type>())
                 .collect::<Option<_>>()
-                .ok_or_else(|| bad("k, q, l"))?;
-            let floats: Vec<_> = (6..10)
+                .ok_or_else(|| bad("k, q, l, r"))?;
+            let floats: Vec<_> = (7..11)
                 .map(|i| col(i).as_primitive_opt::<Float64Type>())
                 .collect::<Option<_>>()
                 .ok_or_else(|| bad("freq_hz, amplitude, phase_rad, phasing"))?;
@@ -207,6 +210,7 @@ fn lines(dir: &Path, (lo, hi): (u64, u64)) -> Result<Vec<Row>, StoreError> {
                         ints[0].value(r),
                         ints[1].value(r),
                         ints[2].value(r),
+                        ints[3].value(r),
                     ),
                     v: [
                         floats[0].value(r),
@@ -362,12 +366,17 @@ pub fn diff(a: &Path, b: &Path, opt: &DiffOptions) -> Result<DiffReport, StoreEr
                     rep.lines_compared += 1;
                     let pk = peak[&(x.key.0, x.key.1)];
                     let mut changed = false;
-                    let (id, m, st, k, q, l) = x.key;
+                    let (id, m, st, k, q, l, r) = x.key;
+                    let orders = if r == 0 {
+                        format!("k,q,l {k},{q},{l}")
+                    } else {
+                        format!("k,q,l,r {k},{q},{l},{r}")
+                    };
                     let mut flag = |name: &str, p: f64, q2: f64, score: f64| {
                         changed = true;
                         rep.note(Difference {
                             place: format!(
-                                "job {id} {} stage {st} k,q,l {k},{q},{l} {name}",
+                                "job {id} {} stage {st} {orders} {name}",
                                 MODELS.get(m as usize).unwrap_or(&"?")
                             ),
                             a: format!("{p:e}"),

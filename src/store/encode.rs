@@ -152,6 +152,7 @@ mod tests {
                         k,
                         q,
                         l: 0,
+                        r: 0,
                         freq_hz: 100.0 * k as f64 + q as f64,
                         amplitude: x.sin().abs(),
                         phase_rad: x.cos(),

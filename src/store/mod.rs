@@ -23,6 +23,11 @@ pub mod status;
 pub mod writer;
 
 /// Version of the dataset format (bump with a migration note when the contract changes).
-pub const FORMAT_VERSION: u32 = 1;
+///
+/// - 1: the first contract.
+/// - 2: `sidebands` gains `r int32` after `l`, the order of the stage's tooth-fault frequency
+///   (0 for fault-free lines). `status`, `diff` and the figures read version-1 parts as
+///   `r = 0`; a version-1 dataset is not resumed (README, "Migration").
+pub const FORMAT_VERSION: u32 = 2;
 
 pub use part::StoreError;

@@ -20,13 +20,14 @@ use std::fs::File;
 use std::path::{Path, PathBuf};
 
 /// The columns of a sidebands row that describe a line, in schema order (without `group`).
-pub(crate) const LINE_COLUMNS: [&str; 10] = [
+pub(crate) const LINE_COLUMNS: [&str; 11] = [
     "job_id",
     "model",
     "stage",
     "k",
     "q",
     "l",
+    "r",
     "freq_hz",
     "amplitude",
     "phase_rad",
@@ -204,14 +205,19 @@ pub(crate) fn row_groups_for_ids(
         .collect()
 }
 
+/// Columns a part may lack, read as zeros: `r`, new in format version 2 (a version-1 part
+/// has only fault-free lines).
+pub(crate) const OPTIONAL_ZERO_COLUMNS: [&str; 1] = ["r"];
+
 /// A reader of `columns` of one part file, limited to the row groups whose `job_id`
 /// statistics overlap `ids = [lo, hi)` when given, and the index of each of `columns` in its
-/// batches (the projection keeps the file's column order).
+/// batches (the projection keeps the file's column order; `None` for a column of
+/// [`OPTIONAL_ZERO_COLUMNS`] the part lacks).
 pub(crate) fn projected_reader(
     path: &Path,
     columns: &[&str],
     ids: Option<(u64, u64)>,
-) -> Result<(ParquetRecordBatchReader, Vec<usize>), StoreError> {
+) -> Result<(ParquetRecordBatchReader, Vec<Option<usize>>), StoreError> {
     let file = File::open(path).map_err(|e| StoreError::new(path, e))?;
     let mut builder =
         ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| StoreError::new(path, e))?;
@@ -222,13 +228,13 @@ pub(crate) fn projected_reader(
     let schema = builder.schema().clone();
     let mut order = Vec::with_capacity(columns.len());
     for c in columns {
-        order.push(
-            schema
-                .index_of(c)
-                .map_err(|_| StoreError::new(path, format!("has no column '{c}'")))?,
-        );
+        order.push(match schema.index_of(c) {
+            Ok(i) => Some(i),
+            Err(_) if OPTIONAL_ZERO_COLUMNS.contains(c) => None,
+            Err(_) => return Err(StoreError::new(path, format!("has no column '{c}'"))),
+        });
     }
-    let mut sorted = order.clone();
+    let mut sorted: Vec<usize> = order.iter().flatten().copied().collect();
     sorted.sort_unstable();
     sorted.dedup();
     let mask = ProjectionMask::roots(builder.parquet_schema(), sorted.iter().copied());
@@ -238,7 +244,7 @@ pub(crate) fn projected_reader(
         .map_err(|e| StoreError::new(path, e))?;
     let at = order
         .iter()
-        .map(|i| sorted.binary_search(i).expect("projected"))
+        .map(|i| i.map(|i| sorted.binary_search(&i).expect("projected")))
         .collect();
     Ok((reader, at))
 }
@@ -255,10 +261,11 @@ pub(crate) fn read_part_ids(
     let mut row = Vec::with_capacity(columns.len());
     for batch in reader {
         let batch: RecordBatch = batch.map_err(|e| StoreError::new(path, e))?;
-        let cols: Vec<&ArrayRef> = at.iter().map(|&i| batch.column(i)).collect();
+        let cols: Vec<Option<&ArrayRef>> = at.iter().map(|i| i.map(|i| batch.column(i))).collect();
         for r in 0..batch.num_rows() {
             if let Some((lo, hi)) = ids {
-                let id = value(cols[0], r)
+                let Some(first) = cols[0] else { break };
+                let id = value(first, r)
                     .map_err(|e| StoreError::new(path, e))?
                     .as_u64()
                     .unwrap_or(u64::MAX);
@@ -268,7 +275,10 @@ pub(crate) fn read_part_ids(
             }
             row.clear();
             for c in &cols {
-                row.push(value(c, r).map_err(|e| StoreError::new(path, e))?);
+                row.push(match c {
+                    Some(c) => value(c, r).map_err(|e| StoreError::new(path, e))?,
+                    None => Value::Int(0),
+                });
             }
             each(&row);
         }

@@ -1,10 +1,12 @@
 //! The two tables of the dataset (engine.md, contract) and their column buffers.
 //!
 //! `sidebands`: `job_id uint64, model dict<string>, stage uint8, group dict<string>,
-//! k int32, q int32, l int32, freq_hz float64, amplitude float64, phase_rad float64,
+//! k int32, q int32, l int32, r int32, freq_hz float64, amplitude float64, phase_rad float64,
 //! phasing float64`. `l` is the other stage's mesh order: for stage 1 the stage-2 harmonic
 //! modulating it; for stage 2 (lumped rows only) the stage-1 order its ring forces carry
-//! ([`crate::spectrum::LineList::lumped`]).
+//! ([`crate::spectrum::LineList::lumped`]). `r` is the order of the stage's tooth-fault
+//! frequency (0 for fault-free lines; [`crate::gearbox::fault`]); it is new in format
+//! version 2, and readers take a version-1 part without it as `r = 0`.
 //!
 //! `jobs`: `job_id uint64, status dict<string>, error string (null when ok), warnings string,
 //! elapsed_s float64`, one column per swept parameter (path with `.` -> `_`: int64, float64,
@@ -75,6 +77,7 @@ pub fn sidebands_schema() -> SchemaRef {
         Field::new("k", DataType::Int32, false),
         Field::new("q", DataType::Int32, false),
         Field::new("l", DataType::Int32, false),
+        Field::new("r", DataType::Int32, false),
         Field::new("freq_hz", DataType::Float64, false),
         Field::new("amplitude", DataType::Float64, false),
         Field::new("phase_rad", DataType::Float64, false),
@@ -150,6 +153,7 @@ impl SidebandColumns {
                 Arc::new(Int32Array::from(l.k)),
                 Arc::new(Int32Array::from(l.q)),
                 Arc::new(Int32Array::from(l.l)),
+                Arc::new(Int32Array::from(l.r)),
                 Arc::new(Float64Array::from(l.freq_hz)),
                 Arc::new(Float64Array::from(l.amplitude)),
                 Arc::new(Float64Array::from(l.phase_rad)),
@@ -169,6 +173,7 @@ pub struct LineBlock {
     k: Vec<i32>,
     q: Vec<i32>,
     l: Vec<i32>,
+    r: Vec<i32>,
     freq_hz: Vec<f64>,
     amplitude: Vec<f64>,
     phase_rad: Vec<f64>,
@@ -184,6 +189,7 @@ impl LineBlock {
             k: Vec::with_capacity(rows),
             q: Vec::with_capacity(rows),
             l: Vec::with_capacity(rows),
+            r: Vec::with_capacity(rows),
             freq_hz: Vec::with_capacity(rows),
             amplitude: Vec::with_capacity(rows),
             phase_rad: Vec::with_capacity(rows),
@@ -203,6 +209,7 @@ impl LineBlock {
         self.k.truncate(len);
         self.q.truncate(len);
         self.l.truncate(len);
+        self.r.truncate(len);
         self.freq_hz.truncate(len);
         self.amplitude.truncate(len);
         self.phase_rad.truncate(len);
@@ -216,6 +223,7 @@ impl LineBlock {
         self.k.push(line.k);
         self.q.push(line.q);
         self.l.push(line.l);
+        self.r.push(line.r);
         self.freq_hz.push(line.freq_hz);
         self.amplitude.push(line.amplitude);
         self.phase_rad.push(line.phase_rad);
@@ -229,6 +237,7 @@ impl LineBlock {
         self.k.extend_from_slice(&other.k);
         self.q.extend_from_slice(&other.q);
         self.l.extend_from_slice(&other.l);
+        self.r.extend_from_slice(&other.r);
         self.freq_hz.extend_from_slice(&other.freq_hz);
         self.amplitude.extend_from_slice(&other.amplitude);
         self.phase_rad.extend_from_slice(&other.phase_rad);

@@ -120,7 +120,7 @@ pub fn chunk_jobs(spec: &Spec) -> usize {
     if spec.models.contains(&super::spec::ModelKind::Lumped) {
         return 1;
     }
-    let rows = spec.output.range.line_count(2).max(1) * spec.models.len().max(1);
+    let rows = spec.lines_per_job().max(1) * spec.models.len().max(1);
     (CHUNK_ROWS / rows).clamp(1, CHUNK_JOBS)
 }
 
@@ -135,7 +135,7 @@ enum Piece {
 /// whole units) and no more than [`UNIT_ROWS`], counting every line of the output range (cancelled lines are not
 /// written, so row groups come out smaller by that fraction); at least one chunk.
 pub fn unit_jobs(spec: &Spec) -> usize {
-    let rows = spec.output.range.line_count(2).max(1) * spec.models.len().max(1);
+    let rows = spec.lines_per_job().max(1) * spec.models.len().max(1);
     let unit_rows = spec
         .output
         .row_group_rows

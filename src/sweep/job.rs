@@ -355,6 +355,7 @@ fn injected_panic(id: u64, out: &mut SidebandColumns) {
         k: 1,
         q: 0,
         l: 0,
+        r: 0,
         freq_hz: 1.0,
         amplitude: 1.0,
         phase_rad: 0.0,

@@ -172,6 +172,7 @@ struct RawOutput {
     harmonics: i64,
     sidebands: i64,
     intermod: i64,
+    faults: i64,
     keep_cancelled: bool,
     part_rows: i64,
     part_seconds: f64,
@@ -184,6 +185,7 @@ impl Default for RawOutput {
             harmonics: 3,
             sidebands: 6,
             intermod: 3,
+            faults: i64::from(crate::spectrum::line::DEFAULT_FAULT_ORDERS),
             keep_cancelled: false,
             part_rows: 4_000_000,
             part_seconds: 60.0,
@@ -216,6 +218,29 @@ impl Ctx<'_> {
 }
 
 impl Spec {
+    /// Whether a job of the sweep may have a tooth fault: the base gearbox has one, or an
+    /// axis or tolerance varies a fault parameter. Such sweeps size their buffers and row
+    /// groups for the fault orders too ([`OutputRange::line_count_with_faults`]).
+    pub fn may_have_faults(&self) -> bool {
+        self.base_gearbox
+            .stages()
+            .any(|s| s.fault_member != crate::gearbox::FaultMember::None && s.fault_depth != 0.0)
+            || self.axes.iter().any(|a| a.param.contains(".fault_"))
+            || self
+                .tolerances
+                .as_ref()
+                .is_some_and(|t| t.entries.iter().any(|e| e.param.contains(".fault_")))
+    }
+
+    /// Lines per job at most, for sizing chunks and row groups.
+    pub fn lines_per_job(&self) -> usize {
+        if self.may_have_faults() {
+            self.output.range.line_count_with_faults(2)
+        } else {
+            self.output.range.line_count(2)
+        }
+    }
+
     /// Reads and checks a spec file.
     pub fn load(path: &Path) -> Result<Spec, SpecError> {
         let file = path.display().to_string();
@@ -410,13 +435,15 @@ impl Spec {
 
         // Output.
         let o = raw.output;
-        let range = OutputRange::new(o.harmonics, o.sidebands, o.intermod).map_err(|e| {
-            ctx.err(
-                format!("output.{}", e.setting),
-                Some(e.value.to_string()),
-                format!("must be from {} to {}", e.lo, e.hi),
-            )
-        })?;
+        let range = OutputRange::new(o.harmonics, o.sidebands, o.intermod)
+            .and_then(|r| r.with_faults(o.faults))
+            .map_err(|e| {
+                ctx.err(
+                    format!("output.{}", e.setting),
+                    Some(e.value.to_string()),
+                    format!("must be from {} to {}", e.lo, e.hi),
+                )
+            })?;
         if !(1000..=1_000_000_000).contains(&o.part_rows) {
             return Err(ctx.err(
                 "output.part_rows",
@@ -505,6 +532,7 @@ impl Spec {
                 "harmonics": self.output.range.harmonics,
                 "sidebands": self.output.range.sidebands,
                 "intermod": self.output.range.intermod,
+                "faults": self.output.range.faults,
                 "keep_cancelled": self.output.keep_cancelled,
             },
             "gearsweep_version": env!("CARGO_PKG_VERSION"),

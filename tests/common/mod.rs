@@ -106,3 +106,42 @@ pub const GROUP_D_UNEQUAL: &[&str] = &[
     "stage2.sensor_angle_deg=-40",
     "assembly=\"ignore\"",
 ];
+
+/// Tolerance of the analytic-vs-synthesized check, relative to the strongest line.
+pub const SYNTH_TOL: f64 = 1e-9;
+
+/// Every line of `d`'s phenomenological spectrum (cancelled ones included) against the FFT
+/// bin of one exact period of its synthesized time signal (`alias_sidebands` carrier orders
+/// resolved): the full analytic coefficient at the line's frequency
+/// ([`gearsweep::phenomenological::Model::coefficient_at`]) must equal the bin to
+/// [`SYNTH_TOL`] of the strongest line. Returns the lines and the worst relative error.
+pub fn check_synthesis_with(
+    name: &str,
+    d: &Design,
+    range: gearsweep::spectrum::OutputRange,
+    alias_sidebands: i64,
+) -> (Vec<gearsweep::spectrum::Line>, f64) {
+    use gearsweep::phenomenological::synth::{
+        estimate_line, fft_coefficients, synthesize, SynthesisSettings,
+    };
+    let model = gearsweep::phenomenological::Model::new(d, &range);
+    let lines = model.spectrum(true);
+    let max = lines.iter().map(|l| l.amplitude).fold(0.0, f64::max);
+    assert!(max > 0.0, "{name}: no line");
+    let synth = synthesize(&model, &SynthesisSettings { alias_sidebands });
+    let coeffs = fft_coefficients(&synth.samples);
+    let mut worst = 0.0_f64;
+    for l in &lines {
+        let idx = model.freq_index(l.stage, l.k.into(), l.q.into(), l.l.into(), l.r.into());
+        let analytic = model.coefficient_at(idx);
+        let measured = estimate_line(&coeffs, idx);
+        let err = (analytic - measured).norm() * 2.0;
+        worst = worst.max(err / max);
+        assert!(
+            err <= SYNTH_TOL * max,
+            "{name}: line stage {} (k, q, l, r) = ({}, {}, {}, {}) at {} Hz: analytic {analytic}, FFT {measured}",
+            l.stage, l.k, l.q, l.l, l.r, l.freq_hz
+        );
+    }
+    (lines, worst)
+}

@@ -1,0 +1,315 @@
+//! Local tooth faults (issue 16) in the phenomenological model: the line table against the
+//! FFT of the time-domain signal (whose dips are evaluated in time, independently of the
+//! Fourier coefficients), the kinematic fault frequencies, the closed-form sideband families,
+//! depth 0 as no fault, and the lumped model's refusal.
+
+mod common;
+
+use common::*;
+use gearsweep::gearbox::Design;
+use gearsweep::phenomenological::Model;
+use gearsweep::spectrum::{Line, OutputRange};
+
+fn range(faults: i64) -> OutputRange {
+    OutputRange::default().with_faults(faults).unwrap()
+}
+
+/// Every line of `d` (cancelled ones included) against the FFT bin of one exact period of
+/// the synthesized signal ([`check_synthesis_with`]), and each table line against its own
+/// closed form; returns the lines.
+fn check_against_fft(name: &str, d: &Design, range: OutputRange) -> Vec<Line> {
+    let (lines, worst) = check_synthesis_with(name, d, range, 8192);
+    let model = Model::new(d, &range);
+    let max = lines.iter().map(|l| l.amplitude).fold(0.0, f64::max);
+    for l in &lines {
+        let direct = model.line(l.stage, l.k.into(), l.q.into(), l.l.into(), l.r.into());
+        assert!(
+            (direct.amplitude - l.amplitude).abs() <= 1e-13 * max,
+            "{name} {l:?}"
+        );
+    }
+    eprintln!(
+        "{name}: {} lines ({} with r != 0), worst relative error against the FFT {worst:.2e}",
+        lines.len(),
+        lines.iter().filter(|l| l.r != 0).count()
+    );
+    lines
+}
+
+#[test]
+fn a_sun_fault_spectrum_equals_the_fft_of_its_signal() {
+    let d = design(
+        "feki2017-case1",
+        &[
+            "stage1.fault_member=\"sun\"",
+            "stage1.fault_depth=0.4",
+            "stage1.fault_width=1.2",
+            "stage1.fault_angle_deg=30",
+        ],
+    );
+    let lines = check_against_fft("case 1, sun fault", &d, range(3));
+    assert!(lines.iter().any(|l| l.r != 0 && l.amplitude > 0.0));
+}
+
+#[test]
+fn a_planet_fault_spectrum_equals_the_fft_of_its_signal() {
+    // Case 2 stage 1 is group B; the fault sits on planet 2, on both flanks.
+    let d = design(
+        "feki2017-case2",
+        &[
+            "stage1.fault_member=\"planet\"",
+            "stage1.fault_planet=2",
+            "stage1.fault_depth=0.5",
+            "stage1.fault_width=1.5",
+        ],
+    );
+    check_against_fft("case 2, planet fault", &d, range(4));
+}
+
+#[test]
+fn a_ring_fault_spectrum_equals_the_fft_of_its_signal() {
+    let d = design(
+        "feki2017-case1",
+        &[
+            "stage1.fault_member=\"ring\"",
+            "stage1.fault_depth=0.6",
+            "stage1.fault_width=2.0",
+            "stage1.fault_angle_deg=-9",
+            "stage1.sensor_angle_deg=25",
+        ],
+    );
+    let lines = check_against_fft("case 1, ring fault", &d, range(3));
+    // A ring fault's frequency is fc: its lines are the carrier sidebands (r = 0).
+    assert!(lines.iter().all(|l| l.r == 0));
+}
+
+#[test]
+fn a_stage_2_sun_fault_in_group_d_with_unequal_loads_equals_the_fft() {
+    let mut sets: Vec<&str> = GROUP_D_UNEQUAL.to_vec();
+    sets.extend([
+        "stage2.fault_member=\"sun\"",
+        "stage2.fault_depth=1.0",
+        "stage2.fault_width=0.7",
+    ]);
+    let d = design("feki2017-case1", &sets);
+    check_against_fft("group D, stage-2 sun fault", &d, range(2));
+}
+
+/// A fault line `(k, q, l, r)` sits at `|k fm + q fc + l fm2 + r fm / Z|` from the design's
+/// own frequencies (Z: the faulty member's teeth), for each member.
+#[test]
+fn fault_lines_sit_at_the_kinematic_fault_frequencies() {
+    for (member, teeth) in [("sun", 21.0), ("planet", 64.0)] {
+        let d = design(
+            "feki2017-case1",
+            &[
+                &format!("stage1.fault_member=\"{member}\""),
+                "stage1.fault_depth=0.3",
+            ],
+        );
+        let s1 = &d.stages[0];
+        let fm2 = d.stages[1].mesh_hz;
+        let lines = Model::new(&d, &range(6)).spectrum(false);
+        let faulty: Vec<&Line> = lines.iter().filter(|l| l.r != 0).collect();
+        assert!(faulty.len() > 20, "{member}: {} fault lines", faulty.len());
+        for l in faulty {
+            assert_eq!(l.stage, 1);
+            let f = f64::from(l.k) * s1.mesh_hz
+                + f64::from(l.q) * s1.carrier_hz
+                + f64::from(l.l) * fm2
+                + f64::from(l.r) * s1.mesh_hz / teeth;
+            assert!(
+                (l.freq_hz - f.abs()).abs() <= 1e-9 * f.abs().max(1.0),
+                "{member} {l:?}: want {f}"
+            );
+        }
+        // Stage 2 is healthy: no fault orders there.
+        assert!(lines.iter().filter(|l| l.stage == 2).all(|l| l.r == 0));
+    }
+}
+
+/// Depth 0 is no fault, whatever the member: the spectrum is the healthy one, bit for bit.
+#[test]
+fn a_fault_of_depth_zero_is_no_fault() {
+    let healthy = Model::new(&design("feki2017-case1", &[]), &range(6)).spectrum(false);
+    for member in ["sun", "planet", "ring"] {
+        let d = design(
+            "feki2017-case1",
+            &[
+                &format!("stage1.fault_member=\"{member}\""),
+                "stage1.fault_depth=0",
+                "stage1.fault_width=2",
+            ],
+        );
+        assert!(d.stages[0].fault.is_none());
+        let lines = Model::new(&d, &range(6)).spectrum(false);
+        assert!(lines.iter().all(|l| l.r == 0), "{member}");
+        assert!(lines == healthy, "{member}");
+    }
+}
+
+/// The closed form of the sun fault's sideband families with equal spacing and equal loads
+/// (group A, case 1): planet `i` meets the faulty tooth at `c_i = Zs (theta_f + 360 - psi_i)
+/// / 360` mesh periods, so its fault phasor is `e^{-j 2 pi r c_i / Zs} = e^{j r (psi_i -
+/// theta_f)}` and the phasing sum is `sum_i e^{-j (k Zr + q - r) psi_i}`: a fault line
+/// survives exactly when `k Zr + q - r = 0 (mod N)`, with `P = 1`, and the surviving orders
+/// of one `(k, q)` are `N` apart, i.e. the families are spaced by `N fm / Zs`. Its amplitude
+/// is `2 |alpha_q beta_k g_l| d d_r N` (`d_r` the raised cosine's coefficient).
+#[test]
+fn sun_fault_sidebands_follow_the_closed_form_of_group_a() {
+    let (depth, width, zs, zr, n) = (0.25, 1.4, 21.0, 150i32, 3i32);
+    let d = design(
+        "feki2017-case1",
+        &[
+            "stage1.fault_member=\"sun\"",
+            &format!("stage1.fault_depth={depth}"),
+            &format!("stage1.fault_width={width}"),
+            "stage1.fault_angle_deg=40",
+        ],
+    );
+    let healthy = design("feki2017-case1", &[]);
+    let hm = Model::new(&healthy, &range(0));
+    let m = Model::new(&d, &range(5));
+    let all = m.spectrum(true);
+    let mut checked = 0;
+    for l in all.iter().filter(|l| l.stage == 1 && l.r != 0) {
+        let survives = (l.k * zr + l.q - l.r).rem_euclid(n) == 0;
+        if !survives {
+            assert!(l.phasing < 1e-9, "{l:?} should cancel");
+            continue;
+        }
+        assert!((l.phasing - 1.0).abs() < 1e-12, "{l:?}");
+        // |alpha_q beta_k g_l| from the healthy line (k, q, l) divided by its phasing N.
+        let h = hm.line(1, l.k.into(), l.q.into(), l.l.into(), 0);
+        if h.phasing < 1e-9 {
+            continue; // the healthy (k, q, l) cancels: its |alpha beta g| is not readable
+        }
+        let abg = h.amplitude / (2.0 * h.phasing * f64::from(n));
+        let x = f64::from(l.r) * width / zs;
+        let rho = width / zs;
+        let dr = 0.5 * rho * (std::f64::consts::PI * x).sin()
+            / (std::f64::consts::PI * x)
+            / (1.0 - x * x);
+        let want = 2.0 * abg * depth * dr.abs() * f64::from(n);
+        assert!(
+            (l.amplitude - want).abs() <= 1e-12 * want.max(1e-300) + 1e-18,
+            "{l:?}: want {want}"
+        );
+        checked += 1;
+    }
+    assert!(checked > 50, "{checked} surviving fault lines checked");
+    // Families: within one (k, q, l) the surviving orders are N apart.
+    let k1q0: Vec<i32> = all
+        .iter()
+        .filter(|l| l.stage == 1 && l.k == 1 && l.q == 0 && l.l == 0 && l.phasing > 0.5)
+        .map(|l| l.r)
+        .collect();
+    assert!(k1q0.windows(2).all(|w| w[1] - w[0] == n), "{k1q0:?}");
+}
+
+/// A planet fault reaches one planet on two flanks half a planet turn apart: the odd fault
+/// orders cancel exactly, the even ones have `P = W_p / sum W = 1 / N`.
+#[test]
+fn a_planet_fault_has_only_even_orders_on_its_one_planet() {
+    let d = design(
+        "feki2017-case1",
+        &[
+            "stage1.fault_member=\"planet\"",
+            "stage1.fault_planet=3",
+            "stage1.fault_depth=0.5",
+        ],
+    );
+    let lines = Model::new(&d, &range(6)).spectrum(true);
+    let mut even = 0;
+    for l in lines.iter().filter(|l| l.stage == 1 && l.r != 0) {
+        if l.r % 2 != 0 {
+            assert!(l.phasing < 1e-12, "{l:?}");
+        } else {
+            assert!((l.phasing - 1.0 / 3.0).abs() < 1e-12, "{l:?}");
+            even += 1;
+        }
+    }
+    assert!(even > 100);
+}
+
+/// A ring fault reshapes every planet's window alike: the planet phasing of every line is
+/// the healthy one (a cancelled line stays cancelled), while the amplitudes change.
+#[test]
+fn a_ring_fault_keeps_the_planet_phasing_and_changes_the_amplitudes() {
+    let healthy = Model::new(&design("feki2017-case1", &[]), &range(6)).spectrum(true);
+    let d = design(
+        "feki2017-case1",
+        &[
+            "stage1.fault_member=\"ring\"",
+            "stage1.fault_depth=0.8",
+            "stage1.fault_width=3",
+        ],
+    );
+    let faulty = Model::new(&d, &range(6)).spectrum(true);
+    assert_eq!(healthy.len(), faulty.len());
+    let mut changed = 0;
+    for (h, f) in healthy.iter().zip(&faulty) {
+        assert_eq!((h.stage, h.k, h.q, h.l), (f.stage, f.k, f.q, f.l));
+        assert!((h.phasing - f.phasing).abs() < 1e-15, "{f:?}");
+        if f.stage == 1 && (f.amplitude - h.amplitude).abs() > 1e-6 * h.amplitude {
+            changed += 1;
+        }
+        if f.stage == 2 {
+            assert_eq!(h, f, "stage 2 is healthy");
+        }
+    }
+    assert!(changed > 50, "{changed} stage-1 lines changed");
+}
+
+/// Bad fault values get one-line errors naming the field and value (exit 2).
+#[test]
+fn bad_fault_values_are_refused_with_the_field_named() {
+    for (set, field) in [
+        ("stage1.fault_depth=1.5", "stage1.fault_depth"),
+        ("stage1.fault_planet=4", "stage1.fault_planet"),
+        ("stage1.fault_member=\"carrier\"", "stage1.fault_member"),
+        ("stage1.fault_width=-1", "stage1.fault_width"),
+    ] {
+        let o = gearsweep(&["spectrum", "--preset", "feki2017-case1", "--set", set]);
+        assert_eq!(o.status.code(), Some(2), "{set}");
+        let e = stderr(&o);
+        assert!(e.contains(field) && e.lines().count() == 1, "{set}: {e}");
+    }
+    // A dip wider than the planet's half turn (Zp / 2 = 32 mesh periods).
+    let o = gearsweep(&[
+        "spectrum",
+        "--preset",
+        "feki2017-case1",
+        "--set",
+        "stage1.fault_member=\"planet\"",
+        "--set",
+        "stage1.fault_depth=0.5",
+        "--set",
+        "stage1.fault_width=40",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("stage1.fault_width = 40"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+/// The lumped model does not model faults yet: a faulty job is refused with the reason, not
+/// given a healthy spectrum.
+#[test]
+fn the_lumped_model_refuses_a_faulty_design() {
+    let o = gearsweep(&[
+        "spectrum",
+        "--preset",
+        "feki2017-case1",
+        "--model",
+        "lumped",
+        "--set",
+        "stage1.fault_member=\"sun\"",
+        "--set",
+        "stage1.fault_depth=0.2",
+    ]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("does not model yet"), "{}", stderr(&o));
+}
