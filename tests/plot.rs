@@ -654,3 +654,68 @@ fn sensitivity_bars_and_box_plots_show_what_the_commands_print() {
         assert!(t.contains(&label), "{label} not in {t:?}");
     }
 }
+
+/// Fault lines are marked: one black triangle per drawn fault line (`r != 0`) plus its
+/// legend entry, fault labels read `k,q,l,r`, and a healthy figure has no mark.
+#[test]
+fn a_faulty_spectrum_marks_every_fault_line() {
+    let d = fresh_dir("plot", "fault");
+    let out = d.join("fault.svg");
+    let sets = ["stage1.fault_member=\"sun\"", "stage1.fault_depth=0.5"];
+    ok(&[
+        "plot",
+        "spectrum",
+        "--preset",
+        "feki2017-case1",
+        "--set",
+        sets[0],
+        "--set",
+        sets[1],
+        "--faults",
+        "3",
+        "--stage",
+        "1",
+        "--db",
+        "--labels",
+        "60",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let design = common::design("feki2017-case1", &sets);
+    let range = default_range().with_faults(3).unwrap();
+    let lines: Vec<Line> = Model::new(&design, &range)
+        .spectrum(false)
+        .into_iter()
+        .filter(|l| l.stage == 1 && l.k == 1) // --stage 1: harmonic 1 and its sidebands
+        .collect();
+    let max = lines.iter().map(|l| l.amplitude).fold(0.0, f64::max);
+    let marked = lines
+        .iter()
+        .filter(|l| l.r != 0 && l.amplitude >= 1e-4 * max)
+        .count();
+    assert!(marked > 20, "{marked}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let triangles = doc
+        .descendants()
+        .filter(|n| n.tag_name().name() == "polygon" && n.attribute("fill") == Some("#000000"))
+        .count();
+    assert_eq!(triangles, marked + 1, "one per fault line and the legend's");
+    let t = texts(&out);
+    assert!(t.iter().any(|s| s.starts_with("fault lines")), "{t:?}");
+    assert!(
+        t.iter().any(|s| s.split(',').count() == 4),
+        "a fault line is labelled k,q,l,r: {t:?}"
+    );
+    let healthy = d.join("healthy.svg");
+    ok(&[
+        "plot",
+        "spectrum",
+        "--preset",
+        "feki2017-case1",
+        "-o",
+        healthy.to_str().unwrap(),
+    ]);
+    let h = std::fs::read_to_string(&healthy).unwrap();
+    assert!(!h.contains("fault lines"));
+}

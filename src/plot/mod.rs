@@ -237,6 +237,8 @@ pub(crate) enum Swatch {
     Square,
     /// An open circle.
     Circle,
+    /// A filled triangle (the fault-line mark).
+    Triangle,
 }
 
 /// One legend entry at pixel `(x0, y)` of `root`: the swatch, then the text.
@@ -259,6 +261,12 @@ pub(crate) fn legend_entry<DB: plotters::prelude::DrawingBackend>(
             .map_err(e)?,
         Swatch::Circle => root
             .draw(&Circle::new((x0 + 6, y), 5, colour.stroke_width(1)))
+            .map_err(e)?,
+        Swatch::Triangle => root
+            .draw(&Polygon::new(
+                vec![(x0, y + 5), (x0 + 12, y + 5), (x0 + 6, y - 5)],
+                colour.filled(),
+            ))
             .map_err(e)?,
     }
     root.draw(&Text::new(

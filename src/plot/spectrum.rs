@@ -1,6 +1,8 @@
 //! A line-spectrum figure like the paper's Figs. 3-6: stems at the line frequencies, one colour
-//! per stage, the strongest lines labelled by their orders `k,q,l`, linear or dB amplitude, and
-//! a second model overlaid as circles at its line tops.
+//! per stage, the strongest lines labelled by their orders `k,q,l` (`k,q,l,r` for a fault
+//! line), linear or dB amplitude, and a second model overlaid as circles at its line tops.
+//! Fault lines (`r != 0`, [`crate::gearbox::fault`]) carry a black triangle above their stem
+//! ([`FAULT_MARK`]) and a legend entry.
 //!
 //! Each series is normalised to its own strongest line (the models' absolute scales differ:
 //! the phenomenological amplitude is relative, the lumped one a force in N), so the figure
@@ -13,6 +15,9 @@ use super::{legend_entry, stage_colour, with_backend, write_atomic, PlotError, S
 use crate::spectrum::Line;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
+
+/// The colour of the fault-line marks.
+pub const FAULT_MARK: plotters::style::RGBColor = plotters::style::RGBColor(0, 0, 0);
 
 /// How the series are drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -167,20 +172,33 @@ impl SpectrumFigure {
                 let c = stage_colour(l.stage);
                 let y = self.scale.y(rel);
                 match s.marker {
-                    Marker::Stem => chart
-                        .draw_series(std::iter::once(PathElement::new(
-                            vec![(l.freq_hz, base), (l.freq_hz, y)],
-                            c.stroke_width(2),
-                        )))
-                        .map_err(e)?,
-                    Marker::Circle => chart
-                        .draw_series(std::iter::once(Circle::new(
-                            (l.freq_hz, y),
-                            4,
-                            c.stroke_width(1),
-                        )))
-                        .map_err(e)?,
-                };
+                    Marker::Stem => {
+                        chart
+                            .draw_series(std::iter::once(PathElement::new(
+                                vec![(l.freq_hz, base), (l.freq_hz, y)],
+                                c.stroke_width(2),
+                            )))
+                            .map_err(e)?;
+                        if l.r != 0 {
+                            chart
+                                .draw_series(std::iter::once(TriangleMarker::new(
+                                    (l.freq_hz, y),
+                                    4,
+                                    FAULT_MARK.filled(),
+                                )))
+                                .map_err(e)?;
+                        }
+                    }
+                    Marker::Circle => {
+                        chart
+                            .draw_series(std::iter::once(Circle::new(
+                                (l.freq_hz, y),
+                                4,
+                                c.stroke_width(1),
+                            )))
+                            .map_err(e)?;
+                    }
+                }
             }
         }
         // Labels: the strongest lines of the first series, skipping crowded ones.
@@ -205,9 +223,14 @@ impl SpectrumFigure {
                 }
                 placed.push(l.freq_hz);
                 let dy = (yhi - ylo) * 0.012;
+                let label = if l.r == 0 {
+                    format!("{},{},{}", l.k, l.q, l.l)
+                } else {
+                    format!("{},{},{},{}", l.k, l.q, l.l, l.r)
+                };
                 chart
                     .draw_series(std::iter::once(Text::new(
-                        format!("{},{},{}", l.k, l.q, l.l),
+                        label,
                         (l.freq_hz, self.scale.y(rel) + dy),
                         style.clone(),
                     )))
@@ -242,6 +265,22 @@ impl SpectrumFigure {
                 Marker::Circle => Swatch::Circle,
             };
             legend_entry(root, (x0, y), *c, swatch, text)?;
+        }
+        let faults = self
+            .series
+            .iter()
+            .filter(|s| s.marker == Marker::Stem)
+            .flat_map(|s| s.visible(self.scale))
+            .any(|(l, _)| l.r != 0 && inside(l.freq_hz));
+        if faults {
+            let y = 80 + 20 * entries.len() as i32;
+            legend_entry(
+                root,
+                (x0, y),
+                FAULT_MARK,
+                Swatch::Triangle,
+                "fault lines (r != 0): k fm + q fc + l fm' + r f_fault",
+            )?;
         }
         Ok(())
     }
