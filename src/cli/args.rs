@@ -39,6 +39,52 @@ pub enum Command {
     Sensitivity(SensitivityArgs),
     /// Count, mean and percentiles of a line's amplitude per group and parameter value.
     Summary(SummaryArgs),
+    /// A design's sensor time signal and a tachometer channel (Parquet, WAV or CSV).
+    Signal(SignalArgs),
+}
+
+/// `signal` arguments.
+#[derive(Debug, Args)]
+pub struct SignalArgs {
+    /// A built-in gearbox: feki2017-case1 or feki2017-case2.
+    #[arg(long, conflicts_with_all = ["gearbox", "dataset"])]
+    pub preset: Option<String>,
+    /// A gearbox TOML file.
+    #[arg(long, value_name = "FILE", conflicts_with = "dataset")]
+    pub gearbox: Option<PathBuf>,
+    /// Override a parameter of the preset or gearbox: PATH=VALUE (repeatable).
+    #[arg(long = "set", value_name = "PATH=VALUE", conflicts_with = "dataset")]
+    pub sets: Vec<Override>,
+    /// A result dataset directory (with --job): the signal of that job's design, with the
+    /// dataset's output range.
+    #[arg(long, value_name = "DIR", requires = "job")]
+    pub dataset: Option<PathBuf>,
+    /// The job of --dataset.
+    #[arg(long, value_name = "ID", requires = "dataset")]
+    pub job: Option<u64>,
+    /// The model (the phenomenological model only, so far).
+    #[arg(long, value_enum, default_value_t = ModelArg::Phenomenological)]
+    pub model: ModelArg,
+    /// Sample rate, Hz (an integer for WAV).
+    #[arg(long, value_name = "HZ", allow_negative_numbers = true)]
+    pub rate: f64,
+    /// Length, s.
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub seconds: f64,
+    /// Add white Gaussian noise at this signal-to-noise ratio, dB (signal power over the
+    /// written samples).
+    #[arg(long, value_name = "DB", allow_negative_numbers = true)]
+    pub noise_snr_db: Option<f64>,
+    /// Seed of the noise.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// The output range (not with --dataset): the mesh vibration holds K harmonics and the
+    /// stage-2 modulation of stage 1 L.
+    #[command(flatten)]
+    pub range: RangeArgs,
+    /// The file: .parquet, .wav or .csv.
+    #[arg(short = 'o', long = "out", value_name = "FILE")]
+    pub out: PathBuf,
 }
 
 /// The line a dataset command reads.

@@ -11,6 +11,7 @@ mod params;
 mod plan;
 mod plot;
 mod run;
+mod signal;
 mod spectrum;
 mod status;
 
@@ -90,6 +91,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
         Command::Diff(a) => diff::run(&a),
         Command::Sensitivity(a) => analysis::sensitivity(&a),
         Command::Summary(a) => analysis::summary(&a),
+        Command::Signal(a) => signal::run(&a),
     }
 }
 

@@ -125,6 +125,54 @@ fn add_stage(s: &SynthStage<'_>, m: i64, out: &mut [f64]) {
     }
 }
 
+/// The sensor signal of `model` at `t_n = n / rate_hz`, `n = 0..count`: the time-domain
+/// definition of [`synthesize`] (windows, mesh vibrations, intermodulation and tooth-fault
+/// dips evaluated in time) at any sample rate and length, not only over one period. Phases
+/// are reduced from `n (f / rate)` in double precision: about `1e-16 n` turns of phase error,
+/// `1e-8` at 1e8 samples.
+pub fn sample(model: &Model, rate_hz: f64, count: usize) -> Vec<f64> {
+    let stages = model.synthesis_view();
+    let f0 = model.grid().base_hz;
+    let mut out = vec![0.0; count];
+    for s in &stages {
+        let theta_turns = s.theta1 / TAU;
+        let carrier_step = s.carrier_units as f64 * f0 / rate_hz;
+        let mesh_step = (s.zr * s.carrier_units) as f64 * f0 / rate_hz;
+        let mod_step = s.mod_mesh_units as f64 * f0 / rate_hz;
+        for (n, x) in out.iter_mut().enumerate() {
+            let n = n as f64;
+            let carrier = frac(n * carrier_step);
+            let mesh_periods = n * mesh_step;
+            let mesh = frac(mesh_periods);
+            let modm = frac(n * mod_step);
+            for i in 0..s.spacing_deg.len() {
+                let psi = s.spacing_deg[i] / 360.0;
+                let a = s.window.value(carrier - theta_turns - psi);
+                if a == 0.0 {
+                    continue;
+                }
+                let v = harmonic_sum(
+                    s.beta,
+                    frac(mesh - (s.zr as f64 * s.spacing_deg[i] / 360.0)),
+                );
+                let u = if s.g.is_empty() {
+                    1.0
+                } else {
+                    1.0 + harmonic_sum(
+                        s.g,
+                        frac(modm - (s.mod_zr as f64 * s.mod_spacing_deg[i] / 360.0)),
+                    )
+                };
+                let fault = s
+                    .fault
+                    .map_or(1.0, |f| 1.0 - f.depth * f.dips_at(i, mesh_periods));
+                *x += s.weights[i] * a * v * u * fault;
+            }
+        }
+    }
+    out
+}
+
 /// The two-sided Fourier coefficients of a synthesized period (`FFT / M`).
 pub fn fft_coefficients(samples: &[f64]) -> Vec<Complex64> {
     let m = samples.len();
