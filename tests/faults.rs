@@ -295,21 +295,69 @@ fn bad_fault_values_are_refused_with_the_field_named() {
     );
 }
 
-/// The lumped model does not model faults yet: a faulty job is refused with the reason, not
-/// given a healthy spectrum.
+/// Case 1's stage 1 alone (group A, equal loads) with a sun fault of `depth`.
+fn single_stage_sun_fault(depth: f64) -> Design {
+    let mut gb = gearbox("feki2017-case1");
+    gb.stage2 = None;
+    gb.stage1.fault_member = gearsweep::gearbox::FaultMember::Sun;
+    gb.stage1.fault_depth = depth;
+    gb.stage1.fault_width = 1.5;
+    gb.validate().unwrap()
+}
+
+/// The lumped model runs a faulty design by Newmark (the lattice does not carry the dips) and
+/// its fault lines follow the physics: the equally spaced, equally loaded set turns the sun
+/// fault into the same selection rule as the phenomenological model (a fault line survives
+/// only where `k Zr + q - r = 0 mod N`: planet `i`'s response is planet 1's delayed by the
+/// whole number of mesh periods the dip takes to reach it), and for small depths the fault
+/// lines grow linearly with the depth (first-order perturbation: twice the depth, twice the
+/// line, to O(depth)).
 #[test]
-fn the_lumped_model_refuses_a_faulty_design() {
-    let o = gearsweep(&[
-        "spectrum",
-        "--preset",
-        "feki2017-case1",
-        "--model",
-        "lumped",
-        "--set",
-        "stage1.fault_member=\"sun\"",
-        "--set",
-        "stage1.fault_depth=0.2",
-    ]);
-    assert!(!o.status.success());
-    assert!(stderr(&o).contains("does not model yet"), "{}", stderr(&o));
+fn the_lumped_model_runs_a_faulty_design_by_newmark_with_the_fault_physics() {
+    let range = range(3);
+    let run = |depth: f64| {
+        let o = gearsweep::lumped::solve(&single_stage_sun_fault(depth), &range).unwrap();
+        assert_eq!(o.method, gearsweep::gearbox::LumpedMethod::Newmark);
+        assert!(o.summary.contains("tooth fault"), "{}", o.summary);
+        o.lines
+    };
+    let (a, b, c) = (run(0.005), run(0.01), run(0.02));
+    let top = b
+        .iter()
+        .filter(|x| x.r != 0)
+        .map(|x| x.amplitude)
+        .fold(0.0, f64::max);
+    let (zr, n) = (150, 3);
+    let (mut kept, mut fault_lines) = (0, 0);
+    let mut worst_cancelled = 0.0f64;
+    for ((x, y), z) in a.iter().zip(&b).zip(&c) {
+        assert_eq!((x.k, x.q, x.l, x.r), (z.k, z.q, z.l, z.r));
+        if x.r == 0 {
+            continue;
+        }
+        fault_lines += 1;
+        if (y.k * zr + y.q - y.r).rem_euclid(n) != 0 {
+            worst_cancelled = worst_cancelled.max(y.amplitude / top);
+            continue;
+        }
+        if y.amplitude > 1e-3 * top {
+            // A(d) = a d + b d^2: the ratio's departure from 2 halves with the depth.
+            let (low, high) = (
+                y.amplitude / x.amplitude - 2.0,
+                z.amplitude / y.amplitude - 2.0,
+            );
+            assert!(
+                (low - 0.5 * high).abs() < 0.1 * high.abs() + 2e-4,
+                "{y:?}: departures {low:e} and {high:e} are not first order in the depth"
+            );
+            kept += 1;
+        }
+    }
+    eprintln!(
+        "lumped sun fault: {fault_lines} fault lines, {kept} strong ones linear in the depth to first order, cancelled ones at most {worst_cancelled:.1e} of the strongest"
+    );
+    assert!(kept > 10);
+    // The cancelled ones sit at the Newmark record's floor (the transient's residue, 1.5e-8
+    // of the mesh line, is ~1e-6 of these weak fault lines), four decades below the strong.
+    assert!(worst_cancelled < 1e-5, "{worst_cancelled:e}");
 }

@@ -485,6 +485,7 @@ fn a_singular_capacitance_system_reports_time_and_step() {
             },
             3,
         ),
+        fault: None,
     });
     let mut nm = Fast::new(&asm, rayleigh(0.1, 0.0), avg(1e-3)).unwrap();
     let e = nm

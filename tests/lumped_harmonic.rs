@@ -73,6 +73,7 @@ impl Mathieu {
                 lag: self.lag,
                 mesh_hz: self.fm,
                 waveform: self.wave.clone(),
+                fault: None,
             }],
             twists: vec![],
             force: vec![self.f],

@@ -121,13 +121,77 @@ pub struct Contact {
     pub mesh_hz: f64,
     /// The band-limited stiffness waveform (`k(t) / k_mean`).
     pub waveform: MeshStiffness,
+    /// The tooth fault this contact's mesh meets (`None`: healthy).
+    pub fault: Option<ContactFault>,
+}
+
+/// A tooth fault on one mesh ([`crate::gearbox::fault`]): the contact's stiffness is
+/// multiplied by `1 - depth h(fm t - centre)` with `h` the raised-cosine dip of `width` mesh
+/// periods, repeating every `teeth` mesh periods. The face-twist part of the mesh keeps its
+/// mean stiffness.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactFault {
+    /// Relative stiffness loss at the dip's centre.
+    pub depth: f64,
+    /// Dip width, mesh periods.
+    pub width: f64,
+    /// Period of the dips, mesh periods (the faulty member's teeth).
+    pub teeth: f64,
+    /// Dip centre, mesh periods in `[0, teeth)`.
+    pub centre: f64,
+}
+
+impl ContactFault {
+    /// `1 - depth h(m - centre)` at mesh position `m` (mesh periods since `t = 0`).
+    #[inline(always)]
+    pub fn factor(&self, m: f64) -> f64 {
+        let mut x = (m - self.centre).rem_euclid(self.teeth);
+        if x > 0.5 * self.teeth {
+            x -= self.teeth;
+        }
+        if x.abs() < 0.5 * self.width {
+            let a = (std::f64::consts::PI * x / self.width).cos();
+            1.0 - self.depth * a * a
+        } else {
+            1.0
+        }
+    }
+}
+
+/// The fault the mesh `kind` of planet `p` of stage `s` meets: a sun fault on every sun mesh,
+/// a ring fault on every ring mesh, a planet fault on both meshes of its planet (the ring side
+/// first, the sun side half a planet turn later; [`crate::gearbox::FaultDesign::centres`]).
+fn contact_fault(
+    s: &crate::gearbox::StageDesign,
+    p: usize,
+    kind: MeshKind,
+) -> Option<ContactFault> {
+    use crate::gearbox::FaultMember;
+    let f = s.fault.as_ref()?;
+    let centre = match (f.member, kind) {
+        (FaultMember::Sun, MeshKind::Sun) | (FaultMember::Ring, MeshKind::Ring) => f.centres[p][0],
+        (FaultMember::Planet, MeshKind::Ring) if p == f.planet => f.centres[p][0],
+        (FaultMember::Planet, MeshKind::Sun) if p == f.planet => f.centres[p][1],
+        _ => return None,
+    };
+    Some(ContactFault {
+        depth: f.depth,
+        width: f.width,
+        teeth: f64::from(f.teeth),
+        centre,
+    })
 }
 
 impl Contact {
     /// Stiffness at time `t`, N/m.
     #[inline(always)]
     pub fn stiffness(&self, t: f64) -> f64 {
-        self.k_mean * self.waveform.eval(self.mesh_hz * t - self.lag)
+        let m = self.mesh_hz * t;
+        let k = self.k_mean * self.waveform.eval(m - self.lag);
+        match &self.fault {
+            Some(f) => k * f.factor(m),
+            None => k,
+        }
     }
 
     /// `w . q`.
@@ -361,6 +425,7 @@ impl Assembly {
                         lag,
                         mesh_hz: s.mesh_hz,
                         waveform: MeshStiffness::constant(),
+                        fault: None,
                     });
                     contacts.push(Contact {
                         stage: si,
@@ -372,6 +437,7 @@ impl Assembly {
                         lag,
                         mesh_hz: s.mesh_hz,
                         waveform: series.clone(),
+                        fault: contact_fault(s, p, kind),
                     });
                 }
             }

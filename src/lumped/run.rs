@@ -192,7 +192,8 @@ pub fn plan(d: &Design, sys: &System) -> Result<Plan, LumpedError> {
     let zeta = d.lumped.damping_ratio;
     let w1 = TAU * first;
     let damping = damping(d, sys);
-    let record = 1.0 / FrequencyGrid::new(d).base_hz;
+    // One period of the sensor signal, the tooth fault's frequency included.
+    let record = 1.0 / FrequencyGrid::with_faults(d).base_hz;
     // The step resolves the highest stiffness harmonic of every mesh.
     let contacts = &sys.assembly.contacts;
     let stiffness_harmonics = contacts

@@ -1,6 +1,8 @@
 //! One lumped job by the method its design asks for (`lumped.method`): the frequency-domain
 //! steady state ([`super::harmonic`], the default) or Newmark integration ([`super::run`], the
-//! reference). Both give the same lines in the same order; the outcome says what each did.
+//! reference). Both give the same lines in the same order; the outcome says what each did. A
+//! design with a tooth fault runs by Newmark (the dips are in the contacts' stiffness in time;
+//! the lattice does not carry the fault orders).
 
 use super::harmonic::{self, HbError};
 use super::run::{self, LumpedError};
@@ -16,14 +18,6 @@ pub enum SolveError {
     /// The harmonic balance failed (no convergence, an instability, a truncation limit).
     #[error(transparent)]
     HarmonicBalance(#[from] HbError),
-    /// The design has a tooth fault, which the lumped model does not model yet.
-    #[error("lumped: stage {stage} has a {member} tooth fault, which the lumped model does not model yet (the phenomenological model does); set stage{stage}.fault_depth = 0 or run the phenomenological model only")]
-    Fault {
-        /// The faulty stage (1-based).
-        stage: u8,
-        /// The faulty member.
-        member: &'static str,
-    },
 }
 
 /// What a lumped job produced, whichever the method.
@@ -51,26 +45,27 @@ pub struct Outcome {
 
 /// Runs the lumped model of a design by its `lumped.method`.
 ///
-/// A design with a tooth fault is refused ([`SolveError::Fault`]): the lumped model's
-/// stiffness dips are not built yet, and a healthy spectrum labelled with a fault would be
-/// wrong.
+/// A design with a tooth fault runs by Newmark whatever its method (the dips are in the
+/// contacts' stiffness in time; the harmonic-balance lattice does not carry the fault orders
+/// yet): the outcome's method and summary say so.
 pub fn solve(d: &Design, range: &OutputRange) -> Result<Outcome, SolveError> {
-    if let Some((s, f)) = d
-        .stages
-        .iter()
-        .find_map(|s| s.fault.as_ref().map(|f| (s.index, f)))
-    {
-        return Err(SolveError::Fault {
-            stage: s,
-            member: f.member.as_str(),
-        });
-    }
-    match d.lumped.method {
+    let faulty = d.stages.iter().any(|s| s.fault.is_some());
+    let method = if faulty {
+        LumpedMethod::Newmark
+    } else {
+        d.lumped.method
+    };
+    match method {
         LumpedMethod::Newmark => {
             let o = run::run(d, range)?;
             Ok(Outcome {
                 summary: format!(
-                    "newmark: {} DOF, {} steps, dt = {:.4e} s, transient {} steps, record {} steps",
+                    "newmark{}: {} DOF, {} steps, dt = {:.4e} s, transient {} steps, record {} steps",
+                    if faulty && d.lumped.method != LumpedMethod::Newmark {
+                        " (a tooth fault: harmonic balance does not carry its dips yet)"
+                    } else {
+                        ""
+                    },
                     o.dof, o.steps, o.plan.dt, o.plan.transient_steps, o.plan.record_steps
                 ),
                 lines: o.lines,

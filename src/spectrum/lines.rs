@@ -235,13 +235,7 @@ impl LineList {
     }
 
     fn build(design: &Design, range: &OutputRange, stage2_intermod: bool) -> Self {
-        // The lumped model has no fault orders (it refuses faulty designs).
-        let faults = !stage2_intermod;
-        let grid = if faults {
-            FrequencyGrid::with_faults(design)
-        } else {
-            FrequencyGrid::new(design)
-        };
+        let grid = FrequencyGrid::with_faults(design);
         let k_max = range.harmonics as usize;
         let q_max = range.sidebands as i64;
         let two = design.stages.len() == 2;
@@ -304,7 +298,7 @@ impl LineList {
                     fault: s
                         .fault
                         .as_ref()
-                        .filter(|f| faults && f.member != crate::gearbox::FaultMember::Ring)
+                        .filter(|f| f.member != crate::gearbox::FaultMember::Ring)
                         .map(|f| FaultPhasing::new(f, grid.fault_units[si], range.faults as i64)),
                 }
             })

@@ -200,6 +200,13 @@ pub enum HbError {
     /// Non-finite numbers (a degenerate input).
     #[error("harmonic balance: non-finite values in the solve")]
     NonFinite,
+    /// A tooth fault's stiffness dips are not on the lattice (they need the fault orders
+    /// as a lattice axis); [`crate::lumped::solve`] runs such designs by Newmark.
+    #[error("harmonic balance: stage {stage} has a tooth fault, which the lattice does not carry")]
+    Fault {
+        /// The faulty stage (1-based).
+        stage: u8,
+    },
 }
 
 /// What a harmonic-balance job produced.
@@ -417,6 +424,9 @@ pub fn run(d: &Design, range: &OutputRange) -> Result<HbOutcome, HbError> {
 
 /// [`run`] with explicit tolerances.
 pub fn run_with(d: &Design, range: &OutputRange, s: &HbSettings) -> Result<HbOutcome, HbError> {
+    if let Some(st) = d.stages.iter().find(|st| st.fault.is_some()) {
+        return Err(HbError::Fault { stage: st.index });
+    }
     let setup = Setup::new(d);
     let (asm, modal, base_hz, ring) = (
         &setup.sys.assembly,
