@@ -25,7 +25,8 @@
 //! - [`gearbox`]: descriptions (the TOML format), presets, the parameter [`gearbox::registry`]
 //!   (one entry per parameter path: kind, unit, meaning, domain, setter; `params`,
 //!   validation, `--set`, sweep axes and column types derive from it), overrides,
-//!   validation into a [`gearbox::Design`], the mounting check.
+//!   validation into a [`gearbox::Design`], the mounting check, and the local tooth faults
+//!   ([`gearbox::fault`]: which member, the kinematic fault instants per planet contact).
 //! - [`param`]: parameter kinds and typed values, shared by registry, sweep and store.
 //! - [`group`]: the A/B/C/D classification (paper Table 1) and its tolerances.
 //! - [`mesh`]: the helical mesh stiffness waveform.

@@ -23,6 +23,7 @@
 //! harmonics = 3
 //! sidebands = 6
 //! intermod = 3
+//! faults = 6                       # fault orders r = -6..6 of a stage with a sun or planet fault
 //! keep_cancelled = false           # also write lines the planet phasing cancels
 //! ```
 //!
