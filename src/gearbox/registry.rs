@@ -140,6 +140,7 @@ impl ParamInfo {
         match self.leaf() {
             "dt_s" | "transient_s" => "s (0: automatic)".into(),
             "phase_tol" => "tooth pitches".into(),
+            _ if self.unit == "period" => "mesh periods".into(),
             _ => self.unit.to_string(),
         }
     }
@@ -699,7 +700,7 @@ fn build() -> Vec<ParamInfo> {
         entry!(
             "stageS.fault_width",
             Float,
-            "mesh periods",
+            "period",
             above(0.0, 1e4),
             "width of the raised-cosine stiffness dip of the faulty tooth",
             stage_float!(fault_width)
