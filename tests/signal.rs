@@ -280,10 +280,6 @@ fn bad_signal_input_is_exit_2_and_writes_nothing() {
         (vec!["--rate", "100", "--seconds", "-1"], "--seconds"),
         (vec!["--rate", "1e9", "--seconds", "1"], "samples"),
         (vec!["--rate", "100.5", "--seconds", "1"], "WAV"),
-        (
-            vec!["--rate", "100", "--seconds", "1", "--model", "lumped"],
-            "--model lumped",
-        ),
     ] {
         let mut args = vec![
             "signal",
@@ -315,4 +311,74 @@ fn bad_signal_input_is_exit_2_and_writes_nothing() {
     ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(std::fs::read_dir(&d).unwrap().next().is_none());
+}
+
+/// The lumped signal (the harmonic-balance steady state in time, through each planet's
+/// window) over one exact period: its FFT is the harmonic balance's lines read by bin, to 1e-9
+/// of the strongest line. The windowing is done in time here and by the window's closed-form
+/// coefficients in the harmonic balance's sensor, so this checks that reading too.
+#[test]
+fn the_lumped_signal_s_fft_equals_the_harmonic_balance_lines() {
+    use gearsweep::lumped::harmonic::{run_with, HbSettings, Reading};
+    let d = fresh_dir("signal", "lumped");
+    let file = single_stage(&d, "lumped", None);
+    let design =
+        gearsweep::gearbox::load(&gearsweep::gearbox::Source::File(file.clone()), &[]).unwrap();
+    let range = OutputRange::default();
+    let settings = HbSettings {
+        reading: Reading::Bin,
+        ..HbSettings::default()
+    };
+    let lines = run_with(&design, &range, &settings).unwrap().lines;
+    let f0 = Model::new(&design, &range).grid().base_hz;
+    let m: usize = 1 << 15;
+    let out = d.join("lumped.parquet");
+    ok(&[
+        "signal",
+        "--gearbox",
+        file.to_str().unwrap(),
+        "--model",
+        "lumped",
+        "--rate",
+        &format!("{:?}", m as f64 * f0),
+        "--seconds",
+        &format!("{:?}", 1.0 / f0),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let x = column(&out, "sensor");
+    assert_eq!(x.len(), m);
+    let mut buf: Vec<Complex64> = x.iter().map(|&v| Complex64::new(v, 0.0)).collect();
+    rustfft::FftPlanner::new()
+        .plan_fft_forward(m)
+        .process(&mut buf);
+    let max = lines.iter().map(|l| l.amplitude).fold(0.0, f64::max);
+    assert!(max > 0.0);
+    let mut worst = 0.0f64;
+    for l in &lines {
+        let bin = (l.freq_hz / f0).round() as usize;
+        let measured = buf[bin] / m as f64;
+        let want = Complex64::from_polar(0.5 * l.amplitude, l.phase_rad);
+        let err = (measured - want).norm() * 2.0 / max;
+        worst = worst.max(err);
+        assert!(err < 1e-9, "{l:?}: FFT {measured}, line {want}");
+    }
+    eprintln!("lumped signal: {} lines, worst {worst:.1e}", lines.len());
+    // A faulty design has no harmonic-balance steady state: refused with the reason.
+    let faulty = single_stage(&d, "faulty", Some(("sun", 0.3)));
+    let o = gearsweep(&[
+        "signal",
+        "--gearbox",
+        faulty.to_str().unwrap(),
+        "--model",
+        "lumped",
+        "--rate",
+        "1000",
+        "--seconds",
+        "1",
+        "-o",
+        d.join("faulty.parquet").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("tooth fault"), "{}", stderr(&o));
 }

@@ -62,7 +62,8 @@ pub struct SignalArgs {
     /// The job of --dataset.
     #[arg(long, value_name = "ID", requires = "dataset")]
     pub job: Option<u64>,
-    /// The model (the phenomenological model only, so far).
+    /// The model: the phenomenological signal, or the lumped model's steady state (harmonic
+    /// balance; not for a design with a tooth fault).
     #[arg(long, value_enum, default_value_t = ModelArg::Phenomenological)]
     pub model: ModelArg,
     /// Sample rate, Hz (an integer for WAV).

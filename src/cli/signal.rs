@@ -18,8 +18,12 @@
 //! - The file is written to a temporary name beside it and renamed: a failed run leaves any
 //!   old file as it was.
 //!
-//! The lumped model's signal is not written yet (the lumped half); `--model lumped`
-//! is refused with exit 2.
+//! `--model lumped` writes the lumped model's steady-state sensor signal: the ring contacts'
+//! forces of the harmonic-balance solution, summed over its whole lattice in time, through
+//! each planet's window ([`crate::lumped::harmonic::SteadyState::sensor`]); its FFT over one
+//! period is the harmonic balance's lines by bin. (Whatever `lumped.method` says: the steady
+//! state has no transient. A design with a tooth fault, which the lattice does not carry, is
+//! refused; its phenomenological signal carries the fault.)
 
 use super::args::{GearboxArgs, ModelArg, SignalArgs};
 use super::spectrum::{load_design, output_range};
@@ -54,11 +58,6 @@ pub(super) fn run(a: &SignalArgs) -> Result<(), CliError> {
             )))
         }
     };
-    if a.model == ModelArg::Lumped {
-        return Err(CliError::usage(
-            "--model lumped: the lumped model's time signal is not written yet; use --model phenomenological",
-        ));
-    }
     if !(a.rate.is_finite() && a.rate > 0.0) {
         return Err(CliError::usage(format!(
             "--rate {}: must be a positive number of Hz",
@@ -93,8 +92,12 @@ pub(super) fn run(a: &SignalArgs) -> Result<(), CliError> {
     }
     let (design, range) = design_of(a)?;
     let count = count as usize;
-    let model = Model::new(&design, &range);
-    let mut sensor = synth::sample(&model, a.rate, count);
+    let mut sensor = match a.model {
+        ModelArg::Phenomenological => synth::sample(&Model::new(&design, &range), a.rate, count),
+        ModelArg::Lumped => crate::lumped::harmonic::steady_state(&design, &range)
+            .map_err(|e| CliError::failure(format!("--model lumped: {e}")))?
+            .sensor(&design, a.rate, count),
+    };
     if let Some(snr) = a.noise_snr_db {
         let power = sensor.iter().map(|x| x * x).sum::<f64>() / count as f64;
         let sd = (power / 10f64.powf(snr / 10.0)).sqrt();
