@@ -106,6 +106,10 @@ def main(dataset: str, expect_jobs: int) -> None:
                     check(f"{m} fault lines are stage-1 lines", (sel[sel["r"] != 0]["stage"] == 1).all())
             ring = lab[member == "ring"]
             check("ring faults have no r != 0 lines", (ring["r"] == 0).all())
+            # The label column: the fault in effect (none at depth 0; planetN names the planet).
+            want = jobs["stage1_fault_member"].astype(str).where(jobs["stage1_fault_depth"] > 0, "none")
+            want = want.where(want != "planet", "planet1")
+            check("stage1_fault labels the fault in effect", (jobs["stage1_fault"].astype(str) == want).all())
 
     if "lumped" in set(sb["model"].astype(str)):
         check("pandas jobs.lumped_steps", str(jobs["lumped_steps"].dtype) in ("uint64", "UInt64"), str(jobs["lumped_steps"].dtype))

@@ -12,7 +12,8 @@
 //! elapsed_s float64`, one column per swept parameter (path with `.` -> `_`: int64, float64,
 //! string or `list<float64>`, the kind the parameter registry gives), then per stage of the base gearbox `stageS_group dict<string>,
 //! stageS_planets int64, stageS_ring_teeth int64, stageS_carrier_hz float64,
-//! stageS_mesh_hz float64` (null where the design could not be built), and for sweeps with the
+//! stageS_mesh_hz float64, stageS_fault string` (the tooth fault in effect: `none`, `sun`,
+//! `ring`, `planetN`; null where the design could not be built), and for sweeps with the
 //! lumped model `lumped_steps uint64, lumped_dof uint64, lumped_capacitance_fallbacks uint64,
 //! lumped_method string, lumped_harmonics_k uint64, lumped_harmonics_l uint64,
 //! lumped_iterations uint64, lumped_residual float64` (the last four null for Newmark). A swept parameter whose column name
@@ -295,6 +296,21 @@ pub struct StageRow {
     pub carrier_hz: f64,
     /// Mesh frequency, Hz.
     pub mesh_hz: f64,
+    /// The stage's tooth fault in effect: its member and (planet faults) 0-based planet;
+    /// `None` without one (a fault of depth 0 is none).
+    pub fault: Option<(crate::gearbox::FaultMember, usize)>,
+}
+
+impl StageRow {
+    /// The `stageS_fault` label: `none`, `sun`, `ring`, or `planetN` (1-based).
+    pub fn fault_label(&self) -> String {
+        use crate::gearbox::FaultMember;
+        match self.fault {
+            None => "none".into(),
+            Some((FaultMember::Planet, p)) => format!("planet{}", p + 1),
+            Some((m, _)) => m.as_str().into(),
+        }
+    }
 }
 
 /// What a `jobs` row says about the lumped model's run.
@@ -438,8 +454,15 @@ impl JobsLayout {
         ];
         let stage_cols: Vec<String> = (1..=stages)
             .flat_map(|s| {
-                ["group", "planets", "ring_teeth", "carrier_hz", "mesh_hz"]
-                    .map(|c| format!("stage{s}_{c}"))
+                [
+                    "group",
+                    "planets",
+                    "ring_teeth",
+                    "carrier_hz",
+                    "mesh_hz",
+                    "fault",
+                ]
+                .map(|c| format!("stage{s}_{c}"))
             })
             .collect();
         let mut param_written = Vec::new();
@@ -486,6 +509,7 @@ impl JobsLayout {
                 DataType::Float64,
                 true,
             ));
+            fields.push(Field::new(format!("stage{s}_fault"), DataType::Utf8, true));
         }
         if lumped {
             fields.push(Field::new("lumped_steps", DataType::UInt64, true));
@@ -602,6 +626,9 @@ impl JobsLayout {
             )));
             cols.push(Arc::new(Float64Array::from_iter(
                 rows.iter().map(|r| st(r).map(|x| x.mesh_hz)),
+            )));
+            cols.push(Arc::new(StringArray::from_iter(
+                rows.iter().map(|r| st(r).map(|x| x.fault_label())),
             )));
         }
         if self.lumped {

@@ -234,6 +234,7 @@ fn stage_rows(d: &Design, stages: usize) -> Vec<Option<StageRow>> {
                 ring_teeth: i64::from(st.ring_teeth),
                 carrier_hz: st.carrier_hz,
                 mesh_hz: st.mesh_hz,
+                fault: st.fault.as_ref().map(|f| (f.member, f.planet)),
             })
         })
         .collect()
