@@ -361,3 +361,54 @@ fn the_lumped_model_runs_a_faulty_design_by_newmark_with_the_fault_physics() {
     // of the mesh line, is ~1e-6 of these weak fault lines), four decades below the strong.
     assert!(worst_cancelled < 1e-5, "{worst_cancelled:e}");
 }
+
+/// The dataset commands read a line `K,Q,L` as the fault-free one (`r = 0`), not a fault
+/// order of the same `(k, q, l)`: `summary` over `sweeps/faults.toml` gives, per group, the
+/// mean of the mesh line's amplitudes the model computes directly for each job.
+#[test]
+fn summary_over_a_fault_dataset_reads_the_fault_free_line() {
+    let d = fresh_dir("faults", "summary");
+    let out = d.join("faults");
+    let spec = concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/faults.toml");
+    let o = run_sweep(spec, &out, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = gearsweep(&[
+        "summary",
+        out.to_str().unwrap(),
+        "--line",
+        "1,0,0",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let range = range(6);
+    for (zr, group) in [(150, "A"), (152, "B")] {
+        let mut want = Vec::new();
+        for member in ["sun", "planet", "ring"] {
+            for depth in [0.0, 0.1, 0.3, 0.6] {
+                let design = design(
+                    "feki2017-case1",
+                    &[
+                        "assembly=\"warn\"",
+                        &format!("stage1.ring_teeth={zr}"),
+                        &format!("stage1.fault_member=\"{member}\""),
+                        &format!("stage1.fault_depth={depth}"),
+                    ],
+                );
+                want.push(Model::new(&design, &range).line(1, 1, 0, 0, 0).amplitude);
+            }
+        }
+        let mean = want.iter().sum::<f64>() / want.len() as f64;
+        let row = v["rows"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["by"] == "group" && r["value"] == group)
+            .unwrap_or_else(|| panic!("no group {group} row"));
+        let got = row["amplitude"]["mean"].as_f64().unwrap();
+        assert!(
+            (got - mean).abs() <= 1e-12 * mean + 1e-15,
+            "group {group}: summary {got}, model {mean}"
+        );
+    }
+}

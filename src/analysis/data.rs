@@ -113,7 +113,9 @@ pub fn line_data(dir: &Path, q: &LineQuery) -> Result<LineData, DataError> {
     // The line's amplitude and the strongest line of each job.
     let mut top: HashMap<u64, f64> = HashMap::new();
     let (k, qq, l) = q.line;
-    let cols = ["job_id", "model", "stage", "k", "q", "l", "amplitude"];
+    // `r` (format 2): the line `(k, q, l)` is the fault-free one, `r = 0` (a version-1 part
+    // reads as all zeros).
+    let cols = ["job_id", "model", "stage", "k", "q", "l", "amplitude", "r"];
     for part in committed_parts(dir, "sidebands").map_err(err)? {
         read_part(&part, &cols, |row| {
             let Value::Str(m) = &row[1] else { return };
@@ -130,6 +132,7 @@ pub fn line_data(dir: &Path, q: &LineQuery) -> Result<LineData, DataError> {
                 && int(&row[3]) == Some(i64::from(k))
                 && int(&row[4]) == Some(i64::from(qq))
                 && int(&row[5]) == Some(i64::from(l))
+                && int(&row[7]) == Some(0)
             {
                 if let Some(j) = jobs.get_mut(&id) {
                     j.amplitude = a;

@@ -191,12 +191,14 @@ pub fn map_data(dir: &Path, q: &MapQuery) -> Result<MapData, MapError> {
     let lines = read_table(
         dir,
         "sidebands",
-        &["job_id", "model", "stage", "k", "q", "l", "amplitude"],
+        // `r` (format 2): the fault-free line, `r = 0` (version-1 parts read as zeros).
+        &["job_id", "model", "stage", "k", "q", "l", "amplitude", "r"],
         |r| {
             r[2] == Value::Int(stage)
                 && r[3] == Value::Int(k as i64)
                 && r[4] == Value::Int(l_q as i64)
                 && r[5] == Value::Int(l as i64)
+                && r[7] == Value::Int(0)
                 && r[1] == Value::Str(q.model.clone())
         },
     )?;
