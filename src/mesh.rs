@@ -22,6 +22,24 @@ pub(crate) fn sinc(x: f64) -> f64 {
     }
 }
 
+/// `(rho / 2) sinc(r rho) / (1 - (r rho)^2)`: the Fourier coefficient of order `r` of a unit
+/// raised-cosine lobe of relative width `rho` in a unit period, exact where `r rho` is an
+/// integer (`rho / 2` at 0, `rho / 4` at +-1, 0 elsewhere). The transmission window's
+/// coefficients ([`crate::spectrum::HannWindow::alpha`]) and a tooth fault's dip train's
+/// ([`crate::gearbox::FaultDesign::dip_coefficient`]).
+pub(crate) fn hann_coefficient(rho: f64, r: i64) -> f64 {
+    let x = r as f64 * rho;
+    let nearest = x.round();
+    if (x - nearest).abs() <= 1e-12 * x.abs().max(1.0) {
+        return match nearest.abs() as i64 {
+            0 => 0.5 * rho,
+            1 => 0.25 * rho,
+            _ => 0.0,
+        };
+    }
+    0.5 * rho * sinc(x) / (1.0 - x * x)
+}
+
 /// The contact geometry of one helical mesh.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HelicalMesh {

@@ -144,7 +144,7 @@ impl FaultDesign {
     /// ([`crate::gearbox::fault`] module docs; the same closed form as the transmission
     /// window's).
     pub fn dip_coefficient(&self, r: i64) -> f64 {
-        hann_coefficient(self.relative_width(), r)
+        crate::mesh::hann_coefficient(self.relative_width(), r)
     }
 
     /// The dip train of planet `i` at mesh position `m` (mesh periods since `t = 0`):
@@ -153,35 +153,24 @@ impl FaultDesign {
         let z = f64::from(self.teeth);
         self.centres[i]
             .iter()
-            .map(|&c| {
-                let mut x = (m - c).rem_euclid(z);
-                if x > 0.5 * z {
-                    x -= z;
-                }
-                if x.abs() < 0.5 * self.width {
-                    let a = (std::f64::consts::PI * x / self.width).cos();
-                    a * a
-                } else {
-                    0.0
-                }
-            })
+            .map(|&c| dip(m - c, self.width, z))
             .sum()
     }
 }
 
-/// `(rho / 2) sinc(r rho) / (1 - (r rho)^2)`, the Fourier coefficient of a unit raised-cosine
-/// lobe of relative width `rho` in a unit period, exact where `r rho` is an integer.
-pub(crate) fn hann_coefficient(rho: f64, r: i64) -> f64 {
-    let x = r as f64 * rho;
-    let nearest = x.round();
-    if (x - nearest).abs() <= 1e-12 * x.abs().max(1.0) {
-        return match nearest.abs() as i64 {
-            0 => 0.5 * rho,
-            1 => 0.25 * rho,
-            _ => 0.0,
-        };
+/// A unit raised-cosine dip `cos^2(pi x / width)` (`|x| < width / 2`) repeating every
+/// `period`, at `x` (any real; reduced to the nearest period).
+pub(crate) fn dip(x: f64, width: f64, period: f64) -> f64 {
+    let mut x = x.rem_euclid(period);
+    if x > 0.5 * period {
+        x -= period;
     }
-    0.5 * rho * crate::mesh::sinc(x) / (1.0 - x * x)
+    if x.abs() < 0.5 * width {
+        let a = (std::f64::consts::PI * x / width).cos();
+        a * a
+    } else {
+        0.0
+    }
 }
 
 #[cfg(test)]

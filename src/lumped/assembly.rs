@@ -145,16 +145,7 @@ impl ContactFault {
     /// `1 - depth h(m - centre)` at mesh position `m` (mesh periods since `t = 0`).
     #[inline(always)]
     pub fn factor(&self, m: f64) -> f64 {
-        let mut x = (m - self.centre).rem_euclid(self.teeth);
-        if x > 0.5 * self.teeth {
-            x -= self.teeth;
-        }
-        if x.abs() < 0.5 * self.width {
-            let a = (std::f64::consts::PI * x / self.width).cos();
-            1.0 - self.depth * a * a
-        } else {
-            1.0
-        }
+        1.0 - self.depth * crate::gearbox::fault::dip(m - self.centre, self.width, self.teeth)
     }
 }
 

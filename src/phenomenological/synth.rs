@@ -83,45 +83,61 @@ fn harmonic_sum(coeffs: &[Complex64], turns: f64) -> f64 {
         .sum()
 }
 
-fn add_stage(s: &SynthStage<'_>, m: i64, out: &mut [f64]) {
+/// Where a stage is at one sample: carrier and mesh phases (turns), the modulating mesh's
+/// phase, and the mesh position `fm t` in mesh periods (for the fault's dips; only its value
+/// modulo the dips' period matters).
+struct Phase {
+    carrier: f64,
+    mesh: f64,
+    modm: f64,
+    mesh_periods: f64,
+}
+
+/// The stage's signal at one sample: every planet's window, mesh vibration, intermodulation
+/// and fault factor (the time-domain definition both [`synthesize`] and [`sample`] use).
+fn stage_value(s: &SynthStage<'_>, p: &Phase) -> f64 {
     let theta_turns = s.theta1 / TAU;
+    let mut x = 0.0;
+    for i in 0..s.spacing_deg.len() {
+        let psi = s.spacing_deg[i] / 360.0;
+        let a = s.window.value(p.carrier - theta_turns - psi);
+        if a == 0.0 {
+            continue;
+        }
+        let v = harmonic_sum(
+            s.beta,
+            frac(p.mesh - (s.zr as f64 * s.spacing_deg[i] / 360.0)),
+        );
+        let u = if s.g.is_empty() {
+            1.0
+        } else {
+            1.0 + harmonic_sum(
+                s.g,
+                frac(p.modm - (s.mod_zr as f64 * s.mod_spacing_deg[i] / 360.0)),
+            )
+        };
+        let fault = s
+            .fault
+            .map_or(1.0, |f| 1.0 - f.depth * f.dips_at(i, p.mesh_periods));
+        x += s.weights[i] * a * v * u * fault;
+    }
+    x
+}
+
+fn add_stage(s: &SynthStage<'_>, m: i64, out: &mut [f64]) {
     let mesh_units = s.zr * s.carrier_units;
+    // The dips repeat every `Z` mesh periods: the mesh position is reduced modulo `Z` in
+    // integers too.
+    let z = s.fault.map_or(1, |f| i64::from(f.teeth));
     for (n, x) in out.iter_mut().enumerate() {
         let n = n as i64;
-        let carrier = ((s.carrier_units * n) % m) as f64 / m as f64;
-        let mesh = ((mesh_units * n) % m) as f64 / m as f64;
-        let modm = ((s.mod_mesh_units * n) % m) as f64 / m as f64;
-        for i in 0..s.spacing_deg.len() {
-            let psi = s.spacing_deg[i] / 360.0;
-            let a = s.window.value(carrier - theta_turns - psi);
-            if a == 0.0 {
-                continue;
-            }
-            let v = harmonic_sum(
-                s.beta,
-                frac(mesh - (s.zr as f64 * s.spacing_deg[i] / 360.0)),
-            );
-            let u = if s.g.is_empty() {
-                1.0
-            } else {
-                1.0 + harmonic_sum(
-                    s.g,
-                    frac(modm - (s.mod_zr as f64 * s.mod_spacing_deg[i] / 360.0)),
-                )
-            };
-            // The tooth fault in the time domain: the dips of the planet's contacts at the
-            // mesh position `fm t` (mesh periods, reduced modulo the dips' period `Z` in
-            // integers).
-            let fault = match s.fault {
-                Some(f) => {
-                    let z = i64::from(f.teeth);
-                    let pos = ((mesh_units * n) % (z * m)) as f64 / m as f64;
-                    1.0 - f.depth * f.dips_at(i, pos)
-                }
-                None => 1.0,
-            };
-            *x += s.weights[i] * a * v * u * fault;
-        }
+        let phase = Phase {
+            carrier: ((s.carrier_units * n) % m) as f64 / m as f64,
+            mesh: ((mesh_units * n) % m) as f64 / m as f64,
+            modm: ((s.mod_mesh_units * n) % m) as f64 / m as f64,
+            mesh_periods: ((mesh_units * n) % (z * m)) as f64 / m as f64,
+        };
+        *x += stage_value(s, &phase);
     }
 }
 
@@ -135,39 +151,19 @@ pub fn sample(model: &Model, rate_hz: f64, count: usize) -> Vec<f64> {
     let f0 = model.grid().base_hz;
     let mut out = vec![0.0; count];
     for s in &stages {
-        let theta_turns = s.theta1 / TAU;
         let carrier_step = s.carrier_units as f64 * f0 / rate_hz;
         let mesh_step = (s.zr * s.carrier_units) as f64 * f0 / rate_hz;
         let mod_step = s.mod_mesh_units as f64 * f0 / rate_hz;
         for (n, x) in out.iter_mut().enumerate() {
             let n = n as f64;
-            let carrier = frac(n * carrier_step);
             let mesh_periods = n * mesh_step;
-            let mesh = frac(mesh_periods);
-            let modm = frac(n * mod_step);
-            for i in 0..s.spacing_deg.len() {
-                let psi = s.spacing_deg[i] / 360.0;
-                let a = s.window.value(carrier - theta_turns - psi);
-                if a == 0.0 {
-                    continue;
-                }
-                let v = harmonic_sum(
-                    s.beta,
-                    frac(mesh - (s.zr as f64 * s.spacing_deg[i] / 360.0)),
-                );
-                let u = if s.g.is_empty() {
-                    1.0
-                } else {
-                    1.0 + harmonic_sum(
-                        s.g,
-                        frac(modm - (s.mod_zr as f64 * s.mod_spacing_deg[i] / 360.0)),
-                    )
-                };
-                let fault = s
-                    .fault
-                    .map_or(1.0, |f| 1.0 - f.depth * f.dips_at(i, mesh_periods));
-                *x += s.weights[i] * a * v * u * fault;
-            }
+            let phase = Phase {
+                carrier: frac(n * carrier_step),
+                mesh: frac(mesh_periods),
+                modm: frac(n * mod_step),
+                mesh_periods,
+            };
+            *x += stage_value(s, &phase);
         }
     }
     out

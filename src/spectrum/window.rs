@@ -13,7 +13,6 @@
 //! `x` is any other non-zero integer. For `rho = 1/N`: `alpha_0 = 1/(2N)`,
 //! `alpha_{+-N} = 1/(4N)`, `alpha_{+-2N} = alpha_{+-3N} = ... = 0`.
 
-use crate::mesh::sinc;
 use std::f64::consts::PI;
 
 /// A Hann lobe of relative width `rho = w / Tc` in `(0, 1]`.
@@ -43,17 +42,7 @@ impl HannWindow {
 
     /// Fourier coefficient `alpha_q` (closed form).
     pub fn alpha(&self, q: i64) -> f64 {
-        let x = q as f64 * self.rho;
-        let nearest = x.round();
-        if (x - nearest).abs() <= 1e-12 * x.abs().max(1.0) {
-            // x is an integer: exact values instead of 0/0 and rounding residue.
-            return match nearest.abs() as i64 {
-                0 => 0.5 * self.rho,
-                1 => 0.25 * self.rho,
-                _ => 0.0,
-            };
-        }
-        0.5 * self.rho * sinc(x) / (1.0 - x * x)
+        crate::mesh::hann_coefficient(self.rho, q)
     }
 }
 
