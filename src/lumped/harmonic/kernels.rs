@@ -128,6 +128,53 @@ kernel! {
     }
 }
 
+kernel! {
+    /// `y += a x`, then `sum y z` (the updated `y`) exactly as [`dot_f64`] sums it: one
+    /// modified Gram-Schmidt step and the next step's projection in one pass over `y`.
+    fn axpy_dot_f64(a: f64, x: &[f64], y: &mut [f64], z: &[f64]) -> f64 {
+        assert!(x.len() == y.len() && z.len() == y.len());
+        let mut s = [0.0; 8];
+        let n8 = y.len() / 8 * 8;
+        let (y8, yr) = y.split_at_mut(n8);
+        for ((yc, xc), zc) in y8
+            .chunks_exact_mut(8)
+            .zip(x.chunks_exact(8))
+            .zip(z.chunks_exact(8))
+        {
+            for j in 0..8 {
+                yc[j] += a * xc[j];
+                s[j] += zc[j] * yc[j];
+            }
+        }
+        for ((yi, xi), zi) in yr.iter_mut().zip(&x[n8..]).zip(&z[n8..]) {
+            *yi += a * xi;
+            s[0] += zi * *yi;
+        }
+        ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]))
+    }
+}
+
+kernel! {
+    /// `y += a x`, then `sum y y` (the updated `y`) exactly as [`dot_f64`] sums it.
+    fn axpy_norm2_f64(a: f64, x: &[f64], y: &mut [f64]) -> f64 {
+        assert!(x.len() == y.len());
+        let mut s = [0.0; 8];
+        let n8 = y.len() / 8 * 8;
+        let (y8, yr) = y.split_at_mut(n8);
+        for (yc, xc) in y8.chunks_exact_mut(8).zip(x.chunks_exact(8)) {
+            for j in 0..8 {
+                yc[j] += a * xc[j];
+                s[j] += yc[j] * yc[j];
+            }
+        }
+        for (yi, xi) in yr.iter_mut().zip(&x[n8..]) {
+            *yi += a * xi;
+            s[0] += *yi * *yi;
+        }
+        ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]))
+    }
+}
+
 /// `y = x + G gx` on every kept point: `y[a nh + p] = x[a nh + p] + sum_b G_ab,p gx[b nh + p]`,
 /// the sum over `b` in order, with `G_ab,p = g[block_at(npairs, idx[a r + b], p)]` (the
 /// symmetric blocks stored once per pair, [`block_at`]). The AVX2 path takes two points at a
@@ -359,6 +406,23 @@ mod tests {
         }
         let d: f64 = xr.iter().zip(yr).map(|(a, b)| a * b).sum();
         assert!((dot_f64(xr, yr) - d).abs() < 1e-13);
+        // The fused Gram-Schmidt steps: the axpy, then the dot of the updated vector, number
+        // for number (lengths with and without a remainder of the eight-way sums).
+        for n in [13, 16, 26] {
+            let (xs, ys, zs) = (&reals(&x)[..n], &reals(&y)[..n], &reals(&z)[..n]);
+            let mut fused = ys.to_vec();
+            let got = axpy_dot_f64(0.37, xs, &mut fused, zs);
+            let mut plain = ys.to_vec();
+            axpy_f64(0.37, xs, &mut plain);
+            assert_eq!(fused, plain);
+            assert_eq!(got, dot_f64(&plain, zs));
+            let mut fused = ys.to_vec();
+            let got = axpy_norm2_f64(-1.3, xs, &mut fused);
+            let mut plain = ys.to_vec();
+            axpy_f64(-1.3, xs, &mut plain);
+            assert_eq!(fused, plain);
+            assert_eq!(got, dot_f64(&plain, &plain));
+        }
         // The block convolution: every column of a row-major block convolved on its own.
         let coef3 = [0.5, -0.25, 0.125];
         for (rows, cols) in [(1usize, 3usize), (2, 1), (5, 2), (9, 4)] {

@@ -253,6 +253,14 @@ pub struct ContactSolution {
     pub residual: f64,
 }
 
+impl Drop for ContactSolution {
+    fn drop(&mut self) {
+        // The next solve of this thread reuses the buffers (no fresh pages to fault in).
+        pool::give(std::mem::take(&mut self.d));
+        pool::give(std::mem::take(&mut self.f));
+    }
+}
+
 impl ContactSolution {
     /// `d_m,kl` (zero outside the lattice).
     pub fn get(&self, m: usize, k: i64, l: i64) -> C64 {
@@ -378,7 +386,11 @@ fn solve_on(
     for (y, bb) in rhs.iter_mut().zip(&b) {
         *y = bb - *y; // exact at (0, 0), where Gamma b vanishes
     }
-    let mut e = pool::take(op.len());
+    // A warm start writes every kept point below; a cold one starts from zero.
+    let mut e = match start {
+        Some(_) => pool::take_dirty(op.len()),
+        None => pool::take(op.len()),
+    };
     if let Some(st) = start {
         let snp = st.lattice.points();
         for (k, l, p) in lattice.iter().take(nh) {

@@ -11,8 +11,8 @@
 //! the blocks `G_p` run over contiguous memory.
 
 use super::kernels::{
-    axpy_f64, block_product, convolve_padded, convolve_rows, dot_f64, gram, mul_by, mul_into,
-    reals, reals_mut,
+    axpy_dot_f64, axpy_f64, axpy_norm2_f64, block_product, convolve_padded, convolve_rows, dot_f64,
+    gram, mul_by, mul_into, reals, reals_mut,
 };
 use super::lattice::Lattice;
 use super::pool;
@@ -37,6 +37,12 @@ pub(super) fn block_at(npairs: usize, pair: usize, p: usize) -> usize {
 /// The length of the block storage of `nh` points.
 fn block_len(npairs: usize, nh: usize) -> usize {
     nh.div_ceil(2) * 2 * npairs
+}
+
+/// The fractional part `x - floor(x)` in `[0, 1)` (exact; `rem_euclid(1.0)` without the
+/// slow `fmod` call).
+fn turns(x: f64) -> f64 {
+    x - x.floor()
 }
 
 /// `x -> x + G Gamma x` on one lattice.
@@ -193,7 +199,7 @@ impl Operator {
                     .map(|h| c.k_mean * c.waveform.coefficient(h))
                     .collect();
                 rot[m] = (-big_n..=big_n)
-                    .map(|n| C64::from_polar(1.0, TAU * (n as f64 * c.lag).rem_euclid(1.0)))
+                    .map(|n| C64::from_polar(1.0, TAU * turns(n as f64 * c.lag)))
                     .collect();
             }
         }
@@ -413,11 +419,27 @@ impl Operator {
     /// real for coefficients with the mirror symmetry, so GMRES runs with real scalars.
     pub(super) fn dot(&self, a: &[C64], b: &[C64]) -> C64 {
         let half = dot_f64(reals(a), reals(b));
+        C64::new(2.0 * half - self.centre_dot(a, b), 0.0)
+    }
+
+    /// `y += a x` (real `a`), then [`Operator::dot`]`(z, y)` of the updated `y`, in one pass.
+    fn axpy_dot(&self, a: f64, x: &[C64], y: &mut [C64], z: &[C64]) -> f64 {
+        let half = axpy_dot_f64(a, reals(x), reals_mut(y), reals(z));
+        2.0 * half - self.centre_dot(z, y)
+    }
+
+    /// `y += a x` (real `a`), then [`Operator::norm`]`(y)` of the updated `y`, in one pass.
+    fn axpy_norm(&self, a: f64, x: &[C64], y: &mut [C64]) -> f64 {
+        let half = axpy_norm2_f64(a, reals(x), reals_mut(y));
+        (2.0 * half - self.centre_dot(y, y)).max(0.0).sqrt()
+    }
+
+    /// The real centre's term of [`Operator::dot`].
+    fn centre_dot(&self, a: &[C64], b: &[C64]) -> f64 {
         let c = self.nh - 1;
-        let centre: f64 = (0..self.r)
+        (0..self.r)
             .map(|m| a[m * self.nh + c].re * b[m * self.nh + c].re)
-            .sum();
-        C64::new(2.0 * half - centre, 0.0)
+            .sum()
     }
 
     /// `sqrt(dot(x, x))`.
@@ -575,13 +597,19 @@ pub(super) fn gmres(
             let (head, tail) = v.split_at_mut(j + 1);
             let w = &mut tail[0];
             op.apply(&head[j], w, work);
+            // Modified Gram-Schmidt, each step's axpy fused with the next step's projection
+            // (the same numbers as one pass each, one read of `w` less). Every scalar of the
+            // iteration is real (the operator's inner product).
+            let mut hij = op.dot(&head[0], w).re;
+            let mut hn = 0.0;
             for i in 0..=j {
-                let hij = op.dot(&head[i], w);
-                h[i][j] = hij;
-                // Every scalar of the iteration is real (the operator's inner product).
-                axpy_f64(-hij.re, reals(&head[i]), reals_mut(w));
+                h[i][j] = C64::new(hij, 0.0);
+                if i < j {
+                    hij = op.axpy_dot(-hij, &head[i], w, &head[i + 1]);
+                } else {
+                    hn = op.axpy_norm(-hij, &head[i], w);
+                }
             }
-            let hn = op.norm(w);
             h[j + 1][j] = C64::new(hn, 0.0);
             // Apply the previous rotations, then make a new one.
             for i in 0..j {
