@@ -842,3 +842,83 @@ fn a_sweep_over_lumped_methods_records_each_and_they_agree() {
     }
     std::fs::remove_dir_all(out).ok();
 }
+
+/// A sweep over what the lines do not read (mesh stiffness) writes the same sideband rows for
+/// every job but the job id; its workers encode the `job_id` column of such a unit and share
+/// the other columns' bytes with an earlier unit (`executor::run_unit`). The parts are byte
+/// for byte those of encoding every unit in full, here with a geometry change in the middle
+/// (units that span it or follow it have other lines), a failed job (its unit is not one
+/// block) and a shorter last unit, on one and two threads.
+#[test]
+fn shared_sideband_columns_give_the_same_parts_as_encoding_every_unit() {
+    use gearsweep::sweep::executor::{unit_jobs, NO_SHARING_ENV};
+    let dir = tmp("sharing");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("s.toml");
+    let text = "base = \"feki2017-case1\"\n\
+        [[axis]]\nparam = \"stage1.ring_teeth\"\nvalues = [150, 156]\n\
+        [[axis]]\nparam = \"stage1.ring_mesh_stiffness\"\n\
+        range = { from = 1.0e8, to = 5.0e8, steps = 1100 }\n\
+        [output]\nrow_group_rows = 1000\n";
+    std::fs::write(&path, text).unwrap();
+    let s = spec(text);
+    let units = unit_jobs(&s, &Plan::new(&s));
+    assert!(
+        2200 / units >= 4,
+        "{units} jobs per unit: too few units to share"
+    );
+    let run = |name: &str, threads: &str, sharing: bool| {
+        let out = dir.join(name);
+        let mut c = Command::new(env!("CARGO_BIN_EXE_gearsweep"));
+        c.args([
+            "run",
+            path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .args(["--threads", threads, "--quiet"])
+        .env(
+            gearsweep::sweep::job::INJECT_PANIC_ENV,
+            (units + 7).to_string(),
+        );
+        if !sharing {
+            c.env(NO_SHARING_ENV, "1");
+        }
+        let o = c.output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        out
+    };
+    let parts = |out: &Path| {
+        let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(out.join("sidebands"))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .map(|p| {
+                let name = p.file_name().unwrap().to_string_lossy().into_owned();
+                (name, std::fs::read(&p).unwrap())
+            })
+            .collect();
+        v.sort();
+        v
+    };
+    let full = parts(&run("full", "2", false));
+    assert!(!full.is_empty());
+    for (name, threads) in [("shared1", "1"), ("shared2", "2")] {
+        let got = parts(&run(name, threads, true));
+        assert_eq!(got.len(), full.len());
+        for ((na, a), (nb, b)) in full.iter().zip(&got) {
+            assert_eq!(na, nb);
+            assert!(
+                a == b,
+                "{name}: {na} differs ({} against {} bytes)",
+                a.len(),
+                b.len()
+            );
+        }
+    }
+    // And the rows are every job's lines: 2199 ok jobs, the failed one without lines.
+    let rows = sideband_rows(&dir.join("shared2"));
+    let jobs: std::collections::BTreeSet<u64> = rows.iter().map(|r| r.0).collect();
+    assert_eq!(jobs.len(), 2199);
+    assert!(!jobs.contains(&(units as u64 + 7)));
+    std::fs::remove_dir_all(&dir).ok();
+}

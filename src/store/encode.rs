@@ -10,11 +10,15 @@
 use super::part::StoreError;
 use arrow_array::RecordBatch;
 use arrow_schema::SchemaRef;
+use bytes::Bytes;
 use parquet::arrow::arrow_writer::{
     compute_leaves, ArrowColumnChunk, ArrowColumnWriter, ArrowRowGroupWriterFactory,
 };
-use parquet::arrow::ArrowWriter;
-use parquet::file::properties::WriterProperties;
+use parquet::arrow::{ArrowSchemaConverter, ArrowWriter};
+use parquet::column::writer::ColumnCloseResult;
+use parquet::file::properties::{WriterProperties, WriterPropertiesPtr};
+use parquet::file::writer::{SerializedFileWriter, SerializedRowGroupWriter};
+use parquet::schema::types::SchemaDescPtr;
 use std::sync::Arc;
 
 fn err(what: &str, e: impl std::fmt::Display) -> StoreError {
@@ -29,16 +33,26 @@ fn err(what: &str, e: impl std::fmt::Display) -> StoreError {
 pub struct TableEncoder {
     schema: SchemaRef,
     factory: Arc<ArrowRowGroupWriterFactory>,
+    /// The Parquet schema and the properties, for [`EncodedGroup::into_spliced`] (`None` for
+    /// a part's own encoder, which only encodes).
+    splice: Option<(SchemaDescPtr, WriterPropertiesPtr)>,
 }
 
 impl TableEncoder {
     /// The encoder of a table with these writer properties (the parts' own).
     pub fn new(schema: &SchemaRef, props: WriterProperties) -> Result<Self, StoreError> {
         let what = "encoder";
-        let w = ArrowWriter::try_new(std::io::sink(), schema.clone(), Some(props))
+        let parquet_schema = ArrowSchemaConverter::new()
+            .with_coerce_types(props.coerce_types())
+            .convert(schema)
+            .map_err(|e| err(what, e))?;
+        let props = Arc::new(props);
+        let w = ArrowWriter::try_new(std::io::sink(), schema.clone(), Some((*props).clone()))
             .map_err(|e| err(what, e))?;
         let (_, factory) = w.into_serialized_writer().map_err(|e| err(what, e))?;
-        Ok(TableEncoder::from_factory(schema, factory))
+        let mut enc = TableEncoder::from_factory(schema, factory);
+        enc.splice = Some((Arc::new(parquet_schema), props));
+        Ok(enc)
     }
 
     /// The encoder around a part's own factory.
@@ -46,6 +60,7 @@ impl TableEncoder {
         TableEncoder {
             schema: schema.clone(),
             factory: Arc::new(factory),
+            splice: None,
         }
     }
 
@@ -91,6 +106,23 @@ impl OpenGroup {
         Ok(())
     }
 
+    /// Encodes the first column of a batch only (the others are left empty: for
+    /// [`OpenGroup::finish_first`]).
+    pub fn write_first(&mut self, batch: &RecordBatch) -> Result<(), StoreError> {
+        let field = &self.schema.fields()[0];
+        let mut leaves =
+            compute_leaves(field, batch.column(0)).map_err(|e| err(field.name(), e))?;
+        if leaves.len() != 1 {
+            return Err(err(field.name(), "the first column is not a single leaf"));
+        }
+        let leaf = leaves.pop().expect("one leaf");
+        self.writers[0]
+            .write(&leaf)
+            .map_err(|e| err(field.name(), e))?;
+        self.rows += batch.num_rows();
+        Ok(())
+    }
+
     /// Rows encoded so far.
     pub fn rows(&self) -> usize {
         self.rows
@@ -101,26 +133,148 @@ impl OpenGroup {
         let chunks = self
             .writers
             .into_iter()
-            .map(|w| w.close().map_err(|e| err("row group", e)))
+            .map(|w| {
+                w.close()
+                    .map(EncodedColumn::Fresh)
+                    .map_err(|e| err("row group", e))
+            })
             .collect::<Result<_, _>>()?;
         Ok(EncodedGroup {
             chunks,
             rows: self.rows,
         })
     }
+
+    /// Closes the first column only (written by [`OpenGroup::write_first`]).
+    pub fn finish_first(mut self) -> Result<EncodedColumn, StoreError> {
+        let w = self.writers.swap_remove(0);
+        w.close()
+            .map(EncodedColumn::Fresh)
+            .map_err(|e| err("row group", e))
+    }
+}
+
+/// One finished column chunk of a row group.
+#[derive(Debug)]
+pub enum EncodedColumn {
+    /// As the column writer left it (appended once).
+    Fresh(ArrowColumnChunk),
+    /// Its bytes (dictionary page first) and its close result with offsets from 0 in them: it
+    /// can be appended any number of times ([`EncodedGroup::into_spliced`]).
+    Spliced {
+        /// The chunk's pages, headers included.
+        bytes: Bytes,
+        /// Its metadata, statistics and page index, offsets relative to `bytes`.
+        close: ColumnCloseResult,
+    },
+}
+
+impl EncodedColumn {
+    /// Rows in the chunk.
+    pub fn rows(&self) -> u64 {
+        match self {
+            EncodedColumn::Fresh(c) => c.close().rows_written,
+            EncodedColumn::Spliced { close, .. } => close.rows_written,
+        }
+    }
+
+    /// A copy of a spliced chunk (its bytes shared); `None` for a fresh one.
+    pub fn share(&self) -> Option<EncodedColumn> {
+        match self {
+            EncodedColumn::Fresh(_) => None,
+            EncodedColumn::Spliced { bytes, close } => Some(EncodedColumn::Spliced {
+                bytes: bytes.clone(),
+                close: close.clone(),
+            }),
+        }
+    }
+
+    /// Appends the chunk to a part's row group.
+    pub(crate) fn append_to<W: std::io::Write + Send>(
+        self,
+        rg: &mut SerializedRowGroupWriter<'_, W>,
+    ) -> parquet::errors::Result<()> {
+        match self {
+            EncodedColumn::Fresh(c) => c.append_to_row_group(rg),
+            EncodedColumn::Spliced { bytes, close } => rg.append_column(&bytes, close),
+        }
+    }
 }
 
 /// A finished row group: its column chunks, ready to append to a part.
 #[derive(Debug)]
 pub struct EncodedGroup {
-    pub(crate) chunks: Vec<ArrowColumnChunk>,
+    pub(crate) chunks: Vec<EncodedColumn>,
     pub(crate) rows: usize,
 }
 
 impl EncodedGroup {
+    /// A group of finished columns (one per leaf of the table, in order, all of `rows` rows).
+    pub fn from_columns(chunks: Vec<EncodedColumn>, rows: usize) -> Self {
+        EncodedGroup { chunks, rows }
+    }
+
     /// Rows in the group.
     pub fn rows(&self) -> usize {
         self.rows
+    }
+
+    /// The columns.
+    pub fn columns(&self) -> &[EncodedColumn] {
+        &self.chunks
+    }
+
+    /// Every column as [`EncodedColumn::Spliced`]: the fresh chunks are appended to a row
+    /// group of a file in memory (with `enc`'s schema and properties, so exactly the bytes a
+    /// part would get), and each chunk's bytes are cut out of it with its close result
+    /// rebased to them (the dictionary page first, as the splice lays it out). Appending a
+    /// spliced chunk to a part writes the same bytes and metadata as appending the fresh one.
+    pub fn into_spliced(self, enc: &TableEncoder) -> Result<EncodedGroup, StoreError> {
+        let what = "splice";
+        let Some((schema, props)) = &enc.splice else {
+            return Err(err(what, "this encoder cannot splice"));
+        };
+        let mut w = SerializedFileWriter::new(Vec::new(), schema.root_schema_ptr(), props.clone())
+            .map_err(|e| err(what, e))?;
+        let mut rg = w.next_row_group().map_err(|e| err(what, e))?;
+        let mut closes = Vec::with_capacity(self.chunks.len());
+        for c in self.chunks {
+            closes.push(match &c {
+                EncodedColumn::Fresh(f) => Some(f.close().clone()),
+                EncodedColumn::Spliced { .. } => None,
+            });
+            c.append_to(&mut rg).map_err(|e| err(what, e))?;
+        }
+        let meta = rg.close().map_err(|e| err(what, e))?;
+        w.flush().map_err(|e| err(what, e))?;
+        let buf = w.inner();
+        let mut chunks = Vec::with_capacity(closes.len());
+        for (i, close) in closes.into_iter().enumerate() {
+            let m = meta.column(i);
+            let start = m.dictionary_page_offset().unwrap_or(m.data_page_offset());
+            let len = m.compressed_size();
+            let (Ok(a), Ok(b)) = (usize::try_from(start), usize::try_from(start + len)) else {
+                return Err(err(what, "negative offsets"));
+            };
+            if b > buf.len() {
+                return Err(err(what, "a column chunk ends past the bytes written"));
+            }
+            let bytes = Bytes::copy_from_slice(&buf[a..b]);
+            let dict_len = m
+                .dictionary_page_offset()
+                .map_or(0, |d| (m.data_page_offset() - d) as usize);
+            let close = match close {
+                Some(c) => c
+                    .update_dictionary_location(dict_len)
+                    .map_err(|e| err(what, e))?,
+                None => return Err(err(what, "a chunk was spliced twice")),
+            };
+            chunks.push(EncodedColumn::Spliced { bytes, close });
+        }
+        Ok(EncodedGroup {
+            chunks,
+            rows: self.rows,
+        })
     }
 }
 
@@ -199,6 +353,93 @@ mod tests {
         use parquet::file::reader::FileReader;
         assert_eq!(r.metadata().num_row_groups(), 3);
         assert_eq!(r.metadata().file_metadata().num_rows(), 810);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// A spliced group appends the same bytes as the fresh one, and its shared copy can be
+    /// appended again (with a fresh `job_id` column): the file reads back every row, the
+    /// dictionary columns (`model`, `group`) included.
+    #[test]
+    fn spliced_chunks_append_the_same_bytes_and_can_be_appended_again() {
+        use arrow_array::cast::AsArray;
+        use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+        let dir = fresh_dir("splice");
+        let schema = sidebands_schema();
+        let props = || writer_properties(&schema, 1000, &[("k".into(), "v".into())]);
+        let enc = TableEncoder::new(&schema, props()).unwrap();
+        let b = batch(0, 10);
+        let group = |b: &RecordBatch| {
+            let mut g = enc.start().unwrap();
+            g.write(b).unwrap();
+            g.finish().unwrap()
+        };
+        let mut fresh = PartWriter::create(&dir, "fresh", &schema, props(), 1000).unwrap();
+        fresh.append(group(&b)).unwrap();
+        let fresh = fresh.commit().unwrap();
+        let spliced = group(&b).into_spliced(&enc).unwrap();
+        assert!(spliced
+            .columns()
+            .iter()
+            .all(|c| matches!(c, EncodedColumn::Spliced { .. }) && c.rows() == 270));
+        // The same rows under other job ids: the first column fresh, the others shared.
+        let shared = |g: &EncodedGroup, first: u64| {
+            let mut ids = enc.start().unwrap();
+            ids.write_first(&batch(first, 10)).unwrap();
+            let mut cols = vec![ids.finish_first().unwrap()];
+            cols.extend(g.columns()[1..].iter().filter_map(|c| c.share()));
+            EncodedGroup::from_columns(cols, 270)
+        };
+        let again = shared(&spliced, 100);
+        let mut w = PartWriter::create(&dir, "spliced", &schema, props(), 1000).unwrap();
+        w.append(spliced).unwrap();
+        let one = std::fs::read(w.commit().unwrap()).unwrap();
+        assert!(
+            one == std::fs::read(&fresh).unwrap(),
+            "splicing changed the bytes"
+        );
+        // Appended twice: 540 rows, the second 270 with ids 100.. and otherwise the same.
+        let spliced = group(&b).into_spliced(&enc).unwrap();
+        let mut w = PartWriter::create(&dir, "twice", &schema, props(), 1000).unwrap();
+        let second = shared(&spliced, 100);
+        w.append(spliced).unwrap();
+        w.append(second).unwrap();
+        w.append(again).unwrap();
+        let path = w.commit().unwrap();
+        let got: Vec<RecordBatch> =
+            ParquetRecordBatchReaderBuilder::try_new(std::fs::File::open(&path).unwrap())
+                .unwrap()
+                .with_batch_size(270)
+                .build()
+                .unwrap()
+                .map(|b| b.unwrap())
+                .collect();
+        assert_eq!(
+            got.iter().map(|b| b.num_rows()).collect::<Vec<_>>(),
+            [270; 3]
+        );
+        // The copies hold the first batch's lines under the other batch's job ids.
+        let want = batch(0, 10);
+        let other = batch(100, 10);
+        for (part, ids) in [(0, &want), (1, &other), (2, &other)] {
+            let got = &got[part];
+            for c in 0..want.num_columns() {
+                let w = if c == 0 { ids } else { &want };
+                let (g, w) = (got.column(c), w.column(c));
+                if schema.field(c).name() == "model" || schema.field(c).name() == "group" {
+                    // Dictionary columns: compare the values they stand for.
+                    let (g, w) = (g.as_any_dictionary(), w.as_any_dictionary());
+                    let (gk, wk) = (g.normalized_keys(), w.normalized_keys());
+                    for i in 0..270 {
+                        assert_eq!(
+                            g.values().slice(gk[i], 1).to_data(),
+                            w.values().slice(wk[i], 1).to_data()
+                        );
+                    }
+                } else {
+                    assert_eq!(g.to_data(), w.to_data(), "column {c} of copy {part}");
+                }
+            }
+        }
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

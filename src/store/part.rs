@@ -192,8 +192,7 @@ impl PartWriter {
         let tmp = &self.tmp;
         let mut rg = w.next_row_group().map_err(|e| StoreError::new(tmp, e))?;
         for c in group.chunks {
-            c.append_to_row_group(&mut rg)
-                .map_err(|e| StoreError::new(tmp, e))?;
+            c.append_to(&mut rg).map_err(|e| StoreError::new(tmp, e))?;
         }
         rg.close().map_err(|e| StoreError::new(tmp, e))?;
         Ok(())

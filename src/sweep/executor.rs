@@ -12,12 +12,12 @@
 //! is then spread over every core instead of the one writer thread. Lumped sweeps (slow jobs)
 //! send one job's batches at a time and the writer encodes them into its row groups.
 
-use super::job::{self, JobContext, Workspace};
+use super::job::{self, JobContext, UnitCache, Workspace};
 use super::plan::{Plan, Shard};
 use super::progress::{Progress, ProgressMode};
 use super::spec::Spec;
 use crate::store::dataset::{self, DatasetError, Manifest, OpenMode};
-use crate::store::encode::TableEncoder;
+use crate::store::encode::{EncodedGroup, TableEncoder};
 use crate::store::schema::{sidebands_schema, JobsLayout, SidebandColumns};
 use crate::store::writer::{Chunk, EncodedChunk, Writer, WriterConfig, WriterStats};
 use crate::store::StoreError;
@@ -130,19 +130,67 @@ enum Piece {
     Encoded(EncodedChunk),
 }
 
-/// Jobs per unit of a sweep whose workers encode (no lumped model): one row group of at most
-/// `row_group_rows` sideband rows, no more than a part's `part_rows` (a part commits after
-/// whole units) and no more than [`UNIT_ROWS`], counting every line of the output range (cancelled lines are not
-/// written, so row groups come out smaller by that fraction); at least one chunk.
-pub fn unit_jobs(spec: &Spec) -> usize {
-    let rows = spec.lines_per_job().max(1) * spec.models.len().max(1);
+/// Jobs per unit of a sweep whose workers encode (no lumped model): one row group of about
+/// `row_group_rows` sideband rows at most, no more than a part's `part_rows` (a part commits
+/// after whole units) and no more than [`UNIT_ROWS`]; at least one chunk.
+///
+/// The rows a job writes are estimated by [`lines_written`] (cancelled lines are not written:
+/// 4 to 14 times fewer than the output range's lines on the bench sweeps, so units sized by
+/// the range alone made row groups that much smaller than meant, each with a page per column
+/// and a ZSTD context per page in arrow-rs). Should jobs write more lines than the estimate,
+/// a unit still holds at most [`UNIT_SPREAD`] times its bound when every line of the range
+/// is written.
+pub fn unit_jobs(spec: &Spec, plan: &Plan) -> usize {
+    let models = spec.models.len().max(1);
+    let full = spec.lines_per_job().max(1) * models;
+    let written = lines_written(spec, plan).clamp(1, spec.lines_per_job().max(1)) * models;
     let unit_rows = spec
         .output
         .row_group_rows
         .min(spec.output.part_rows)
         .min(UNIT_ROWS as u64) as usize;
-    (unit_rows / rows).max(chunk_jobs(spec))
+    let cap = (UNIT_SPREAD * unit_rows / full).max(1);
+    (unit_rows / written).min(cap).max(chunk_jobs(spec))
 }
+
+/// Jobs of the plan [`lines_written`] looks at, evenly spaced.
+pub const ESTIMATE_JOBS: u64 = 32;
+
+/// The most phenomenological lines a job writes (the cancelled ones left out unless
+/// `keep_cancelled`), over [`ESTIMATE_JOBS`] jobs evenly spaced through the plan (jobs that
+/// do not build are passed over): a function of the spec, so units are the same for any
+/// thread count and on resume. [`Spec::lines_per_job`] when the jobs may have tooth faults
+/// (fault orders are lines that depend on the fault) or none of them builds.
+pub fn lines_written(spec: &Spec, plan: &Plan) -> usize {
+    if spec.may_have_faults() {
+        return spec.lines_per_job();
+    }
+    let ctx = JobContext::new(spec, plan);
+    let n = plan.len();
+    let picks = ESTIMATE_JOBS.min(n);
+    let mut lines = Vec::new();
+    let mut most = None;
+    for i in 0..picks {
+        let id = (i as u128 * n as u128 / picks as u128) as u64;
+        // As a job would (a panic is that job's failure, not the run's).
+        let count = crate::panics::catch_in_job(|| {
+            job::design(&ctx, id).ok().map(|d| {
+                lines.clear();
+                crate::phenomenological::Model::new(&d, &spec.output.range)
+                    .spectrum_into(spec.output.keep_cancelled, &mut lines);
+                lines.len()
+            })
+        });
+        if let Ok(Some(c)) = count {
+            most = Some(most.unwrap_or(0).max(c));
+        }
+    }
+    most.unwrap_or_else(|| spec.lines_per_job())
+}
+
+/// How many times its row bound a unit may hold when its jobs write every line of the
+/// output range while the base design writes fewer ([`unit_jobs`]).
+pub const UNIT_SPREAD: usize = 8;
 
 /// Sideband rows per worker-encoded unit at most: an open row group holds its encoded pages
 /// in memory until it is finished (about 8 bytes a row for incompressible floats), so this
@@ -204,6 +252,15 @@ pub fn jobs_layout(spec: &Spec) -> JobsLayout {
 
 /// Runs a unit of consecutive jobs in chunks of `chunk` ids, each encoded into the unit's row
 /// groups as it comes.
+///
+/// A sweep that varies only what the phenomenological lines do not read (mesh stiffness,
+/// load) writes the same sideband rows for every job but the job id. A unit whose jobs all
+/// wrote one line block ([`Workspace::last_block`]) is spliced ([`EncodedGroup::into_spliced`])
+/// and its columns but `job_id` kept ([`UnitCache`]); a later unit of as many jobs that all
+/// wrote the same block encodes its `job_id` column only and shares the kept bytes of the
+/// others. Since units are the same consecutive id ranges for any thread count and encoding
+/// is deterministic, the parts are byte for byte those of encoding every unit in full (a
+/// test checks it): this is work that depends only on the geometry done once per geometry.
 fn run_unit(
     ctx: &JobContext<'_>,
     layout: &JobsLayout,
@@ -215,45 +272,127 @@ fn run_unit(
     let mut jobs = enc.0.start()?;
     let mut sidebands = enc.1.start()?;
     let mut statuses = [0u64; 3];
+    // The block every job of the unit wrote so far (None: not all the same, or not all ok).
+    let mut uniform: Option<Option<u64>> = None;
+    // While the unit may share the kept columns, its batches wait here (only `job_id` is
+    // encoded); once it cannot, they are encoded in full and the rest streams.
+    let cached = ws
+        .unit_cache
+        .as_ref()
+        .map(|c| (c.block, c.jobs))
+        .filter(|&(_, n)| n == ids.len() && !REPLAY_OFF.with(|o| *o));
+    let mut waiting: Vec<arrow_array::RecordBatch> = Vec::new();
+    let mut sharing = cached.is_some();
     for part in ids.chunks(chunk.max(1)) {
-        let c = run_chunk(ctx, layout, ws, part)?;
+        let (c, block) = run_chunk(ctx, layout, ws, part)?;
         jobs.write(&c.jobs)?;
-        sidebands.write(&c.sidebands)?;
+        let u = *uniform.get_or_insert(block);
+        if u != block {
+            uniform = Some(None);
+        }
         for (a, b) in statuses.iter_mut().zip(c.statuses) {
             *a += b;
         }
+        if sharing && uniform.flatten().is_some() && uniform.flatten() == cached.map(|c| c.0) {
+            waiting.push(c.sidebands);
+            continue;
+        }
+        if sharing {
+            sharing = false;
+            for b in waiting.drain(..) {
+                sidebands.write(&b)?;
+            }
+        }
+        sidebands.write(&c.sidebands)?;
+    }
+    let jobs = jobs.finish()?;
+    if sharing {
+        // Every job wrote the kept block: encode the job ids, share the rest.
+        let mut ids_only = enc.1.start()?;
+        for b in &waiting {
+            ids_only.write_first(b)?;
+        }
+        let rows = ids_only.rows();
+        let cache = ws.unit_cache.as_ref().expect("checked above");
+        if rows == cache.rows {
+            let mut columns = vec![ids_only.finish_first()?];
+            columns.extend(cache.columns.iter().filter_map(|c| c.share()));
+            return Ok(EncodedChunk {
+                jobs,
+                sidebands: EncodedGroup::from_columns(columns, rows),
+                statuses,
+            });
+        }
+        // Not the kept unit after all (cannot happen for one block and as many jobs): in full.
+        for b in waiting.drain(..) {
+            sidebands.write(&b)?;
+        }
+    }
+    let mut group = sidebands.finish()?;
+    if let Some(Some(block)) = uniform {
+        if !REPLAY_OFF.with(|o| *o) {
+            group = group.into_spliced(&enc.1)?;
+            ws.unit_cache = Some(UnitCache {
+                block,
+                jobs: ids.len(),
+                rows: group.rows(),
+                columns: group.columns()[1..]
+                    .iter()
+                    .filter_map(|c| c.share())
+                    .collect(),
+            });
+        }
     }
     Ok(EncodedChunk {
-        jobs: jobs.finish()?,
-        sidebands: sidebands.finish()?,
+        jobs,
+        sidebands: group,
         statuses,
     })
 }
 
+thread_local! {
+    /// Tests: encode every unit in full (no shared columns), to compare the parts.
+    static REPLAY_OFF: bool = std::env::var_os(NO_SHARING_ENV).is_some();
+}
+
+/// Environment variable that turns the sharing of repeated sideband columns off (tests
+/// compare the parts written either way).
+pub const NO_SHARING_ENV: &str = "GEARSWEEP_NO_COLUMN_SHARING";
+
+/// Runs a chunk of jobs into its batches; also returns the line block every job of the
+/// chunk wrote ([`Workspace::last_block`]), if they all wrote the same.
 fn run_chunk(
     ctx: &JobContext<'_>,
     layout: &JobsLayout,
     ws: &mut Workspace,
     ids: &[u64],
-) -> Result<Chunk, StoreError> {
+) -> Result<(Chunk, Option<u64>), StoreError> {
     let mut sb = SidebandColumns::default();
     let mut rows = Vec::with_capacity(ids.len());
     let mut statuses = [0u64; 3];
+    let mut block: Option<Option<u64>> = None;
     for &id in ids {
         let row = job::run(ctx, id, ws, &mut sb);
         statuses[row.status.key() as usize] += 1;
         rows.push(row);
+        let b = *block.get_or_insert(ws.last_block);
+        if b != ws.last_block {
+            block = Some(None);
+        }
     }
     ws.rows_hint = sb.len();
     let enc = |e: arrow_schema::ArrowError| StoreError {
         path: "(batch)".into(),
         message: e.to_string(),
     };
-    Ok(Chunk {
-        jobs: layout.batch(&rows).map_err(enc)?,
-        sidebands: sb.take_batch(&sidebands_schema()).map_err(enc)?,
-        statuses,
-    })
+    Ok((
+        Chunk {
+            jobs: layout.batch(&rows).map_err(enc)?,
+            sidebands: sb.take_batch(&sidebands_schema()).map_err(enc)?,
+            statuses,
+        },
+        block.flatten(),
+    ))
 }
 
 /// Runs (this shard of) a sweep into `out`.
@@ -297,7 +436,7 @@ pub fn run(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Summary, RunErr
     };
     let chunk_jobs = chunk_jobs(spec);
     let unit_jobs = if encoders.is_some() {
-        unit_jobs(spec)
+        unit_jobs(spec, &plan)
     } else {
         chunk_jobs
     };
@@ -362,7 +501,7 @@ pub fn run(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Summary, RunErr
                         let r = match encoders {
                             Some(enc) => run_unit(ctx, layout, &mut ws, &ids, chunk_jobs, enc)
                                 .map(Piece::Encoded),
-                            None => run_chunk(ctx, layout, &mut ws, &ids).map(Piece::Raw),
+                            None => run_chunk(ctx, layout, &mut ws, &ids).map(|c| Piece::Raw(c.0)),
                         };
                         if res_tx.send((seq, ids.len(), r)).is_err() {
                             return;

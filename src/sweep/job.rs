@@ -158,6 +158,30 @@ pub struct Workspace {
     lines_of: Option<ModelInputs>,
     /// Sideband rows of the worker's previous chunk (a capacity hint).
     pub rows_hint: usize,
+    /// Counts the phenomenological line blocks this worker computed: the block a job wrote
+    /// is known by its number.
+    generation: u64,
+    /// The block the last job wrote, if its sideband rows were exactly that block (status ok,
+    /// the phenomenological model only): jobs with the same block write the same rows but for
+    /// the job id.
+    pub last_block: Option<u64>,
+    /// The last uniform unit's sideband columns but the job id, spliced
+    /// ([`crate::sweep::executor`]).
+    pub unit_cache: Option<UnitCache>,
+}
+
+/// The encoded sideband columns (all but `job_id`) of a unit of `jobs` jobs that all wrote
+/// block `block` and nothing else: another such unit has the same columns, byte for byte.
+#[derive(Debug)]
+pub struct UnitCache {
+    /// The block number ([`Workspace::last_block`]).
+    pub block: u64,
+    /// Jobs in the unit.
+    pub jobs: usize,
+    /// Rows in the unit.
+    pub rows: usize,
+    /// The spliced column chunks, `job_id`'s left out.
+    pub columns: Vec<crate::store::encode::EncodedColumn>,
 }
 
 /// Per tolerance entry of `spec`: the axis that sweeps the same parameter, if any.
@@ -263,6 +287,8 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
         lumped: None,
     };
     let rows_before = out.len();
+    ws.last_block = None;
+    let mut wrote_block = None;
     let result = crate::panics::catch_in_job(|| -> Result<(), (Status, String)> {
         let built = build(ctx, &job).map_err(|e| (Status::Infeasible, e))?;
         let mut own = 0;
@@ -302,8 +328,12 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
                             ws.block.push(g, l);
                         }
                         ws.lines_of = Some(inputs);
+                        ws.generation += 1;
                     }
                     out.extend_block(id, m, &ws.block);
+                    if ctx.models == [ModelKind::Phenomenological] {
+                        wrote_block = Some(ws.generation);
+                    }
                 }
                 ModelKind::Lumped => {
                     let o = crate::lumped::solve(&d, &ctx.range)
@@ -328,7 +358,7 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
         Ok(())
     });
     match result {
-        Ok(Ok(())) => {}
+        Ok(Ok(())) => ws.last_block = wrote_block,
         Ok(Err((status, msg))) => {
             out.truncate(rows_before);
             row.status = status;
