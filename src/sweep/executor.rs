@@ -367,7 +367,8 @@ fn run_chunk(
     ws: &mut Workspace,
     ids: &[u64],
 ) -> Result<(Chunk, Option<u64>), StoreError> {
-    let mut sb = SidebandColumns::default();
+    // Sized by the previous chunk's rows: no reallocation (and copy) as the columns grow.
+    let mut sb = SidebandColumns::with_capacity(ws.rows_hint);
     let mut rows = Vec::with_capacity(ids.len());
     let mut statuses = [0u64; 3];
     let mut block: Option<Option<u64>> = None;
