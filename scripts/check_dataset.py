@@ -137,8 +137,51 @@ def main(dataset: str, expect_jobs: int) -> None:
         if (sb["stage"] == 2).any():
             check("lumped stage-2 rows carry stage-1 orders", (lum[lum["stage"] == 2]["l"] != 0).any())
             check("phenomenological stage-2 rows have l = 0", (phe[phe["stage"] == 2]["l"] == 0).all())
+    import os
+    if os.path.isdir(f"{dataset}/signals"):
+        check_signals(dataset, jobs)
     print(f"python dataset checks: {passed} passed, {failed} failed")
     sys.exit(1 if failed else 0)
+
+
+def check_signals(dataset, jobs):
+    """The `signals` table (`[output] signals`): pandas and polars load it, one row per ok job
+    and model, labels equal to the jobs table's, every list `samples` long, a 5% tachometer,
+    and jobs of one design with the same fault in effect have the same samples."""
+    sig = pd.read_parquet(f"{dataset}/signals")
+    plsig = pl.read_parquet(f"{dataset}/signals/*.parquet")
+    check("polars signals rows", plsig.height == len(sig))
+    check("pandas signals.job_id", str(sig["job_id"].dtype) == "uint64")
+    check("pandas signals.model", str(sig["model"].dtype) == "category")
+    check("pandas signals.stage1_group", str(sig["stage1_group"].dtype) == "category")
+    x = np.stack(plsig["sensor"].to_numpy())
+    check("polars signals.sensor stacks to a float64 matrix", x.dtype == np.float64 and x.shape == (len(sig), int(sig["samples"].iloc[0])))
+    check("lists are samples long", all(len(v) == n for v, n in zip(sig["sensor"], sig["samples"])) and all(len(v) == n for v, n in zip(sig["tach"], sig["samples"])))
+    ok = jobs[jobs["status"] == "ok"]
+    check("one phenomenological row per ok job", sorted(sig[sig["model"] == "phenomenological"]["job_id"]) == sorted(ok["job_id"]))
+    lab = sig.merge(jobs, on="job_id", suffixes=("", "_job"))
+    check("signals carry the jobs' group", (lab["stage1_group"].astype(str) == lab["stage1_group_job"].astype(str)).all())
+    check("signals carry the jobs' fault", (lab["stage1_fault"].astype(str) == lab["stage1_fault_job"].astype(str)).all())
+    if "stage1_fault_depth_job" in lab.columns:
+        check("signals carry the fault depth", np.allclose(lab["stage1_fault_depth"], lab["stage1_fault_depth_job"].where(lab["stage1_fault"].astype(str) != "none", 0.0)))
+    duty = np.array([np.mean(v) for v in sig["tach"]])
+    check("tachometer: 5% duty", np.allclose(duty, 0.05, atol=0.02), str(duty[:3]))
+    check("tachometer: 0 or 1", all(set(np.unique(v)) <= {0.0, 1.0} for v in sig["tach"]))
+    rms = np.array([np.sqrt(np.mean(np.square(v))) for v in sig["sensor"]])
+    check("sensor signals are not silent", (rms > 0).all() and np.isfinite(rms).all())
+    # Without noise, the same design with the same fault in effect (depth 0 of any member is
+    # no fault) has the same samples; a fault changes them.
+    if sig["noise_snr_db"].isna().all() and "stage1_ring_teeth" in lab.columns:
+        for (teeth, fault), g in lab.groupby(["stage1_ring_teeth", lab["stage1_fault"].astype(str)]):
+            if fault == "none" and len(g) > 1:
+                ref = g["sensor"].iloc[0]
+                check(f"healthy signals of Zr = {teeth} agree", all(np.array_equal(ref, v) for v in g["sensor"]))
+        for teeth, g in lab.groupby("stage1_ring_teeth"):
+            healthy = g[g["stage1_fault"].astype(str) == "none"]
+            faulty = g[g["stage1_fault"].astype(str) != "none"]
+            if len(healthy) and len(faulty):
+                ref = healthy["sensor"].iloc[0]
+                check(f"faults change the signal (Zr = {teeth})", all(not np.array_equal(ref, v) for v in faulty["sensor"]))
 
 
 if __name__ == "__main__":

@@ -14,16 +14,22 @@ cargo build --release --quiet
 # Resume a dataset of this build's format; one written by an older format (gearsweep refuses
 # to resume it) is computed again from scratch.
 resume_or_redo() {
-    local dir=$1
+    local dir=$1 spec=${2:-} hash=""
+    if [ -n "$spec" ]; then
+        hash=$(target/release/gearsweep plan "$spec" | sed -n 's/.*spec hash \([0-9a-f]*\).*/\1/p')
+    fi
     if [ -f "$dir/manifest.json" ] && ! grep -q '"format_version": *2\b' "$dir/manifest.json"; then
         echo "$dir: an older dataset format; computing it again" >&2
+        echo --overwrite
+    elif [ -n "$hash" ] && [ -f "$dir/manifest.json" ] && ! grep -q "\"$hash\"" "$dir/manifest.json"; then
+        echo "$dir: written by another version of $spec; computing it again" >&2
         echo --overwrite
     else
         echo --resume
     fi
 }
 target/release/gearsweep plan sweeps/feki2017.toml
-target/release/gearsweep run sweeps/feki2017.toml --out out/feki2017 "$(resume_or_redo out/feki2017)"
+target/release/gearsweep run sweeps/feki2017.toml --out out/feki2017 "$(resume_or_redo out/feki2017 sweeps/feki2017.toml)"
 for case in feki2017-case1 feki2017-case2; do
     target/release/gearsweep spectrum --preset "$case" --harmonics 1 --sidebands 6 --intermod 0
 done
@@ -38,7 +44,7 @@ echo "figures: out/feki2017-job0.png (case 1), out/feki2017-job1.png (case 2)"
 # The exploration: which design choice drives the first carrier sideband of the stage-1 mesh
 # line, (k, q, l) = (1, 1, 0), which equal spacing cancels for Zr1 = 150 (group A)?
 gs=target/release/gearsweep
-$gs run sweeps/explore.toml --out out/explore "$(resume_or_redo out/explore)"
+$gs run sweeps/explore.toml --out out/explore "$(resume_or_redo out/explore sweeps/explore.toml)"
 $gs plot map --dataset out/explore --x stage1.ring_teeth --y stage1.spacing_deg \
     --line 1,1,0 --db -o out/explore-map.png
 for model in phenomenological lumped; do
@@ -52,7 +58,7 @@ done
 
 # The tolerance study: case 1 and an unequally spaced variant with planet position, load
 # share and stiffness errors.
-$gs run sweeps/tolerance-case1.toml --out out/tolerance-case1 "$(resume_or_redo out/tolerance-case1)"
+$gs run sweeps/tolerance-case1.toml --out out/tolerance-case1 "$(resume_or_redo out/tolerance-case1 sweeps/tolerance-case1.toml)"
 for model in phenomenological lumped; do
     $gs summary out/tolerance-case1 --line 1,1,0 --model "$model" --by stage1_nominal_group \
         | tee "out/tolerance-case1-summary-$model.txt"
@@ -64,7 +70,7 @@ echo "tolerances: out/tolerance-case1 (spread out/tolerance-case1-summary-*.txt,
 
 # Tooth faults: a labelled dataset (fault member x depth x a group A and a group B design),
 # a healthy and a sun-faulty spectrum of case 1's stage-1 mesh line, and the faulty signal.
-$gs run sweeps/faults.toml --out out/faults "$(resume_or_redo out/faults)"
+$gs run sweeps/faults.toml --out out/faults "$(resume_or_redo out/faults sweeps/faults.toml)"
 $gs plot spectrum --preset feki2017-case1 --stage 1 --harmonic 1 --db -o out/case1-healthy-stage1.png
 $gs plot spectrum --preset feki2017-case1 --set 'stage1.fault_member="sun"' \
     --set stage1.fault_depth=0.5 --faults 3 --stage 1 --harmonic 1 --db \

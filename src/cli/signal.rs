@@ -10,7 +10,9 @@
 //!   the first 5% of every revolution (rising edge at `t = n / input_speed_hz`), 0 otherwise.
 //! - `--noise-snr-db X` adds white Gaussian noise of variance `P / 10^(X / 10)` to the sensor
 //!   channel, `P` the mean power of the written noise-free samples; `--seed` makes it
-//!   reproducible (the draw of sample `n` depends on the seed and `n` only).
+//!   reproducible (the draw of sample `n` depends on the seed, the model, the dataset job (0
+//!   for a preset or file) and `n` only: `--dataset DIR --job ID` with a sweep's seed gives
+//!   the numbers of that sweep's `signals` row; [`crate::signal`]).
 //! - Parquet: columns `time_s`, `sensor`, `tach` (float64, ZSTD), footer keys
 //!   `gearsweep.signal.rate_hz`, `.seconds`, `.design`, `.groups`, `.fault`, `.noise_snr_db`,
 //!   `.seed`. WAV: 32-bit float PCM, two channels (sensor, tach), the rate an integer. CSV:
@@ -29,16 +31,10 @@ use super::args::{GearboxArgs, ModelArg, SignalArgs};
 use super::spectrum::{load_design, output_range};
 use super::CliError;
 use crate::gearbox::Design;
-use crate::phenomenological::{synth, Model};
+use crate::models::ModelKind;
 use crate::spectrum::OutputRange;
 use std::io::Write;
 use std::path::Path;
-
-/// Most samples one file holds (three float64 channels: 1.2 GB in memory).
-pub const MAX_SAMPLES: u64 = 50_000_000;
-
-/// Width of the tachometer pulse, in revolutions.
-const TACH_DUTY: f64 = 0.05;
 
 enum Format {
     Parquet,
@@ -58,25 +54,8 @@ pub(super) fn run(a: &SignalArgs) -> Result<(), CliError> {
             )))
         }
     };
-    if !(a.rate.is_finite() && a.rate > 0.0) {
-        return Err(CliError::usage(format!(
-            "--rate {}: must be a positive number of Hz",
-            a.rate
-        )));
-    }
-    if !(a.seconds.is_finite() && a.seconds > 0.0) {
-        return Err(CliError::usage(format!(
-            "--seconds {}: must be a positive number",
-            a.seconds
-        )));
-    }
-    let count = (a.rate * a.seconds).round();
-    if count < 1.0 || count > MAX_SAMPLES as f64 {
-        return Err(CliError::usage(format!(
-            "--rate {} --seconds {}: {count} samples; must be from 1 to {MAX_SAMPLES}",
-            a.rate, a.seconds
-        )));
-    }
+    let count = crate::signal::sample_count(a.rate, a.seconds)
+        .map_err(|e| CliError::usage(format!("--{e}")))?;
     if matches!(format, Format::Wav) && (a.rate.fract() != 0.0 || a.rate > f64::from(u32::MAX)) {
         return Err(CliError::usage(format!(
             "--rate {}: a WAV file needs a whole number of samples per second",
@@ -91,27 +70,16 @@ pub(super) fn run(a: &SignalArgs) -> Result<(), CliError> {
         }
     }
     let (design, range) = design_of(a)?;
-    let count = count as usize;
-    let mut sensor = match a.model {
-        ModelArg::Phenomenological => synth::sample(&Model::new(&design, &range), a.rate, count),
-        ModelArg::Lumped => crate::lumped::harmonic::steady_state(&design, &range)
-            .map_err(|e| CliError::failure(format!("--model lumped: {e}")))?
-            .sensor(&design, a.rate, count),
+    let model = match a.model {
+        ModelArg::Phenomenological => ModelKind::Phenomenological,
+        ModelArg::Lumped => ModelKind::Lumped,
     };
+    let mut sensor = crate::signal::sensor(&design, &range, model, a.rate, count)
+        .map_err(|e| CliError::failure(format!("--model {}: {e}", model.as_str())))?;
     if let Some(snr) = a.noise_snr_db {
-        let power = sensor.iter().map(|x| x * x).sum::<f64>() / count as f64;
-        let sd = (power / 10f64.powf(snr / 10.0)).sqrt();
-        for (n, x) in sensor.iter_mut().enumerate() {
-            *x += sd * crate::sweep::tolerance::normal(a.seed, 0, 0, u64::MAX, n as u64);
-        }
+        crate::signal::add_noise(&mut sensor, snr, a.seed, a.job.unwrap_or(0), model);
     }
-    let f_in = design.input_speed_hz;
-    let tach: Vec<f64> = (0..count)
-        .map(|n| {
-            let turns = n as f64 * f_in / a.rate;
-            f64::from(u8::from(turns - turns.floor() < TACH_DUTY))
-        })
-        .collect();
+    let tach = crate::signal::tach(&design, a.rate, count);
     let time: Vec<f64> = (0..count).map(|n| n as f64 / a.rate).collect();
     let meta = metadata(a, &design);
     write_atomic(&a.out, |file| match format {

@@ -4,13 +4,15 @@
 //! DIR/manifest.json                         spec (given and resolved), hash, version, counts
 //! DIR/jobs/part-KKKKKofNNNNN-SSSSSS.parquet      one row per job
 //! DIR/sidebands/part-KKKKKofNNNNN-SSSSSS.parquet one row per line
+//! DIR/signals/part-KKKKKofNNNNN-SSSSSS.parquet   one row per job and model (`[output] signals`)
 //! DIR/.lock-KKKKKofNNNNN                    held while shard K of N runs
 //! ```
 //!
-//! A part pair shares its name. The sidebands part is renamed into place first and the jobs
-//! part second: a jobs part is the commit record of its jobs. On start, a shard removes its own
-//! `.tmp` leftovers and any sidebands part without a jobs twin (written by a run killed between
-//! the two renames), then reads `job_id` of its committed jobs parts to skip finished jobs.
+//! A part pair shares its name. The sidebands part (and the signals part, for sweeps that write
+//! one) is renamed into place first and the jobs part last: a jobs part is the commit record of
+//! its jobs. On start, a shard removes its own `.tmp` leftovers and any sidebands or signals
+//! part without a jobs twin (written by a run killed between the renames), then reads `job_id`
+//! of its committed jobs parts to skip finished jobs.
 
 use super::part::{sync_dir, StoreError};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
@@ -23,6 +25,10 @@ use std::path::{Path, PathBuf};
 pub(crate) const KEY_FORMAT: &str = "gearsweep.format_version";
 /// Footer key of the spec hash.
 pub(crate) const KEY_SPEC_HASH: &str = "gearsweep.spec_hash";
+
+/// The tables whose parts a jobs part commits: written first, removed when their jobs part is
+/// missing. (`signals` exists only for sweeps with `[output] signals`.)
+pub(crate) const DATA_TABLES: [&str; 2] = ["sidebands", "signals"];
 
 /// `DIR/manifest.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -279,7 +285,7 @@ fn is_empty_dir(dir: &Path) -> Result<bool, StoreError> {
         let name = entry.file_name().to_string_lossy().into_owned();
         let path = entry.path();
         let ours = match name.as_str() {
-            "jobs" | "sidebands" => {
+            "jobs" | "sidebands" | "signals" => {
                 path.is_dir()
                     && fs::read_dir(&path)
                         .map_err(|e| io(&path, "cannot read directory", e))?
@@ -508,7 +514,7 @@ pub fn open(
     let prefix = shard_prefix(k, n);
     if mode == OpenMode::Overwrite && existing.is_some() {
         if !replace_all {
-            for sub in ["jobs", "sidebands"] {
+            for sub in ["jobs", "sidebands", "signals"] {
                 for f in files(&dir.join(sub), &prefix, ".parquet")? {
                     fs::remove_file(&f).map_err(|e| io(&f, "cannot remove", e))?;
                 }
@@ -527,13 +533,17 @@ pub fn open(
                 fs::remove_dir_all(&p).map_err(|e| io(&p, "cannot remove", e))?;
                 fs::create_dir_all(&p).map_err(|e| io(&p, "cannot create", e))?;
             }
+            let p = dir.join("signals");
+            if p.is_dir() {
+                fs::remove_dir_all(&p).map_err(|e| io(&p, "cannot remove", e))?;
+            }
             write_manifest(dir, manifest)?;
         }
     }
     drop(dir_lock);
 
     // Leftovers of killed runs of this shard.
-    for sub in ["jobs", "sidebands"] {
+    for sub in ["jobs", "sidebands", "signals"] {
         for tmp in files(&dir.join(sub), &format!(".{prefix}"), ".tmp")? {
             fs::remove_file(&tmp).map_err(|e| io(&tmp, "cannot remove", e))?;
         }
@@ -543,12 +553,14 @@ pub fn open(
         .iter()
         .filter_map(|p| p.file_name().map(|s| s.to_owned()))
         .collect();
-    for sb in files(&dir.join("sidebands"), &prefix, ".parquet")? {
-        if !job_names
-            .iter()
-            .any(|j| Some(j.as_os_str()) == sb.file_name())
-        {
-            fs::remove_file(&sb).map_err(|e| io(&sb, "cannot remove uncommitted part", e))?;
+    for table in DATA_TABLES {
+        for sb in files(&dir.join(table), &prefix, ".parquet")? {
+            if !job_names
+                .iter()
+                .any(|j| Some(j.as_os_str()) == sb.file_name())
+            {
+                fs::remove_file(&sb).map_err(|e| io(&sb, "cannot remove uncommitted part", e))?;
+            }
         }
     }
     let mut done = DoneSet::new(manifest.job_count);

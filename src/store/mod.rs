@@ -2,6 +2,7 @@
 //! and DuckDB read as two tables, `jobs` and `sidebands`.
 //!
 //! - [`schema`]: the tables' columns and the column buffers workers fill.
+//! - [`signals`]: the optional third table, each job's time signals (`[output] signals`).
 //! - [`encode`]: row groups encoded off the writer thread (by the workers, in parallel).
 //! - [`part`]: atomic part files (temporary name, finish, fsync, rename, directory fsync).
 //! - [`writer`]: the single writer that rolls part pairs over by size and age.
@@ -19,6 +20,7 @@ pub mod encode;
 pub mod part;
 pub mod read;
 pub mod schema;
+pub mod signals;
 pub mod status;
 pub mod writer;
 

@@ -47,11 +47,11 @@ pub const GROUPS: [&str; 4] = ["A", "B", "C", "D"];
 /// Values of the `status` column.
 pub const STATUSES: [&str; 3] = ["ok", "failed", "infeasible"];
 
-fn dict_type() -> DataType {
+pub(crate) fn dict_type() -> DataType {
     DataType::Dictionary(Box::new(DataType::Int32), Box::new(DataType::Utf8))
 }
 
-fn dict(keys: Int32Array, values: &[&str]) -> Result<ArrayRef, ArrowError> {
+pub(crate) fn dict(keys: Int32Array, values: &[&str]) -> Result<ArrayRef, ArrowError> {
     let values: ArrayRef = Arc::new(StringArray::from(values.to_vec()));
     Ok(Arc::new(DictionaryArray::<Int32Type>::try_new(
         keys, values,

@@ -18,6 +18,8 @@ pub struct Chunk {
     pub jobs: RecordBatch,
     /// `sidebands` rows.
     pub sidebands: RecordBatch,
+    /// `signals` rows (sweeps with `[output] signals`).
+    pub signals: Option<RecordBatch>,
     /// Jobs by status: ok, failed, infeasible.
     pub statuses: [u64; 3],
 }
@@ -55,7 +57,13 @@ pub struct WriterConfig {
     pub part_age: Duration,
     /// Rows per row group.
     pub row_group_rows: usize,
+    /// Schema of `signals` and its rows per row group, for sweeps that write it.
+    pub signals: Option<(SchemaRef, usize)>,
 }
+
+/// A part pair also commits once its `signals` part holds this many samples (both channels):
+/// about 128 MB before compression.
+pub const PART_SIGNAL_VALUES: u64 = 1 << 24;
 
 /// Totals written.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -73,8 +81,24 @@ pub struct WriterStats {
 struct Open {
     jobs: PartWriter,
     sidebands: PartWriter,
+    signals: Option<PartWriter>,
+    signal_values: u64,
     since: Instant,
     statuses: [u64; 3],
+}
+
+/// Samples in a `signals` batch (both channels).
+fn signal_values(batch: &RecordBatch) -> u64 {
+    use arrow_array::Array;
+    ["sensor", "tach"]
+        .iter()
+        .filter_map(|c| batch.column_by_name(c))
+        .filter_map(|c| {
+            c.as_any()
+                .downcast_ref::<arrow_array::ListArray>()
+                .map(|l| l.values().len() as u64)
+        })
+        .sum()
 }
 
 /// Writes chunks into part pairs.
@@ -82,6 +106,7 @@ pub struct Writer {
     cfg: WriterConfig,
     jobs_props: WriterProperties,
     sb_props: WriterProperties,
+    sig_props: Option<WriterProperties>,
     seq: u64,
     open: Option<Open>,
     stats: WriterStats,
@@ -96,11 +121,16 @@ impl Writer {
         ];
         let jobs_props = writer_properties(&cfg.jobs_schema, cfg.row_group_rows, &meta);
         let sb_props = writer_properties(&cfg.sidebands_schema, cfg.row_group_rows, &meta);
+        let sig_props = cfg
+            .signals
+            .as_ref()
+            .map(|(schema, rows)| writer_properties(schema, *rows, &meta));
         Writer {
             seq: cfg.first_seq,
             cfg,
             jobs_props,
             sb_props,
+            sig_props,
             open: None,
             stats: WriterStats::default(),
         }
@@ -118,6 +148,16 @@ impl Writer {
     /// Appends a chunk; commits the part pair when it is full or old.
     pub fn write(&mut self, chunk: &Chunk) -> Result<(), StoreError> {
         let open = self.open()?;
+        if let Some(batch) = &chunk.signals {
+            let Some(w) = open.signals.as_mut() else {
+                return Err(StoreError::new(
+                    &self.cfg.dir.join("signals"),
+                    "signals rows for a sweep without [output] signals",
+                ));
+            };
+            w.write(batch)?;
+            open.signal_values += signal_values(batch);
+        }
         open.sidebands.write(&chunk.sidebands)?;
         open.jobs.write(&chunk.jobs)?;
         self.count(chunk.statuses)
@@ -151,6 +191,17 @@ impl Writer {
                     self.sb_props.clone(),
                     self.cfg.row_group_rows,
                 )?,
+                signals: match (&self.cfg.signals, &self.sig_props) {
+                    (Some((schema, rows)), Some(props)) => Some(PartWriter::create(
+                        &self.cfg.dir.join("signals"),
+                        &name,
+                        schema,
+                        props.clone(),
+                        *rows,
+                    )?),
+                    _ => None,
+                },
+                signal_values: 0,
                 since: Instant::now(),
                 statuses: [0; 3],
             });
@@ -164,20 +215,27 @@ impl Writer {
         for (a, b) in open.statuses.iter_mut().zip(statuses) {
             *a += b;
         }
-        if open.sidebands.rows() >= self.cfg.part_rows || open.since.elapsed() >= self.cfg.part_age
+        if open.sidebands.rows() >= self.cfg.part_rows
+            || open.signal_values >= PART_SIGNAL_VALUES
+            || open.since.elapsed() >= self.cfg.part_age
         {
             self.commit()?;
         }
         Ok(())
     }
 
-    /// Commits the open part pair, if any: sidebands first, then jobs (the commit record).
+    /// Commits the open part pair, if any: signals (when written) and sidebands first, then
+    /// jobs (the commit record).
     pub fn commit(&mut self) -> Result<(), StoreError> {
         let Some(open) = self.open.take() else {
             return Ok(());
         };
         let jobs = open.jobs.rows();
         let rows = open.sidebands.rows();
+        if let Some(w) = open.signals {
+            w.commit()?;
+            sync_dir(&self.cfg.dir.join("signals"))?;
+        }
         open.sidebands.commit()?;
         sync_dir(&self.cfg.dir.join("sidebands"))?;
         open.jobs.commit()?;

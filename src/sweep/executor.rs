@@ -19,6 +19,7 @@ use super::spec::Spec;
 use crate::store::dataset::{self, DatasetError, Manifest, OpenMode};
 use crate::store::encode::{EncodedGroup, TableEncoder};
 use crate::store::schema::{sidebands_schema, JobsLayout, SidebandColumns};
+use crate::store::signals::signals_schema;
 use crate::store::writer::{Chunk, EncodedChunk, Writer, WriterConfig, WriterStats};
 use crate::store::StoreError;
 use std::collections::BTreeMap;
@@ -121,8 +122,19 @@ pub fn chunk_jobs(spec: &Spec) -> usize {
         return 1;
     }
     let rows = spec.lines_per_job().max(1) * spec.models.len().max(1);
-    (CHUNK_ROWS / rows).clamp(1, CHUNK_JOBS)
+    let jobs = (CHUNK_ROWS / rows).clamp(1, CHUNK_JOBS);
+    match &spec.output.signals {
+        // At most CHUNK_SIGNAL_VALUES samples (both channels, every model) a chunk.
+        Some(g) => {
+            let per_job = 2 * g.samples * spec.models.len().max(1);
+            jobs.min((CHUNK_SIGNAL_VALUES / per_job).max(1))
+        }
+        None => jobs,
+    }
 }
+
+/// Signal samples per chunk at most (8 MB), for sweeps with `[output] signals`.
+pub const CHUNK_SIGNAL_VALUES: usize = 1 << 20;
 
 /// What goes to the writer: batches to encode there, or row groups encoded by a worker.
 enum Piece {
@@ -198,9 +210,15 @@ pub const UNIT_SPREAD: usize = 8;
 /// 141 MiB with 1 M-row units, for the same bytes on disk).
 pub const UNIT_ROWS: usize = 1 << 18;
 
-/// Whether a sweep's workers encode their own row groups (no lumped model: fast jobs).
+/// Whether a sweep's workers encode their own row groups (no lumped model: fast jobs; no
+/// signals, whose third table the writer encodes).
 pub fn encode_in_workers(spec: &Spec) -> bool {
-    !spec.models.contains(&super::spec::ModelKind::Lumped)
+    !spec.models.contains(&super::spec::ModelKind::Lumped) && spec.output.signals.is_none()
+}
+
+/// Rows per row group of the `signals` table: about [`CHUNK_SIGNAL_VALUES`] samples.
+pub fn signal_row_group_rows(samples: usize) -> usize {
+    (CHUNK_SIGNAL_VALUES / (2 * samples.max(1))).max(1)
 }
 
 /// Peak resident set size of this process (`VmHWM`), bytes.
@@ -390,6 +408,14 @@ fn run_chunk(
         Chunk {
             jobs: layout.batch(&rows).map_err(enc)?,
             sidebands: sb.take_batch(&sidebands_schema()).map_err(enc)?,
+            signals: match ctx.signals {
+                Some(_) => Some(
+                    ws.signals
+                        .take_batch(&signals_schema(ctx.stages))
+                        .map_err(enc)?,
+                ),
+                None => None,
+            },
             statuses,
         },
         block.flatten(),
@@ -403,6 +429,11 @@ pub fn run(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Summary, RunErr
     let shard = opts.shard;
     let manifest = manifest(spec, &plan, shard.count);
     let opened = dataset::open(out, &manifest, shard.index, opts.mode)?;
+    if spec.output.signals.is_some() {
+        let dir = opened.dir.join("signals");
+        std::fs::create_dir_all(&dir)
+            .map_err(|e| StoreError::new(&dir, format!("cannot create: {e}")))?;
+    }
     let shard_jobs = shard.len(plan.len());
     let already_done = opened.done.len();
     let layout = jobs_layout(spec);
@@ -427,6 +458,12 @@ pub fn run(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Summary, RunErr
         part_rows: spec.output.part_rows,
         part_age: Duration::from_secs_f64(spec.output.part_seconds),
         row_group_rows: spec.output.row_group_rows as usize,
+        signals: spec.output.signals.map(|g| {
+            (
+                signals_schema(layout.stages),
+                signal_row_group_rows(g.samples),
+            )
+        }),
     });
     let pending_total = shard_jobs - already_done;
     let mut progress = Progress::new(opts.progress, pending_total);

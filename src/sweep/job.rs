@@ -12,6 +12,7 @@ use crate::param::ParamValue;
 use crate::phenomenological::{Model, ModelInputs};
 use crate::spectrum::{Line, OutputRange};
 use crate::store::schema::{JobRow, LineBlock, LumpedRow, SidebandColumns, StageRow, Status};
+use crate::store::signals::{SignalColumns, StageLabel};
 use std::time::Instant;
 
 /// What every job of a sweep shares.
@@ -36,6 +37,8 @@ pub struct JobContext<'a> {
     pub tolerance_axes: Vec<Option<usize>>,
     /// Why jobs of this run failed or were infeasible, counted ([`Reasons`]).
     pub reasons: std::sync::Mutex<Reasons>,
+    /// Each ok job's time signals (`[output] signals`), if asked for.
+    pub signals: Option<super::spec::SignalSpec>,
     /// Fault injection for tests of the failure path: the job with this id writes a line
     /// and then panics half-way. Read once per sweep from the environment variable
     /// [`INJECT_PANIC_ENV`]; `None` in normal use.
@@ -58,6 +61,7 @@ impl<'a> JobContext<'a> {
             stages: spec.base_gearbox.stages().count(),
             tolerances: spec.tolerances.as_ref(),
             tolerance_axes: tolerance_axes(spec),
+            signals: spec.output.signals,
             reasons: Default::default(),
             inject_panic: std::env::var(INJECT_PANIC_ENV)
                 .ok()
@@ -168,6 +172,8 @@ pub struct Workspace {
     /// The last uniform unit's sideband columns but the job id, spliced
     /// ([`crate::sweep::executor`]).
     pub unit_cache: Option<UnitCache>,
+    /// `signals` rows of the chunk being run (sweeps with `[output] signals`).
+    pub signals: SignalColumns,
 }
 
 /// The encoded sideband columns (all but `job_id`) of a unit of `jobs` jobs that all wrote
@@ -287,6 +293,7 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
         lumped: None,
     };
     let rows_before = out.len();
+    let signals_before = ws.signals.len();
     ws.last_block = None;
     let mut wrote_block = None;
     let result = crate::panics::catch_in_job(|| -> Result<(), (Status, String)> {
@@ -355,17 +362,59 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
                 }
             }
         }
+        if let Some(sig) = &ctx.signals {
+            let labels: Vec<Option<StageLabel>> = row
+                .stages
+                .iter()
+                .enumerate()
+                .map(|(s, st)| {
+                    st.map(|r| StageLabel {
+                        row: r,
+                        depth: d.stages[s].fault.as_ref().map_or(0.0, |f| f.depth),
+                    })
+                })
+                .collect();
+            let tach = crate::signal::tach(&d, sig.rate_hz, sig.samples);
+            for &m in ctx.models {
+                match crate::signal::sensor(&d, &ctx.range, m, sig.rate_hz, sig.samples) {
+                    Ok(mut x) => {
+                        if let Some(snr) = sig.noise_snr_db {
+                            crate::signal::add_noise(&mut x, snr, sig.seed, id, m);
+                        }
+                        ws.signals.push(
+                            id,
+                            m,
+                            sig.rate_hz,
+                            sig.noise_snr_db,
+                            labels.clone(),
+                            x,
+                            tach.clone(),
+                        );
+                    }
+                    // No row for this model; the jobs row says why.
+                    Err(e) => {
+                        let w = format!("no {} signal: {e}", m.as_str());
+                        row.warnings = Some(match row.warnings.take() {
+                            Some(old) => format!("{old}; {w}"),
+                            None => w,
+                        });
+                    }
+                }
+            }
+        }
         Ok(())
     });
     match result {
         Ok(Ok(())) => ws.last_block = wrote_block,
         Ok(Err((status, msg))) => {
             out.truncate(rows_before);
+            ws.signals.truncate(signals_before);
             row.status = status;
             row.error = Some(msg);
         }
         Err(msg) => {
             out.truncate(rows_before);
+            ws.signals.truncate(signals_before);
             row.status = Status::Failed;
             row.error = Some(format!("internal error (panic): {msg}"));
         }

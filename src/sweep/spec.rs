@@ -25,6 +25,7 @@
 //! intermod = 3
 //! faults = 6                       # fault orders r = -6..6 of a stage with a sun or planet fault
 //! keep_cancelled = false           # also write lines the planet phasing cancels
+//! signals = { rate = 20000.0, seconds = 0.5 }   # optional: each job's time signals
 //! ```
 //!
 //! Checks made before anything runs (each error names the file, the field and the value):
@@ -110,6 +111,25 @@ pub struct OutputSpec {
     pub part_seconds: f64,
     /// Rows per Parquet row group.
     pub row_group_rows: u64,
+    /// Each job's time signals in a `signals` table (`[output] signals`), if asked for.
+    pub signals: Option<SignalSpec>,
+}
+
+/// `[output] signals = { rate = HZ, seconds = S, noise_snr_db = X, seed = N }`: every ok
+/// job writes its sensor signal and tachometer channel per model to the `signals` table
+/// ([`crate::store::signals`], [`crate::signal`]).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct SignalSpec {
+    /// Sample rate, Hz.
+    pub rate_hz: f64,
+    /// Length, seconds.
+    pub seconds: f64,
+    /// Samples per signal, `round(rate seconds)`.
+    pub samples: usize,
+    /// White Gaussian noise at this SNR, dB (none if not given).
+    pub noise_snr_db: Option<f64>,
+    /// Seed of the noise (default 0).
+    pub seed: u64,
 }
 
 /// A checked sweep spec.
@@ -178,6 +198,18 @@ struct RawOutput {
     part_rows: i64,
     part_seconds: f64,
     row_group_rows: i64,
+    signals: Option<RawSignals>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSignals {
+    rate: f64,
+    seconds: f64,
+    #[serde(default)]
+    noise_snr_db: Option<f64>,
+    #[serde(default)]
+    seed: Option<i64>,
 }
 
 impl Default for RawOutput {
@@ -191,6 +223,7 @@ impl Default for RawOutput {
             part_rows: 4_000_000,
             part_seconds: 60.0,
             row_group_rows: 1_000_000,
+            signals: None,
         }
     }
 }
@@ -466,6 +499,44 @@ impl Spec {
                 "must be at least 0.1 s",
             ));
         }
+        let signals = match o.signals {
+            None => None,
+            Some(g) => {
+                let samples = crate::signal::sample_count(g.rate, g.seconds).map_err(|e| {
+                    let (field, value) = if !(g.rate.is_finite() && g.rate > 0.0) {
+                        ("rate", g.rate)
+                    } else {
+                        ("seconds", g.seconds)
+                    };
+                    ctx.err(
+                        format!("output.signals.{field}"),
+                        Some(value.to_string()),
+                        e,
+                    )
+                })?;
+                if let Some(x) = g.noise_snr_db.filter(|x| !x.is_finite()) {
+                    return Err(ctx.err(
+                        "output.signals.noise_snr_db",
+                        Some(x.to_string()),
+                        "must be a finite number of dB",
+                    ));
+                }
+                if let Some(x) = g.seed.filter(|x| *x < 0) {
+                    return Err(ctx.err(
+                        "output.signals.seed",
+                        Some(x.to_string()),
+                        "must be a whole number from 0",
+                    ));
+                }
+                Some(SignalSpec {
+                    rate_hz: g.rate,
+                    seconds: g.seconds,
+                    samples,
+                    noise_snr_db: g.noise_snr_db,
+                    seed: g.seed.unwrap_or(0) as u64,
+                })
+            }
+        };
         let tolerances = match raw.tolerances {
             None => None,
             Some(t) => Some(check_tolerances(&ctx, t, &base_gearbox)?),
@@ -496,6 +567,7 @@ impl Spec {
             part_rows: o.part_rows as u64,
             part_seconds: o.part_seconds,
             row_group_rows: o.row_group_rows as u64,
+            signals,
         };
         Ok(Spec {
             file: path.to_path_buf(),
@@ -544,6 +616,16 @@ impl Spec {
             obj.insert(
                 "tolerances".into(),
                 serde_json::to_value(t).unwrap_or_default(),
+            );
+        }
+        // Likewise the signals: a spec without them keeps its hash.
+        if let (Some(g), Some(out)) = (
+            &self.output.signals,
+            v.get_mut("output").and_then(|o| o.as_object_mut()),
+        ) {
+            out.insert(
+                "signals".into(),
+                serde_json::to_value(g).unwrap_or_default(),
             );
         }
         v

@@ -1,0 +1,171 @@
+//! The optional `signals` table: each ok job's time signals, one row per job and model, for
+//! sweeps with `[output] signals = { rate, seconds, noise_snr_db, seed }`
+//! ([`crate::sweep::spec::SignalSpec`], [`crate::signal`]).
+//!
+//! `job_id uint64, model dict<string>, rate_hz float64, samples uint64, noise_snr_db float64`
+//! (null without noise), per stage of the base gearbox `stageS_group dict<string>,
+//! stageS_fault string` (`none`, `sun`, `ring`, `planetN`, as in `jobs`) `,
+//! stageS_fault_depth float64` (0 without a fault), then `sensor list<float64>` and
+//! `tach list<float64>` (`samples` values each, at `t_n = n / rate_hz`). The labels repeat
+//! the job's `jobs` row so that a machine-learning loader needs this table only:
+//! `pl.read_parquet("DIR/signals/*.parquet")`, then `np.stack(df["sensor"])`.
+//!
+//! Parts are written beside the other two tables' (`DIR/signals/part-*.parquet`, the same
+//! names) and committed first: signals, sidebands, then jobs, the commit record. A model
+//! without a signal for a job (the lumped model of a design with a tooth fault, which
+//! harmonic balance does not carry yet) writes no row for it; a failed or infeasible job
+//! writes none. Adding the table does not change the format version: readers of the other
+//! two tables are unaffected.
+
+use super::schema::{dict, dict_type, group_key, StageRow, GROUPS, MODELS};
+use crate::models::ModelKind;
+use arrow_array::builder::{Float64Builder, ListBuilder};
+use arrow_array::{ArrayRef, Float64Array, Int32Array, RecordBatch, StringArray, UInt64Array};
+use arrow_schema::{ArrowError, DataType, Field, Schema, SchemaRef};
+use std::sync::Arc;
+
+/// The schema of the `signals` table for a base gearbox of `stages` stages.
+pub fn signals_schema(stages: usize) -> SchemaRef {
+    let mut fields = vec![
+        Field::new("job_id", DataType::UInt64, false),
+        Field::new("model", dict_type(), false),
+        Field::new("rate_hz", DataType::Float64, false),
+        Field::new("samples", DataType::UInt64, false),
+        Field::new("noise_snr_db", DataType::Float64, true),
+    ];
+    for s in 1..=stages {
+        fields.push(Field::new(format!("stage{s}_group"), dict_type(), true));
+        fields.push(Field::new(format!("stage{s}_fault"), DataType::Utf8, true));
+        fields.push(Field::new(
+            format!("stage{s}_fault_depth"),
+            DataType::Float64,
+            true,
+        ));
+    }
+    let list = || DataType::List(Arc::new(Field::new("item", DataType::Float64, true)));
+    fields.push(Field::new("sensor", list(), false));
+    fields.push(Field::new("tach", list(), false));
+    Arc::new(Schema::new(fields))
+}
+
+/// One signal row's labels of a stage.
+#[derive(Debug, Clone)]
+pub struct StageLabel {
+    /// The stage's `jobs` columns (group, fault member).
+    pub row: StageRow,
+    /// The fault's depth (0 without one).
+    pub depth: f64,
+}
+
+/// Column buffers of `signals` rows.
+#[derive(Debug, Default, Clone)]
+pub struct SignalColumns {
+    job_id: Vec<u64>,
+    model: Vec<i32>,
+    rate_hz: Vec<f64>,
+    samples: Vec<u64>,
+    noise: Vec<Option<f64>>,
+    stages: Vec<Vec<Option<StageLabel>>>,
+    sensor: Vec<Vec<f64>>,
+    tach: Vec<Vec<f64>>,
+}
+
+impl SignalColumns {
+    /// Rows held.
+    pub fn len(&self) -> usize {
+        self.job_id.len()
+    }
+
+    /// Whether no row is held.
+    pub fn is_empty(&self) -> bool {
+        self.job_id.is_empty()
+    }
+
+    /// Samples held, both channels.
+    pub fn samples(&self) -> usize {
+        self.sensor.iter().chain(&self.tach).map(Vec::len).sum()
+    }
+
+    /// Appends a row.
+    #[allow(clippy::too_many_arguments)]
+    pub fn push(
+        &mut self,
+        job_id: u64,
+        model: ModelKind,
+        rate_hz: f64,
+        noise_snr_db: Option<f64>,
+        stages: Vec<Option<StageLabel>>,
+        sensor: Vec<f64>,
+        tach: Vec<f64>,
+    ) {
+        self.job_id.push(job_id);
+        self.model.push(model.index());
+        self.rate_hz.push(rate_hz);
+        self.samples.push(sensor.len() as u64);
+        self.noise.push(noise_snr_db);
+        self.stages.push(stages);
+        self.sensor.push(sensor);
+        self.tach.push(tach);
+    }
+
+    /// Drops the rows from `len` on (a job that failed after writing some).
+    pub fn truncate(&mut self, len: usize) {
+        self.job_id.truncate(len);
+        self.model.truncate(len);
+        self.rate_hz.truncate(len);
+        self.samples.truncate(len);
+        self.noise.truncate(len);
+        self.stages.truncate(len);
+        self.sensor.truncate(len);
+        self.tach.truncate(len);
+    }
+
+    /// The rows as a batch of `schema` ([`signals_schema`]), leaving the buffers empty.
+    pub fn take_batch(&mut self, schema: &SchemaRef) -> Result<RecordBatch, ArrowError> {
+        let c = std::mem::take(self);
+        let stages = (schema.fields().len() - 7) / 3;
+        let mut cols: Vec<ArrayRef> = vec![
+            Arc::new(UInt64Array::from(c.job_id)),
+            dict(Int32Array::from(c.model), &MODELS)?,
+            Arc::new(Float64Array::from(c.rate_hz)),
+            Arc::new(UInt64Array::from(c.samples)),
+            Arc::new(Float64Array::from(c.noise)),
+        ];
+        for s in 0..stages {
+            let at = |r: &Vec<Option<StageLabel>>| r.get(s).cloned().flatten();
+            let labels: Vec<Option<StageLabel>> = c.stages.iter().map(at).collect();
+            cols.push(dict(
+                Int32Array::from(
+                    labels
+                        .iter()
+                        .map(|l| l.as_ref().map(|l| group_key(l.row.group)))
+                        .collect::<Vec<_>>(),
+                ),
+                &GROUPS,
+            )?);
+            cols.push(Arc::new(StringArray::from(
+                labels
+                    .iter()
+                    .map(|l| l.as_ref().map(|l| l.row.fault_label()))
+                    .collect::<Vec<_>>(),
+            )));
+            cols.push(Arc::new(Float64Array::from(
+                labels
+                    .iter()
+                    .map(|l| l.as_ref().map(|l| l.depth))
+                    .collect::<Vec<_>>(),
+            )));
+        }
+        for channel in [c.sensor, c.tach] {
+            let total = channel.iter().map(Vec::len).sum();
+            let mut b =
+                ListBuilder::with_capacity(Float64Builder::with_capacity(total), channel.len());
+            for v in &channel {
+                b.values().append_slice(v);
+                b.append(true);
+            }
+            cols.push(Arc::new(b.finish()));
+        }
+        RecordBatch::try_new(schema.clone(), cols)
+    }
+}
