@@ -146,42 +146,66 @@ def main(dataset: str, expect_jobs: int) -> None:
 
 def check_signals(dataset, jobs):
     """The `signals` table (`[output] signals`): pandas and polars load it, one row per ok job
-    and model, labels equal to the jobs table's, every list `samples` long, a 5% tachometer,
-    and jobs of one design with the same fault in effect have the same samples."""
+    and model (the lumped model: none for designs with a tooth fault), labels equal to the
+    jobs table's, every list `samples` long, a 5% tachometer, and, without noise, jobs of one
+    design with the same fault in effect have the same samples while a fault changes them."""
+    import glob
+    if not glob.glob(f"{dataset}/signals/*.parquet"):
+        check("signals parts exist", False, "an empty signals directory")
+        return
     sig = pd.read_parquet(f"{dataset}/signals")
     plsig = pl.read_parquet(f"{dataset}/signals/*.parquet")
     check("polars signals rows", plsig.height == len(sig))
+    if len(sig) == 0:
+        check("signals rows exist", False)
+        return
     check("pandas signals.job_id", str(sig["job_id"].dtype) == "uint64")
     check("pandas signals.model", str(sig["model"].dtype) == "category")
     check("pandas signals.stage1_group", str(sig["stage1_group"].dtype) == "category")
     x = np.stack(plsig["sensor"].to_numpy())
     check("polars signals.sensor stacks to a float64 matrix", x.dtype == np.float64 and x.shape == (len(sig), int(sig["samples"].iloc[0])))
     check("lists are samples long", all(len(v) == n for v, n in zip(sig["sensor"], sig["samples"])) and all(len(v) == n for v, n in zip(sig["tach"], sig["samples"])))
+    with open(f"{dataset}/manifest.json") as f:
+        models = json.load(f)["spec_resolved"]["models"]
     ok = jobs[jobs["status"] == "ok"]
-    check("one phenomenological row per ok job", sorted(sig[sig["model"] == "phenomenological"]["job_id"]) == sorted(ok["job_id"]))
+    for m in models:
+        rows = sorted(sig[sig["model"].astype(str) == m]["job_id"])
+        if m == "phenomenological":
+            check("one phenomenological row per ok job", rows == sorted(ok["job_id"]))
+        else:
+            check(f"{m} rows: at most one per ok job", len(set(rows)) == len(rows) and set(rows) <= set(ok["job_id"]))
+    check("no rows of failed or infeasible jobs", set(sig["job_id"]) <= set(ok["job_id"]))
     lab = sig.merge(jobs, on="job_id", suffixes=("", "_job"))
     check("signals carry the jobs' group", (lab["stage1_group"].astype(str) == lab["stage1_group_job"].astype(str)).all())
     check("signals carry the jobs' fault", (lab["stage1_fault"].astype(str) == lab["stage1_fault_job"].astype(str)).all())
     if "stage1_fault_depth_job" in lab.columns:
         check("signals carry the fault depth", np.allclose(lab["stage1_fault_depth"], lab["stage1_fault_depth_job"].where(lab["stage1_fault"].astype(str) != "none", 0.0)))
-    duty = np.array([np.mean(v) for v in sig["tach"]])
-    check("tachometer: 5% duty", np.allclose(duty, 0.05, atol=0.02), str(duty[:3]))
     check("tachometer: 0 or 1", all(set(np.unique(v)) <= {0.0, 1.0} for v in sig["tach"]))
+    # A 5% duty over whole revolutions; a part revolution moves it by at most 1 / revolutions.
+    for v in sig["tach"]:
+        revs = int(np.sum(np.diff(v) > 0)) + int(v[0] > 0)
+        if revs >= 3:
+            check("tachometer: 5% duty", abs(np.mean(v) - 0.05) <= 1.0 / revs + 1e-3, f"{np.mean(v)} over {revs} revolutions")
     rms = np.array([np.sqrt(np.mean(np.square(v))) for v in sig["sensor"]])
     check("sensor signals are not silent", (rms > 0).all() and np.isfinite(rms).all())
-    # Without noise, the same design with the same fault in effect (depth 0 of any member is
-    # no fault) has the same samples; a fault changes them.
-    if sig["noise_snr_db"].isna().all() and "stage1_ring_teeth" in lab.columns:
-        for (teeth, fault), g in lab.groupby(["stage1_ring_teeth", lab["stage1_fault"].astype(str)]):
-            if fault == "none" and len(g) > 1:
-                ref = g["sensor"].iloc[0]
-                check(f"healthy signals of Zr = {teeth} agree", all(np.array_equal(ref, v) for v in g["sensor"]))
-        for teeth, g in lab.groupby("stage1_ring_teeth"):
-            healthy = g[g["stage1_fault"].astype(str) == "none"]
-            faulty = g[g["stage1_fault"].astype(str) != "none"]
-            if len(healthy) and len(faulty):
-                ref = healthy["sensor"].iloc[0]
-                check(f"faults change the signal (Zr = {teeth})", all(not np.array_equal(ref, v) for v in faulty["sensor"]))
+    # Without noise, jobs of one design (every jobs column but the fault's own parameters and
+    # the run's bookkeeping) with no fault in effect have the same samples; a fault changes them.
+    if sig["noise_snr_db"].isna().all():
+        skip = {"job_id", "status", "error", "warnings", "elapsed_s", "stage1_fault", "stage2_fault"}
+        design_cols = [c for c in jobs.columns if c not in skip and "fault_" not in c]
+        key = jobs.set_index("job_id")[design_cols].astype(str).agg("|".join, axis=1)
+        lab["design"] = lab["job_id"].map(key)
+        for model, by_model in lab.groupby(lab["model"].astype(str)):
+            for design, g in by_model.groupby("design"):
+                fault = g["stage1_fault"].astype(str) + "/" + g.get("stage2_fault", pd.Series("", index=g.index)).astype(str)
+                healthy = g[fault.str.fullmatch("none/(none)?")]
+                if len(healthy) > 1:
+                    ref = healthy["sensor"].iloc[0]
+                    check(f"{model}: healthy signals of one design agree", all(np.array_equal(ref, v) for v in healthy["sensor"]))
+                faulty = g[~fault.str.fullmatch("none/(none)?")]
+                if len(healthy) and len(faulty):
+                    ref = healthy["sensor"].iloc[0]
+                    check(f"{model}: faults change the signal", all(not np.array_equal(ref, v) for v in faulty["sensor"]))
 
 
 if __name__ == "__main__":

@@ -419,7 +419,12 @@ fn bad_signal_settings_are_exit_2_and_write_nothing() {
         ),
         (
             "signals = { rate = 1e9, seconds = 1 }",
-            "output.signals.seconds",
+            "output.signals.rate x seconds = 1000000000 x 1",
+        ),
+        // Within one signal's limit, beyond a sweep job's (memory stays flat).
+        (
+            "signals = { rate = 1e6, seconds = 10 }",
+            "output.signals = 1000000 Hz x 10 s",
         ),
         (
             "signals = { rate = 1000, seconds = 1, seed = -1 }",

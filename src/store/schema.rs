@@ -95,6 +95,13 @@ pub struct SidebandColumns {
 }
 
 impl SidebandColumns {
+    /// The highest line frequency of the rows from `from` on (0 without any), Hz.
+    pub fn max_freq_hz(&self, from: usize) -> f64 {
+        self.lines.freq_hz[from.min(self.lines.freq_hz.len())..]
+            .iter()
+            .fold(0.0, |m, f| m.max(f.abs()))
+    }
+
     /// Empty buffers with room for `rows` rows.
     pub fn with_capacity(rows: usize) -> Self {
         SidebandColumns {

@@ -133,7 +133,8 @@ pub fn chunk_jobs(spec: &Spec) -> usize {
     }
 }
 
-/// Signal samples per chunk at most (8 MB), for sweeps with `[output] signals`.
+/// Signal samples per chunk at most (8 MB), for sweeps with `[output] signals`; a chunk
+/// holds one job at least.
 pub const CHUNK_SIGNAL_VALUES: usize = 1 << 20;
 
 /// What goes to the writer: batches to encode there, or row groups encoded by a worker.
@@ -347,7 +348,9 @@ fn run_unit(
         }
     }
     let mut group = sidebands.finish()?;
-    if let Some(Some(block)) = uniform {
+    // Kept only if sharing it is bounded: its raw batches wait for the unit's end in a unit
+    // that shares it (about 65 bytes a row).
+    if let (Some(Some(block)), true) = (uniform, group.rows() <= UNIT_ROWS) {
         if !REPLAY_OFF.with(|o| *o) {
             group = group.into_spliced(&enc.1)?;
             ws.unit_cache = Some(UnitCache {
@@ -481,7 +484,9 @@ pub fn run(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Summary, RunErr
     // Units computed ahead of the writer: enough to keep it busy, few enough for flat memory.
     // Encoded units are whole row groups (several MB each for incompressible floats): one
     // per worker and two ahead, one waiting in the writer's channel.
-    let (max_in_flight, queued) = if encoders.is_some() {
+    // Chunks with signals hold up to CHUNK_SIGNAL_VALUES samples (8 MB; one job's at least,
+    // at most MAX_SWEEP_SIGNAL_VALUES): as few ahead as for encoded units.
+    let (max_in_flight, queued) = if encoders.is_some() || spec.output.signals.is_some() {
         (threads + 2, 1)
     } else {
         (threads * 4, threads * 4)

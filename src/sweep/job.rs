@@ -375,6 +375,19 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
                 })
                 .collect();
             let tach = crate::signal::tach(&d, sig.rate_hz, sig.samples);
+            // The rate should resolve the lines written: say so when it aliases them.
+            let top = out.max_freq_hz(rows_before);
+            if 2.0 * top > sig.rate_hz {
+                let w = format!(
+                    "signals at {} Hz alias the lines above {} Hz (up to {top:.1} Hz)",
+                    sig.rate_hz,
+                    sig.rate_hz / 2.0
+                );
+                row.warnings = Some(match row.warnings.take() {
+                    Some(old) => format!("{old}; {w}"),
+                    None => w,
+                });
+            }
             for &m in ctx.models {
                 match crate::signal::sensor(&d, &ctx.range, m, sig.rate_hz, sig.samples) {
                     Ok(mut x) => {

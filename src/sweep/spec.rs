@@ -228,6 +228,9 @@ impl Default for RawOutput {
     }
 }
 
+/// Most signal samples one job of a sweep writes (both channels, every model): 64 MB.
+pub const MAX_SWEEP_SIGNAL_VALUES: usize = 1 << 23;
+
 /// Most jobs a plan may have.
 pub(crate) const MAX_JOBS: u64 = 1 << 40;
 
@@ -504,16 +507,32 @@ impl Spec {
             Some(g) => {
                 let samples = crate::signal::sample_count(g.rate, g.seconds).map_err(|e| {
                     let (field, value) = if !(g.rate.is_finite() && g.rate > 0.0) {
-                        ("rate", g.rate)
+                        ("rate".to_string(), g.rate.to_string())
+                    } else if !(g.seconds.is_finite() && g.seconds > 0.0) {
+                        ("seconds".to_string(), g.seconds.to_string())
                     } else {
-                        ("seconds", g.seconds)
+                        (
+                            "rate x seconds".to_string(),
+                            format!("{} x {}", g.rate, g.seconds),
+                        )
                     };
-                    ctx.err(
-                        format!("output.signals.{field}"),
-                        Some(value.to_string()),
-                        e,
-                    )
+                    ctx.err(format!("output.signals.{field}"), Some(value), e)
                 })?;
+                // Every in-flight chunk holds one job's signals at least (both channels,
+                // every model): bounded, so that memory stays flat.
+                let per_job = 2 * samples * models.len().max(1);
+                if per_job > MAX_SWEEP_SIGNAL_VALUES {
+                    return Err(ctx.err(
+                        "output.signals",
+                        Some(format!("{} Hz x {} s", g.rate, g.seconds)),
+                        format!(
+                            "{samples} samples a signal: at most {} per job (both channels, {} \
+                             model(s)); shorten it, or write single signals with `gearsweep signal`",
+                            MAX_SWEEP_SIGNAL_VALUES / (2 * models.len().max(1)),
+                            models.len().max(1)
+                        ),
+                    ));
+                }
                 if let Some(x) = g.noise_snr_db.filter(|x| !x.is_finite()) {
                     return Err(ctx.err(
                         "output.signals.noise_snr_db",

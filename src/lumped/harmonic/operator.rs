@@ -39,10 +39,16 @@ fn block_len(npairs: usize, nh: usize) -> usize {
     nh.div_ceil(2) * 2 * npairs
 }
 
-/// The fractional part `x - floor(x)` in `[0, 1)` (exact; `rem_euclid(1.0)` without the
-/// slow `fmod` call).
+/// `x.rem_euclid(1.0)` without the slow `fmod` call, number for number: `x - floor(x)` is the
+/// one rounding of the same exact value, and a whole `x` keeps its sign on the zero (`-0.0`
+/// for a negative one, as `rem_euclid` gives).
 fn turns(x: f64) -> f64 {
-    x - x.floor()
+    let t = x - x.floor();
+    if t == 0.0 {
+        0.0f64.copysign(x)
+    } else {
+        t
+    }
 }
 
 /// `x -> x + G Gamma x` on one lattice.
@@ -682,6 +688,28 @@ mod tests {
     use super::super::{gamma, Setup};
     use super::*;
     use crate::gearbox::{load, Source};
+
+    /// `turns` is `rem_euclid(1.0)` bit for bit, signed zeros included.
+    #[test]
+    fn turns_is_rem_euclid_bit_for_bit() {
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            3.0,
+            -3.0,
+            -1e-20,
+            1e-20,
+            2.5,
+            -2.5,
+            1e15 + 0.3,
+            -7.0 / 3.0,
+        ];
+        xs.extend((-400..400).map(|n| n as f64 * 0.123_456_789));
+        xs.extend((-50..50).map(|n| n as f64 * -21.0 * 120.0 / 360.0));
+        for x in xs {
+            assert_eq!(turns(x).to_bits(), x.rem_euclid(1.0).to_bits(), "{x:e}");
+        }
+    }
 
     /// A vector on the whole lattice with the mirror symmetry (`x(-k,-l) = conj x(k,l)`).
     fn hermitian(lat: &Lattice, r: usize, seed: f64) -> Vec<C64> {
