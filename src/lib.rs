@@ -57,6 +57,7 @@ pub(crate) mod panics;
 pub mod param;
 pub mod phenomenological;
 pub mod plot;
+pub mod random;
 pub mod signal;
 pub mod spectrum;
 pub mod store;

@@ -7,18 +7,7 @@
 //! - [`sobol`]: the Sobol sequence (Joe & Kuo 2008 direction numbers, 16 dimensions) with a
 //!   seeded digital shift (which keeps its stratification).
 
-/// SplitMix64 finaliser.
-pub(crate) fn mix(mut z: u64) -> u64 {
-    z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
-}
-
-/// A 64-bit hash of three keys.
-pub(crate) fn hash3(a: u64, b: u64, c: u64) -> u64 {
-    mix(mix(mix(a) ^ b) ^ c)
-}
+pub(crate) use crate::random::hash3;
 
 /// Uniform in `[0, 1)` for `(seed, index, axis)`.
 pub(crate) fn unit(seed: u64, index: u64, axis: u64) -> f64 {

@@ -24,7 +24,6 @@
 //! Draws are not clipped: a draw that leaves a parameter's domain (a negative load share, two
 //! planets out of order) makes that job `infeasible`, with the reason, like any bad design.
 
-use super::sampling::{hash3, mix};
 use super::spec::{Ctx, SpecError};
 use crate::gearbox::{registry, Gearbox, Param};
 use crate::param::{ParamKind, ParamValue};
@@ -203,14 +202,7 @@ fn check_entry(
     })
 }
 
-/// A standard normal number for `(seed, design point, replicate, parameter, element)`.
-pub fn normal(seed: u64, point: u64, replicate: u64, entry: u64, element: u64) -> f64 {
-    let h = hash3(hash3(seed, entry, element), point, replicate);
-    let u1 = (h >> 11) as f64 / (1u64 << 53) as f64;
-    let u2 = (mix(h) >> 11) as f64 / (1u64 << 53) as f64;
-    // 1 - u1 is in (0, 1]: the logarithm is finite.
-    (-2.0 * (1.0 - u1).ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-}
+pub use crate::random::normal;
 
 impl Tolerance {
     /// Whether element `i` of the parameter's list is drawn (the first planet's angle is the

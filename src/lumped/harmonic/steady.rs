@@ -1,0 +1,79 @@
+//! A harmonic-balance steady state kept for its time signal: the ring contacts' forces on the
+//! lattice summed in time through each planet's window ([`SteadyState::sensor`]).
+
+use super::{ContactSolution, HbOutcome, C64, ZERO};
+use crate::gearbox::Design;
+use std::f64::consts::TAU;
+
+/// A design's steady state: its lines and the ring contacts' forces on the lattice, from
+/// which [`SteadyState::sensor`] samples the sensor signal in time.
+#[derive(Debug, Clone)]
+pub struct SteadyState {
+    /// What [`run`] returns.
+    pub outcome: HbOutcome,
+    /// The contact forces on the lattice.
+    pub(super) solution: ContactSolution,
+    /// The ring contacts: (stage, planet, contact).
+    pub(super) ring: Vec<(usize, usize, usize)>,
+}
+
+impl SteadyState {
+    /// The sensor signal at `t_n = n / rate_hz`, `n = 0..count`: every ring contact's dynamic
+    /// force `F_m(t) = sum_(k,l) f_m,kl e^{j 2 pi (k fm1 + l fm2) t}` (the whole lattice, so
+    /// real) seen through its planet's window and load share, summed over the planets of both
+    /// stages (the static forces left out, as the Newmark record leaves them out). Its FFT
+    /// over one period `1 / f0` is the lines by [`Reading::Bin`].
+    pub fn sensor(&self, d: &Design, rate_hz: f64, count: usize) -> Vec<f64> {
+        let lat = &self.solution.lattice;
+        let np = lat.points();
+        let (kmax, lmax) = (lat.k_max() as i64, lat.l_max() as i64);
+        let fm = [
+            d.stages[0].mesh_hz,
+            d.stages.get(1).map_or(0.0, |s| s.mesh_hz),
+        ];
+        let windows: Vec<crate::spectrum::HannWindow> = d
+            .stages
+            .iter()
+            .map(crate::spectrum::HannWindow::of_stage)
+            .collect();
+        let points: Vec<(i64, i64, usize)> = lat.iter().collect();
+        let mut out = vec![0.0; count];
+        let mut z1 = vec![ZERO; (2 * kmax + 1) as usize];
+        let mut z2 = vec![ZERO; (2 * lmax + 1) as usize];
+        let powers = |z: C64, out: &mut [C64], n: i64| {
+            // z^j for j = -n..=n, from the unit phasor (|z| = 1: the inverse is the conjugate).
+            out[n as usize] = C64::new(1.0, 0.0);
+            for j in 1..=n as usize {
+                out[n as usize + j] = out[n as usize + j - 1] * z;
+                out[n as usize - j] = out[n as usize + j].conj();
+            }
+        };
+        for (i, x) in out.iter_mut().enumerate() {
+            let t = i as f64 / rate_hz;
+            let turns = |f: f64| {
+                let u = f * t;
+                TAU * (u - u.floor())
+            };
+            powers(C64::from_polar(1.0, turns(fm[0])), &mut z1, kmax);
+            powers(C64::from_polar(1.0, turns(fm[1])), &mut z2, lmax);
+            let mut acc = 0.0;
+            for &(st, planet, m) in &self.ring {
+                let s = &d.stages[st];
+                let u = s.carrier_hz * t - s.sensor_angle_rad / TAU - s.spacing_deg[planet] / 360.0;
+                let a = windows[st].value(u);
+                if a == 0.0 {
+                    continue;
+                }
+                let f = &self.solution.f[m * np..(m + 1) * np];
+                let mut force = 0.0;
+                for &(k, l, p) in &points {
+                    let e = z1[(k + kmax) as usize] * z2[(l + lmax) as usize];
+                    force += f[p].re * e.re - f[p].im * e.im;
+                }
+                acc += s.load_share[planet] * a * force;
+            }
+            *x = acc;
+        }
+        out
+    }
+}
