@@ -922,3 +922,28 @@ fn shared_sideband_columns_give_the_same_parts_as_encoding_every_unit() {
     assert!(!jobs.contains(&(units as u64 + 7)));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Balanced units: no more than the bound, and a remainder unit of fewer jobs than the units
+/// the bound needs (it is the one encoded in full at the end).
+#[test]
+fn balanced_units_leave_a_small_remainder() {
+    use gearsweep::sweep::executor::balanced_units;
+    for pending in [1u64, 5, 255, 256, 257, 1000, 20_000, 300_000, 1 << 33] {
+        for most in [1usize, 7, 256, 426, 3640] {
+            let u = balanced_units(pending, most) as u64;
+            assert!(u >= 1 && u <= most as u64, "{pending} {most}: {u}");
+            if pending > most as u64 {
+                // Fewer jobs over than the units `most` needs (and than a unit).
+                let units = pending.div_ceil(most as u64);
+                assert!(pending % u < units.min(u), "{pending} {most}: {u}");
+                // Units of `u` are no more than one per job over, beyond those `most` needs.
+                assert!(
+                    pending.div_ceil(u) <= units + pending % units,
+                    "{pending} {most}: {u}"
+                );
+            }
+        }
+    }
+    // The wide-range bench: 20 000 jobs in units of at most 426 are 47 of 425 and 25 over.
+    assert_eq!(balanced_units(20_000, 426), 425);
+}

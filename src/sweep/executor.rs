@@ -166,6 +166,19 @@ pub fn unit_jobs(spec: &Spec, plan: &Plan) -> usize {
     (unit_rows / written).min(cap).max(chunk_jobs(spec))
 }
 
+/// Jobs per unit for `pending` jobs in units of at most `most`: as many units as `most`
+/// needs, of equal size but for a remainder of fewer jobs than there are units. The
+/// remainder unit has a job count of its own, so it is encoded in full (no unit shares its
+/// columns) while the other workers wait at the end of the run: a few jobs instead of up to
+/// a whole unit. A function of the spec and the pending jobs, like every unit boundary.
+pub fn balanced_units(pending: u64, most: usize) -> usize {
+    let most = most.max(1) as u64;
+    if pending <= most {
+        return most as usize;
+    }
+    (pending / pending.div_ceil(most)).max(1) as usize
+}
+
 /// Jobs of the plan [`lines_written`] looks at, evenly spaced.
 pub const ESTIMATE_JOBS: u64 = 32;
 
@@ -477,7 +490,7 @@ pub fn run(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Summary, RunErr
     };
     let chunk_jobs = chunk_jobs(spec);
     let unit_jobs = if encoders.is_some() {
-        unit_jobs(spec, &plan)
+        balanced_units(pending_total, unit_jobs(spec, &plan))
     } else {
         chunk_jobs
     };
