@@ -455,3 +455,28 @@ fn bad_signal_settings_are_exit_2_and_write_nothing() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `gearsweep plan` states the signals table's rows (one per feasible job and model) and its
+/// size before compression (two float64 channels of `rate x seconds` samples a row).
+#[test]
+fn plan_states_the_signals_rows_and_size() {
+    let dir = fresh_dir("signals-table", "plan");
+    let spec = write_spec(
+        &dir,
+        "base = \"feki2017-case1\"\n[[axis]]\nparam = \"input_speed_hz\"\n\
+         values = [5.0, 5.5, 6.0, 6.5, 7.0, 7.5, 8.0, 8.5]\n\
+         [output]\nsignals = { rate = 10000, seconds = 3.2, noise_snr_db = 15.0 }\n",
+    );
+    let text = String::from_utf8(gearsweep(&["plan", spec.to_str().unwrap()]).stdout).unwrap();
+    // 8 rows of 32 000 samples: 8 x 32 000 x 2 x 8 bytes = 3.906 MiB.
+    let want = format!(
+        "signals rows: about 8 of 32000 samples (10000 Hz x 3.2 s, noise at 15 dB SNR), at most {:.1} MiB before compression",
+        8.0 * 32_000.0 * 16.0 / 1048576.0
+    );
+    assert!(text.contains(&want), "{text}");
+    // Without signals, no such line.
+    let plain = write_spec(&dir, "base = \"feki2017-case1\"\n");
+    let text = String::from_utf8(gearsweep(&["plan", plain.to_str().unwrap()]).stdout).unwrap();
+    assert!(!text.contains("signals rows"), "{text}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -97,5 +97,22 @@ pub(super) fn run(a: &PlanArgs) -> Result<(), CliError> {
         e.rows_estimate(),
         e.mib_estimate()
     ));
+    if let Some(g) = &spec.output.signals {
+        // One row per feasible job and model (the lumped model: none for faulty designs),
+        // two float64 channels of `samples` values before compression.
+        let feasible = e.scaled(e.examined.saturating_sub(e.infeasible));
+        let rows = feasible * spec.models.len() as f64;
+        text.push_str(&format!(
+            "signals rows: about {rows:.0} of {} samples ({} Hz x {} s{}), at most {:.1} MiB \
+             before compression\n",
+            g.samples,
+            g.rate_hz,
+            g.seconds,
+            g.noise_snr_db
+                .map(|x| format!(", noise at {x} dB SNR"))
+                .unwrap_or_default(),
+            rows * (2 * g.samples * 8) as f64 / (1024.0 * 1024.0)
+        ));
+    }
     emit(&text)
 }
