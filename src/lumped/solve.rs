@@ -41,6 +41,8 @@ pub struct Outcome {
     pub residual: Option<f64>,
     /// One line for people: what the method did.
     pub summary: String,
+    /// Harmonic balance: the steady state itself, for its time signal (`None` by Newmark).
+    pub steady: Option<harmonic::SteadyState>,
 }
 
 /// Runs the lumped model of a design by its `lumped.method`.
@@ -76,16 +78,18 @@ pub fn solve(d: &Design, range: &OutputRange) -> Result<Outcome, SolveError> {
                 harmonics: None,
                 iterations: None,
                 residual: None,
+                steady: None,
             })
         }
         LumpedMethod::HarmonicBalance => {
-            let o = harmonic::run(d, range)?;
+            let st = harmonic::steady_state(d, range)?;
+            let o = &st.outcome;
             Ok(Outcome {
                 summary: format!(
                     "harmonic balance: {} DOF, mesh orders |k| <= {}, |l| <= {}, {} GMRES iterations, residual {:.1e}, {} points, truncation change {:.1e}",
                     o.dof, o.k1, o.l2, o.iterations, o.residual, o.points, o.truncation_change
                 ),
-                lines: o.lines,
+                lines: o.lines.clone(),
                 method: LumpedMethod::HarmonicBalance,
                 dof: o.dof,
                 steps: 0,
@@ -93,6 +97,7 @@ pub fn solve(d: &Design, range: &OutputRange) -> Result<Outcome, SolveError> {
                 harmonics: Some((o.k1 as u64, o.l2 as u64)),
                 iterations: Some(o.iterations as u64),
                 residual: Some(o.residual),
+                steady: Some(st),
             })
         }
     }

@@ -372,6 +372,16 @@ pub struct JobRow {
     pub lumped: Option<LumpedRow>,
 }
 
+impl JobRow {
+    /// Appends a warning to the row's `warnings` (joined by `; `).
+    pub fn add_warning(&mut self, w: String) {
+        self.warnings = Some(match self.warnings.take() {
+            Some(old) => format!("{old}; {w}"),
+            None => w,
+        });
+    }
+}
+
 /// The column type of a parameter kind.
 fn param_type(kind: ParamKind) -> DataType {
     match kind {

@@ -296,6 +296,7 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
     let signals_before = ws.signals.len();
     ws.last_block = None;
     let mut wrote_block = None;
+    let mut lumped_steady = None;
     let result = crate::panics::catch_in_job(|| -> Result<(), (Status, String)> {
         let built = build(ctx, &job).map_err(|e| (Status::Infeasible, e))?;
         let mut own = 0;
@@ -343,8 +344,10 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
                     }
                 }
                 ModelKind::Lumped => {
-                    let o = crate::lumped::solve(&d, &ctx.range)
+                    let mut o = crate::lumped::solve(&d, &ctx.range)
                         .map_err(|e| (Status::Failed, e.to_string()))?;
+                    // Its steady state serves the signal (no second solve).
+                    lumped_steady = o.steady.take().filter(|_| ctx.signals.is_some());
                     row.lumped = Some(LumpedRow {
                         method: o.method.as_str(),
                         steps: o.steps,
@@ -383,13 +386,14 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
                     sig.rate_hz,
                     sig.rate_hz / 2.0
                 );
-                row.warnings = Some(match row.warnings.take() {
-                    Some(old) => format!("{old}; {w}"),
-                    None => w,
-                });
+                row.add_warning(w);
             }
             for &m in ctx.models {
-                match crate::signal::sensor(&d, &ctx.range, m, sig.rate_hz, sig.samples) {
+                let signal = match (m, &lumped_steady) {
+                    (ModelKind::Lumped, Some(st)) => Ok(st.sensor(&d, sig.rate_hz, sig.samples)),
+                    _ => crate::signal::sensor(&d, &ctx.range, m, sig.rate_hz, sig.samples),
+                };
+                match signal {
                     Ok(mut x) => {
                         if let Some(snr) = sig.noise_snr_db {
                             crate::signal::add_noise(&mut x, snr, sig.seed, id, m);
@@ -407,10 +411,7 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
                     // No row for this model; the jobs row says why.
                     Err(e) => {
                         let w = format!("no {} signal: {e}", m.as_str());
-                        row.warnings = Some(match row.warnings.take() {
-                            Some(old) => format!("{old}; {w}"),
-                            None => w,
-                        });
+                        row.add_warning(w);
                     }
                 }
             }

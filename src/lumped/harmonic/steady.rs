@@ -7,7 +7,7 @@ use std::f64::consts::TAU;
 
 /// A design's steady state: its lines and the ring contacts' forces on the lattice, from
 /// which [`SteadyState::sensor`] samples the sensor signal in time.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct SteadyState {
     /// What [`run`] returns.
     pub outcome: HbOutcome,
