@@ -109,9 +109,14 @@ impl OpenGroup {
     /// Encodes the first column of a batch only (the others are left empty: for
     /// [`OpenGroup::finish_first`]).
     pub fn write_first(&mut self, batch: &RecordBatch) -> Result<(), StoreError> {
+        self.write_first_array(batch.column(0))
+    }
+
+    /// Encodes the first column's values only, given as an array (the others are left
+    /// empty: for [`OpenGroup::finish_first`]).
+    pub fn write_first_array(&mut self, column: &arrow_array::ArrayRef) -> Result<(), StoreError> {
         let field = &self.schema.fields()[0];
-        let mut leaves =
-            compute_leaves(field, batch.column(0)).map_err(|e| err(field.name(), e))?;
+        let mut leaves = compute_leaves(field, column).map_err(|e| err(field.name(), e))?;
         if leaves.len() != 1 {
             return Err(err(field.name(), "the first column is not a single leaf"));
         }
@@ -119,7 +124,7 @@ impl OpenGroup {
         self.writers[0]
             .write(&leaf)
             .map_err(|e| err(field.name(), e))?;
-        self.rows += batch.num_rows();
+        self.rows += column.len();
         Ok(())
     }
 

@@ -72,8 +72,14 @@ pub(crate) fn writer_properties(
             b = b.set_column_dictionary_enabled(c, false);
         } else if name == "job_id" {
             // Ids only grow: deltas of 0 and 1 pack to a bit or less per row.
+            // Its pages end by size only (1 MiB), not after 20 000 rows: repeated ids pack a
+            // unit's 262 144 rows into a few kilobytes, and each page is compressed on its
+            // own (a ZSTD frame, its tables reset) with a header and statistics. The other
+            // columns keep the 20 000-row pages: a page's values are buffered until it ends,
+            // and 1 MiB pages of twelve columns would not stay in a core's cache.
             b = b
                 .set_column_dictionary_enabled(c.clone(), false)
+                .set_column_data_page_row_count_limit(c.clone(), usize::MAX)
                 .set_column_encoding(c, Encoding::DELTA_BINARY_PACKED);
         } else if matches!(name, "stage" | "k" | "q" | "l") {
             // Small orders: plain values that ZSTD compresses as well as a dictionary would

@@ -18,13 +18,15 @@ use super::progress::{Progress, ProgressMode};
 use super::spec::Spec;
 use crate::store::dataset::{self, DatasetError, Manifest, OpenMode};
 use crate::store::encode::{EncodedGroup, TableEncoder};
-use crate::store::schema::{sidebands_schema, JobsLayout, SidebandColumns};
+use crate::store::schema::{sidebands_schema, DeferredBlock, JobsLayout, SidebandColumns};
 use crate::store::signals::signals_schema;
 use crate::store::writer::{Chunk, EncodedChunk, Writer, WriterConfig, WriterStats};
 use crate::store::StoreError;
+use arrow_array::{ArrayRef, UInt64Array};
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::mpsc::sync_channel;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// How to run.
@@ -306,47 +308,68 @@ fn run_unit(
     let mut statuses = [0u64; 3];
     // The block every job of the unit wrote so far (None: not all the same, or not all ok).
     let mut uniform: Option<Option<u64>> = None;
-    // While the unit may share the kept columns, its batches wait here (only `job_id` is
-    // encoded); once it cannot, they are encoded in full and the rest streams.
+    // While the unit may share the kept columns, its rows wait here as job ids only (the
+    // kept block deferred); once it cannot, they are written out and encoded in full, and
+    // the rest streams.
     let cached = ws
         .unit_cache
         .as_ref()
-        .map(|c| (c.block, c.jobs))
-        .filter(|&(_, n)| n == ids.len() && !REPLAY_OFF.with(|o| *o));
-    let mut waiting: Vec<arrow_array::RecordBatch> = Vec::new();
+        .filter(|c| c.jobs == ids.len() && !REPLAY_OFF.with(|o| *o))
+        .map(|c| c.deferred.clone());
+    let mut waiting: Vec<SidebandColumns> = Vec::new();
     let mut sharing = cached.is_some();
+    let schema = sidebands_schema();
     for part in ids.chunks(chunk.max(1)) {
-        let (c, block) = run_chunk(ctx, layout, ws, part)?;
+        let defer = cached.as_ref().filter(|_| sharing);
+        let mut c = run_chunk(ctx, layout, ws, part, defer)?;
         jobs.write(&c.jobs)?;
-        let u = *uniform.get_or_insert(block);
-        if u != block {
+        let u = *uniform.get_or_insert(c.block);
+        if u != c.block {
             uniform = Some(None);
         }
         for (a, b) in statuses.iter_mut().zip(c.statuses) {
             *a += b;
         }
-        if sharing && uniform.flatten().is_some() && uniform.flatten() == cached.map(|c| c.0) {
-            waiting.push(c.sidebands);
-            continue;
+        if let Some(d) = defer {
+            if uniform.flatten() == Some(d.generation) && c.sidebands.all_deferred() {
+                waiting.push(c.sidebands);
+                continue;
+            }
         }
         if sharing {
             sharing = false;
-            for b in waiting.drain(..) {
-                sidebands.write(&b)?;
+            for mut b in waiting.drain(..) {
+                sidebands.write(&b.take_batch(&schema).map_err(batch_error)?)?;
             }
         }
-        sidebands.write(&c.sidebands)?;
+        sidebands.write(&c.sidebands.take_batch(&schema).map_err(batch_error)?)?;
     }
     let jobs = jobs.finish()?;
     if sharing {
         // Every job wrote the kept block: encode the job ids, share the rest.
         let mut ids_only = enc.1.start()?;
-        for b in &waiting {
-            ids_only.write_first(b)?;
-        }
-        let rows = ids_only.rows();
+        let rows: usize = waiting.iter().map(|b| b.len()).sum();
         let cache = ws.unit_cache.as_ref().expect("checked above");
         if rows == cache.rows {
+            // The job ids expanded a piece at a time (one row per line of the block).
+            let mut piece: Vec<u64> = Vec::with_capacity(ID_PIECE_ROWS);
+            for b in &waiting {
+                let (ids, n) = b.deferred_jobs().expect("all deferred");
+                for &id in ids {
+                    piece.extend(std::iter::repeat_n(id, n));
+                    if piece.len() >= ID_PIECE_ROWS {
+                        let a: ArrayRef = Arc::new(UInt64Array::from(std::mem::replace(
+                            &mut piece,
+                            Vec::with_capacity(ID_PIECE_ROWS),
+                        )));
+                        ids_only.write_first_array(&a)?;
+                    }
+                }
+            }
+            if !piece.is_empty() {
+                let a: ArrayRef = Arc::new(UInt64Array::from(piece));
+                ids_only.write_first_array(&a)?;
+            }
             let mut columns = vec![ids_only.finish_first()?];
             columns.extend(cache.columns.iter().filter_map(|c| c.share()));
             return Ok(EncodedChunk {
@@ -356,16 +379,18 @@ fn run_unit(
             });
         }
         // Not the kept unit after all (cannot happen for one block and as many jobs): in full.
-        for b in waiting.drain(..) {
-            sidebands.write(&b)?;
+        for mut b in waiting.drain(..) {
+            sidebands.write(&b.take_batch(&schema).map_err(batch_error)?)?;
         }
     }
     let mut group = sidebands.finish()?;
-    // Kept only if sharing it is bounded: its raw batches wait for the unit's end in a unit
-    // that shares it (about 65 bytes a row).
+    // Kept only if sharing it is bounded: a unit that shares it holds its job ids (8 bytes
+    // a row) until the unit's end.
     if let (Some(Some(block)), true) = (uniform, group.rows() <= UNIT_ROWS) {
         if !REPLAY_OFF.with(|o| *o) {
             group = group.into_spliced(&enc.1)?;
+            let deferred = ws.current_block();
+            debug_assert_eq!(deferred.generation, block);
             ws.unit_cache = Some(UnitCache {
                 block,
                 jobs: ids.len(),
@@ -374,6 +399,7 @@ fn run_unit(
                     .iter()
                     .filter_map(|c| c.share())
                     .collect(),
+                deferred,
             });
         }
     }
@@ -382,6 +408,17 @@ fn run_unit(
         sidebands: group,
         statuses,
     })
+}
+
+/// Rows of a shared unit's `job_id` column made at a time (64 KiB: the values stay in cache
+/// between being written and encoded).
+const ID_PIECE_ROWS: usize = 8192;
+
+fn batch_error(e: arrow_schema::ArrowError) -> StoreError {
+    StoreError {
+        path: "(batch)".into(),
+        message: e.to_string(),
+    }
 }
 
 thread_local! {
@@ -393,16 +430,46 @@ thread_local! {
 /// compare the parts written either way).
 pub const NO_SHARING_ENV: &str = "GEARSWEEP_NO_COLUMN_SHARING";
 
-/// Runs a chunk of jobs into its batches; also returns the line block every job of the
-/// chunk wrote ([`Workspace::last_block`]), if they all wrote the same.
+/// A chunk of jobs run: its `jobs` batch, its sideband rows (still in columns: they may be
+/// deferred), its `signals` batch, and the line block every job of the chunk wrote
+/// ([`Workspace::last_block`]), if they all wrote the same.
+struct RanChunk {
+    jobs: arrow_array::RecordBatch,
+    sidebands: SidebandColumns,
+    signals: Option<arrow_array::RecordBatch>,
+    statuses: [u64; 3],
+    block: Option<u64>,
+}
+
+impl RanChunk {
+    /// The chunk as record batches, for the writer to encode.
+    fn into_chunk(mut self) -> Result<Chunk, StoreError> {
+        Ok(Chunk {
+            jobs: self.jobs,
+            sidebands: self
+                .sidebands
+                .take_batch(&sidebands_schema())
+                .map_err(batch_error)?,
+            signals: self.signals,
+            statuses: self.statuses,
+        })
+    }
+}
+
+/// Runs a chunk of jobs; with `defer`, the rows of jobs that wrote that block are held as
+/// job ids ([`SidebandColumns::deferring`]).
 fn run_chunk(
     ctx: &JobContext<'_>,
     layout: &JobsLayout,
     ws: &mut Workspace,
     ids: &[u64],
-) -> Result<(Chunk, Option<u64>), StoreError> {
+    defer: Option<&DeferredBlock>,
+) -> Result<RanChunk, StoreError> {
     // Sized by the previous chunk's rows: no reallocation (and copy) as the columns grow.
-    let mut sb = SidebandColumns::with_capacity(ws.rows_hint);
+    let mut sb = match defer {
+        Some(d) => SidebandColumns::deferring(ids.len(), d.clone()),
+        None => SidebandColumns::with_capacity(ws.rows_hint),
+    };
     let mut rows = Vec::with_capacity(ids.len());
     let mut statuses = [0u64; 3];
     let mut block: Option<Option<u64>> = None;
@@ -416,26 +483,20 @@ fn run_chunk(
         }
     }
     ws.rows_hint = sb.len();
-    let enc = |e: arrow_schema::ArrowError| StoreError {
-        path: "(batch)".into(),
-        message: e.to_string(),
-    };
-    Ok((
-        Chunk {
-            jobs: layout.batch(&rows).map_err(enc)?,
-            sidebands: sb.take_batch(&sidebands_schema()).map_err(enc)?,
-            signals: match ctx.signals {
-                Some(_) => Some(
-                    ws.signals
-                        .take_batch(&signals_schema(ctx.stages))
-                        .map_err(enc)?,
-                ),
-                None => None,
-            },
-            statuses,
+    Ok(RanChunk {
+        jobs: layout.batch(&rows).map_err(batch_error)?,
+        sidebands: sb,
+        signals: match ctx.signals {
+            Some(_) => Some(
+                ws.signals
+                    .take_batch(&signals_schema(ctx.stages))
+                    .map_err(batch_error)?,
+            ),
+            None => None,
         },
-        block.flatten(),
-    ))
+        statuses,
+        block: block.flatten(),
+    })
 }
 
 /// Runs (this shard of) a sweep into `out`.
@@ -557,7 +618,9 @@ pub fn run(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Summary, RunErr
                         let r = match encoders {
                             Some(enc) => run_unit(ctx, layout, &mut ws, &ids, chunk_jobs, enc)
                                 .map(Piece::Encoded),
-                            None => run_chunk(ctx, layout, &mut ws, &ids).map(|c| Piece::Raw(c.0)),
+                            None => run_chunk(ctx, layout, &mut ws, &ids, None)
+                                .and_then(RanChunk::into_chunk)
+                                .map(Piece::Raw),
                         };
                         if res_tx.send((seq, ids.len(), r)).is_err() {
                             return;

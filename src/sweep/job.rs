@@ -11,7 +11,9 @@ use crate::group::Group;
 use crate::param::ParamValue;
 use crate::phenomenological::{Model, ModelInputs};
 use crate::spectrum::{Line, OutputRange};
-use crate::store::schema::{JobRow, LineBlock, LumpedRow, SidebandColumns, StageRow, Status};
+use crate::store::schema::{
+    DeferredBlock, JobRow, LineBlock, LumpedRow, SidebandColumns, StageRow, Status,
+};
 use crate::store::signals::{SignalColumns, StageLabel};
 use std::time::Instant;
 
@@ -188,6 +190,21 @@ pub struct UnitCache {
     pub rows: usize,
     /// The spliced column chunks, `job_id`'s left out.
     pub columns: Vec<crate::store::encode::EncodedColumn>,
+    /// The block itself: a unit that may share the columns holds its jobs' rows as job ids
+    /// ([`SidebandColumns::deferring`]).
+    pub deferred: DeferredBlock,
+}
+
+impl Workspace {
+    /// The phenomenological block the last job that computed one wrote, numbered
+    /// ([`Workspace::last_block`]), as the block of a [`UnitCache`].
+    pub fn current_block(&self) -> DeferredBlock {
+        DeferredBlock {
+            block: std::sync::Arc::new(self.block.clone()),
+            generation: self.generation,
+            model: ModelKind::Phenomenological,
+        }
+    }
 }
 
 /// Per tolerance entry of `spec`: the axis that sweeps the same parameter, if any.
@@ -338,7 +355,7 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
                         ws.lines_of = Some(inputs);
                         ws.generation += 1;
                     }
-                    out.extend_block(id, m, &ws.block);
+                    out.extend_numbered(id, m, &ws.block, ws.generation);
                     if ctx.models == [ModelKind::Phenomenological] {
                         wrote_block = Some(ws.generation);
                     }
