@@ -146,7 +146,7 @@ def main(dataset: str, expect_jobs: int) -> None:
 
 def check_signals(dataset, jobs):
     """The `signals` table (`[output] signals`): pandas and polars load it, one row per ok job
-    and model (the lumped model: none for designs with a tooth fault), labels equal to the
+    and model (the lumped model: at most one, none where its solve failed), labels equal to the
     jobs table's, every list `samples` long, a 5% tachometer, and, without noise, jobs of one
     design with the same fault in effect have the same samples while a fault changes them."""
     import glob

@@ -4,9 +4,10 @@
 //! - The sensor channel of the phenomenological model is its time-domain signal
 //!   ([`crate::phenomenological::synth::sample`]); of the lumped model, the harmonic-balance
 //!   steady state summed in time ([`crate::lumped::harmonic::SteadyState::sensor`], whatever
-//!   `lumped.method` says: the steady state has no transient). A design with a tooth fault
-//!   has no lumped signal (the lattice does not carry the fault orders yet); its
-//!   phenomenological signal carries the fault.
+//!   `lumped.method` says: the steady state has no transient). A design with a tooth fault,
+//!   which the lattice does not carry yet, runs by Newmark (as its lines do): its lumped
+//!   signal is the record's Fourier series ([`crate::lumped::run::SensorSeries`]), one period
+//!   of the steady state after the transient, interpolated to the asked rate and repeated.
 //! - The tachometer channel is a once-per-revolution pulse of the input shaft (sun 1): 1
 //!   during the first [`TACH_DUTY`] of every revolution (rising edge at `t = n / f_in`).
 //! - Noise ([`add_noise`]): white Gaussian noise of variance `P / 10^(X / 10)` for an SNR of
@@ -45,7 +46,7 @@ pub fn sample_count(rate_hz: f64, seconds: f64) -> Result<usize, String> {
 }
 
 /// The sensor signal of `model` at `t_n = n / rate_hz`, `n = 0..count` (module docs); an error
-/// says why the model has none (a lumped model's tooth fault or harmonic-balance failure).
+/// says why the model has none (the lumped model's failure).
 pub fn sensor(
     d: &Design,
     range: &OutputRange,
@@ -55,10 +56,18 @@ pub fn sensor(
 ) -> Result<Vec<f64>, String> {
     match model {
         ModelKind::Phenomenological => Ok(synth::sample(&Model::new(d, range), rate_hz, count)),
+        ModelKind::Lumped if has_fault(d) => crate::lumped::run::run(d, range)
+            .map(|o| o.series.sample(rate_hz, count))
+            .map_err(|e| e.to_string()),
         ModelKind::Lumped => crate::lumped::harmonic::steady_state(d, range)
             .map(|st| st.sensor(d, rate_hz, count))
             .map_err(|e| e.to_string()),
     }
+}
+
+/// Whether a design has a tooth fault (its lumped signal then comes from Newmark).
+pub fn has_fault(d: &Design) -> bool {
+    d.stages.iter().any(|s| s.fault.is_some())
 }
 
 /// The tachometer channel (module docs).

@@ -1,7 +1,7 @@
 //! Local tooth faults (issue 16) in the phenomenological model: the line table against the
 //! FFT of the time-domain signal (whose dips are evaluated in time, independently of the
 //! Fourier coefficients), the kinematic fault frequencies, the closed-form sideband families,
-//! depth 0 as no fault, and the lumped model's refusal.
+//! depth 0 as no fault, and the lumped model's Newmark path and time signal.
 
 mod common;
 
@@ -411,4 +411,59 @@ fn summary_over_a_fault_dataset_reads_the_fault_free_line() {
             "group {group}: summary {got}, model {mean}"
         );
     }
+}
+
+/// A faulty design's lumped time signal is its Newmark record's Fourier series: sampled at
+/// the record's own rate over one exact period `1 / f0`, its FFT gives back every line the
+/// Newmark job read (amplitude and phase, each referred to `t = 0` by its own code path), and
+/// the second period begins as the first (the phasor recurrence keeps its phases over a
+/// period of 195 300 samples).
+#[test]
+fn a_faulty_lumped_signal_is_the_newmark_steady_state() {
+    use rustfft::num_complex::Complex64;
+    let range = range(3);
+    let d = single_stage_sun_fault(0.3);
+    let o = gearsweep::lumped::run::run(&d, &range).unwrap();
+    let m = o.plan.record_steps as usize;
+    let f0 = o.series.base_hz;
+    assert!((m as f64 * o.plan.dt * f0 - 1.0).abs() < 1e-12);
+    let rate = m as f64 * f0;
+    let extra = 4096.min(m);
+    let x = o.series.sample(rate, m + extra);
+    // Periodic: the second period begins as the first.
+    let peak = x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let worst_repeat = (0..extra)
+        .map(|n| (x[n] - x[n + m]).abs())
+        .fold(0.0, f64::max);
+    assert!(worst_repeat < 1e-9 * peak, "{worst_repeat:e} of {peak:e}");
+    let mut bins: Vec<Complex64> = x[..m].iter().map(|&v| Complex64::new(v, 0.0)).collect();
+    rustfft::FftPlanner::new()
+        .plan_fft_forward(m)
+        .process(&mut bins);
+    let top = o.lines.iter().map(|l| l.amplitude).fold(0.0, f64::max);
+    let mut worst = 0.0f64;
+    for l in &o.lines {
+        let b = (l.freq_hz / f0).round() as i64;
+        assert!((b as f64 * f0 - l.freq_hz).abs() < 1e-6 * f0, "{l:?}");
+        let c = bins[b.rem_euclid(m as i64) as usize] / m as f64;
+        let amp = if b == 0 { c.norm() } else { 2.0 * c.norm() };
+        worst = worst.max((amp - l.amplitude).abs() / top);
+        if l.amplitude > 1e-6 * top && b != 0 {
+            let dphi = (c.arg() - l.phase_rad + std::f64::consts::PI)
+                .rem_euclid(std::f64::consts::TAU)
+                - std::f64::consts::PI;
+            assert!(
+                dphi.abs() < 1e-6,
+                "{l:?}: phase {} against {}",
+                c.arg(),
+                l.phase_rad
+            );
+        }
+    }
+    eprintln!(
+        "faulty lumped signal: {} series terms, {m} samples a period, {} lines, worst amplitude error {worst:.1e} of the strongest",
+        o.series.terms.len(),
+        o.lines.len()
+    );
+    assert!(worst < 1e-9, "{worst:e}");
 }

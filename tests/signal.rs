@@ -316,7 +316,8 @@ fn bad_signal_input_is_exit_2_and_writes_nothing() {
 /// The lumped signal (the harmonic-balance steady state in time, through each planet's
 /// window) over one exact period: its FFT is the harmonic balance's lines read by bin, to 1e-9
 /// of the strongest line. The windowing is done in time here and by the window's closed-form
-/// coefficients in the harmonic balance's sensor, so this checks that reading too.
+/// coefficients in the harmonic balance's sensor, so this checks that reading too. A faulty
+/// design's lumped signal is written too: its Newmark record's series.
 #[test]
 fn the_lumped_signal_s_fft_equals_the_harmonic_balance_lines() {
     use gearsweep::lumped::harmonic::{run_with, HbSettings, Reading};
@@ -364,9 +365,11 @@ fn the_lumped_signal_s_fft_equals_the_harmonic_balance_lines() {
         assert!(err < 1e-9, "{l:?}: FFT {measured}, line {want}");
     }
     eprintln!("lumped signal: {} lines, worst {worst:.1e}", lines.len());
-    // A faulty design has no harmonic-balance steady state: refused with the reason.
+    // A faulty design has no harmonic-balance steady state: its lumped signal is its
+    // Newmark record's (tests/faults.rs checks that against the Newmark lines).
     let faulty = single_stage(&d, "faulty", Some(("sun", 0.3)));
-    let o = gearsweep(&[
+    let out = d.join("faulty.parquet");
+    ok(&[
         "signal",
         "--gearbox",
         faulty.to_str().unwrap(),
@@ -377,8 +380,13 @@ fn the_lumped_signal_s_fft_equals_the_harmonic_balance_lines() {
         "--seconds",
         "1",
         "-o",
-        d.join("faulty.parquet").to_str().unwrap(),
+        out.to_str().unwrap(),
     ]);
-    assert_eq!(o.status.code(), Some(1));
-    assert!(stderr(&o).contains("tooth fault"), "{}", stderr(&o));
+    let faulty =
+        gearsweep::gearbox::load(&gearsweep::gearbox::Source::File(faulty.clone()), &[]).unwrap();
+    let want = gearsweep::lumped::run::run(&faulty, &range)
+        .unwrap()
+        .series
+        .sample(1000.0, 1000);
+    assert_eq!(column(&out, "sensor"), want);
 }

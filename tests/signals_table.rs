@@ -1,8 +1,8 @@
 //! A sweep's `signals` table (`[output] signals`): each row's FFT over one exact period equals
 //! its job's model at the job's sideband lines, the rows carry the jobs' labels, a row equals
 //! `gearsweep signal --dataset --job` (noise included), the lumped model writes rows for
-//! healthy designs and says why not for faulty ones, resume leaves every job's rows once, and
-//! bad settings are exit 2 with nothing written.
+//! healthy designs (its harmonic-balance steady state) and faulty ones (its Newmark record's),
+//! resume leaves every job's rows once, and bad settings are exit 2 with nothing written.
 
 mod common;
 
@@ -323,11 +323,11 @@ fn a_signal_row_equals_the_signal_command_for_its_job() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// With both models, healthy jobs get a lumped row (its harmonic-balance steady state) and
-/// faulty ones none, their jobs row saying why; resuming after losing the last commit (a
+/// With both models, healthy jobs get a lumped row from their harmonic-balance steady state
+/// and faulty ones from their Newmark record; resuming after losing the last commit (a
 /// signals part without its jobs part) gives every row once.
 #[test]
-fn lumped_rows_for_healthy_designs_and_resume_gives_every_row_once() {
+fn lumped_rows_for_every_design_and_resume_gives_every_row_once() {
     let dir = fresh_dir("signals-table", "lumped");
     let spec = write_spec(
         &dir,
@@ -355,19 +355,13 @@ fn lumped_rows_for_healthy_designs_and_resume_gives_every_row_once() {
             (1, "phenomenological"),
             (1, "lumped"),
             (2, "phenomenological"),
-            (3, "phenomenological")
+            (2, "lumped"),
+            (3, "phenomenological"),
+            (3, "lumped")
         ]
     );
     let warnings = jobs_warnings(&out);
-    for job in [2, 3] {
-        assert!(
-            warnings[&job]
-                .as_deref()
-                .is_some_and(|w| w.contains("no lumped signal") && w.contains("fault")),
-            "{warnings:?}"
-        );
-    }
-    assert!(warnings[&0].is_none() && warnings[&1].is_none());
+    assert!(warnings.values().all(|w| w.is_none()), "{warnings:?}");
     // The lumped row is the steady state's sensor signal.
     let (s, plan) = designs(&spec);
     let d = design(&JobContext::new(&s, &plan), 0).unwrap();
@@ -375,6 +369,13 @@ fn lumped_rows_for_healthy_designs_and_resume_gives_every_row_once() {
         .unwrap()
         .sensor(&d, 2000.0, 500);
     assert_eq!(rows[1].sensor, want);
+    // A faulty design's lumped row is its Newmark record's steady state (as its lines are).
+    let d = design(&JobContext::new(&s, &plan), 2).unwrap();
+    let want = gearsweep::lumped::run::run(&d, &s.output.range)
+        .unwrap()
+        .series
+        .sample(2000.0, 500);
+    assert_eq!(rows[5].sensor, want);
     // Lose the last commit's jobs part: its signals and sidebands parts are orphans, removed
     // on resume, and the job runs again.
     let mut jobs_parts = common::parquet::parts(&out.join("jobs"));

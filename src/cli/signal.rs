@@ -24,8 +24,9 @@
 //! forces of the harmonic-balance solution, summed over its whole lattice in time, through
 //! each planet's window ([`crate::lumped::harmonic::SteadyState::sensor`]); its FFT over one
 //! period is the harmonic balance's lines by bin. (Whatever `lumped.method` says: the steady
-//! state has no transient. A design with a tooth fault, which the lattice does not carry, is
-//! refused; its phenomenological signal carries the fault.)
+//! state has no transient. A design with a tooth fault, which the lattice does not carry yet,
+//! runs by Newmark: its signal is the record's Fourier series,
+//! [`crate::lumped::run::SensorSeries`].)
 
 use super::args::{GearboxArgs, ModelArg, SignalArgs};
 use super::spectrum::{load_design, output_range};

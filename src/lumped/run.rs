@@ -149,6 +149,74 @@ pub struct Outcome {
     pub dof: usize,
     /// The time plan.
     pub plan: Plan,
+    /// The sensor signal's steady state as the record's Fourier series (for its time signal).
+    pub series: SensorSeries,
+}
+
+/// Terms of a [`SensorSeries`] below this fraction of its largest are left out (rounding
+/// and the transient's remainder, `exp(-18)` of it, are above it; nothing a line table
+/// shows is below it).
+pub const SERIES_FLOOR: f64 = 1e-12;
+
+/// The sensor signal's periodic steady state read by Newmark over one period `1 / f0`, as its
+/// Fourier series: `x(t) = c_0 + sum_{b >= 1} w_b Re(c_b e^{j 2 pi b f0 t})` (both stages
+/// summed, referred to `t = 0`; `w_b = 2`, 1 for the Nyquist bin of an even record), the
+/// terms below [`SERIES_FLOOR`] of the largest left out. Between the record's samples it is
+/// the trigonometric interpolation of them (exact for the band-limited steady state the step
+/// resolves), so the signal can be sampled at any rate and for any length.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SensorSeries {
+    /// `f0`, Hz.
+    pub base_hz: f64,
+    /// `(b, w_b c_b)` for the terms kept, `b` ascending (`b = 0` with weight 1).
+    pub terms: Vec<(u64, Complex64)>,
+}
+
+impl SensorSeries {
+    /// From the FFT `x` of `m` samples at `t_first + n dt` (`m dt = 1 / base_hz`).
+    fn from_fft(x: &[Complex64], base_hz: f64, t_first: f64) -> SensorSeries {
+        let m = x.len();
+        let top = m / 2;
+        let coef = |b: usize| {
+            let w = if b == 0 || (m.is_multiple_of(2) && b == top) {
+                1.0
+            } else {
+                2.0
+            };
+            // The bin's phase refers to the first sample: refer it to t = 0.
+            let turns = (b as f64 * base_hz * t_first).rem_euclid(1.0);
+            x[b] / m as f64 * Complex64::from_polar(w, -TAU * turns)
+        };
+        let largest = (0..=top.min(m.saturating_sub(1)))
+            .map(|b| coef(b).norm())
+            .fold(0.0, f64::max);
+        let terms = (0..=top.min(m.saturating_sub(1)))
+            .map(|b| (b as u64, coef(b)))
+            .filter(|(_, c)| c.norm() > SERIES_FLOOR * largest)
+            .collect();
+        SensorSeries { base_hz, terms }
+    }
+
+    /// The signal at `t_n = n / rate_hz`, `n = 0..count`.
+    pub fn sample(&self, rate_hz: f64, count: usize) -> Vec<f64> {
+        /// Samples between exact phasors (the recurrence's rounding stays near 1e-14).
+        const ANCHOR: usize = 256;
+        let mut out = vec![0.0; count];
+        for &(b, c) in &self.terms {
+            // Turns per sample, and its exact phasor.
+            let per = b as f64 * self.base_hz / rate_hz;
+            let step = Complex64::from_polar(1.0, TAU * per.rem_euclid(1.0));
+            for (block, xs) in out.chunks_mut(ANCHOR).enumerate() {
+                let n0 = (block * ANCHOR) as f64;
+                let mut z = c * Complex64::from_polar(1.0, TAU * (per * n0).rem_euclid(1.0));
+                for x in xs {
+                    *x += z.re;
+                    z *= step;
+                }
+            }
+        }
+        out
+    }
 }
 
 /// The damping of a design's system (`lumped.damping`, `lumped.damping_ratio`, the Rayleigh
@@ -298,6 +366,8 @@ pub fn run(d: &Design, range: &OutputRange) -> Result<Outcome, LumpedError> {
     let list = LineList::lumped(d, range);
     let f0 = list.grid().base_hz;
     let t_first = t_rec + p.dt;
+    let total: Vec<Complex64> = (0..m).map(|b| x.iter().map(|xs| xs[b]).sum()).collect();
+    let series = SensorSeries::from_fft(&total, f0, t_first);
     let mut lines = Vec::with_capacity(range.lumped_line_count(d.stages.len()));
     list.for_each(true, |t| {
         let idx = t.index;
@@ -311,5 +381,6 @@ pub fn run(d: &Design, range: &OutputRange) -> Result<Outcome, LumpedError> {
         capacitance_fallbacks: nm.stats.capacitance_fallbacks,
         dof: n,
         plan: p,
+        series,
     })
 }

@@ -43,6 +43,9 @@ pub struct Outcome {
     pub summary: String,
     /// Harmonic balance: the steady state itself, for its time signal (`None` by Newmark).
     pub steady: Option<harmonic::SteadyState>,
+    /// Newmark: the record's Fourier series, for its time signal (`None` by harmonic
+    /// balance).
+    pub series: Option<run::SensorSeries>,
 }
 
 /// Runs the lumped model of a design by its `lumped.method`.
@@ -70,6 +73,7 @@ pub fn solve(d: &Design, range: &OutputRange) -> Result<Outcome, SolveError> {
                     },
                     o.dof, o.steps, o.plan.dt, o.plan.transient_steps, o.plan.record_steps
                 ),
+                series: Some(o.series),
                 lines: o.lines,
                 method: LumpedMethod::Newmark,
                 dof: o.dof,
@@ -98,6 +102,7 @@ pub fn solve(d: &Design, range: &OutputRange) -> Result<Outcome, SolveError> {
                 iterations: Some(o.iterations as u64),
                 residual: Some(o.residual),
                 steady: Some(st),
+                series: None,
             })
         }
     }

@@ -314,6 +314,7 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
     ws.last_block = None;
     let mut wrote_block = None;
     let mut lumped_steady = None;
+    let mut lumped_series = None;
     let result = crate::panics::catch_in_job(|| -> Result<(), (Status, String)> {
         let built = build(ctx, &job).map_err(|e| (Status::Infeasible, e))?;
         let mut own = 0;
@@ -365,6 +366,11 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
                         .map_err(|e| (Status::Failed, e.to_string()))?;
                     // Its steady state serves the signal (no second solve).
                     lumped_steady = o.steady.take().filter(|_| ctx.signals.is_some());
+                    // A faulty design's signal is its Newmark record's (as its lines are).
+                    lumped_series = o
+                        .series
+                        .take()
+                        .filter(|_| ctx.signals.is_some() && crate::signal::has_fault(&d));
                     row.lumped = Some(LumpedRow {
                         method: o.method.as_str(),
                         steps: o.steps,
@@ -406,8 +412,11 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
                 row.add_warning(w);
             }
             for &m in ctx.models {
-                let signal = match (m, &lumped_steady) {
-                    (ModelKind::Lumped, Some(st)) => Ok(st.sensor(&d, sig.rate_hz, sig.samples)),
+                let signal = match (m, &lumped_steady, &lumped_series) {
+                    (ModelKind::Lumped, Some(st), _) => Ok(st.sensor(&d, sig.rate_hz, sig.samples)),
+                    (ModelKind::Lumped, _, Some(series)) => {
+                        Ok(series.sample(sig.rate_hz, sig.samples))
+                    }
                     _ => crate::signal::sensor(&d, &ctx.range, m, sig.rate_hz, sig.samples),
                 };
                 match signal {
