@@ -98,8 +98,9 @@ pub(super) fn run(a: &PlanArgs) -> Result<(), CliError> {
         e.mib_estimate()
     ));
     if let Some(g) = &spec.output.signals {
-        // One row per feasible job and model (the lumped model: none for faulty designs),
-        // two float64 channels of `samples` values before compression.
+        // One row per feasible job and model (faulty designs too: their lumped signal is
+        // the Newmark record's), two float64 channels of `samples` values before
+        // compression.
         let feasible = e.scaled(e.examined.saturating_sub(e.infeasible));
         let rows = feasible * spec.models.len() as f64;
         text.push_str(&format!(

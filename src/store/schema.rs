@@ -121,7 +121,16 @@ impl SidebandColumns {
     pub fn max_freq_hz(&self, from: usize) -> f64 {
         let max = |f: &[f64]| f.iter().fold(0.0, |m: f64, f| m.max(f.abs()));
         match &self.deferred {
-            Some((d, _)) if from < self.len() => max(&d.block.freq_hz),
+            Some((d, ids)) if from < self.len() => {
+                // The rows from `from` on: the tail of one copy, then whole copies.
+                let n = d.block.len();
+                let whole = from.div_ceil(n) < ids.len();
+                if whole {
+                    max(&d.block.freq_hz)
+                } else {
+                    max(&d.block.freq_hz[from % n..])
+                }
+            }
             _ => max(&self.lines.freq_hz[from.min(self.lines.freq_hz.len())..]),
         }
     }
@@ -804,7 +813,7 @@ mod tests {
                 q: -k,
                 l: 2 * k,
                 r: k % 3,
-                freq_hz: f0 + k as f64,
+                freq_hz: f0 + ((3 * k) % 5) as f64,
                 amplitude: 0.5 * k as f64,
                 phase_rad: 0.1 * k as f64,
                 phasing: 1.0,
@@ -837,8 +846,9 @@ mod tests {
             assert_eq!(lazy.len(), 15);
             assert!(lazy.all_deferred());
             assert_eq!(lazy.deferred_jobs(), Some((&[3u64, 4, 5][..], 5)));
-            assert_eq!(lazy.max_freq_hz(14), 14.0);
-            assert_eq!(lazy.max_freq_hz(15), 0.0);
+            for from in 0..=16 {
+                assert_eq!(lazy.max_freq_hz(from), full.max_freq_hz(from), "from {from}");
+            }
             if tail >= 1 {
                 // Another generation of the same model: written in full.
                 lazy.extend_numbered(6, ph, &other, 8);
