@@ -63,6 +63,7 @@
 
 use crate::gearbox::{Body, Design};
 use crate::mesh::{HelicalMesh, MeshStiffness};
+use rustfft::num_complex::Complex64;
 
 /// Degrees of freedom per body.
 pub const DOF: usize = 6;
@@ -147,6 +148,20 @@ impl ContactFault {
     pub fn factor(&self, m: f64) -> f64 {
         1.0 - self.depth * crate::gearbox::fault::dip(m - self.centre, self.width, self.teeth)
     }
+
+    /// The Fourier coefficient `f_r` of [`ContactFault::factor`] on the fault's base
+    /// frequency `fm / Z` (`Z = teeth`): `factor(m) = sum_r f_r e^{j 2 pi r m / Z}`, with
+    /// `f_0 = 1 - depth d_0` and `f_r = -depth d_r e^{-j 2 pi r centre / Z}`, `d_r` the dip
+    /// train's ([`crate::gearbox::FaultDesign::dip_coefficient`]: the raised cosine's, real
+    /// and even). Complex and not even in `r` unless the dip is centred on `m = 0`.
+    pub fn factor_coefficient(&self, r: i64) -> Complex64 {
+        let d = crate::mesh::hann_coefficient(self.width / self.teeth, r);
+        if r == 0 {
+            return Complex64::new(1.0 - self.depth * d, 0.0);
+        }
+        let turns = (r as f64 * self.centre / self.teeth).rem_euclid(1.0);
+        Complex64::from_polar(-self.depth * d, -std::f64::consts::TAU * turns)
+    }
 }
 
 /// The fault the mesh `kind` of planet `p` of stage `s` meets: a sun fault on every sun mesh,
@@ -182,6 +197,39 @@ impl Contact {
         match &self.fault {
             Some(f) => k * f.factor(m),
             None => k,
+        }
+    }
+
+    /// The Fourier coefficient of `k(t) / k_mean` at order `n` of `fm / z` (what a
+    /// harmonic balance that carries the fault orders of a stage whose faulty member has `z`
+    /// teeth convolves with; `z = 1` is the healthy lattice's base `fm`):
+    /// `sum_h c_h e^{-j 2 pi h lag} f_(n - h z)`, with `c_h` the waveform's coefficients and
+    /// `f_r` the fault factor's ([`ContactFault::factor_coefficient`]; `f_r = delta_r0` for a
+    /// healthy contact, whose coefficients are then non-zero only at multiples of `z`). A
+    /// faulty contact's `z` must be its fault's period, `teeth` (else `None`). The `n = 0`
+    /// coefficient (the mean over the fault period) is not 1 on a faulty contact: the dip
+    /// lowers the mean, by `depth d_0` and by where it falls on the waveform.
+    pub fn coefficient_on(&self, z: u32, n: i64) -> Option<Complex64> {
+        let zi = i64::from(z.max(1));
+        let wave = |h: i64| {
+            let turns = (h as f64 * self.lag).rem_euclid(1.0);
+            Complex64::from_polar(self.waveform.coefficient(h), -std::f64::consts::TAU * turns)
+        };
+        match &self.fault {
+            None => Some(if n % zi == 0 {
+                wave(n / zi)
+            } else {
+                Complex64::new(0.0, 0.0)
+            }),
+            Some(f) if f.teeth == zi as f64 => {
+                let big_h = self.waveform.harmonics() as i64;
+                Some(
+                    (-big_h..=big_h)
+                        .map(|h| wave(h) * f.factor_coefficient(n - h * zi))
+                        .sum(),
+                )
+            }
+            Some(_) => None,
         }
     }
 
@@ -519,4 +567,70 @@ fn set_mass(mass: &mut [f64], o: usize, b: &Body) {
     mass[o + 3] = b.i_over_rb2_kg;
     mass[o + 4] = b.i_over_rb2_kg;
     mass[o + 5] = b.j_over_rb2_kg;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The coefficients on the fault's base `fm / Z` are the Fourier series of the stiffness
+    /// the Newmark integrator steps through (`Contact::stiffness`, the dip evaluated in time):
+    /// the FFT of `k(t) / k_mean` over one fault period `Z / fm`, for a faulty and a healthy
+    /// contact of a stage with a sun fault, and a planet-fault contact off `m = 0`.
+    #[test]
+    fn fault_coefficients_are_the_series_of_the_stiffness_in_time() {
+        use crate::gearbox::FaultMember;
+        for (member, depth) in [(FaultMember::Sun, 0.4), (FaultMember::Planet, 0.7)] {
+            let mut gb = crate::gearbox::preset("feki2017-case1").unwrap();
+            gb.stage1.fault_member = member;
+            gb.stage1.fault_planet = 2;
+            gb.stage1.fault_depth = depth;
+            gb.stage1.fault_width = 1.3;
+            gb.stage1.fault_angle_deg = 23.0;
+            let d = gb.validate().unwrap();
+            let asm = Assembly::new(&d);
+            let z = d.stages[0].fault.as_ref().unwrap().teeth;
+            let faulty: Vec<&Contact> = asm.contacts.iter().filter(|c| c.fault.is_some()).collect();
+            assert!(!faulty.is_empty());
+            let healthy = asm
+                .contacts
+                .iter()
+                .find(|c| c.stage == 0 && c.fault.is_none())
+                .unwrap();
+            let m = 1usize << 16;
+            let fft = rustfft::FftPlanner::new().plan_fft_forward(m);
+            for c in faulty.iter().copied().chain([healthy]) {
+                // One fault period: Z mesh periods.
+                let period = f64::from(z) / c.mesh_hz;
+                let mut x: Vec<Complex64> = (0..m)
+                    .map(|i| {
+                        Complex64::new(c.stiffness(period * i as f64 / m as f64) / c.k_mean, 0.0)
+                    })
+                    .collect();
+                fft.process(&mut x);
+                let mut worst = 0.0f64;
+                for n in -400i64..=400 {
+                    let want = c.coefficient_on(z, n).unwrap();
+                    let got = x[n.rem_euclid(m as i64) as usize] / m as f64;
+                    worst = worst.max((got - want).norm());
+                }
+                eprintln!(
+                    "{member:?} contact {:?}: worst {worst:.1e}",
+                    (c.planet, c.kind)
+                );
+                // Measured about 1e-12 (the dip's aliasing at 2^16 samples a fault period).
+                assert!(
+                    worst < 1e-10,
+                    "{member:?} contact {:?}: {worst:e}",
+                    (c.planet, c.kind)
+                );
+            }
+            // A faulty contact asked on another base has no answer.
+            assert!(faulty[0].coefficient_on(z + 1, 0).is_none());
+            // The factor's mean is 1 - depth d_0, d_0 = w / (2 Z) the dip train's mean.
+            let f = faulty[0].fault.as_ref().unwrap();
+            let f0 = f.factor_coefficient(0);
+            assert!((f0.re - (1.0 - depth * 1.3 / (2.0 * f.teeth))).abs() < 1e-15 && f0.im == 0.0);
+        }
+    }
 }

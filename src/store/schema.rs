@@ -847,7 +847,11 @@ mod tests {
             assert!(lazy.all_deferred());
             assert_eq!(lazy.deferred_jobs(), Some((&[3u64, 4, 5][..], 5)));
             for from in 0..=16 {
-                assert_eq!(lazy.max_freq_hz(from), full.max_freq_hz(from), "from {from}");
+                assert_eq!(
+                    lazy.max_freq_hz(from),
+                    full.max_freq_hz(from),
+                    "from {from}"
+                );
             }
             if tail >= 1 {
                 // Another generation of the same model: written in full.
