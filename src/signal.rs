@@ -6,8 +6,8 @@
 //!   steady state summed in time ([`crate::lumped::harmonic::SteadyState::sensor`], whatever
 //!   `lumped.method` says: the steady state has no transient). A design with a tooth fault,
 //!   which the lattice does not carry yet, runs by Newmark (as its lines do): its lumped
-//!   signal is the record's Fourier series ([`crate::lumped::run::SensorSeries`]), one period
-//!   of the steady state after the transient, interpolated to the asked rate and repeated.
+//!   signal is the record ([`crate::lumped::run::SensorSeries`]), one period of the steady
+//!   state after the transient, interpolated to the asked instants and repeated.
 //! - The tachometer channel is a once-per-revolution pulse of the input shaft (sun 1): 1
 //!   during the first [`TACH_DUTY`] of every revolution (rising edge at `t = n / f_in`).
 //! - Noise ([`add_noise`]): white Gaussian noise of variance `P / 10^(X / 10)` for an SNR of

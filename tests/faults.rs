@@ -413,30 +413,25 @@ fn summary_over_a_fault_dataset_reads_the_fault_free_line() {
     }
 }
 
-/// A faulty design's lumped time signal is its Newmark record's Fourier series: sampled at
-/// the record's own rate over one exact period `1 / f0`, its FFT gives back every line the
-/// Newmark job read (amplitude and phase, each referred to `t = 0` by its own code path), and
-/// the second period begins as the first (the phasor recurrence keeps its phases over a
-/// period of 195 300 samples).
+/// A faulty design's lumped time signal is its Newmark record's steady state: sampled at the
+/// record's own rate over one exact period `1 / f0`, its FFT gives back every line the Newmark
+/// job read (amplitude and phase, each referred to `t = 0` by its own code path); between the
+/// record's samples (any other rate) it is the record's trigonometric interpolation, the
+/// exact Fourier sum of the steady state the step resolves, which the windowed sinc reads to
+/// 1e-7 of the signal's peak (measured 3.7e-8).
 #[test]
 fn a_faulty_lumped_signal_is_the_newmark_steady_state() {
     use rustfft::num_complex::Complex64;
+    use std::f64::consts::{PI, TAU};
     let range = range(3);
     let d = single_stage_sun_fault(0.3);
     let o = gearsweep::lumped::run::run(&d, &range).unwrap();
     let m = o.plan.record_steps as usize;
     let f0 = o.series.base_hz;
+    assert_eq!(o.series.values.len(), m);
     assert!((m as f64 * o.plan.dt * f0 - 1.0).abs() < 1e-12);
-    let rate = m as f64 * f0;
-    let extra = 4096.min(m);
-    let x = o.series.sample(rate, m + extra);
-    // Periodic: the second period begins as the first.
-    let peak = x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-    let worst_repeat = (0..extra)
-        .map(|n| (x[n] - x[n + m]).abs())
-        .fold(0.0, f64::max);
-    assert!(worst_repeat < 1e-9 * peak, "{worst_repeat:e} of {peak:e}");
-    let mut bins: Vec<Complex64> = x[..m].iter().map(|&v| Complex64::new(v, 0.0)).collect();
+    let x = o.series.sample(m as f64 * f0, m);
+    let mut bins: Vec<Complex64> = x.iter().map(|&v| Complex64::new(v, 0.0)).collect();
     rustfft::FftPlanner::new()
         .plan_fft_forward(m)
         .process(&mut bins);
@@ -449,9 +444,7 @@ fn a_faulty_lumped_signal_is_the_newmark_steady_state() {
         let amp = if b == 0 { c.norm() } else { 2.0 * c.norm() };
         worst = worst.max((amp - l.amplitude).abs() / top);
         if l.amplitude > 1e-6 * top && b != 0 {
-            let dphi = (c.arg() - l.phase_rad + std::f64::consts::PI)
-                .rem_euclid(std::f64::consts::TAU)
-                - std::f64::consts::PI;
+            let dphi = (c.arg() - l.phase_rad + PI).rem_euclid(TAU) - PI;
             assert!(
                 dphi.abs() < 1e-6,
                 "{l:?}: phase {} against {}",
@@ -460,10 +453,32 @@ fn a_faulty_lumped_signal_is_the_newmark_steady_state() {
             );
         }
     }
+    assert!(worst < 1e-9, "{worst:e}");
+    // Between the samples: the exact Fourier sum of the record at instants off its grid
+    // (`bins` is the record's DFT, referred to t = 0).
+    let peak = x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let rate = 20_000.0;
+    let times: Vec<usize> = (0..40).map(|i| 1 + i * 997).collect();
+    let got = o.series.sample(rate, times.last().unwrap() + 1);
+    let mut worst_between = 0.0f64;
+    for &n in &times {
+        let t = n as f64 / rate;
+        let exact: f64 = (0..=m / 2)
+            .map(|b| {
+                let w = if b == 0 || (m.is_multiple_of(2) && b == m / 2) {
+                    1.0
+                } else {
+                    2.0
+                };
+                let turns = (b as f64 * f0 * t).rem_euclid(1.0);
+                w * (bins[b] / m as f64 * Complex64::from_polar(1.0, TAU * turns)).re
+            })
+            .sum();
+        worst_between = worst_between.max((got[n] - exact).abs() / peak);
+    }
     eprintln!(
-        "faulty lumped signal: {} series terms, {m} samples a period, {} lines, worst amplitude error {worst:.1e} of the strongest",
-        o.series.terms.len(),
+        "faulty lumped signal: {m} samples a period, {} lines, worst amplitude error {worst:.1e} of the strongest, between samples {worst_between:.1e} of the peak",
         o.lines.len()
     );
-    assert!(worst < 1e-9, "{worst:e}");
+    assert!(worst_between < 1e-7, "{worst_between:e}");
 }

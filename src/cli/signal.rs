@@ -25,8 +25,8 @@
 //! each planet's window ([`crate::lumped::harmonic::SteadyState::sensor`]); its FFT over one
 //! period is the harmonic balance's lines by bin. (Whatever `lumped.method` says: the steady
 //! state has no transient. A design with a tooth fault, which the lattice does not carry yet,
-//! runs by Newmark: its signal is the record's Fourier series,
-//! [`crate::lumped::run::SensorSeries`].)
+//! runs by Newmark: its signal is the record's steady state, interpolated
+//! ([`crate::lumped::run::SensorSeries`]).)
 
 use super::args::{GearboxArgs, ModelArg, SignalArgs};
 use super::spectrum::{load_design, output_range};

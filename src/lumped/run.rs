@@ -149,73 +149,89 @@ pub struct Outcome {
     pub dof: usize,
     /// The time plan.
     pub plan: Plan,
-    /// The sensor signal's steady state as the record's Fourier series (for its time signal).
+    /// The sensor signal's steady state as recorded (for its time signal).
     pub series: SensorSeries,
 }
 
-/// Terms of a [`SensorSeries`] below this fraction of its largest are left out (rounding
-/// and the transient's remainder, `exp(-18)` of it, are above it; nothing a line table
-/// shows is below it).
-pub const SERIES_FLOOR: f64 = 1e-12;
+/// Half-width of the interpolation kernel of [`SensorSeries::sample`], record steps.
+pub const INTERP_HALF_WIDTH: usize = 64;
 
-/// The sensor signal's periodic steady state read by Newmark over one period `1 / f0`, as its
-/// Fourier series: `x(t) = c_0 + sum_{b >= 1} w_b Re(c_b e^{j 2 pi b f0 t})` (both stages
-/// summed, referred to `t = 0`; `w_b = 2`, 1 for the Nyquist bin of an even record), the
-/// terms below [`SERIES_FLOOR`] of the largest left out. Between the record's samples it is
-/// the trigonometric interpolation of them (exact for the band-limited steady state the step
-/// resolves), so the signal can be sampled at any rate and for any length.
+/// Kaiser window shape of the interpolation kernel.
+const KAISER_BETA: f64 = 14.0;
+
+/// The sensor signal's periodic steady state as Newmark recorded it: one period `1 / f0` of
+/// samples `x(n dt)`, `n = 0..m` (both stages summed; the record's samples moved by whole
+/// periods to start at `t = 0`, which they can since the transient is whole steps), read at
+/// any time by band-limited interpolation ([`SensorSeries::sample`]).
+///
+/// The record resolves its signal: the step puts the Nyquist frequency at three times the
+/// highest stiffness harmonic ([`SAMPLES_PER_HARMONIC`]), where the response has decayed
+/// (the harmonics kept are above 1e-3 of the largest, their products far below), so the
+/// trigonometric interpolation of the samples is the steady state between them, and a
+/// Kaiser-windowed sinc of [`INTERP_HALF_WIDTH`] steps each side reads it closely (a test
+/// measures it against the exact Fourier sum) in a few hundred operations a sample, whatever
+/// the record's length (the exact sum over a record of a million steps takes milliseconds a
+/// sample). At the record's own instants it returns the record's samples.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SensorSeries {
     /// `f0`, Hz.
     pub base_hz: f64,
-    /// `(b, w_b c_b)` for the terms kept, `b` ascending (`b = 0` with weight 1).
-    pub terms: Vec<(u64, Complex64)>,
+    /// The step, s (`values.len() dt = 1 / f0`).
+    pub dt: f64,
+    /// `x(n dt)` over one period.
+    pub values: Vec<f64>,
+}
+
+/// `I0(x)`, the modified Bessel function of the first kind (power series; `x <= 14` here).
+fn bessel_i0(x: f64) -> f64 {
+    let q = 0.25 * x * x;
+    let (mut term, mut sum) = (1.0, 1.0);
+    for k in 1..64 {
+        term *= q / (k * k) as f64;
+        sum += term;
+        if term < 1e-17 * sum {
+            break;
+        }
+    }
+    sum
 }
 
 impl SensorSeries {
-    /// From the FFT `x` of `m` samples at `t_first + n dt` (`m dt = 1 / base_hz`).
-    fn from_fft(x: &[Complex64], base_hz: f64, t_first: f64) -> SensorSeries {
-        let m = x.len();
-        let top = m / 2;
-        let coef = |b: usize| {
-            let w = if b == 0 || (m.is_multiple_of(2) && b == top) {
-                1.0
-            } else {
-                2.0
-            };
-            // The bin's phase refers to the first sample: refer it to t = 0.
-            let turns = (b as f64 * base_hz * t_first).rem_euclid(1.0);
-            x[b] / m as f64 * Complex64::from_polar(w, -TAU * turns)
-        };
-        let largest = (0..=top.min(m.saturating_sub(1)))
-            .map(|b| coef(b).norm())
-            .fold(0.0, f64::max);
-        let terms = (0..=top.min(m.saturating_sub(1)))
-            .map(|b| (b as u64, coef(b)))
-            .filter(|(_, c)| c.norm() > SERIES_FLOOR * largest)
-            .collect();
-        SensorSeries { base_hz, terms }
+    /// The signal at `t`, by the windowed sinc over the periodic record (`norm = I0(beta)`).
+    fn at(&self, t: f64, norm: f64) -> f64 {
+        let m = self.values.len() as i64;
+        if m == 0 {
+            return 0.0;
+        }
+        // Position in steps, reduced to one period.
+        let u = (t / self.dt).rem_euclid(m as f64);
+        let k0 = u.round();
+        let frac = u - k0;
+        let k0 = k0 as i64;
+        if frac.abs() < 1e-9 {
+            return self.values[k0.rem_euclid(m) as usize];
+        }
+        let h = INTERP_HALF_WIDTH as i64;
+        // sin(pi (frac - j)) = (-1)^j sin(pi frac).
+        let s = (std::f64::consts::PI * frac).sin() / std::f64::consts::PI;
+        let mut acc = 0.0;
+        for j in -h..=h {
+            let x = frac - j as f64;
+            let r = x / (h as f64 + 1.0);
+            let w = bessel_i0(KAISER_BETA * (1.0 - r * r).max(0.0).sqrt()) / norm;
+            let sign = if j % 2 == 0 { 1.0 } else { -1.0 };
+            let v = self.values[(k0 + j).rem_euclid(m) as usize];
+            acc += v * sign * s / x * w;
+        }
+        acc
     }
 
     /// The signal at `t_n = n / rate_hz`, `n = 0..count`.
     pub fn sample(&self, rate_hz: f64, count: usize) -> Vec<f64> {
-        /// Samples between exact phasors (the recurrence's rounding stays near 1e-14).
-        const ANCHOR: usize = 256;
-        let mut out = vec![0.0; count];
-        for &(b, c) in &self.terms {
-            // Turns per sample, and its exact phasor.
-            let per = b as f64 * self.base_hz / rate_hz;
-            let step = Complex64::from_polar(1.0, TAU * per.rem_euclid(1.0));
-            for (block, xs) in out.chunks_mut(ANCHOR).enumerate() {
-                let n0 = (block * ANCHOR) as f64;
-                let mut z = c * Complex64::from_polar(1.0, TAU * (per * n0).rem_euclid(1.0));
-                for x in xs {
-                    *x += z.re;
-                    z *= step;
-                }
-            }
-        }
-        out
+        let norm = bessel_i0(KAISER_BETA);
+        (0..count)
+            .map(|n| self.at(n as f64 / rate_hz, norm))
+            .collect()
     }
 }
 
@@ -357,6 +373,18 @@ pub fn run(d: &Design, range: &OutputRange) -> Result<Outcome, LumpedError> {
             xs[i] = Complex64::new(acc[st], 0.0);
         }
     }
+    // Both stages' samples, moved by whole periods to start at t = 0 (sample n is at
+    // t_rec + (n + 1) dt = (transient + 1 + n) dt), for the time signal.
+    let shift = ((p.transient_steps + 1) % steps.max(1) as u64) as usize;
+    let mut values = vec![0.0; steps];
+    for (n, v) in (0..steps).map(|n| (n, x.iter().map(|xs| xs[n].re).sum::<f64>())) {
+        values[(n + shift) % steps] = v;
+    }
+    let series = SensorSeries {
+        base_hz: 1.0 / (steps as f64 * p.dt),
+        dt: p.dt,
+        values,
+    };
     // The samples sit at t_rec + (n + 1) dt: refer every bin to t = 0.
     let m = steps;
     let fft = FftPlanner::new().plan_fft_forward(m);
@@ -366,8 +394,7 @@ pub fn run(d: &Design, range: &OutputRange) -> Result<Outcome, LumpedError> {
     let list = LineList::lumped(d, range);
     let f0 = list.grid().base_hz;
     let t_first = t_rec + p.dt;
-    let total: Vec<Complex64> = (0..m).map(|b| x.iter().map(|xs| xs[b]).sum()).collect();
-    let series = SensorSeries::from_fft(&total, f0, t_first);
+
     let mut lines = Vec::with_capacity(range.lumped_line_count(d.stages.len()));
     list.for_each(true, |t| {
         let idx = t.index;

@@ -43,8 +43,7 @@ pub struct Outcome {
     pub summary: String,
     /// Harmonic balance: the steady state itself, for its time signal (`None` by Newmark).
     pub steady: Option<harmonic::SteadyState>,
-    /// Newmark: the record's Fourier series, for its time signal (`None` by harmonic
-    /// balance).
+    /// Newmark: the record, for its time signal (`None` by harmonic balance).
     pub series: Option<run::SensorSeries>,
 }
 
