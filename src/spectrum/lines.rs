@@ -183,7 +183,7 @@ pub struct LineTerm {
     pub l: i64,
     /// Order of the stage's fault frequency (0 without a sun or planet fault).
     pub r: i64,
-    /// The fault's amplitude factor `A_r` ([`FaultPhasing`]; 1 without a fault).
+    /// The fault's amplitude factor `A_r` (see `FaultPhasing`; 1 without a fault).
     pub fault_amp: f64,
     /// Frequency in units of `f0` (negative: the line folds, see [`super::fold_line`]).
     pub index: i64,

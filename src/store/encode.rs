@@ -4,8 +4,8 @@
 //! A sweep's workers encode their own row groups in parallel ([`TableEncoder::start`], then
 //! [`OpenGroup::write`] per batch, then [`OpenGroup::finish`]); the single writer only
 //! appends the finished bytes to the part and writes the footers
-//! ([`super::part::PartWriter::append`]). The writer encodes raw batches with the same code
-//! ([`super::part::PartWriter::write`]), so a part's bytes do not depend on who encoded them.
+//! (`PartWriter::append`). The writer encodes raw batches with the same code
+//! (`PartWriter::write`), so a part's bytes do not depend on who encoded them.
 
 use super::part::StoreError;
 use arrow_array::RecordBatch;

@@ -205,7 +205,7 @@ pub enum HbError {
     #[error("harmonic balance: non-finite values in the solve")]
     NonFinite,
     /// A tooth fault's stiffness dips are not on the lattice (they need the fault orders
-    /// as a lattice axis); [`crate::lumped::solve`] runs such designs by Newmark.
+    /// as a lattice axis); [`crate::lumped::solve()`] runs such designs by Newmark.
     #[error("harmonic balance: stage {stage} has a tooth fault, which the lattice does not carry")]
     Fault {
         /// The faulty stage (1-based).

@@ -9,7 +9,7 @@ use std::f64::consts::TAU;
 /// which [`SteadyState::sensor`] samples the sensor signal in time.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SteadyState {
-    /// What [`run`] returns.
+    /// What [`super::run`] returns.
     pub outcome: HbOutcome,
     /// The contact forces on the lattice.
     pub(super) solution: ContactSolution,
@@ -22,7 +22,7 @@ impl SteadyState {
     /// force `F_m(t) = sum_(k,l) f_m,kl e^{j 2 pi (k fm1 + l fm2) t}` (the whole lattice, so
     /// real) seen through its planet's window and load share, summed over the planets of both
     /// stages (the static forces left out, as the Newmark record leaves them out). Its FFT
-    /// over one period `1 / f0` is the lines by [`Reading::Bin`].
+    /// over one period `1 / f0` is the lines by [`super::Reading::Bin`].
     pub fn sensor(&self, d: &Design, rate_hz: f64, count: usize) -> Vec<f64> {
         let lat = &self.solution.lattice;
         let np = lat.points();
