@@ -56,18 +56,13 @@ pub fn sensor(
 ) -> Result<Vec<f64>, String> {
     match model {
         ModelKind::Phenomenological => Ok(synth::sample(&Model::new(d, range), rate_hz, count)),
-        ModelKind::Lumped if has_fault(d) => crate::lumped::run::run(d, range)
+        ModelKind::Lumped if d.has_fault() => crate::lumped::run::run(d, range)
             .map(|o| o.series.sample(rate_hz, count))
             .map_err(|e| e.to_string()),
         ModelKind::Lumped => crate::lumped::harmonic::steady_state(d, range)
             .map(|st| st.sensor(d, rate_hz, count))
             .map_err(|e| e.to_string()),
     }
-}
-
-/// Whether a design has a tooth fault (its lumped signal then comes from Newmark).
-pub fn has_fault(d: &Design) -> bool {
-    d.stages.iter().any(|s| s.fault.is_some())
 }
 
 /// The tachometer channel (module docs).

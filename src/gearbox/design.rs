@@ -124,6 +124,11 @@ pub struct Infeasible {
 }
 
 impl Design {
+    /// Whether a stage has a tooth fault in effect (the lumped model then runs by Newmark).
+    pub fn has_fault(&self) -> bool {
+        self.stages.iter().any(|s| s.fault.is_some())
+    }
+
     /// Applies the assembly policy: `Err` for an infeasible design under `require`, otherwise
     /// the warnings to report (empty under `ignore`).
     pub fn feasibility(&self) -> Result<Vec<String>, Infeasible> {

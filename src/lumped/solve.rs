@@ -53,7 +53,7 @@ pub struct Outcome {
 /// contacts' stiffness in time; the harmonic-balance lattice does not carry the fault orders
 /// yet): the outcome's method and summary say so.
 pub fn solve(d: &Design, range: &OutputRange) -> Result<Outcome, SolveError> {
-    let faulty = d.stages.iter().any(|s| s.fault.is_some());
+    let faulty = d.has_fault();
     let method = if faulty {
         LumpedMethod::Newmark
     } else {

@@ -106,12 +106,6 @@ impl OpenGroup {
         Ok(())
     }
 
-    /// Encodes the first column of a batch only (the others are left empty: for
-    /// [`OpenGroup::finish_first`]).
-    pub fn write_first(&mut self, batch: &RecordBatch) -> Result<(), StoreError> {
-        self.write_first_array(batch.column(0))
-    }
-
     /// Encodes the first column's values only, given as an array (the others are left
     /// empty: for [`OpenGroup::finish_first`]).
     pub fn write_first_array(&mut self, column: &arrow_array::ArrayRef) -> Result<(), StoreError> {
@@ -150,7 +144,7 @@ impl OpenGroup {
         })
     }
 
-    /// Closes the first column only (written by [`OpenGroup::write_first`]).
+    /// Closes the first column only (written by [`OpenGroup::write_first_array`]).
     pub fn finish_first(mut self) -> Result<EncodedColumn, StoreError> {
         let w = self.writers.swap_remove(0);
         w.close()
@@ -389,7 +383,7 @@ mod tests {
         // The same rows under other job ids: the first column fresh, the others shared.
         let shared = |g: &EncodedGroup, first: u64| {
             let mut ids = enc.start().unwrap();
-            ids.write_first(&batch(first, 10)).unwrap();
+            ids.write_first_array(batch(first, 10).column(0)).unwrap();
             let mut cols = vec![ids.finish_first().unwrap()];
             cols.extend(g.columns()[1..].iter().filter_map(|c| c.share()));
             EncodedGroup::from_columns(cols, 270)

@@ -370,7 +370,7 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
                     lumped_series = o
                         .series
                         .take()
-                        .filter(|_| ctx.signals.is_some() && crate::signal::has_fault(&d));
+                        .filter(|_| ctx.signals.is_some() && d.has_fault());
                     row.lumped = Some(LumpedRow {
                         method: o.method.as_str(),
                         steps: o.steps,
