@@ -284,7 +284,7 @@ mod tests {
     use crate::models::ModelKind;
     use crate::spectrum::Line;
     use crate::store::part::{writer_properties, PartWriter};
-    use crate::store::schema::{sidebands_schema, SidebandColumns};
+    use crate::store::sidebands::{sidebands_schema, SidebandColumns};
 
     /// An empty directory of this test process.
     fn fresh_dir(name: &str) -> std::path::PathBuf {

@@ -20,6 +20,7 @@ pub mod encode;
 pub mod part;
 pub mod read;
 pub mod schema;
+pub mod sidebands;
 pub mod signals;
 pub mod status;
 pub mod writer;

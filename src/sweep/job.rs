@@ -11,9 +11,8 @@ use crate::group::Group;
 use crate::param::ParamValue;
 use crate::phenomenological::{Model, ModelInputs};
 use crate::spectrum::{Line, OutputRange};
-use crate::store::schema::{
-    DeferredBlock, JobRow, LineBlock, LumpedRow, SidebandColumns, StageRow, Status,
-};
+use crate::store::schema::{JobRow, LumpedRow, StageRow, Status};
+use crate::store::sidebands::{DeferredBlock, LineBlock, SidebandColumns};
 use crate::store::signals::{SignalColumns, StageLabel};
 use std::time::Instant;
 
