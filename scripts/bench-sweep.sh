@@ -12,7 +12,10 @@
 #   (checked equal to gearsweep's by scripts/test.sh) for each, once, and the ratio;
 # - on-disk size of each dataset, and, with OLD=path/to/an/older/gearsweep, the older build's
 #   time and size on 2 threads for the same spec (its ratio to today's size);
-# - peak RSS at 300 000 and 3 000 000 jobs (sweeps/bench-stiffness-3m.toml; skip with QUICK=1).
+# - peak RSS at 300 000 and 3 000 000 jobs (sweeps/bench-stiffness-3m.toml; skip with QUICK=1);
+# - the machine's own ceiling for the 2-vs-1 ratio, measured in the same run: two sha256sum
+#   processes over a 256 MB file against one (no shared state at all). On this 2-vCPU VM it
+#   was 1.92x on one day and 1.83x on another, so a sweep's ratio is read against it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --quiet
@@ -41,6 +44,28 @@ run() {
 
 reps=${REPS:-3}
 min() { awk "BEGIN {print ($1 < $2) ? $1 : $2}"; }
+
+# ceiling -> the best of 3 two-process sha256 scalings (the 1- and 2-process runs interleaved)
+ceiling() {
+    head -c 268435456 /dev/urandom > "$work/rnd"
+    local a=1e9 b=1e9 t0 t
+    for _ in 1 2 3; do
+        t0=$(date +%s.%N)
+        sha256sum "$work/rnd" > /dev/null
+        t=$(awk "BEGIN {print $(date +%s.%N) - $t0}")
+        a=$(min "$a" "$t")
+        t0=$(date +%s.%N)
+        sha256sum "$work/rnd" > /dev/null &
+        sha256sum "$work/rnd" > /dev/null
+        wait
+        t=$(awk "BEGIN {print $(date +%s.%N) - $t0}")
+        b=$(min "$b" "$t")
+    done
+    rm -f "$work/rnd"
+    awk "BEGIN {printf \"%.2f\", 2 * $a / $b}"
+}
+ceil=$(ceiling)
+echo "== machine: two sha256sum processes against one: ${ceil}x (the ceiling of a 2-vs-1 ratio here)"
 for spec in sweeps/bench-stiffness-300k.toml sweeps/bench-geometry-300k.toml \
     sweeps/bench-wide-300k.toml; do
     echo "== $spec"
@@ -57,8 +82,9 @@ for spec in sweeps/bench-stiffness-300k.toml sweeps/bench-geometry-300k.toml \
     peer_bytes=$(stat -c %s "$work/peer.parquet")
     rm -f "$work/peer.parquet"
     printf '  gearsweep 1 thread:  %6.2f s (best of %d), peak RSS %4d MiB (%s rows)\n' "$t1" "$reps" $((rss1 / 1024)) "$rows"
-    printf '  gearsweep 2 threads: %6.2f s, peak RSS %4d MiB, %.1f MB on disk; 2 vs 1 thread %.2fx\n' \
-        "$t2" $((rss2 / 1024)) "$(awk "BEGIN {print $bytes2 / 1e6}")" "$(awk "BEGIN {print $t1 / $t2}")"
+    printf '  gearsweep 2 threads: %6.2f s, peak RSS %4d MiB, %.1f MB on disk; 2 vs 1 thread %.2fx (%.0f%% of the machine'"'"'s %sx)\n' \
+        "$t2" $((rss2 / 1024)) "$(awk "BEGIN {print $bytes2 / 1e6}")" "$(awk "BEGIN {print $t1 / $t2}")" \
+        "$(awk "BEGIN {print 100 * $t1 / $t2 / $ceil}")" "$ceil"
     printf '  numpy + pyarrow peer: %6.2f s (one run; sidebands only, %.1f MB): gearsweep (2 threads) %.1fx faster\n' \
         "$tp" "$(awk "BEGIN {print $peer_bytes / 1e6}")" "$(awk "BEGIN {print $tp / $t2}")"
     if [ -n "${OLD:-}" ]; then
