@@ -103,7 +103,13 @@ def main(dataset: str, expect_jobs: int) -> None:
                 sel = lab[(member == m) & (lab["stage1_fault_depth"] > 0)]
                 if len(sel):
                     check(f"{m} faults have fault lines", (sel["r"] != 0).any())
-                    check(f"{m} fault lines are stage-1 lines", (sel[sel["r"] != 0]["stage"] == 1).all())
+                    model = sel["model"].astype(str)
+                    ph = sel[(model == "phenomenological") & (sel["r"] != 0)]
+                    check(f"{m} phenomenological fault lines are stage-1 lines", (ph["stage"] == 1).all())
+                    lu = sel[model == "lumped"]
+                    if len(lu) and (lu["stage"] == 2).any():
+                        # The lumped stage 2 carries stage 1's fault orders through the shaft.
+                        check(f"{m} faults reach the lumped stage-2 lines", ((lu["stage"] == 2) & (lu["r"] != 0)).any())
             ring = lab[member == "ring"]
             check("ring faults have no r != 0 lines", (ring["r"] == 0).all())
             # The label column: the fault in effect (none at depth 0; planetN names the planet).

@@ -482,3 +482,84 @@ fn a_faulty_lumped_signal_is_the_newmark_steady_state() {
     );
     assert!(worst_between < 1e-7, "{worst_between:e}");
 }
+
+/// A stage-1 sun fault reaches the stage-2 sensor signal through the shaft (the stage-1
+/// carrier is the stage-2 sun), and the lumped line table carries it there: stage-2 lines
+/// `(k, q, l, r)` at `k fm2 + q fc2 + l fm1 + r fm1 / Zs1`, the kinematic frequencies worked
+/// out here from the design's speeds and the sun's 21 teeth. That the Newmark response at
+/// those bins is the fault's and not a healthy line's sharing the bin: the strong ones (not
+/// cancelled by stage 2's planet phasing) grow linearly with the depth to first order (as on
+/// stage 1,
+/// [`the_lumped_model_runs_a_faulty_design_by_newmark_with_the_fault_physics`]).
+#[test]
+fn a_stage_1_fault_shows_on_the_stage_2_lumped_lines_at_its_kinematic_frequencies() {
+    let range = range(3);
+    let faulty = |depth: f64| {
+        design(
+            "feki2017-case1",
+            &[
+                "stage1.fault_member=\"sun\"",
+                &format!("stage1.fault_depth={depth}"),
+                "stage1.fault_width=1.5",
+            ],
+        )
+    };
+    let run = |depth: f64| {
+        gearsweep::lumped::solve(&faulty(depth), &range)
+            .unwrap()
+            .lines
+    };
+    let (a, b, c) = (run(0.02), run(0.04), run(0.08));
+    let d = faulty(0.04);
+    let (s1, s2) = (&d.stages[0], &d.stages[1]);
+    let stage2: Vec<usize> = (0..b.len()).filter(|&i| b[i].stage == 2).collect();
+    let top2 = stage2.iter().map(|&i| b[i].amplitude).fold(0.0, f64::max);
+    let top = stage2
+        .iter()
+        .filter(|&&i| b[i].r != 0)
+        .map(|&i| b[i].amplitude)
+        .fold(0.0, f64::max);
+    // The Newmark record's floor: the transient's residue, 1.5e-8 of the mesh line.
+    let floor = 2e-8 * top2;
+    let (mut fault_lines, mut kept) = (0, 0);
+    for &i in &stage2 {
+        let (x, y, z) = (&a[i], &b[i], &c[i]);
+        assert_eq!((x.k, x.q, x.l, x.r), (z.k, z.q, z.l, z.r));
+        let f = f64::from(y.k) * s2.mesh_hz
+            + f64::from(y.q) * s2.carrier_hz
+            + f64::from(y.l) * s1.mesh_hz
+            + f64::from(y.r) * s1.mesh_hz / 21.0;
+        assert!(
+            (y.freq_hz - f.abs()).abs() <= 1e-9 * f.abs().max(1.0),
+            "{y:?}: want {f}"
+        );
+        if y.r == 0 {
+            continue;
+        }
+        fault_lines += 1;
+        // The carried orders take stage 2's planet phasing of `(k, q)`: where it cancels, the
+        // bin holds no fault response (only the floor or a line of another label at that
+        // frequency, read as the Newmark record's bin is).
+        // An additive floor `e` on each amplitude moves `low - high / 2` by about `4.5 e / x`.
+        if y.phasing > 0.5 && x.amplitude > 100.0 * floor {
+            let (low, high) = (
+                y.amplitude / x.amplitude - 2.0,
+                z.amplitude / y.amplitude - 2.0,
+            );
+            let tol = 0.1 * high.abs() + 6.0 * floor / x.amplitude;
+            assert!(
+                (low - 0.5 * high).abs() < tol,
+                "{y:?}: departures {low:e} and {high:e} are not first order in the depth (within {tol:e})"
+            );
+            kept += 1;
+        }
+    }
+    eprintln!(
+        "stage-1 sun fault on stage 2: {fault_lines} fault lines, the strongest {:.1e} of stage 2's strongest line, {kept} strong ones linear in the depth to first order",
+        top / top2
+    );
+    assert_eq!(fault_lines, 2 * 3 * range.lumped_line_count(2) / 2);
+    // Well above the record's floor (1.5e-8 of the mesh line): the fault's own response.
+    assert!(top > 1e-6 * top2, "{top:e} against {top2:e}");
+    assert!(kept > 10, "{kept}");
+}

@@ -131,7 +131,8 @@ pub struct Line {
     /// Mesh harmonic of the other stage (0 when none).
     pub l: i32,
     /// Order of the stage's fault frequency (0 for fault-free lines; see
-    /// [`crate::gearbox::fault`]).
+    /// [`crate::gearbox::fault`]); on a lumped stage-2 line of a design whose stage 2 has no
+    /// sun or planet fault, the order of stage 1's, carried through the shaft.
     pub r: i32,
     /// Frequency in the inertial frame, Hz.
     pub freq_hz: f64,

@@ -7,7 +7,11 @@
 //! stage-2 ring forces also carry the stage-1 mesh orders through the shaft: `l` is then the
 //! order of the stage-1 mesh frequency, at `index = (k Zr2 + q) fc2 / f0 + l Zr1 fc1 / f0`,
 //! with the stage-2 phasing of `(k, q)` (the stage-1 order reaches every stage-2 planet through
-//! the same shaft, so it adds no planet phase). The frequency of `(k, q, l)` is `index f0` with
+//! the same shaft, so it adds no planet phase). A stage with a sun or planet tooth fault also
+//! has the fault orders `r` (`FaultPhasing`); in the lumped list, stage 2 without such a
+//! fault of its own carries stage 1's orders the same way (`(k, q, l, r)` at `index + r
+//! f_fault1 / f0`, no planet phase: `FaultPhasing::carried`). Stage 2 with a fault of its
+//! own has its own orders only. The frequency of `(k, q, l)` is `index f0` with
 //! `index = (k Zr + q) fc / f0 + l Zr2 fc2 / f0` ([`FrequencyGrid`]), and its phasing sum is
 //! `S = sum_i W_i e^{-j [(k Zr + q) psi_i + l Zr2 psi_i2]}`, with the phasing factor
 //! `P = |S| / sum W_i` in `[0, 1]`. `psi_i2`, the stage-2 angle that modulates stage-1
@@ -57,7 +61,8 @@ pub(crate) struct StagePhasing {
     tab_q: Vec<Complex64>,
     /// `e^{-j l Zr2 psi_i2}`, `[i][l + L]`.
     tab_l: Vec<Complex64>,
-    /// The stage's sun or planet fault (phenomenological lists only).
+    /// The stage's sun or planet fault; for stage 2 of the lumped list without one of its
+    /// own, stage 1's, carried through the shaft ([`FaultPhasing::carried`]).
     pub(crate) fault: Option<FaultPhasing>,
 }
 
@@ -85,6 +90,9 @@ pub(crate) struct FaultPhasing {
     contacts: f64,
     /// `u_ir`, `[i][r + R]`.
     tab: Vec<Complex64>,
+    /// The orders are another stage's fault's, carried through the shaft (stage 2 of the
+    /// lumped list, [`FaultPhasing::carried`]): `u_ir = 1` and `A_r = 1`.
+    carried: bool,
 }
 
 impl FaultPhasing {
@@ -103,6 +111,7 @@ impl FaultPhasing {
             a0,
             contacts,
             tab: Vec::new(),
+            carried: false,
         };
         f.tab = (0..fault.centres.len())
             .flat_map(|i| (-r_max..=r_max).map(move |r| (i, r)))
@@ -111,8 +120,35 @@ impl FaultPhasing {
         f
     }
 
+    /// The orders of stage 1's fault as stage 2 of the lumped model carries them (`units`
+    /// the stage-1 fault frequency over `f0`). The faulty stage-1 mesh forces move the
+    /// stage-1 carrier, which is the stage-2 sun: the dips reach every stage-2 planet through
+    /// that one shaft, so, like the stage-1 mesh orders `l` on stage 2, they add no planet
+    /// phase (`u_ir = 1`). The lumped model reads each line's amplitude from its own response;
+    /// `A_r = 1` is never used for one.
+    fn carried(
+        fault: &crate::gearbox::FaultDesign,
+        planets: usize,
+        units: i64,
+        r_max: i64,
+    ) -> Self {
+        let n = planets.max(1);
+        FaultPhasing {
+            fault: fault.clone(),
+            units,
+            r_max,
+            a0: 1.0,
+            contacts: 1.0,
+            tab: vec![Complex64::new(1.0, 0.0); n * (2 * r_max as usize + 1)],
+            carried: true,
+        }
+    }
+
     /// `A_r` for any order.
     pub(crate) fn amp(&self, r: i64) -> f64 {
+        if self.carried {
+            return 1.0;
+        }
         if r == 0 {
             self.a0
         } else {
@@ -122,6 +158,9 @@ impl FaultPhasing {
 
     /// `u_ir` (direct, any order).
     fn unit_direct(&self, i: usize, r: i64) -> Complex64 {
+        if self.carried {
+            return Complex64::new(1.0, 0.0);
+        }
         let c = &self.fault.centres[i];
         if r == 0 {
             let m = 1.0 - self.fault.depth * self.fault.dip_coefficient(0) * c.len() as f64;
@@ -170,6 +209,13 @@ impl StagePhasing {
     }
 }
 
+/// A stage's own sun or planet fault (a ring fault's passes are carrier orders, no `r`).
+fn own_fault(s: &crate::gearbox::StageDesign) -> Option<&crate::gearbox::FaultDesign> {
+    s.fault
+        .as_ref()
+        .filter(|f| f.member != crate::gearbox::FaultMember::Ring)
+}
+
 /// One line of a [`LineList`], before any model gives it an amplitude.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LineTerm {
@@ -181,7 +227,8 @@ pub struct LineTerm {
     pub q: i64,
     /// Stage-2 mesh harmonic modulating stage 1 (0 for stage 2 and a single stage).
     pub l: i64,
-    /// Order of the stage's fault frequency (0 without a sun or planet fault).
+    /// Order of the stage's fault frequency (0 without a sun or planet fault; stage 1's on stage 2
+    /// of a lumped list whose stage 2 has none, `FaultPhasing::carried`).
     pub r: i64,
     /// The fault's amplitude factor `A_r` (see `FaultPhasing`; 1 without a fault).
     pub fault_amp: f64,
@@ -247,6 +294,15 @@ impl LineList {
                 two && design.stages[0].planets() == design.stages[1].planets()
             }
         };
+        let carried = match design.stages.first().and_then(own_fault) {
+            Some(f) if two && stage2_intermod => Some(FaultPhasing::carried(
+                f,
+                design.stages[1].planets(),
+                grid.fault_units[0],
+                range.faults as i64,
+            )),
+            _ => None,
+        };
         let stages = design
             .stages
             .iter()
@@ -295,11 +351,17 @@ impl LineList {
                     tab_k,
                     tab_q,
                     tab_l,
-                    fault: s
-                        .fault
-                        .as_ref()
-                        .filter(|f| f.member != crate::gearbox::FaultMember::Ring)
-                        .map(|f| FaultPhasing::new(f, grid.fault_units[si], range.faults as i64)),
+                    fault: match (own_fault(s), &carried) {
+                        (Some(f), _) => Some(FaultPhasing::new(
+                            f,
+                            grid.fault_units[si],
+                            range.faults as i64,
+                        )),
+                        // Stage 2 of the lumped model, with no sun or planet fault of its
+                        // own, carries stage 1's.
+                        (None, Some(c)) if si == 1 => Some(c.clone()),
+                        (None, _) => None,
+                    },
                 }
             })
             .collect();
