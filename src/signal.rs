@@ -4,10 +4,11 @@
 //! - The sensor channel of the phenomenological model is its time-domain signal
 //!   ([`crate::phenomenological::synth::sample`]); of the lumped model, the harmonic-balance
 //!   steady state summed in time ([`crate::lumped::harmonic::SteadyState::sensor`], whatever
-//!   `lumped.method` says: the steady state has no transient). A design with a tooth fault,
-//!   which the lattice does not carry yet, runs by Newmark (as its lines do): its lumped
-//!   signal is the record ([`crate::lumped::run::SensorSeries`]), one period of the steady
-//!   state after the transient, interpolated to the asked instants and repeated.
+//!   `lumped.method` says: the steady state has no transient), a tooth fault's orders
+//!   included. A sweep job of a faulty design run by Newmark gives its own record instead
+//!   ([`crate::lumped::run::SensorSeries`]: one period of the steady state after the
+//!   transient, interpolated to the asked instants and repeated), and so does a fault the
+//!   lattice cannot place ([`crate::lumped::harmonic::HbError::Fault`]).
 //! - The tachometer channel is a once-per-revolution pulse of the input shaft (sun 1): 1
 //!   during the first [`TACH_DUTY`] of every revolution (rising edge at `t = n / f_in`).
 //! - Noise ([`add_noise`]): white Gaussian noise of variance `P / 10^(X / 10)` for an SNR of
@@ -56,12 +57,16 @@ pub fn sensor(
 ) -> Result<Vec<f64>, String> {
     match model {
         ModelKind::Phenomenological => Ok(synth::sample(&Model::new(d, range), rate_hz, count)),
-        ModelKind::Lumped if d.has_fault() => crate::lumped::run::run(d, range)
-            .map(|o| o.series.sample(rate_hz, count))
-            .map_err(|e| e.to_string()),
-        ModelKind::Lumped => crate::lumped::harmonic::steady_state(d, range)
-            .map(|st| st.sensor(d, rate_hz, count))
-            .map_err(|e| e.to_string()),
+        ModelKind::Lumped => match crate::lumped::harmonic::steady_state(d, range) {
+            Ok(st) => Ok(st.sensor(d, rate_hz, count)),
+            // A fault whose orders the lattice cannot place: the Newmark record.
+            Err(crate::lumped::harmonic::HbError::Fault { .. }) => {
+                crate::lumped::run::run(d, range)
+                    .map(|o| o.series.sample(rate_hz, count))
+                    .map_err(|e| e.to_string())
+            }
+            Err(e) => Err(e.to_string()),
+        },
     }
 }
 

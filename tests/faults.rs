@@ -305,8 +305,8 @@ fn single_stage_sun_fault(depth: f64) -> Design {
     gb.validate().unwrap()
 }
 
-/// The lumped model runs a faulty design by Newmark (the lattice does not carry the dips) and
-/// its fault lines follow the physics: the equally spaced, equally loaded set turns the sun
+/// Newmark (`lumped.method = "newmark"`) runs a faulty design with the dips in time, and its
+/// fault lines follow the physics: the equally spaced, equally loaded set turns the sun
 /// fault into the same selection rule as the phenomenological model (a fault line survives
 /// only where `k Zr + q - r = 0 mod N`: planet `i`'s response is planet 1's delayed by the
 /// whole number of mesh periods the dip takes to reach it), and for small depths the fault
@@ -316,9 +316,10 @@ fn single_stage_sun_fault(depth: f64) -> Design {
 fn the_lumped_model_runs_a_faulty_design_by_newmark_with_the_fault_physics() {
     let range = range(3);
     let run = |depth: f64| {
-        let o = gearsweep::lumped::solve(&single_stage_sun_fault(depth), &range).unwrap();
+        let mut d = single_stage_sun_fault(depth);
+        d.lumped.method = gearsweep::gearbox::LumpedMethod::Newmark;
+        let o = gearsweep::lumped::solve(&d, &range).unwrap();
         assert_eq!(o.method, gearsweep::gearbox::LumpedMethod::Newmark);
-        assert!(o.summary.contains("tooth fault"), "{}", o.summary);
         o.lines
     };
     let (a, b, c) = (run(0.005), run(0.01), run(0.02));
@@ -486,8 +487,10 @@ fn a_faulty_lumped_signal_is_the_newmark_steady_state() {
 /// A stage-1 sun fault reaches the stage-2 sensor signal through the shaft (the stage-1
 /// carrier is the stage-2 sun), and the lumped line table carries it there: stage-2 lines
 /// `(k, q, l, r)` at `k fm2 + q fc2 + l fm1 + r fm1 / Zs1`, the kinematic frequencies worked
-/// out here from the design's speeds and the sun's 21 teeth. That the Newmark response at
-/// those bins is the fault's and not a healthy line's sharing the bin: the strong ones (not
+/// out here from the design's speeds and the sun's 21 teeth (the default method, harmonic
+/// balance, which matches Newmark on these lines:
+/// [`harmonic_balance_matches_newmark_on_a_two_stage_fault`]). That the response at those
+/// bins is the fault's and not a healthy line's sharing the bin: the strong ones (not
 /// cancelled by stage 2's planet phasing) grow linearly with the depth to first order (as on
 /// stage 1,
 /// [`the_lumped_model_runs_a_faulty_design_by_newmark_with_the_fault_physics`]).
@@ -519,7 +522,8 @@ fn a_stage_1_fault_shows_on_the_stage_2_lumped_lines_at_its_kinematic_frequencie
         .filter(|&&i| b[i].r != 0)
         .map(|&i| b[i].amplitude)
         .fold(0.0, f64::max);
-    // The Newmark record's floor: the transient's residue, 1.5e-8 of the mesh line.
+    // A floor well above the harmonic balance's (its truncation tolerance is 1e-10 of the
+    // strongest line) and at Newmark's (its transient's residue, 1.5e-8 of the mesh line).
     let floor = 2e-8 * top2;
     let (mut fault_lines, mut kept) = (0, 0);
     for &i in &stage2 {
@@ -562,4 +566,147 @@ fn a_stage_1_fault_shows_on_the_stage_2_lumped_lines_at_its_kinematic_frequencie
     // Well above the record's floor (1.5e-8 of the mesh line): the fault's own response.
     assert!(top > 1e-6 * top2, "{top:e} against {top2:e}");
     assert!(kept > 10, "{kept}");
+}
+
+/// A single-stage case 1 with a fault on `member` of depth 0.3.
+fn single_stage_fault(member: &str) -> Design {
+    let mut gb = gearbox("feki2017-case1");
+    gb.stage2 = None;
+    gb.stage1.fault_member = match member {
+        "sun" => gearsweep::gearbox::FaultMember::Sun,
+        "planet" => gearsweep::gearbox::FaultMember::Planet,
+        _ => gearsweep::gearbox::FaultMember::Ring,
+    };
+    gb.stage1.fault_depth = 0.3;
+    gb.stage1.fault_width = 1.5;
+    gb.validate().unwrap()
+}
+
+/// Newmark's lines of `gb` at `1 / divide` of its default step, three times its transient.
+fn newmark_at(d: &Design, divide: f64) -> Vec<Line> {
+    let sys = gearsweep::lumped::system::System::new(d);
+    let p = gearsweep::lumped::run::plan(d, &sys).unwrap();
+    let mut d = d.clone();
+    d.lumped.dt_s = p.dt / divide;
+    d.lumped.transient_s = 3.0 * p.transient_steps as f64 * p.dt;
+    gearsweep::lumped::run::run(&d, &range(3)).unwrap().lines
+}
+
+/// A line's complex coefficient.
+fn phasor(l: &Line) -> rustfft::num_complex::Complex64 {
+    rustfft::num_complex::Complex64::from_polar(l.amplitude, l.phase_rad)
+}
+
+/// Newmark's lines extrapolated to a zero step from a half and a quarter of the default step
+/// (second order: `(4 c_(dt/4) - c_(dt/2)) / 3`), three times the default transient.
+fn newmark_extrapolated(d: &Design) -> Vec<Line> {
+    let (half, quarter) = (newmark_at(d, 2.0), newmark_at(d, 4.0));
+    quarter
+        .iter()
+        .zip(&half)
+        .map(|(q, h)| {
+            let c = (4.0 * phasor(q) - phasor(h)) / 3.0;
+            Line {
+                amplitude: c.norm(),
+                phase_rad: c.arg(),
+                ..*q
+            }
+        })
+        .collect()
+}
+
+/// Harmonic balance against Newmark on stage `stage` of a faulty design: the worst relative
+/// error `|c - c_ref| / |c_ref|` of the lines within 20 dB and within 60 dB of the stage's
+/// strongest, and the worst error of its fault lines (`r != 0`) relative to its strongest
+/// fault line.
+fn hb_against(hb: &[Line], reference: &[Line], stage: u8) -> (f64, f64, f64) {
+    let own = |l: &&Line| l.stage == stage;
+    let top = reference
+        .iter()
+        .filter(own)
+        .map(|l| l.amplitude)
+        .fold(0.0, f64::max);
+    let top_f = reference
+        .iter()
+        .filter(own)
+        .filter(|l| l.r != 0)
+        .map(|l| l.amplitude)
+        .fold(0.0, f64::max);
+    let (mut w20, mut w60, mut wf) = (0.0f64, 0.0f64, 0.0f64);
+    for (a, b) in hb.iter().zip(reference).filter(|(a, _)| a.stage == stage) {
+        assert_eq!((a.stage, a.k, a.q, a.l, a.r), (b.stage, b.k, b.q, b.l, b.r));
+        assert!((a.freq_hz - b.freq_hz).abs() <= 1e-9 * b.freq_hz.max(1.0));
+        let e = (phasor(a) - phasor(b)).norm();
+        if b.amplitude >= 0.1 * top {
+            w20 = w20.max(e / b.amplitude);
+        }
+        if b.amplitude >= 1e-3 * top {
+            w60 = w60.max(e / b.amplitude);
+        }
+        if a.r != 0 {
+            wf = wf.max(e / top_f);
+        }
+    }
+    (w20, w60, wf)
+}
+
+/// The harmonic balance carries a tooth fault's orders (issue 16: the faulty stage's axis
+/// counts orders of `fm / Z`) and gives Newmark's lines, Newmark extrapolated to a zero step
+/// (the independent method: the dips stepped through in time). Single-stage case 1 with a
+/// sun, a planet and a ring fault of depth 0.3: within 20 dB to 1e-6 and within 60 dB to
+/// 1e-5 (the bounds of the healthy comparison, `tests/lumped_harmonic.rs`; measured 4e-8 and
+/// 6e-7), the fault lines to 1e-6 of the strongest fault line (measured 1.1e-7). Before
+/// Newmark's step times were products (`newmark::next_time`), its running sum of steps drifted
+/// over the planet fault's 10^6-step record and the two differed by 2e-4 near the mesh line.
+#[test]
+fn harmonic_balance_carries_tooth_faults_and_matches_newmark() {
+    let r = range(3);
+    for member in ["sun", "planet", "ring"] {
+        let d = single_stage_fault(member);
+        let o = gearsweep::lumped::solve(&d, &r).unwrap();
+        assert_eq!(
+            o.method,
+            gearsweep::gearbox::LumpedMethod::HarmonicBalance,
+            "{member}: {}",
+            o.summary
+        );
+        assert!(o.summary.contains("fault orders of fm1 /"), "{}", o.summary);
+        let reference = newmark_extrapolated(&d);
+        let (w20, w60, wf) = hb_against(&o.lines, &reference, 1);
+        eprintln!(
+            "{member} fault, harmonic balance against Newmark extrapolated: 20 dB {w20:.1e}, 60 dB {w60:.1e}, fault lines {wf:.1e} of the strongest ({})",
+            o.summary
+        );
+        assert!(w20 < 1e-6 && w60 < 1e-5, "{member}: {w20:e} {w60:e}");
+        assert!(wf < 1e-6, "{member}: fault lines {wf:e}");
+        if member != "ring" {
+            assert!(o.lines.iter().any(|l| l.r != 0 && l.amplitude > 1e-3));
+        }
+    }
+}
+
+/// The same on the two-stage case 1 with a stage-1 sun fault: both stages' lines, the
+/// stage-2 lines with stage 1's fault orders (carried through the shaft) among them. Within
+/// 20 dB to 1e-6 and 60 dB to 1e-5 on each stage (measured 4.7e-8 and 1.3e-6); the fault
+/// lines to 1e-5 of each stage's strongest fault line (the stage-2 ones are 1e-3 of stage 2's
+/// strongest line, near Newmark's floor).
+#[test]
+fn harmonic_balance_matches_newmark_on_a_two_stage_fault() {
+    let r = range(3);
+    let d = design(
+        "feki2017-case1",
+        &["stage1.fault_member=\"sun\"", "stage1.fault_depth=0.3"],
+    );
+    let o = gearsweep::lumped::solve(&d, &r).unwrap();
+    assert_eq!(o.method, gearsweep::gearbox::LumpedMethod::HarmonicBalance);
+    let reference = newmark_extrapolated(&d);
+    for stage in [1, 2] {
+        let (w20, w60, wf) = hb_against(&o.lines, &reference, stage);
+        eprintln!(
+            "case 1 sun fault, stage {stage}: 20 dB {w20:.1e}, 60 dB {w60:.1e}, fault lines {wf:.1e} of the strongest ({})",
+            o.summary
+        );
+        assert!(w20 < 1e-6 && w60 < 1e-5, "stage {stage}: {w20:e} {w60:e}");
+        assert!(wf < 1e-5, "stage {stage}: fault lines {wf:e}");
+    }
 }

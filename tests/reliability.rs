@@ -410,12 +410,17 @@ fn two_processes_on_one_directory_cannot_corrupt_it() {
     let out = c.dir.join("out");
     let mut first = spawn_run(&c.spec, &out, &["--threads", "1"]);
     wait_for(&out, 1);
+    // Held stopped (its lock held) while the others try, so that it cannot finish first
+    // however fast the machine is; resumed after.
+    let pid = first.id().to_string();
+    assert!(sh(&["kill", "-STOP", &pid]));
     for extra in [&["--resume"][..], &["--overwrite"][..]] {
         let mut args = vec!["run", &c.spec, "--out", out.to_str().unwrap(), "--quiet"];
         args.extend_from_slice(extra);
         let o = gearsweep(&args);
         one_line_error(&o, &["another gearsweep process is running"]);
     }
+    assert!(sh(&["kill", "-CONT", &pid]));
     assert!(first.wait().unwrap().success());
     assert_equal_to_full(&c, &out);
 }

@@ -313,11 +313,33 @@ fn bad_signal_input_is_exit_2_and_writes_nothing() {
     assert!(std::fs::read_dir(&d).unwrap().next().is_none());
 }
 
+/// The worst difference, relative to the strongest line, between the FFT of `x` (one exact
+/// period of `1 / f0`) and `lines` at their bins.
+fn fft_worst(x: &[f64], lines: &[gearsweep::spectrum::Line], f0: f64) -> f64 {
+    let m = x.len();
+    let mut buf: Vec<Complex64> = x.iter().map(|&v| Complex64::new(v, 0.0)).collect();
+    rustfft::FftPlanner::new()
+        .plan_fft_forward(m)
+        .process(&mut buf);
+    let max = lines.iter().map(|l| l.amplitude).fold(0.0, f64::max);
+    assert!(max > 0.0);
+    lines
+        .iter()
+        .map(|l| {
+            let bin = (l.freq_hz / f0).round() as usize;
+            let measured = buf[bin] / m as f64;
+            let want = Complex64::from_polar(0.5 * l.amplitude, l.phase_rad);
+            (measured - want).norm() * 2.0 / max
+        })
+        .fold(0.0, f64::max)
+}
+
 /// The lumped signal (the harmonic-balance steady state in time, through each planet's
 /// window) over one exact period: its FFT is the harmonic balance's lines read by bin, to 1e-9
 /// of the strongest line. The windowing is done in time here and by the window's closed-form
-/// coefficients in the harmonic balance's sensor, so this checks that reading too. A faulty
-/// design's lumped signal is written too: its Newmark record's series.
+/// coefficients in the harmonic balance's sensor, so this checks that reading too. The same
+/// for a faulty design (its fault orders on the lattice), which is also the Newmark record's
+/// steady state.
 #[test]
 fn the_lumped_signal_s_fft_equals_the_harmonic_balance_lines() {
     use gearsweep::lumped::harmonic::{run_with, HbSettings, Reading};
@@ -349,44 +371,57 @@ fn the_lumped_signal_s_fft_equals_the_harmonic_balance_lines() {
     ]);
     let x = column(&out, "sensor");
     assert_eq!(x.len(), m);
-    let mut buf: Vec<Complex64> = x.iter().map(|&v| Complex64::new(v, 0.0)).collect();
-    rustfft::FftPlanner::new()
-        .plan_fft_forward(m)
-        .process(&mut buf);
-    let max = lines.iter().map(|l| l.amplitude).fold(0.0, f64::max);
-    assert!(max > 0.0);
-    let mut worst = 0.0f64;
-    for l in &lines {
-        let bin = (l.freq_hz / f0).round() as usize;
-        let measured = buf[bin] / m as f64;
-        let want = Complex64::from_polar(0.5 * l.amplitude, l.phase_rad);
-        let err = (measured - want).norm() * 2.0 / max;
-        worst = worst.max(err);
-        assert!(err < 1e-9, "{l:?}: FFT {measured}, line {want}");
-    }
+    let worst = fft_worst(&x, &lines, f0);
+    assert!(worst < 1e-9, "{worst:e}");
     eprintln!("lumped signal: {} lines, worst {worst:.1e}", lines.len());
-    // A faulty design has no harmonic-balance steady state: its lumped signal is its
-    // Newmark record's (tests/faults.rs checks that against the Newmark lines).
+    // A faulty design's steady state carries the fault orders (orders of fm / Zs along its
+    // axis): over one exact period of the fault-refined grid, its signal's FFT is its lines
+    // (read by bin for a faulty design) to the same 1e-9.
     let faulty = single_stage(&d, "faulty", Some(("sun", 0.3)));
+    let faulty = gearsweep::gearbox::load(&gearsweep::gearbox::Source::File(faulty), &[]).unwrap();
+    let hb = gearsweep::lumped::harmonic::run(&faulty, &range).unwrap();
+    let f0 = Model::new(&faulty, &range).grid().base_hz;
+    // Above twice the lattice's highest frequency: no aliasing.
+    let top_hz = (hb.k1 + 1) as f64 * faulty.stages[0].mesh_hz;
+    let m = ((2.0 * top_hz / f0).ceil() as usize).next_power_of_two();
     let out = d.join("faulty.parquet");
+    let (rate, seconds) = (m as f64 * f0, 1.0 / f0);
+    let file = d.join("faulty.toml");
     ok(&[
         "signal",
         "--gearbox",
-        faulty.to_str().unwrap(),
+        file.to_str().unwrap(),
         "--model",
         "lumped",
         "--rate",
-        "1000",
+        &format!("{rate:?}"),
         "--seconds",
-        "1",
+        &format!("{seconds:?}"),
         "-o",
         out.to_str().unwrap(),
     ]);
-    let faulty =
-        gearsweep::gearbox::load(&gearsweep::gearbox::Source::File(faulty.clone()), &[]).unwrap();
-    let want = gearsweep::lumped::run::run(&faulty, &range)
+    let x = column(&out, "sensor");
+    assert_eq!(x.len(), m);
+    let worst = fft_worst(&x, &hb.lines, f0);
+    let fault_lines = hb.lines.iter().filter(|l| l.r != 0).count();
+    eprintln!("faulty lumped signal: {m} samples a period, {} lines ({fault_lines} fault lines), worst {worst:.1e}", hb.lines.len());
+    assert!(worst < 1e-9, "{worst:e}");
+    assert!(fault_lines > 0);
+    // And it is the Newmark record's steady state, to Newmark's own step error (about 1e-3
+    // of the lines at the default step, tests/lumped_harmonic.rs).
+    let newmark = gearsweep::lumped::run::run(&faulty, &range)
         .unwrap()
         .series
-        .sample(1000.0, 1000);
-    assert_eq!(column(&out, "sensor"), want);
+        .sample(rate, 4096);
+    let peak = x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let diff = x
+        .iter()
+        .zip(&newmark)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "faulty lumped signal against the Newmark record: {:.1e} of the peak",
+        diff / peak
+    );
+    assert!(diff < 1e-2 * peak, "{diff:e} of {peak:e}");
 }

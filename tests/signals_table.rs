@@ -323,8 +323,8 @@ fn a_signal_row_equals_the_signal_command_for_its_job() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// With both models, healthy jobs get a lumped row from their harmonic-balance steady state
-/// and faulty ones from their Newmark record; resuming after losing the last commit (a
+/// With both models, every job gets a lumped row from its harmonic-balance steady state,
+/// faulty ones included (their fault orders on the lattice); resuming after losing the last commit (a
 /// signals part without its jobs part) gives every row once.
 #[test]
 fn lumped_rows_for_every_design_and_resume_gives_every_row_once() {
@@ -369,13 +369,25 @@ fn lumped_rows_for_every_design_and_resume_gives_every_row_once() {
         .unwrap()
         .sensor(&d, 2000.0, 500);
     assert_eq!(rows[1].sensor, want);
-    // A faulty design's lumped row is its Newmark record's steady state (as its lines are).
+    // A faulty design's lumped row too (its fault orders on the lattice), which is also its
+    // Newmark record's steady state, to Newmark's step error.
     let d = design(&JobContext::new(&s, &plan), 2).unwrap();
-    let want = gearsweep::lumped::run::run(&d, &s.output.range)
+    assert!(d.has_fault());
+    let want = gearsweep::lumped::harmonic::steady_state(&d, &s.output.range)
+        .unwrap()
+        .sensor(&d, 2000.0, 500);
+    assert_eq!(rows[5].sensor, want);
+    let newmark = gearsweep::lumped::run::run(&d, &s.output.range)
         .unwrap()
         .series
         .sample(2000.0, 500);
-    assert_eq!(rows[5].sensor, want);
+    let peak = want.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let diff = want
+        .iter()
+        .zip(&newmark)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(diff < 1e-2 * peak, "{diff:e} of {peak:e}");
     // Lose the last commit's jobs part: its signals and sidebands parts are orphans, removed
     // on resume, and the job runs again.
     let mut jobs_parts = common::parquet::parts(&out.join("jobs"));

@@ -24,9 +24,8 @@
 //! forces of the harmonic-balance solution, summed over its whole lattice in time, through
 //! each planet's window ([`crate::lumped::harmonic::SteadyState::sensor`]); its FFT over one
 //! period is the harmonic balance's lines by bin. (Whatever `lumped.method` says: the steady
-//! state has no transient. A design with a tooth fault, which the lattice does not carry yet,
-//! runs by Newmark: its signal is the record's steady state, interpolated
-//! ([`crate::lumped::run::SensorSeries`]).)
+//! state has no transient; a tooth fault's orders are on the lattice, [`crate::lumped::harmonic`]
+//! section Tooth faults.)
 
 use super::args::{GearboxArgs, ModelArg, SignalArgs};
 use super::spectrum::{load_design, output_range};

@@ -83,6 +83,22 @@ pub struct State {
     pub a: Vec<f64>,
 }
 
+/// The time one step after `t`: `(n + 1) dt` when `t` is step `n`'s time `n dt` (a state
+/// started at `t = 0`), so that the times are the products, rounded once, and not a running
+/// sum whose rounding accumulates (over the 10^6 steps of a tooth fault's long record the sum
+/// drifts by up to 4e-10 s: a phase error of 4e-7 rad at the mesh frequency, which leaks the
+/// mesh line into its neighbouring bins at 5e-7 of its amplitude, measured against the
+/// harmonic balance); `t + dt` otherwise.
+#[inline]
+pub fn next_time(t: f64, dt: f64) -> f64 {
+    let n = (t / dt).round();
+    if (0.0..9.0e15).contains(&n) && n * dt == t {
+        (n + 1.0) * dt
+    } else {
+        t + dt
+    }
+}
+
 impl State {
     /// At rest at `t = 0` in displacement `q` (velocities and accelerations zero): the start
     /// from a static solution.
@@ -309,7 +325,7 @@ impl<'a> Plain<'a> {
     /// Advances `s` by one step.
     pub fn step(&mut self, s: &mut State) -> Result<(), NewmarkError> {
         let n = self.asm.n;
-        let t1 = s.t + self.co.dt;
+        let t1 = next_time(s.t, self.co.dt);
         rhs(
             self.asm,
             &self.c_sparse,
@@ -616,7 +632,7 @@ impl<'a> Fast<'a> {
         let n = self.asm.n;
         let r = self.asm.contacts.len();
         let co = self.co;
-        let t1 = s.t + co.dt;
+        let t1 = next_time(s.t, co.dt);
         let step = self.stats.steps + 1;
         // y = K0^-1 (F + M (a0 q + a2 v + a3 a) + C sv), sv = a1 q + a4 v + a5 a, with the
         // damping folded into the one product (`StiffnessDampingFold`).

@@ -1,8 +1,8 @@
 //! One lumped job by the method its design asks for (`lumped.method`): the frequency-domain
 //! steady state ([`super::harmonic`], the default) or Newmark integration ([`super::run`], the
 //! reference). Both give the same lines in the same order; the outcome says what each did. A
-//! design with a tooth fault runs by Newmark (the dips are in the contacts' stiffness in time;
-//! the lattice does not carry the fault orders).
+//! design with a tooth fault runs by either: the harmonic balance carries the fault orders on
+//! a refined axis ([`super::harmonic`], section Tooth faults), Newmark the dips in time.
 
 use super::harmonic::{self, HbError};
 use super::run::{self, LumpedError};
@@ -49,47 +49,52 @@ pub struct Outcome {
 
 /// Runs the lumped model of a design by its `lumped.method`.
 ///
-/// A design with a tooth fault runs by Newmark whatever its method (the dips are in the
-/// contacts' stiffness in time; the harmonic-balance lattice does not carry the fault orders
-/// yet): the outcome's method and summary say so.
+/// A design with a tooth fault runs by its method too. Should the harmonic balance be unable
+/// to place a fault's orders on its lattice ([`HbError::Fault`]: the line grid does not hold
+/// them), the job runs by Newmark instead, and the outcome's method and summary say so.
 pub fn solve(d: &Design, range: &OutputRange) -> Result<Outcome, SolveError> {
-    let faulty = d.has_fault();
-    let method = if faulty {
-        LumpedMethod::Newmark
-    } else {
-        d.lumped.method
+    let newmark = |why: &str| -> Result<Outcome, SolveError> {
+        let o = run::run(d, range)?;
+        Ok(Outcome {
+            summary: format!(
+                "newmark{why}: {} DOF, {} steps, dt = {:.4e} s, transient {} steps, record {} steps",
+                o.dof, o.steps, o.plan.dt, o.plan.transient_steps, o.plan.record_steps
+            ),
+            series: Some(o.series),
+            lines: o.lines,
+            method: LumpedMethod::Newmark,
+            dof: o.dof,
+            steps: o.steps,
+            capacitance_fallbacks: o.capacitance_fallbacks,
+            harmonics: None,
+            iterations: None,
+            residual: None,
+            steady: None,
+        })
     };
-    match method {
-        LumpedMethod::Newmark => {
-            let o = run::run(d, range)?;
-            Ok(Outcome {
-                summary: format!(
-                    "newmark{}: {} DOF, {} steps, dt = {:.4e} s, transient {} steps, record {} steps",
-                    if faulty && d.lumped.method != LumpedMethod::Newmark {
-                        " (a tooth fault: harmonic balance does not carry its dips yet)"
-                    } else {
-                        ""
-                    },
-                    o.dof, o.steps, o.plan.dt, o.plan.transient_steps, o.plan.record_steps
-                ),
-                series: Some(o.series),
-                lines: o.lines,
-                method: LumpedMethod::Newmark,
-                dof: o.dof,
-                steps: o.steps,
-                capacitance_fallbacks: o.capacitance_fallbacks,
-                harmonics: None,
-                iterations: None,
-                residual: None,
-                steady: None,
-            })
-        }
+    match d.lumped.method {
+        LumpedMethod::Newmark => newmark(""),
         LumpedMethod::HarmonicBalance => {
-            let st = harmonic::steady_state(d, range)?;
+            let st = match harmonic::steady_state(d, range) {
+                Ok(st) => st,
+                Err(HbError::Fault { stage }) => {
+                    return newmark(&format!(
+                        " (stage {stage}'s tooth fault: its orders are not on the harmonic-balance lattice)"
+                    ))
+                }
+                Err(e) => return Err(e.into()),
+            };
             let o = &st.outcome;
+            let faults: String = o
+                .fault_teeth
+                .iter()
+                .enumerate()
+                .filter(|(_, &z)| z > 1)
+                .map(|(i, z)| format!(", fault orders of fm{} / {z}", i + 1))
+                .collect();
             Ok(Outcome {
                 summary: format!(
-                    "harmonic balance: {} DOF, mesh orders |k| <= {}, |l| <= {}, {} GMRES iterations, residual {:.1e}, {} points, truncation change {:.1e}",
+                    "harmonic balance: {} DOF, mesh orders |k| <= {}, |l| <= {}{faults}, {} GMRES iterations, residual {:.1e}, {} points, truncation change {:.1e}",
                     o.dof, o.k1, o.l2, o.iterations, o.residual, o.points, o.truncation_change
                 ),
                 lines: o.lines.clone(),

@@ -72,6 +72,24 @@
 //! with the stage-2 carrier, as `3 fm1 = 1976 fc2` in case 2). The line is then folded
 //! with [`fold_line`](crate::spectrum::fold_line), amplitude `2 |c|`, exactly as in [`super::run`].
 //!
+//! ## Tooth faults
+//! A stage with a tooth fault ([`crate::gearbox::fault`]) has its dips every `Z` mesh periods
+//! (`Z` the faulty member's teeth: the sun's, the planet's, or the ring's, whose `fm / Zr` is
+//! the carrier frequency), so its contacts vary at `fm / Z` and its axis counts orders of
+//! `fm / Z` instead of `fm`: lattice order `n = k Z + r` is mesh harmonic `k` with fault order
+//! `r`, and every order in between is kept. The plus grows with it (`K1 Z` along the axis, a
+//! band `T Z` wide across it); its healthy contacts convolve at `n = +-h Z`, its faulty ones
+//! with every order of their stiffness, complex and not even, the lowered mean included
+//! (`refined` module). The blocks `G` are those of the finer frequencies; nothing else
+//! changes. The sensor reads such a design by bin ([`Reading::Bin`], as the Newmark record's
+//! FFT does): line `(k, q, l, r)` is at `index = (k Zr + q) fc / f0 + l ... + r f_fault / f0`
+//! on the fault-refined grid ([`crate::spectrum::FrequencyGrid::with_faults`]), and a term
+//! of order `n` at `n Zr fc / (Z f0)`. The stability check is the healthy waveforms' (orders of
+//! `fm`); the fault's own orders are not checked. Measured against Newmark extrapolated to a
+//! zero step (`cargo test --release --test faults -- --nocapture`): single-stage sun, planet
+//! and ring faults of depth 0.3 agree to 4e-8 within 20 dB of the strongest line and 6e-7
+//! within 60 dB; case 1 with a stage-1 sun fault to 5e-8 and 1.3e-6 on both stages.
+//!
 //! ## Stability
 //! HB finds the periodic solution whether or not it is stable. Before solving, each stage's
 //! principal and sum-type combination parametric resonances of the mean system's elastic modes
@@ -87,6 +105,7 @@ mod kernels;
 mod lattice;
 mod operator;
 mod pool;
+mod refined;
 mod sensor;
 mod stability;
 mod steady;
@@ -204,9 +223,11 @@ pub enum HbError {
     /// Non-finite numbers (a degenerate input).
     #[error("harmonic balance: non-finite values in the solve")]
     NonFinite,
-    /// A tooth fault's stiffness dips are not on the lattice (they need the fault orders
-    /// as a lattice axis); [`crate::lumped::solve()`] runs such designs by Newmark.
-    #[error("harmonic balance: stage {stage} has a tooth fault, which the lattice does not carry")]
+    /// A tooth fault's orders `fm / Z` are not whole multiples of the line grid's base
+    /// frequency, so the sensor cannot read them (the grid is refined for sun and planet
+    /// faults, and a ring fault's `fm / Zr` is the carrier frequency: not met by a design
+    /// that validates); [`crate::lumped::solve()`] runs such a design by Newmark.
+    #[error("harmonic balance: stage {stage}'s tooth fault orders are not on the line grid")]
     Fault {
         /// The faulty stage (1-based).
         stage: u8,
@@ -218,10 +239,14 @@ pub enum HbError {
 pub struct HbOutcome {
     /// Every line of the output range, in the [`LineList`](crate::spectrum::LineList) order (as [`super::run::run`]).
     pub lines: Vec<Line>,
-    /// Stage-1 mesh orders kept, `|k| <= K1`.
+    /// Stage-1 mesh orders kept, `|k| <= K1` (on an axis refined for a tooth fault, its
+    /// orders of `fm / Z` up to `K1 Z`).
     pub k1: usize,
     /// Stage-2 mesh orders kept, `|l| <= L2` (0 for one stage).
     pub l2: usize,
+    /// Per stage, the teeth `Z` of its faulty member, whose orders of `fm / Z` its axis
+    /// counts (1 without a tooth fault).
+    pub fault_teeth: [u32; 2],
     /// Lattice points `(k, l)` kept (far fewer than the rectangle `(2 K1 + 1)(2 L2 + 1)`).
     pub points: usize,
     /// GMRES iterations, summed over the truncation steps.
@@ -347,16 +372,27 @@ pub fn solve_contacts(
 ) -> Result<ContactSolution, HbError> {
     let modal = Modal::new(asm, modes, damping);
     let lattice = Lattice::rectangle(orders[0], orders[1]);
-    solve_on(asm, &modal, base_hz, &lattice, start, None, settings, 0.0).map(|(sol, _)| sol)
+    solve_on(
+        asm,
+        &modal,
+        (base_hz, [1, 1]),
+        &lattice,
+        start,
+        None,
+        settings,
+        0.0,
+    )
+    .map(|(sol, _)| sol)
 }
 
-/// Solves on `lattice` from `start` (reusing the blocks of `previous`); `probe > 0` stops
-/// GMRES once the starting residual has fallen by that factor ([`gmres`]).
+/// Solves on `lattice` (orders of `base.0[axis]`, which is `fm / base.1[axis]` on an axis
+/// refined for a tooth fault, [`refined`]) from `start` (reusing the blocks of `previous`);
+/// `probe > 0` stops GMRES once the starting residual has fallen by that factor ([`gmres`]).
 #[allow(clippy::too_many_arguments)]
 fn solve_on(
     asm: &Assembly,
     modal: &Modal,
-    base_hz: [f64; 2],
+    base: ([f64; 2], [u32; 2]),
     lattice: &Lattice,
     start: Option<&ContactSolution>,
     previous: Option<&Operator>,
@@ -364,7 +400,7 @@ fn solve_on(
     probe: f64,
 ) -> Result<(ContactSolution, Operator), HbError> {
     let r = asm.contacts.len();
-    let op = Operator::new(asm, modal, base_hz, lattice, previous);
+    let op = Operator::new(asm, modal, base.0, base.1, lattice, previous);
     // The kept half of the lattice (the rest are the conjugate mirrors), the centre last.
     let nh = op.nh;
     // The static deflections at the mean stiffness, at (0, 0) only.
@@ -453,18 +489,25 @@ fn steady_state_with(
     range: &OutputRange,
     s: &HbSettings,
 ) -> Result<SteadyState, HbError> {
-    if let Some(st) = d.stages.iter().find(|st| st.fault.is_some()) {
-        return Err(HbError::Fault { stage: st.index });
-    }
-    let setup = Setup::new(d);
-    let (asm, modal, base_hz, ring) = (
+    let setup = Setup::new(d)?;
+    let (asm, modal, base_hz, z, ring) = (
         &setup.sys.assembly,
         &setup.modal,
         setup.base_hz,
+        setup.z,
         &setup.ring,
     );
+    // A tooth fault's lines are read by bin (as the Newmark record's FFT reads them): the
+    // refined axis has no label reading.
+    let reading = if setup.refined() {
+        Reading::Bin
+    } else {
+        s.reading
+    };
     let two = d.stages.len() == 2;
-    let (margin, stage, harmonic, f1_hz, f2_hz) = margin_of(asm, modal, base_hz);
+    // The stability check is the healthy waveforms' (mesh harmonics of `fm`); the fault's
+    // own orders are not checked.
+    let (margin, stage, harmonic, f1_hz, f2_hz) = margin_of(asm, modal, setup.mesh_hz);
     if margin < s.stability_margin {
         return Err(HbError::Unstable {
             stage,
@@ -505,7 +548,7 @@ fn steady_state_with(
                      start: Option<&(ContactSolution, Operator, Vec<Line>)>,
                      probe: f64|
      -> Result<(ContactSolution, Operator, Vec<Line>), HbError> {
-        let lattice = Lattice::plus(shape[0], shape[1], shape[2]);
+        let lattice = refined_plus(shape, z);
         if lattice.points() > s.max_points {
             return Err(HbError::Truncation {
                 k1: lattice.k_max(),
@@ -516,7 +559,7 @@ fn steady_state_with(
         let (sol, op) = solve_on(
             asm,
             modal,
-            base_hz,
+            (base_hz, z),
             &lattice,
             start.map(|p| &p.0),
             start.map(|p| &p.1),
@@ -524,7 +567,7 @@ fn steady_state_with(
             probe,
         )?;
         iterations += sol.iterations;
-        let lines = sensor_lines(d, range, asm, &sol, ring, s.reading);
+        let lines = sensor_lines(d, range, asm, &sol, ring, reading, z);
         if lines
             .iter()
             .any(|l| !l.amplitude.is_finite() || !l.phase_rad.is_finite())
@@ -567,8 +610,9 @@ fn steady_state_with(
     let (sol, _, lines) = current;
     let outcome = HbOutcome {
         lines,
-        k1: sol.lattice.k_max(),
-        l2: sol.lattice.l_max(),
+        k1: sol.lattice.k_max() / z[0] as usize,
+        l2: sol.lattice.l_max() / z[1] as usize,
+        fault_teeth: z,
         points: sol.lattice.points(),
         iterations,
         residual: sol.residual,
@@ -585,6 +629,7 @@ fn steady_state_with(
         outcome,
         solution: sol,
         ring,
+        base_hz,
     })
 }
 
@@ -596,20 +641,25 @@ pub fn lines_on(
     lattice: &Lattice,
     s: &HbSettings,
 ) -> Result<(Vec<Line>, usize), HbError> {
-    let setup = Setup::new(d);
+    let setup = Setup::new(d)?;
     let asm = &setup.sys.assembly;
     let (sol, _) = solve_on(
         asm,
         &setup.modal,
-        setup.base_hz,
+        (setup.base_hz, setup.z),
         lattice,
         None,
         None,
         s,
         0.0,
     )?;
+    let reading = if setup.refined() {
+        Reading::Bin
+    } else {
+        s.reading
+    };
     Ok((
-        sensor_lines(d, range, asm, &sol, &setup.ring, s.reading),
+        sensor_lines(d, range, asm, &sol, &setup.ring, reading, setup.z),
         sol.iterations,
     ))
 }
@@ -621,31 +671,72 @@ struct Setup {
     /// The elastic modes' contact participations, with the Newmark job's damping (without its
     /// time plan, whose record limit HB does not have).
     modal: Modal,
-    /// The lattice's base frequencies: the two stages' mesh frequencies (0 for one stage).
+    /// The stages' mesh frequencies (0 for one stage).
+    mesh_hz: [f64; 2],
+    /// Per axis, the teeth `Z` of the stage's faulty member (1 without a fault): the axis
+    /// counts orders of `fm / Z` ([`refined`]).
+    z: [u32; 2],
+    /// The lattice's base frequencies, `mesh_hz / z`.
     base_hz: [f64; 2],
     /// The ring contacts (the sensor's).
     ring: Vec<usize>,
 }
 
 impl Setup {
-    fn new(d: &Design) -> Setup {
+    fn new(d: &Design) -> Result<Setup, HbError> {
         let sys = System::new(d);
         let damping = damping(d, &sys);
         let modal = Modal::new(&sys.assembly, &sys.modes, &damping);
-        let base_hz = [
+        let mesh_hz = [
             d.stages[0].mesh_hz,
             d.stages.get(1).map_or(0.0, |s| s.mesh_hz),
         ];
+        let mut z = [1u32; 2];
+        for (a, st) in d.stages.iter().enumerate().take(2) {
+            if let Some(f) = &st.fault {
+                // The sensor reads a refined axis's orders in units of the line grid's f0:
+                // `Zr fc / Z` must be a whole number of them (the grid is refined for sun and
+                // planet faults; a ring fault's `Z = Zr` gives `fc`).
+                let grid = crate::spectrum::FrequencyGrid::with_faults(d);
+                let cu = if a == 0 { grid.p } else { grid.r };
+                if (i64::from(st.ring_teeth) * cu) % i64::from(f.teeth.max(1)) != 0 {
+                    return Err(HbError::Fault { stage: st.index });
+                }
+                z[a] = f.teeth.max(1);
+            }
+        }
+        let base_hz = [mesh_hz[0] / f64::from(z[0]), mesh_hz[1] / f64::from(z[1])];
         let ring = (0..sys.assembly.contacts.len())
             .filter(|&m| sys.assembly.contacts[m].kind == MeshKind::Ring)
             .collect();
-        Setup {
+        Ok(Setup {
             sys,
             modal,
+            mesh_hz,
+            z,
             base_hz,
             ring,
-        }
+        })
     }
+
+    /// Whether an axis is refined for a tooth fault.
+    fn refined(&self) -> bool {
+        self.z.iter().any(|&v| v > 1)
+    }
+}
+
+/// The plus of `shape = [K1, L2, T]` (in mesh orders) on axes refined by `z`: every order
+/// of `fm / z` up to `K1 z` along `k` and `L2 z` along `l`, the band across `T z` of that
+/// axis's orders wide; [`Lattice::plus`] without refinement.
+fn refined_plus(shape: [usize; 3], z: [u32; 2]) -> Lattice {
+    let (z0, z1) = (z[0] as usize, z[1] as usize);
+    let (k1, l2) = (shape[0] * z0, shape[1] * z1);
+    let (t_rows, t_cols) = (shape[2] * z1, shape[2] * z0);
+    Lattice::new(
+        (0..=l2)
+            .map(|l| if l <= t_rows { k1 } else { t_cols.min(k1) })
+            .collect(),
+    )
 }
 
 /// A line's complex coefficient `amplitude e^{j phase}`.

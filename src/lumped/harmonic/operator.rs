@@ -17,6 +17,7 @@ use super::kernels::{
 };
 use super::lattice::Lattice;
 use super::pool;
+use super::refined::Refined;
 use super::{Modal, C64, ZERO};
 use crate::lumped::assembly::Assembly;
 use std::cell::RefCell;
@@ -89,6 +90,8 @@ pub(super) struct Operator {
     /// Two buffers of `np` values the convolutions reuse on every product (a column or the
     /// whole row `l = 0`, mirrors included).
     scratch: RefCell<[Vec<C64>; 3]>,
+    /// The contacts of a refined axis (a stage with a tooth fault), convolved apart.
+    refined: Option<Refined>,
 }
 
 /// Where the convolution of a gathered point goes.
@@ -113,14 +116,18 @@ impl Drop for Operator {
 
 impl Operator {
     /// The operator on `lattice`; the blocks of the points `previous` has are copied from it
-    /// (a block depends on its point's frequency only).
+    /// (a block depends on its point's frequency only). An axis with `z[axis] > 1` counts
+    /// orders of `fm / z` (a stage with a tooth fault, `base_hz` already divided): its
+    /// contacts are convolved by [`Refined`].
     pub(super) fn new(
         asm: &Assembly,
         modal: &Modal,
         base_hz: [f64; 2],
+        z: [u32; 2],
         lattice: &Lattice,
         previous: Option<&Operator>,
     ) -> Self {
+        let refined = Refined::new(asm, lattice, z);
         let r = asm.contacts.len();
         let np = lattice.points();
         let nh = np / 2 + 1;
@@ -194,6 +201,7 @@ impl Operator {
         for axis in 0..2 {
             contacts[axis] = (0..r)
                 .filter(|&m| (asm.contacts[m].stage == 0) == (axis == 0))
+                .filter(|&m| !refined.as_ref().is_some_and(|rf| rf.has(m)))
                 .collect();
             let big_n = if axis == 0 {
                 lattice.k_max()
@@ -280,6 +288,7 @@ impl Operator {
             coef,
             rot,
             k_mean: asm.contacts.iter().map(|c| c.k_mean).collect(),
+            refined,
         }
     }
 
@@ -392,6 +401,9 @@ impl Operator {
                     Write::Skip => {}
                 }
             }
+        }
+        if let Some(rf) = &self.refined {
+            rf.add_fluctuation(x, gx, self.np);
         }
         self.real_centre(gx);
     }
@@ -583,13 +595,67 @@ mod tests {
             .collect()
     }
 
+    /// A stage with a tooth fault (its axis refined to orders of `fm / Z`): on the kept half,
+    /// `Gamma x` equals its definition over the whole lattice with the contacts' coefficients
+    /// on that base (`Contact::coefficient_on`, the mean `k_mean` taken off at `n = 0`), on
+    /// rows long enough for the FFT path and short ones convolved directly, the stage-2
+    /// contacts as before.
+    #[test]
+    fn the_refined_operator_matches_the_whole_lattice_definition() {
+        let d = crate::gearbox::load(
+            &Source::Preset("feki2017-case1".into()),
+            &[
+                "stage1.fault_member=\"sun\"".parse().unwrap(),
+                "stage1.fault_depth=0.4".parse().unwrap(),
+            ],
+        )
+        .unwrap();
+        let setup = Setup::new(&d).unwrap();
+        let asm = &setup.sys.assembly;
+        let r = asm.contacts.len();
+        let z = setup.z;
+        assert_eq!(z, [21, 1]);
+        let lat = super::super::refined_plus([6, 3, 1], z);
+        assert!(lat.half_width(0).unwrap() > 96 && lat.half_width(2).unwrap() < 48);
+        let op = Operator::new(asm, &setup.modal, setup.base_hz, z, &lat, None);
+        let np = lat.points();
+        let x = hermitian(&lat, r, 0.7);
+        let mut gx = vec![ZERO; op.len()];
+        op.fluctuation(&half(&x, r, np), &mut gx);
+        let get = |m: usize, k: i64, l: i64| lat.index(k, l).map_or(ZERO, |p| x[m * np + p]);
+        let big_k = lat.k_max() as i64;
+        let mut worst: f64 = 0.0;
+        for m in 0..r {
+            let c = &asm.contacts[m];
+            for (k, l, p) in lat.iter().take(op.nh) {
+                let mut want = ZERO;
+                if c.stage == 0 {
+                    for n in -2 * big_k..=2 * big_k {
+                        let mut g = c.coefficient_on(z[0], n).unwrap() * c.k_mean;
+                        if n == 0 {
+                            g -= C64::new(c.k_mean, 0.0);
+                        }
+                        want += g * get(m, k - n, l);
+                    }
+                } else {
+                    let hmax = c.waveform.harmonics() as i64;
+                    for h in (-hmax..=hmax).filter(|&h| h != 0) {
+                        want += gamma(asm, m, h) * get(m, k, l - h);
+                    }
+                }
+                worst = worst.max((gx[m * op.nh + p] - want).norm() / c.k_mean);
+            }
+        }
+        assert!(worst < 1e-12, "worst {worst:e}");
+    }
+
     /// On the kept half, `Gamma x` equals its definition summed over the whole lattice
     /// (`sum_h gamma_m,h x(k - h, l)` for stage-1 contacts, `x(k, l - h)` for stage 2, zero
     /// outside the lattice), and the inner product equals the whole lattice's.
     #[test]
     fn the_half_operator_matches_the_whole_lattice_definition() {
         let d = load(&Source::Preset("feki2017-case2".into()), &[]).unwrap();
-        let setup = Setup::new(&d);
+        let setup = Setup::new(&d).unwrap();
         let asm = &setup.sys.assembly;
         let r = asm.contacts.len();
         for lat in [
@@ -597,7 +663,7 @@ mod tests {
             Lattice::rectangle(4, 3),
             Lattice::new(vec![5, 5, 1]),
         ] {
-            let op = Operator::new(asm, &setup.modal, setup.base_hz, &lat, None);
+            let op = Operator::new(asm, &setup.modal, setup.base_hz, [1, 1], &lat, None);
             let np = lat.points();
             let x = hermitian(&lat, r, 0.3);
             let mut gx = vec![ZERO; op.len()];

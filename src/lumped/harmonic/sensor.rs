@@ -105,31 +105,36 @@ pub(super) fn sensor_lines(
     sol: &ContactSolution,
     ring: &[usize],
     reading: Reading,
+    z: [u32; 2],
 ) -> Vec<Line> {
     match reading {
-        Reading::Label => label_lines(d, range, asm, sol, ring),
-        Reading::Bin => bin_lines(d, range, asm, sol, ring),
+        Reading::Label if z == [1, 1] => label_lines(d, range, asm, sol, ring),
+        _ => bin_lines(d, range, asm, sol, ring, z),
     }
 }
 
 /// The sensor lines by [`Reading::Bin`]: every ring-force term whose frequency lies a whole
-/// number of carrier orders from the line's is carried onto it by that window order.
+/// number of carrier orders from the line's is carried onto it by that window order. An
+/// axis refined for a tooth fault (`z > 1`) counts orders of `fm / z`, `Zr fc / z` in units
+/// of `f0` (a whole number: the grid is refined for the fault).
 fn bin_lines(
     d: &Design,
     range: &OutputRange,
     asm: &Assembly,
     sol: &ContactSolution,
     ring: &[usize],
+    z: [u32; 2],
 ) -> Vec<Line> {
     let list = LineList::lumped(d, range);
     let grid = list.grid();
     let f0 = grid.base_hz;
     // Frequencies in units of f0: fm1 = Zr1 p, fm2 = Zr2 r, fc1 = p, fc2 = r.
     let units_m = [
-        i64::from(d.stages[0].ring_teeth) * grid.p,
+        i64::from(d.stages[0].ring_teeth) * grid.p / i64::from(z[0].max(1)),
         d.stages
             .get(1)
-            .map_or(0, |s| i64::from(s.ring_teeth) * grid.r),
+            .map_or(0, |s| i64::from(s.ring_teeth) * grid.r)
+            / i64::from(z[1].max(1)),
     ];
     let units_c = [grid.p, grid.r];
     let windows: Vec<HannWindow> = d.stages.iter().map(HannWindow::of_stage).collect();

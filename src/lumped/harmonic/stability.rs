@@ -170,7 +170,7 @@ mod tests {
                 let sets: [crate::gearbox::Override; 1] =
                     [format!("input_speed_hz={speed}").parse().unwrap()];
                 let d = load(&Source::Preset(preset.into()), &sets).unwrap();
-                let setup = Setup::new(&d);
+                let setup = Setup::new(&d).unwrap();
                 let asm = &setup.sys.assembly;
                 let got = margin_of(asm, &setup.modal, setup.base_hz).0;
                 let want = brute_force(asm, &setup.modal, setup.base_hz);

@@ -15,11 +15,15 @@ pub struct SteadyState {
     pub(super) solution: ContactSolution,
     /// The ring contacts: (stage, planet, contact).
     pub(super) ring: Vec<(usize, usize, usize)>,
+    /// The lattice's base frequencies (the mesh frequencies, or `fm / Z` on an axis refined
+    /// for a tooth fault).
+    pub(super) base_hz: [f64; 2],
 }
 
 impl SteadyState {
     /// The sensor signal at `t_n = n / rate_hz`, `n = 0..count`: every ring contact's dynamic
-    /// force `F_m(t) = sum_(k,l) f_m,kl e^{j 2 pi (k fm1 + l fm2) t}` (the whole lattice, so
+    /// force `F_m(t) = sum_(k,l) f_m,kl e^{j 2 pi (k fm1 + l fm2) t}` (`fm / Z` for `fm` on an
+    /// axis refined for a tooth fault; the whole lattice, so
     /// real) seen through its planet's window and load share, summed over the planets of both
     /// stages (the static forces left out, as the Newmark record leaves them out). Its FFT
     /// over one period `1 / f0` is the lines by [`super::Reading::Bin`].
@@ -27,10 +31,7 @@ impl SteadyState {
         let lat = &self.solution.lattice;
         let np = lat.points();
         let (kmax, lmax) = (lat.k_max() as i64, lat.l_max() as i64);
-        let fm = [
-            d.stages[0].mesh_hz,
-            d.stages.get(1).map_or(0.0, |s| s.mesh_hz),
-        ];
+        let fm = self.base_hz;
         let windows: Vec<crate::spectrum::HannWindow> = d
             .stages
             .iter()
