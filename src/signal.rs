@@ -8,7 +8,7 @@
 //!   included. A sweep job of a faulty design run by Newmark gives its own record instead
 //!   ([`crate::lumped::run::SensorSeries`]: one period of the steady state after the
 //!   transient, interpolated to the asked instants and repeated), and so does a fault the
-//!   lattice cannot place ([`crate::lumped::harmonic::HbError::Fault`]).
+//!   harmonic balance declines ([`crate::lumped::harmonic::HbError::Fault`]).
 //! - The tachometer channel is a once-per-revolution pulse of the input shaft (sun 1): 1
 //!   during the first [`TACH_DUTY`] of every revolution (rising edge at `t = n / f_in`).
 //! - Noise ([`add_noise`]): white Gaussian noise of variance `P / 10^(X / 10)` for an SNR of

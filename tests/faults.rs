@@ -710,3 +710,33 @@ fn harmonic_balance_matches_newmark_on_a_two_stage_fault() {
         assert!(wf < 1e-5, "stage {stage}: fault lines {wf:e}");
     }
 }
+
+/// A two-stage ring fault (`Z = Zr = 150`: its dips repeat at the carrier frequency) would
+/// refine the stage-1 axis 150 times, a first lattice of 150 000 points (31 s and 2 GB),
+/// while its Newmark record is no longer than a healthy design's (1 s and 33 MB): the
+/// harmonic balance declines it (`HbSettings::max_fault_points`) and the job runs by
+/// Newmark, its outcome saying why, with exactly Newmark's lines.
+#[test]
+fn a_two_stage_ring_fault_runs_by_newmark_and_says_why() {
+    let r = range(3);
+    let d = design(
+        "feki2017-case1",
+        &["stage1.fault_member=\"ring\"", "stage1.fault_depth=0.3"],
+    );
+    let e = gearsweep::lumped::harmonic::run(&d, &r).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            gearsweep::lumped::harmonic::HbError::Fault { stage: 1, .. }
+        ),
+        "{e}"
+    );
+    let o = gearsweep::lumped::solve(&d, &r).unwrap();
+    assert_eq!(o.method, gearsweep::gearbox::LumpedMethod::Newmark);
+    assert!(
+        o.summary.contains("fm / 150") && o.summary.contains("points"),
+        "{}",
+        o.summary
+    );
+    assert_eq!(o.lines, gearsweep::lumped::run::run(&d, &r).unwrap().lines);
+}

@@ -49,9 +49,10 @@ pub struct Outcome {
 
 /// Runs the lumped model of a design by its `lumped.method`.
 ///
-/// A design with a tooth fault runs by its method too. Should the harmonic balance be unable
-/// to place a fault's orders on its lattice ([`HbError::Fault`]: the line grid does not hold
-/// them), the job runs by Newmark instead, and the outcome's method and summary say so.
+/// A design with a tooth fault runs by its method too. Should the harmonic balance decline a
+/// fault's orders ([`HbError::Fault`]: a lattice finer than
+/// [`harmonic::HbSettings::max_fault_points`], as a two-stage ring fault's, which Newmark
+/// runs faster), the job runs by Newmark instead, and the outcome's method and summary say so.
 pub fn solve(d: &Design, range: &OutputRange) -> Result<Outcome, SolveError> {
     let newmark = |why: &str| -> Result<Outcome, SolveError> {
         let o = run::run(d, range)?;
@@ -77,11 +78,7 @@ pub fn solve(d: &Design, range: &OutputRange) -> Result<Outcome, SolveError> {
         LumpedMethod::HarmonicBalance => {
             let st = match harmonic::steady_state(d, range) {
                 Ok(st) => st,
-                Err(HbError::Fault { stage }) => {
-                    return newmark(&format!(
-                        " (stage {stage}'s tooth fault: its orders are not on the harmonic-balance lattice)"
-                    ))
-                }
+                Err(e @ HbError::Fault { .. }) => return newmark(&format!(" ({e})")),
                 Err(e) => return Err(e.into()),
             };
             let o = &st.outcome;

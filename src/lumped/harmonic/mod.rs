@@ -152,6 +152,15 @@ pub struct HbSettings {
     /// Smallest first-order stability margin accepted ([`parametric_margin`]): 1 at the
     /// boundary of an instability tongue, below 1 inside.
     pub stability_margin: f64,
+    /// Most points of the first lattice of a design with a tooth fault (its axis refined to
+    /// orders of `fm / Z`); a finer one is [`HbError::Fault`] and
+    /// [`crate::lumped::solve()`] runs the design by Newmark. Measured on case 1 (two
+    /// stages): a sun fault (`Z = 21`, 23 000 points at the start) takes 1.4 s and 150 MB
+    /// by harmonic balance against 4.2 s and 190 MB by Newmark, a planet fault (`Z = 64`,
+    /// 65 000) 2.9 s and 430 MB against 19 s and 820 MB, a ring fault (`Z = 150`, 153 000)
+    /// 31 s and 2 GB against 0.8 s and 33 MB (its dips repeat at the carrier frequency,
+    /// which the Newmark record resolves anyway).
+    pub max_fault_points: usize,
 }
 
 impl Default for HbSettings {
@@ -164,6 +173,7 @@ impl Default for HbSettings {
             max_points: 400_000,
             stability_margin: 1.5,
             reading: Reading::Label,
+            max_fault_points: 100_000,
         }
     }
 }
@@ -223,14 +233,18 @@ pub enum HbError {
     /// Non-finite numbers (a degenerate input).
     #[error("harmonic balance: non-finite values in the solve")]
     NonFinite,
-    /// A tooth fault's orders `fm / Z` are not whole multiples of the line grid's base
-    /// frequency, so the sensor cannot read them (the grid is refined for sun and planet
-    /// faults, and a ring fault's `fm / Zr` is the carrier frequency: not met by a design
-    /// that validates); [`crate::lumped::solve()`] runs such a design by Newmark.
-    #[error("harmonic balance: stage {stage}'s tooth fault orders are not on the line grid")]
+    /// A tooth fault's orders `fm / Z` do not suit the lattice: not whole multiples of the
+    /// line grid's base frequency, so the sensor cannot read them (not met by a design that
+    /// validates: the grid is refined for sun and planet faults, and a ring fault's `fm / Zr`
+    /// is the carrier frequency), or a first lattice finer than
+    /// [`HbSettings::max_fault_points`]; [`crate::lumped::solve()`] runs such a design by
+    /// Newmark.
+    #[error("harmonic balance: stage {stage}'s tooth fault: {why}")]
     Fault {
         /// The faulty stage (1-based).
         stage: u8,
+        /// Why.
+        why: String,
     },
 }
 
@@ -543,6 +557,20 @@ fn steady_state_with(
         if two { (h2 / 8).max(2) } else { 0 },
         usize::from(two),
     ];
+    if setup.refined() {
+        let points = refined_plus(shape, z).points();
+        if points > s.max_fault_points {
+            let stage = if z[0] > 1 { 1 } else { 2 };
+            return Err(HbError::Fault {
+                stage,
+                why: format!(
+                    "its orders of fm / {} make a first lattice of {points} points, more than {}",
+                    z[stage as usize - 1],
+                    s.max_fault_points
+                ),
+            });
+        }
+    }
     let mut iterations = 0;
     let mut solve = |shape: [usize; 3],
                      start: Option<&(ContactSolution, Operator, Vec<Line>)>,
@@ -700,7 +728,10 @@ impl Setup {
                 let grid = crate::spectrum::FrequencyGrid::with_faults(d);
                 let cu = if a == 0 { grid.p } else { grid.r };
                 if (i64::from(st.ring_teeth) * cu) % i64::from(f.teeth.max(1)) != 0 {
-                    return Err(HbError::Fault { stage: st.index });
+                    return Err(HbError::Fault {
+                        stage: st.index,
+                        why: "its orders are not on the line grid".into(),
+                    });
                 }
                 z[a] = f.teeth.max(1);
             }
