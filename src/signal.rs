@@ -7,8 +7,9 @@
 //!   `lumped.method` says: the steady state has no transient), a tooth fault's orders
 //!   included. A sweep job of a faulty design run by Newmark gives its own record instead
 //!   ([`crate::lumped::run::SensorSeries`]: one period of the steady state after the
-//!   transient, interpolated to the asked instants and repeated), and so does a fault the
-//!   harmonic balance declines ([`crate::lumped::harmonic::HbError::Fault`]).
+//!   transient, interpolated to the asked instants and repeated), and so does a fault for
+//!   which Newmark is the cheaper method ([`crate::lumped::solve::newmark_is_cheaper`]) or
+//!   which the harmonic balance declines ([`crate::lumped::harmonic::HbError::Fault`]).
 //! - The tachometer channel is a once-per-revolution pulse of the input shaft (sun 1): 1
 //!   during the first [`TACH_DUTY`] of every revolution (rising edge at `t = n / f_in`).
 //! - Noise ([`add_noise`]): white Gaussian noise of variance `P / 10^(X / 10)` for an SNR of
@@ -57,16 +58,22 @@ pub fn sensor(
 ) -> Result<Vec<f64>, String> {
     match model {
         ModelKind::Phenomenological => Ok(synth::sample(&Model::new(d, range), rate_hz, count)),
-        ModelKind::Lumped => match crate::lumped::harmonic::steady_state(d, range) {
-            Ok(st) => Ok(st.sensor(d, rate_hz, count)),
-            // A fault whose orders the lattice cannot place: the Newmark record.
-            Err(crate::lumped::harmonic::HbError::Fault { .. }) => {
+        ModelKind::Lumped => {
+            let newmark = || {
                 crate::lumped::run::run(d, range)
                     .map(|o| o.series.sample(rate_hz, count))
                     .map_err(|e| e.to_string())
+            };
+            if crate::lumped::solve::newmark_is_cheaper(d).is_some() {
+                return newmark();
             }
-            Err(e) => Err(e.to_string()),
-        },
+            match crate::lumped::harmonic::steady_state(d, range) {
+                Ok(st) => Ok(st.sensor(d, rate_hz, count)),
+                // A fault whose orders the lattice declines: the Newmark record.
+                Err(crate::lumped::harmonic::HbError::Fault { .. }) => newmark(),
+                Err(e) => Err(e.to_string()),
+            }
+        }
     }
 }
 

@@ -664,18 +664,20 @@ fn harmonic_balance_carries_tooth_faults_and_matches_newmark() {
     for member in ["sun", "planet", "ring"] {
         let d = single_stage_fault(member);
         let o = gearsweep::lumped::solve(&d, &r).unwrap();
-        assert_eq!(
-            o.method,
-            gearsweep::gearbox::LumpedMethod::HarmonicBalance,
-            "{member}: {}",
-            o.summary
-        );
-        assert!(o.summary.contains("fault orders of fm1 /"), "{}", o.summary);
+        // A ring fault (its dips at the carrier frequency) leaves the Newmark record as short
+        // as a healthy design's: Newmark is the cheaper method, and the job runs by it.
+        let want = if member == "ring" {
+            gearsweep::gearbox::LumpedMethod::Newmark
+        } else {
+            gearsweep::gearbox::LumpedMethod::HarmonicBalance
+        };
+        assert_eq!(o.method, want, "{member}: {}", o.summary);
+        let hb = gearsweep::lumped::harmonic::run(&d, &r).unwrap();
         let reference = newmark_extrapolated(&d);
-        let (w20, w60, wf) = hb_against(&o.lines, &reference, 1);
+        let (w20, w60, wf) = hb_against(&hb.lines, &reference, 1);
         eprintln!(
-            "{member} fault, harmonic balance against Newmark extrapolated: 20 dB {w20:.1e}, 60 dB {w60:.1e}, fault lines {wf:.1e} of the strongest ({})",
-            o.summary
+            "{member} fault, harmonic balance against Newmark extrapolated: 20 dB {w20:.1e}, 60 dB {w60:.1e}, fault lines {wf:.1e} of the strongest ({} points, {} iterations; the job: {})",
+            hb.points, hb.iterations, o.summary
         );
         assert!(w20 < 1e-6 && w60 < 1e-5, "{member}: {w20:e} {w60:e}");
         assert!(wf < 1e-6, "{member}: fault lines {wf:e}");
@@ -714,8 +716,10 @@ fn harmonic_balance_matches_newmark_on_a_two_stage_fault() {
 /// A two-stage ring fault (`Z = Zr = 150`: its dips repeat at the carrier frequency) would
 /// refine the stage-1 axis 150 times, a first lattice of 150 000 points (31 s and 2 GB),
 /// while its Newmark record is no longer than a healthy design's (1 s and 33 MB): the
-/// harmonic balance declines it (`HbSettings::max_fault_points`) and the job runs by
-/// Newmark, its outcome saying why, with exactly Newmark's lines.
+/// harmonic balance declines it (`HbSettings::max_fault_points`), the record's length makes
+/// Newmark the cheaper method (`solve::newmark_is_cheaper`), and the job runs by Newmark,
+/// its outcome saying why, with exactly Newmark's lines. So does case 1's stage-2 sun fault,
+/// whose period divides the healthy record too (harmonic balance 23 s, Newmark 0.7 s).
 #[test]
 fn a_two_stage_ring_fault_runs_by_newmark_and_says_why() {
     let r = range(3);
@@ -733,10 +737,52 @@ fn a_two_stage_ring_fault_runs_by_newmark_and_says_why() {
     );
     let o = gearsweep::lumped::solve(&d, &r).unwrap();
     assert_eq!(o.method, gearsweep::gearbox::LumpedMethod::Newmark);
-    assert!(
-        o.summary.contains("fm / 150") && o.summary.contains("points"),
-        "{}",
-        o.summary
-    );
+    assert!(o.summary.contains("cheaper"), "{}", o.summary);
     assert_eq!(o.lines, gearsweep::lumped::run::run(&d, &r).unwrap().lines);
+    let d = design(
+        "feki2017-case1",
+        &["stage2.fault_member=\"sun\"", "stage2.fault_depth=0.3"],
+    );
+    assert!(gearsweep::lumped::solve::newmark_is_cheaper(&d).is_some());
+    // A stage-1 sun fault lengthens the record 7 times: harmonic balance.
+    let d = design(
+        "feki2017-case1",
+        &["stage1.fault_member=\"sun\"", "stage1.fault_depth=0.3"],
+    );
+    assert!(gearsweep::lumped::solve::newmark_is_cheaper(&d).is_none());
+}
+
+/// A stage-2 fault on the harmonic balance (its axis `l` refined, its contacts convolved
+/// down the lattice's columns) against Newmark extrapolated to a zero step: case 1 with a
+/// stage-2 sun fault (`Z = 27`). Newmark is the cheaper method for this one (its record is a
+/// healthy design's; the harmonic balance takes 23 s), which makes it the cheap reference
+/// here; the harmonic balance is run directly. Bounds as above (measured 1.3e-8 and 5.8e-7
+/// on stage 1, 5.1e-8 and 1.2e-6 on stage 2, fault lines 3.6e-8). A stage-2 planet fault
+/// (`Z = 31`, record 31 times longer) is one the jobs run by harmonic balance.
+#[test]
+fn harmonic_balance_matches_newmark_on_a_stage_2_fault() {
+    let r = range(3);
+    let d = design(
+        "feki2017-case1",
+        &["stage2.fault_member=\"sun\"", "stage2.fault_depth=0.3"],
+    );
+    let hb = gearsweep::lumped::harmonic::run(&d, &r).unwrap();
+    assert_eq!(hb.fault_teeth, [1, 27]);
+    let reference = newmark_extrapolated(&d);
+    for stage in [1, 2] {
+        let (w20, w60, wf) = hb_against(&hb.lines, &reference, stage);
+        eprintln!(
+            "case 1 stage-2 sun fault, stage {stage}: 20 dB {w20:.1e}, 60 dB {w60:.1e}, fault lines {wf:.1e} of the strongest ({} points, {} iterations)",
+            hb.points, hb.iterations
+        );
+        assert!(w20 < 1e-6 && w60 < 1e-5, "stage {stage}: {w20:e} {w60:e}");
+        if stage == 2 {
+            assert!(wf < 1e-6, "fault lines {wf:e}");
+        }
+    }
+    let planet = design(
+        "feki2017-case1",
+        &["stage2.fault_member=\"planet\"", "stage2.fault_depth=0.3"],
+    );
+    assert!(gearsweep::lumped::solve::newmark_is_cheaper(&planet).is_none());
 }

@@ -47,12 +47,39 @@ pub struct Outcome {
     pub series: Option<run::SensorSeries>,
 }
 
+/// The least factor by which a tooth fault must lengthen the Newmark record (one period of
+/// the sensor signal) for the harmonic balance to run the design ([`newmark_is_cheaper`]).
+pub const MIN_RECORD_GROWTH: f64 = 4.0;
+
+/// Why a design with a tooth fault runs faster by Newmark than by the harmonic balance, if
+/// it does: its fault lengthens the Newmark record (one period of the sensor signal) less
+/// than [`MIN_RECORD_GROWTH`] times. The harmonic balance refines the faulty stage's axis by
+/// the member's teeth `Z` whatever the record, while Newmark's cost is its record's: a fault
+/// whose period already divides the healthy signal's (a ring fault, `fm / Zr = fc`; case 1's
+/// stage-2 sun fault) leaves the record as short as a healthy design's. Measured on case 1,
+/// one job each (Newmark against harmonic balance): record 7x longer (stage-1 sun fault) 4.3
+/// s against 0.9 s; 32x (stage-1 planet) 19 s against 2.1 s; 31x (stage-2 planet) 19 s
+/// against 1.0 s; 1x (ring faults of either stage, stage-2 sun) 0.7 s against 23-26 s.
+pub fn newmark_is_cheaper(d: &Design) -> Option<String> {
+    if !d.has_fault() {
+        return None;
+    }
+    let healthy = crate::spectrum::FrequencyGrid::new(d).base_hz;
+    let faulty = crate::spectrum::FrequencyGrid::with_faults(d).base_hz;
+    let growth = healthy / faulty;
+    (growth < MIN_RECORD_GROWTH).then(|| {
+        format!(
+            "the tooth fault lengthens the record {growth:.0}x only, under {MIN_RECORD_GROWTH:.0}x: Newmark is the cheaper method"
+        )
+    })
+}
+
 /// Runs the lumped model of a design by its `lumped.method`.
 ///
-/// A design with a tooth fault runs by its method too. Should the harmonic balance decline a
-/// fault's orders ([`HbError::Fault`]: a lattice finer than
-/// [`harmonic::HbSettings::max_fault_points`], as a two-stage ring fault's, which Newmark
-/// runs faster), the job runs by Newmark instead, and the outcome's method and summary say so.
+/// A design with a tooth fault runs by its method too, but by Newmark when that is the
+/// cheaper method ([`newmark_is_cheaper`]) or the harmonic balance declines the fault's
+/// orders ([`HbError::Fault`]: a lattice finer than
+/// [`harmonic::HbSettings::max_fault_points`]); the outcome's method and summary say so.
 pub fn solve(d: &Design, range: &OutputRange) -> Result<Outcome, SolveError> {
     let newmark = |why: &str| -> Result<Outcome, SolveError> {
         let o = run::run(d, range)?;
@@ -75,6 +102,9 @@ pub fn solve(d: &Design, range: &OutputRange) -> Result<Outcome, SolveError> {
     };
     match d.lumped.method {
         LumpedMethod::Newmark => newmark(""),
+        LumpedMethod::HarmonicBalance if newmark_is_cheaper(d).is_some() => {
+            newmark(&format!(" ({})", newmark_is_cheaper(d).unwrap_or_default()))
+        }
         LumpedMethod::HarmonicBalance => {
             let st = match harmonic::steady_state(d, range) {
                 Ok(st) => st,
