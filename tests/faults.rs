@@ -714,12 +714,12 @@ fn harmonic_balance_matches_newmark_on_a_two_stage_fault() {
 }
 
 /// A two-stage ring fault (`Z = Zr = 150`: its dips repeat at the carrier frequency) would
-/// refine the stage-1 axis 150 times, a first lattice of 150 000 points (31 s and 2 GB),
+/// refine the stage-1 axis 150 times, a first lattice of 150 000 points (9.5 s, 2 GB),
 /// while its Newmark record is no longer than a healthy design's (1 s and 33 MB): the
 /// harmonic balance declines it (`HbSettings::max_fault_points`), the record's length makes
 /// Newmark the cheaper method (`solve::newmark_is_cheaper`), and the job runs by Newmark,
 /// its outcome saying why, with exactly Newmark's lines. So does case 1's stage-2 sun fault,
-/// whose period divides the healthy record too (harmonic balance 23 s, Newmark 0.7 s).
+/// whose period divides the healthy record too (harmonic balance 3.0 s, Newmark 0.7 s).
 #[test]
 fn a_two_stage_ring_fault_runs_by_newmark_and_says_why() {
     let r = range(3);
@@ -755,7 +755,7 @@ fn a_two_stage_ring_fault_runs_by_newmark_and_says_why() {
 /// A stage-2 fault on the harmonic balance (its axis `l` refined, its contacts convolved
 /// down the lattice's columns) against Newmark extrapolated to a zero step: case 1 with a
 /// stage-2 sun fault (`Z = 27`). Newmark is the cheaper method for this one (its record is a
-/// healthy design's; the harmonic balance takes 23 s), which makes it the cheap reference
+/// healthy design's; the harmonic balance takes 3.0 s), which makes it the cheap reference
 /// here; the harmonic balance is run directly. Bounds as above (measured 1.3e-8 and 5.8e-7
 /// on stage 1, 5.1e-8 and 1.2e-6 on stage 2, fault lines 3.6e-8). A stage-2 planet fault
 /// (`Z = 31`, record 31 times longer) is one the jobs run by harmonic balance.

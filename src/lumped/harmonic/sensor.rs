@@ -5,6 +5,7 @@ use super::{ContactSolution, Reading, C64, ZERO};
 use crate::gearbox::Design;
 use crate::lumped::assembly::Assembly;
 use crate::spectrum::{HannWindow, Line, LineList, OutputRange};
+use std::cell::RefCell;
 use std::collections::HashMap;
 use std::f64::consts::TAU;
 
@@ -158,25 +159,84 @@ fn bin_lines(
             }
         }
     }
+    // The factor `W_i alpha_q e^{-j 2 pi q theta_i}` of each planet and window order, the
+    // same for every line and term that meet at `q`: made once (on first use) instead of once
+    // per term (a refined axis puts thousands of terms in one residue class, and the window
+    // coefficient and the phasor were most of the solve's time). The same arithmetic in the
+    // same order, so the lines are the same numbers.
+    let (mut lo, mut hi) = (vec![i64::MAX; terms.len()], vec![i64::MIN; terms.len()]);
+    list.for_each(true, |t| {
+        let st = t.stage as usize - 1;
+        lo[st] = lo[st].min(t.index);
+        hi[st] = hi[st].max(t.index);
+    });
+    let tables: Vec<RefCell<FactorTable>> = terms
+        .iter()
+        .enumerate()
+        .map(|(st, by_class)| {
+            let uc = units_c[st].max(1);
+            let ats = by_class.values().flatten().map(|&(at, _, _)| at);
+            let (amin, amax) = ats.fold((i64::MAX, i64::MIN), |(a, b), x| (a.min(x), b.max(x)));
+            let (q0, q1) = if lo[st] > hi[st] || amin > amax {
+                (0, -1)
+            } else {
+                (
+                    (lo[st] - amax).div_euclid(uc),
+                    (hi[st] - amin).div_euclid(uc) + 1,
+                )
+            };
+            let planets = d.stages[st].spacing_deg.len();
+            RefCell::new(FactorTable {
+                q0,
+                len: (q1 - q0 + 1).max(0) as usize,
+                values: vec![None; planets * (q1 - q0 + 1).max(0) as usize],
+            })
+        })
+        .collect();
     let mut lines = Vec::with_capacity(range.lumped_line_count(d.stages.len()));
     list.for_each(true, |t| {
         let st = t.stage as usize - 1;
         let s = &d.stages[st];
         let uc = units_c[st].max(1);
+        let mut table = tables[st].borrow_mut();
         let mut c = ZERO;
         for &(at, m, f) in terms[st].get(&t.index.rem_euclid(uc)).into_iter().flatten() {
             // The window order that carries the term onto the line.
             let q = (t.index - at) / uc;
-            let a = windows[st].alpha(q);
-            if a == 0.0 {
-                continue;
-            }
             let planet = asm.contacts[m].planet;
-            let theta = s.sensor_angle_rad / TAU + s.spacing_deg[planet] / 360.0;
-            let ph = -TAU * (q as f64 * theta).rem_euclid(1.0);
-            c += s.load_share[planet] * a * C64::from_polar(1.0, ph) * f;
+            let factor = table.get(planet, q, || {
+                let a = windows[st].alpha(q);
+                if a == 0.0 {
+                    return None;
+                }
+                let theta = s.sensor_angle_rad / TAU + s.spacing_deg[planet] / 360.0;
+                let ph = -TAU * (q as f64 * theta).rem_euclid(1.0);
+                Some(s.load_share[planet] * a * C64::from_polar(1.0, ph))
+            });
+            if let Some(v) = factor {
+                c += v * f;
+            }
         }
         lines.push(t.line(c, f0));
     });
     lines
+}
+
+/// Per planet and window order `q` (from `q0`), the sensor factor of [`bin_lines`], made on
+/// first use (`Some(None)`: the window has no such order).
+struct FactorTable {
+    q0: i64,
+    len: usize,
+    values: Vec<Option<Option<C64>>>,
+}
+
+impl FactorTable {
+    fn get(&mut self, planet: usize, q: i64, make: impl FnOnce() -> Option<C64>) -> Option<C64> {
+        let i = q - self.q0;
+        if i < 0 || i as usize >= self.len {
+            return make();
+        }
+        let slot = &mut self.values[planet * self.len + i as usize];
+        *slot.get_or_insert_with(make)
+    }
 }
