@@ -592,6 +592,17 @@ fn newmark_at(d: &Design, divide: f64) -> Vec<Line> {
     gearsweep::lumped::run::run(&d, &range(3)).unwrap().lines
 }
 
+/// Case 1 with a fault of depth 0.3 on `member` of stage `stage`.
+fn case1_fault(stage: u8, member: &str) -> Design {
+    design(
+        "feki2017-case1",
+        &[
+            &format!("stage{stage}.fault_member=\"{member}\""),
+            &format!("stage{stage}.fault_depth=0.3"),
+        ],
+    )
+}
+
 /// A line's complex coefficient.
 fn phasor(l: &Line) -> rustfft::num_complex::Complex64 {
     rustfft::num_complex::Complex64::from_polar(l.amplitude, l.phase_rad)
@@ -695,10 +706,7 @@ fn harmonic_balance_carries_tooth_faults_and_matches_newmark() {
 #[test]
 fn harmonic_balance_matches_newmark_on_a_two_stage_fault() {
     let r = range(3);
-    let d = design(
-        "feki2017-case1",
-        &["stage1.fault_member=\"sun\"", "stage1.fault_depth=0.3"],
-    );
+    let d = case1_fault(1, "sun");
     let o = gearsweep::lumped::solve(&d, &r).unwrap();
     assert_eq!(o.method, gearsweep::gearbox::LumpedMethod::HarmonicBalance);
     let reference = newmark_extrapolated(&d);
@@ -723,10 +731,7 @@ fn harmonic_balance_matches_newmark_on_a_two_stage_fault() {
 #[test]
 fn a_two_stage_ring_fault_runs_by_newmark_and_says_why() {
     let r = range(3);
-    let d = design(
-        "feki2017-case1",
-        &["stage1.fault_member=\"ring\"", "stage1.fault_depth=0.3"],
-    );
+    let d = case1_fault(1, "ring");
     let e = gearsweep::lumped::harmonic::run(&d, &r).unwrap_err();
     assert!(
         matches!(
@@ -739,16 +744,10 @@ fn a_two_stage_ring_fault_runs_by_newmark_and_says_why() {
     assert_eq!(o.method, gearsweep::gearbox::LumpedMethod::Newmark);
     assert!(o.summary.contains("cheaper"), "{}", o.summary);
     assert_eq!(o.lines, gearsweep::lumped::run::run(&d, &r).unwrap().lines);
-    let d = design(
-        "feki2017-case1",
-        &["stage2.fault_member=\"sun\"", "stage2.fault_depth=0.3"],
-    );
+    let d = case1_fault(2, "sun");
     assert!(gearsweep::lumped::solve::newmark_is_cheaper(&d).is_some());
     // A stage-1 sun fault lengthens the record 7 times: harmonic balance.
-    let d = design(
-        "feki2017-case1",
-        &["stage1.fault_member=\"sun\"", "stage1.fault_depth=0.3"],
-    );
+    let d = case1_fault(1, "sun");
     assert!(gearsweep::lumped::solve::newmark_is_cheaper(&d).is_none());
 }
 
@@ -762,10 +761,7 @@ fn a_two_stage_ring_fault_runs_by_newmark_and_says_why() {
 #[test]
 fn harmonic_balance_matches_newmark_on_a_stage_2_fault() {
     let r = range(3);
-    let d = design(
-        "feki2017-case1",
-        &["stage2.fault_member=\"sun\"", "stage2.fault_depth=0.3"],
-    );
+    let d = case1_fault(2, "sun");
     let hb = gearsweep::lumped::harmonic::run(&d, &r).unwrap();
     assert_eq!(hb.fault_teeth, [1, 27]);
     let reference = newmark_extrapolated(&d);
@@ -780,9 +776,6 @@ fn harmonic_balance_matches_newmark_on_a_stage_2_fault() {
             assert!(wf < 1e-6, "fault lines {wf:e}");
         }
     }
-    let planet = design(
-        "feki2017-case1",
-        &["stage2.fault_member=\"planet\"", "stage2.fault_depth=0.3"],
-    );
+    let planet = case1_fault(2, "planet");
     assert!(gearsweep::lumped::solve::newmark_is_cheaper(&planet).is_none());
 }

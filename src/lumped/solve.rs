@@ -101,12 +101,10 @@ pub fn solve(d: &Design, range: &OutputRange) -> Result<Outcome, SolveError> {
             steady: None,
         })
     };
-    match d.lumped.method {
-        LumpedMethod::Newmark => newmark(""),
-        LumpedMethod::HarmonicBalance if newmark_is_cheaper(d).is_some() => {
-            newmark(&format!(" ({})", newmark_is_cheaper(d).unwrap_or_default()))
-        }
-        LumpedMethod::HarmonicBalance => {
+    match (d.lumped.method, newmark_is_cheaper(d)) {
+        (LumpedMethod::Newmark, _) => newmark(""),
+        (LumpedMethod::HarmonicBalance, Some(why)) => newmark(&format!(" ({why})")),
+        (LumpedMethod::HarmonicBalance, None) => {
             let st = match harmonic::steady_state(d, range) {
                 Ok(st) => st,
                 Err(e @ HbError::Fault { .. }) => return newmark(&format!(" ({e})")),

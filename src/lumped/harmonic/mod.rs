@@ -511,13 +511,6 @@ fn steady_state_with(
         setup.z,
         &setup.ring,
     );
-    // A tooth fault's lines are read by bin (as the Newmark record's FFT reads them): the
-    // refined axis has no label reading.
-    let reading = if setup.refined() {
-        Reading::Bin
-    } else {
-        s.reading
-    };
     let two = d.stages.len() == 2;
     // The stability check is the healthy waveforms' (mesh harmonics of `fm`); the fault's
     // own orders are not checked.
@@ -595,7 +588,7 @@ fn steady_state_with(
             probe,
         )?;
         iterations += sol.iterations;
-        let lines = sensor_lines(d, range, asm, &sol, ring, reading, z);
+        let lines = sensor_lines(d, range, asm, &sol, ring, s.reading, z);
         if lines
             .iter()
             .any(|l| !l.amplitude.is_finite() || !l.phase_rad.is_finite())
@@ -681,13 +674,8 @@ pub fn lines_on(
         s,
         0.0,
     )?;
-    let reading = if setup.refined() {
-        Reading::Bin
-    } else {
-        s.reading
-    };
     Ok((
-        sensor_lines(d, range, asm, &sol, &setup.ring, reading, setup.z),
+        sensor_lines(d, range, asm, &sol, &setup.ring, s.reading, setup.z),
         sol.iterations,
     ))
 }
@@ -720,12 +708,12 @@ impl Setup {
             d.stages.get(1).map_or(0.0, |s| s.mesh_hz),
         ];
         let mut z = [1u32; 2];
+        let grid = crate::spectrum::FrequencyGrid::with_faults(d);
         for (a, st) in d.stages.iter().enumerate().take(2) {
             if let Some(f) = &st.fault {
                 // The sensor reads a refined axis's orders in units of the line grid's f0:
                 // `Zr fc / Z` must be a whole number of them (the grid is refined for sun and
                 // planet faults; a ring fault's `Z = Zr` gives `fc`).
-                let grid = crate::spectrum::FrequencyGrid::with_faults(d);
                 let cu = if a == 0 { grid.p } else { grid.r };
                 if (i64::from(st.ring_teeth) * cu) % i64::from(f.teeth.max(1)) != 0 {
                     return Err(HbError::Fault {

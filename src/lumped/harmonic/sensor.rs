@@ -5,7 +5,6 @@ use super::{ContactSolution, Reading, C64, ZERO};
 use crate::gearbox::Design;
 use crate::lumped::assembly::Assembly;
 use crate::spectrum::{HannWindow, Line, LineList, OutputRange};
-use std::cell::RefCell;
 use std::collections::HashMap;
 use std::f64::consts::TAU;
 
@@ -98,7 +97,9 @@ fn label_lines(
 /// Sensor terms by frequency index modulo the carrier: (frequency index, contact, force).
 type Terms = HashMap<i64, Vec<(i64, usize, C64)>>;
 
-/// The sensor lines of the steady state `sol` (see the module docs).
+/// The sensor lines of the steady state `sol` (see the module docs). A lattice with an axis
+/// refined for a tooth fault (`z != [1, 1]`) is read by bin whatever `reading` says: the
+/// label reading has no refined axis, and the Newmark record's FFT reads bins too.
 pub(super) fn sensor_lines(
     d: &Design,
     range: &OutputRange,
@@ -170,7 +171,7 @@ fn bin_lines(
         lo[st] = lo[st].min(t.index);
         hi[st] = hi[st].max(t.index);
     });
-    let tables: Vec<RefCell<FactorTable>> = terms
+    let mut tables: Vec<FactorTable> = terms
         .iter()
         .enumerate()
         .map(|(st, by_class)| {
@@ -186,11 +187,11 @@ fn bin_lines(
                 )
             };
             let planets = d.stages[st].spacing_deg.len();
-            RefCell::new(FactorTable {
+            FactorTable {
                 q0,
                 len: (q1 - q0 + 1).max(0) as usize,
                 values: vec![None; planets * (q1 - q0 + 1).max(0) as usize],
-            })
+            }
         })
         .collect();
     let mut lines = Vec::with_capacity(range.lumped_line_count(d.stages.len()));
@@ -198,7 +199,7 @@ fn bin_lines(
         let st = t.stage as usize - 1;
         let s = &d.stages[st];
         let uc = units_c[st].max(1);
-        let mut table = tables[st].borrow_mut();
+        let table = &mut tables[st];
         let mut c = ZERO;
         for &(at, m, f) in terms[st].get(&t.index.rem_euclid(uc)).into_iter().flatten() {
             // The window order that carries the term onto the line.
