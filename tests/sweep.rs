@@ -360,6 +360,66 @@ fn results_are_identical_for_one_and_two_threads() {
     std::fs::remove_dir_all(b).ok();
 }
 
+/// Job ids of each part of a table, in file order, part by part (parts by name).
+fn ids_by_part(table: &Path) -> Vec<Vec<u64>> {
+    common::parquet::parts(table)
+        .into_iter()
+        .map(|f| {
+            parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(
+                std::fs::File::open(f).unwrap(),
+            )
+            .unwrap()
+            .build()
+            .unwrap()
+            .flat_map(|b| {
+                let b = b.unwrap();
+                b.column(0).as_primitive::<UInt64Type>().values().to_vec()
+            })
+            .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn parts_hold_the_same_consecutive_jobs_in_order_for_any_thread_count() {
+    // Many small units and parts, so that workers finish units out of order and the one that
+    // writes hands part pairs to the sync thread often.
+    let s = many_parts_spec(3000);
+    let (a, b) = (tmp("order1"), tmp("order4"));
+    gearsweep::sweep::run(&s, &a, &opts(1, OpenMode::Fresh)).unwrap();
+    let sum = gearsweep::sweep::run(&s, &b, &opts(4, OpenMode::Fresh)).unwrap();
+    assert_eq!(sum.written.jobs, 3000);
+    for out in [&a, &b] {
+        let jobs = ids_by_part(&out.join("jobs"));
+        assert!(jobs.len() > 10, "{} parts", jobs.len());
+        // Every job once, in id order through the parts.
+        let flat: Vec<u64> = jobs.iter().flatten().copied().collect();
+        assert_eq!(flat, (0..3000).collect::<Vec<u64>>());
+        // Each sidebands part holds the lines of its jobs twin's jobs, in job order.
+        let sidebands = ids_by_part(&out.join("sidebands"));
+        assert_eq!(sidebands.len(), jobs.len());
+        for (sb, j) in sidebands.iter().zip(&jobs) {
+            assert!(sb.windows(2).all(|w| w[0] <= w[1]));
+            let mut seen = sb.clone();
+            seen.dedup();
+            assert_eq!(&seen, j);
+        }
+        // Nothing left half-made.
+        for t in ["jobs", "sidebands"] {
+            let stray: Vec<_> = std::fs::read_dir(out.join(t))
+                .unwrap()
+                .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                .filter(|n| !n.ends_with(".parquet"))
+                .collect();
+            assert!(stray.is_empty(), "{stray:?}");
+        }
+    }
+    assert_eq!(ids_by_part(&a.join("jobs")), ids_by_part(&b.join("jobs")));
+    assert_eq!(sideband_rows(&a), sideband_rows(&b));
+    std::fs::remove_dir_all(a).ok();
+    std::fs::remove_dir_all(b).ok();
+}
+
 #[test]
 fn infeasible_designs_are_rows_with_reasons_and_no_lines() {
     let out = tmp("infeasible");

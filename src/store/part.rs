@@ -210,19 +210,65 @@ impl PartWriter {
     }
 
     /// Finishes, fsyncs and renames the part into place; returns its path.
-    pub fn commit(mut self) -> Result<PathBuf, StoreError> {
+    #[cfg(test)]
+    pub fn commit(self) -> Result<PathBuf, StoreError> {
+        self.finish()?.durable()
+    }
+
+    /// Writes the footer and flushes the file: the part is complete but still `.tmp`, to be
+    /// made durable and renamed into place by [`FinishedPart::durable`] (on another thread,
+    /// so that the thread that finished it does not wait on the disk).
+    pub fn finish(mut self) -> Result<FinishedPart, StoreError> {
         self.flush_open()?;
         let w = self.writer.take().expect("part is open");
         let buf = w.into_inner().map_err(|e| StoreError::new(&self.tmp, e))?;
         let file = buf
             .into_inner()
             .map_err(|e| StoreError::new(&self.tmp, format!("cannot write: {}", e.error())))?;
-        file.sync_all()
-            .map_err(|e| StoreError::new(&self.tmp, format!("cannot sync: {e}")))?;
+        Ok(FinishedPart {
+            file: Some(file),
+            tmp: std::mem::take(&mut self.tmp),
+            dest: std::mem::take(&mut self.dest),
+        })
+    }
+}
+
+/// A part whose bytes are all written ([`PartWriter::finish`]), not yet durable nor in place.
+/// Dropped without [`FinishedPart::durable`], its `.tmp` file is removed.
+#[derive(Debug)]
+pub(crate) struct FinishedPart {
+    file: Option<File>,
+    tmp: PathBuf,
+    dest: PathBuf,
+}
+
+impl FinishedPart {
+    /// Fsyncs the part and renames it into place; returns its path. (The caller fsyncs the
+    /// directory.)
+    pub fn durable(mut self) -> Result<PathBuf, StoreError> {
+        let file = self.file.take().expect("not yet made durable");
+        let synced = file
+            .sync_all()
+            .map_err(|e| StoreError::new(&self.tmp, format!("cannot sync: {e}")));
         drop(file);
-        std::fs::rename(&self.tmp, &self.dest)
-            .map_err(|e| StoreError::new(&self.dest, format!("cannot rename into place: {e}")))?;
+        if let Err(e) = synced {
+            let _ = std::fs::remove_file(&self.tmp);
+            return Err(e);
+        }
+        std::fs::rename(&self.tmp, &self.dest).map_err(|e| {
+            let _ = std::fs::remove_file(&self.tmp);
+            StoreError::new(&self.dest, format!("cannot rename into place: {e}"))
+        })?;
         Ok(self.dest.clone())
+    }
+}
+
+impl Drop for FinishedPart {
+    fn drop(&mut self) {
+        if self.file.take().is_some() {
+            // Never made durable (an earlier commit failed, or the run stopped).
+            let _ = std::fs::remove_file(&self.tmp);
+        }
     }
 }
 

@@ -4,11 +4,14 @@
 
 use super::dataset::{part_name, KEY_FORMAT, KEY_SPEC_HASH};
 use super::encode::{EncodedGroup, TableEncoder};
-use super::part::{sync_dir, writer_properties, PartWriter, StoreError};
+use super::part::{sync_dir, writer_properties, FinishedPart, PartWriter, StoreError};
 use arrow_array::RecordBatch;
 use arrow_schema::SchemaRef;
 use parquet::file::properties::WriterProperties;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::sync::mpsc::{sync_channel, SyncSender};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 /// The results of a run of consecutive jobs, ready to write.
@@ -110,6 +113,106 @@ pub struct Writer {
     seq: u64,
     open: Option<Open>,
     stats: WriterStats,
+    syncer: Option<Syncer>,
+}
+
+/// A part pair whose bytes are written, to be made durable in commit order: signals and
+/// sidebands first, then jobs (the commit record).
+struct PendingCommit {
+    signals: Option<FinishedPart>,
+    sidebands: FinishedPart,
+    jobs: FinishedPart,
+}
+
+/// Pending commits in flight at most before the committing thread waits for the disk.
+const PENDING_COMMITS: usize = 2;
+
+/// The thread that makes finished part pairs durable ([`Writer::sync_in_background`]): it
+/// spends its time waiting in `fsync`, not on a core.
+struct Syncer {
+    tx: Option<SyncSender<PendingCommit>>,
+    thread: Option<JoinHandle<()>>,
+    /// The first failure; the part pairs after it are removed, not committed.
+    failure: Arc<Mutex<Option<StoreError>>>,
+}
+
+impl Syncer {
+    fn start(dir: PathBuf) -> Result<Syncer, StoreError> {
+        let (tx, rx) = sync_channel::<PendingCommit>(PENDING_COMMITS);
+        let failure = Arc::new(Mutex::new(None));
+        let seen = failure.clone();
+        let named = dir.clone();
+        let thread = std::thread::Builder::new()
+            .name("gearsweep-sync".into())
+            .spawn(move || {
+                for pending in rx {
+                    let failed = seen.lock().map(|f| f.is_some()).unwrap_or(true);
+                    if failed {
+                        continue; // dropped: its .tmp files are removed
+                    }
+                    if let Err(e) = make_durable(&dir, pending) {
+                        if let Ok(mut f) = seen.lock() {
+                            f.get_or_insert(e);
+                        }
+                    }
+                }
+            })
+            .map_err(|e| StoreError::new(&named, format!("cannot start the sync thread: {e}")))?;
+        Ok(Syncer {
+            tx: Some(tx),
+            thread: Some(thread),
+            failure,
+        })
+    }
+
+    /// The first failure so far, if any.
+    fn failed(&self) -> Option<StoreError> {
+        match self.failure.lock() {
+            Ok(f) => f.as_ref().map(|e| StoreError {
+                path: e.path.clone(),
+                message: e.message.clone(),
+            }),
+            Err(_) => Some(StoreError::new(
+                Path::new("(sync)"),
+                "the sync thread panicked",
+            )),
+        }
+    }
+
+    /// Waits for every pending commit; the first failure, if any.
+    fn join(&mut self) -> Result<(), StoreError> {
+        self.tx = None;
+        if let Some(t) = self.thread.take() {
+            if t.join().is_err() {
+                return Err(StoreError::new(
+                    Path::new("(sync)"),
+                    "the sync thread panicked",
+                ));
+            }
+        }
+        match self.failed() {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Drop for Syncer {
+    fn drop(&mut self) {
+        let _ = self.join();
+    }
+}
+
+/// Makes a part pair durable in commit order, each directory fsynced after its rename.
+fn make_durable(dir: &Path, p: PendingCommit) -> Result<(), StoreError> {
+    if let Some(s) = p.signals {
+        s.durable()?;
+        sync_dir(&dir.join("signals"))?;
+    }
+    p.sidebands.durable()?;
+    sync_dir(&dir.join("sidebands"))?;
+    p.jobs.durable()?;
+    sync_dir(&dir.join("jobs"))
 }
 
 impl Writer {
@@ -133,7 +236,19 @@ impl Writer {
             sig_props,
             open: None,
             stats: WriterStats::default(),
+            syncer: None,
         }
+    }
+
+    /// From now on, part pairs are made durable (fsynced and renamed into place, in commit
+    /// order) by a thread of their own, so that the thread that writes them goes on with its
+    /// work instead of waiting on the disk. [`Writer::finish`] waits for them; a failure is
+    /// reported by the next write or commit, or by `finish`.
+    pub fn sync_in_background(&mut self) -> Result<(), StoreError> {
+        if self.syncer.is_none() {
+            self.syncer = Some(Syncer::start(self.cfg.dir.clone())?);
+        }
+        Ok(())
     }
 
     /// Encoders of the two tables (`jobs`, `sidebands`) with the parts' own properties, for
@@ -225,21 +340,31 @@ impl Writer {
     }
 
     /// Commits the open part pair, if any: signals (when written) and sidebands first, then
-    /// jobs (the commit record).
+    /// jobs (the commit record). With [`Writer::sync_in_background`], the pair's bytes are
+    /// written here and it is made durable on the sync thread.
     pub fn commit(&mut self) -> Result<(), StoreError> {
+        if let Some(e) = self.syncer.as_ref().and_then(Syncer::failed) {
+            self.open = None;
+            return Err(e);
+        }
         let Some(open) = self.open.take() else {
             return Ok(());
         };
         let jobs = open.jobs.rows();
         let rows = open.sidebands.rows();
-        if let Some(w) = open.signals {
-            w.commit()?;
-            sync_dir(&self.cfg.dir.join("signals"))?;
+        let pending = PendingCommit {
+            signals: open.signals.map(PartWriter::finish).transpose()?,
+            sidebands: open.sidebands.finish()?,
+            jobs: open.jobs.finish()?,
+        };
+        match self.syncer.as_ref().and_then(|s| s.tx.as_ref()) {
+            Some(tx) => {
+                if tx.send(pending).is_err() {
+                    return Err(StoreError::new(&self.cfg.dir, "the sync thread stopped"));
+                }
+            }
+            None => make_durable(&self.cfg.dir, pending)?,
         }
-        open.sidebands.commit()?;
-        sync_dir(&self.cfg.dir.join("sidebands"))?;
-        open.jobs.commit()?;
-        sync_dir(&self.cfg.dir.join("jobs"))?;
         self.seq += 1;
         self.stats.jobs += jobs;
         self.stats.rows += rows;
@@ -250,9 +375,15 @@ impl Writer {
         Ok(())
     }
 
-    /// Commits what is open and returns the totals.
+    /// Commits what is open, waits until every part pair is durable, and returns the totals.
     pub fn finish(mut self) -> Result<WriterStats, StoreError> {
-        self.commit()?;
+        let committed = self.commit();
+        let synced = match self.syncer.as_mut() {
+            Some(s) => s.join(),
+            None => Ok(()),
+        };
+        committed?;
+        synced?;
         Ok(self.stats)
     }
 

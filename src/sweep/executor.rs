@@ -1,9 +1,15 @@
-//! The executor: jobs on a rayon pool, results to one writer thread over a bounded channel.
+//! The executor: jobs on a rayon pool, each finished unit written in order by whichever
+//! worker finds the writer free.
 //!
 //! Pending job ids (this shard's, minus the finished ones when resuming) are cut into units of
 //! consecutive ids; one long-lived task per pool thread takes units in turn, each worker
-//! owning its buffers; units go to the writer in unit order through a bounded channel, so
-//! memory is flat in the job count and the rows are the same for any thread count.
+//! owning its buffers; units are written in unit order, at most a few ahead of the one being
+//! written (permits), so memory is flat in the job count and the rows are the same for any
+//! thread count. There is no writer thread: the worker that finishes the next unit in order
+//! writes it (and any later ones already finished) while the others go on computing, and a
+//! sync thread that only waits on the disk makes the finished part pairs durable. A run with
+//! `--threads N` keeps N cores busy and no more (a Slurm task given N CPUs gets the N it asked
+//! for, with no writer thread competing for them).
 //!
 //! Fast sweeps (no lumped model) encode in the workers: a unit is one row group of each table
 //! (about `row_group_rows` sideband rows at most, from the output range's line count), run in
@@ -26,7 +32,6 @@ use crate::store::StoreError;
 use arrow_array::{ArrayRef, UInt64Array};
 use std::collections::BTreeMap;
 use std::path::Path;
-use std::sync::mpsc::sync_channel;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -144,6 +149,99 @@ pub const CHUNK_SIGNAL_VALUES: usize = 1 << 20;
 enum Piece {
     Raw(Chunk),
     Encoded(EncodedChunk),
+}
+
+/// A finished unit waiting for its turn: its job count and its rows (or why it failed).
+type Ready = (usize, Result<Piece, StoreError>);
+
+/// Finished units and the writer, shared by the workers.
+struct Commits {
+    /// Units finished out of order, by sequence number (held briefly).
+    ready: std::sync::Mutex<BTreeMap<u64, Ready>>,
+    /// The writer and what goes with it (held while writing).
+    writing: std::sync::Mutex<Committer>,
+}
+
+/// The writer's side of a run.
+struct Committer {
+    writer: Writer,
+    progress: Progress,
+    /// The next unit to write.
+    next: u64,
+    /// The first failure: nothing more is written, no more units are started.
+    failure: Option<StoreError>,
+}
+
+impl Commits {
+    /// Offers finished unit `seq`; writes it, and every unit after it that is ready, if the
+    /// writer is free (and leaves them to the worker writing otherwise). Every unit offered
+    /// is written (or passed over after a failure) and its permit released: a worker that
+    /// leaves its unit to the writing worker has put it in `ready` before trying the writer,
+    /// and the writing worker looks at `ready` again after letting the writer go.
+    fn offer(
+        &self,
+        seq: u64,
+        jobs: usize,
+        r: Result<Piece, StoreError>,
+        work: &std::sync::Mutex<Work<'_>>,
+        permits: &Semaphore,
+    ) {
+        self.ready
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .insert(seq, (jobs, r));
+        loop {
+            let mut c = match self.writing.try_lock() {
+                Ok(c) => c,
+                Err(std::sync::TryLockError::WouldBlock) => return,
+                Err(std::sync::TryLockError::Poisoned(p)) => p.into_inner(),
+            };
+            loop {
+                let next = c.next;
+                let Some((n, r)) = self
+                    .ready
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .remove(&next)
+                else {
+                    break;
+                };
+                c.next += 1;
+                c.write(n, r);
+                if c.failure.is_some() {
+                    work.lock().unwrap_or_else(|e| e.into_inner()).stop = true;
+                }
+                permits.release();
+            }
+            let next = c.next;
+            drop(c);
+            let more = self
+                .ready
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .contains_key(&next);
+            if !more {
+                return;
+            }
+        }
+    }
+}
+
+impl Committer {
+    /// Writes one unit in order (nothing after a failure).
+    fn write(&mut self, jobs: usize, r: Result<Piece, StoreError>) {
+        if self.failure.is_some() {
+            return;
+        }
+        let written = r.and_then(|piece| match piece {
+            Piece::Raw(chunk) => self.writer.write(&chunk),
+            Piece::Encoded(chunk) => self.writer.write_encoded(chunk),
+        });
+        match written {
+            Ok(()) => self.progress.inc(jobs as u64),
+            Err(e) => self.failure = Some(e),
+        }
+    }
 }
 
 /// Jobs per unit of a sweep whose workers encode (no lumped model): one row group of about
@@ -544,133 +642,97 @@ pub fn run(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Summary, RunErr
         }),
     });
     let pending_total = shard_jobs - already_done;
-    let mut progress = Progress::new(opts.progress, pending_total);
+    let progress = Progress::new(opts.progress, pending_total);
     let encoders = if encode_in_workers(spec) {
         Some(writer.encoders()?)
     } else {
         None
     };
+    writer.sync_in_background()?;
     let chunk_jobs = chunk_jobs(spec);
     let unit_jobs = if encoders.is_some() {
         balanced_units(pending_total, unit_jobs(spec, &plan))
     } else {
         chunk_jobs
     };
-    // Units computed ahead of the writer: enough to keep it busy, few enough for flat memory.
-    // Encoded units are whole row groups (several MB each for incompressible floats): one
-    // per worker and two ahead, one waiting in the writer's channel.
-    // Chunks with signals hold up to CHUNK_SIGNAL_VALUES samples (8 MB; one job's at least,
-    // at most MAX_SWEEP_SIGNAL_VALUES): as few ahead as for encoded units.
-    let (max_in_flight, queued) = if encoders.is_some() || spec.output.signals.is_some() {
-        (threads + 2, 1)
+    // Units computed ahead of the one being written: enough that no worker waits for a
+    // permit while another writes, few enough for flat memory. Encoded units are whole row
+    // groups (several MB each for incompressible floats), and chunks with signals hold up to
+    // CHUNK_SIGNAL_VALUES samples (8 MB; one job's at least, at most
+    // MAX_SWEEP_SIGNAL_VALUES): two ahead of the workers for those, more for small chunks.
+    let max_in_flight = if encoders.is_some() || spec.output.signals.is_some() {
+        threads + 2
     } else {
-        (threads * 4, threads * 4)
+        threads * 4
     };
-    let (tx, rx) = sync_channel::<Piece>(queued);
 
-    let stats = std::thread::scope(|scope| -> Result<WriterStats, RunError> {
-        let writer_thread = scope.spawn(move || -> Result<WriterStats, StoreError> {
-            for piece in rx {
-                match piece {
-                    Piece::Raw(chunk) => writer.write(&chunk)?,
-                    Piece::Encoded(chunk) => writer.write_encoded(chunk)?,
-                }
-            }
-            writer.finish()
-        });
-        let done = &opened.done;
-        let pending = shard.indices(plan.len()).filter(|id| !done.contains(*id));
-        let work = std::sync::Mutex::new(Work {
-            pending: Box::new(pending),
-            next_seq: 0,
-            stop: false,
-        });
-        let permits = Semaphore::new(max_in_flight);
-        let mut failure: Option<StoreError> = None;
-        let (res_tx, res_rx) =
-            std::sync::mpsc::channel::<(u64, usize, Result<Piece, StoreError>)>();
-        // One long-lived task per pool thread pulls chunks of consecutive ids until none are
-        // left. Waiting (for a permit, for the writer) sleeps instead of spinning, so the
-        // writer keeps its core. At most `max_in_flight` chunks are computed ahead of the
-        // writer; they are forwarded in chunk order, so parts hold the same rows for any
-        // thread count.
-        pool.in_place_scope(|s| {
-            for _ in 0..threads {
-                let (res_tx, work, permits, ctx, layout, encoders) =
-                    (res_tx.clone(), &work, &permits, &ctx, &layout, &encoders);
-                s.spawn(move |_| {
-                    let mut ws = Workspace::default();
-                    loop {
-                        permits.acquire();
-                        let (seq, ids) = {
-                            let mut w = work.lock().unwrap_or_else(|e| e.into_inner());
-                            let ids: Vec<u64> = if w.stop {
-                                Vec::new()
-                            } else {
-                                w.pending.by_ref().take(unit_jobs).collect()
-                            };
-                            if ids.is_empty() {
-                                permits.release();
-                                return;
-                            }
-                            w.next_seq += 1;
-                            (w.next_seq - 1, ids)
+    let done = &opened.done;
+    let pending = shard.indices(plan.len()).filter(|id| !done.contains(*id));
+    let work = std::sync::Mutex::new(Work {
+        pending: Box::new(pending),
+        next_seq: 0,
+        stop: false,
+    });
+    let permits = Semaphore::new(max_in_flight);
+    let commits = Commits {
+        ready: std::sync::Mutex::new(BTreeMap::new()),
+        writing: std::sync::Mutex::new(Committer {
+            writer,
+            progress,
+            next: 0,
+            failure: None,
+        }),
+    };
+    // One long-lived task per pool thread takes units of consecutive ids until none are
+    // left, and offers each finished unit to be written; the worker that finds the writer
+    // free writes every unit that is next in order ([`Commits::offer`]), the others go on
+    // computing. No thread but the workers takes a core (part pairs are made durable by a
+    // sync thread that waits on the disk), so `--threads N` keeps N cores busy and no more,
+    // and parts hold the same rows for any thread count. Waiting for a permit sleeps.
+    pool.in_place_scope(|s| {
+        for _ in 0..threads {
+            let (work, permits, commits, ctx, layout, encoders) =
+                (&work, &permits, &commits, &ctx, &layout, &encoders);
+            s.spawn(move |_| {
+                let mut ws = Workspace::default();
+                loop {
+                    permits.acquire();
+                    let (seq, ids) = {
+                        let mut w = work.lock().unwrap_or_else(|e| e.into_inner());
+                        let ids: Vec<u64> = if w.stop {
+                            Vec::new()
+                        } else {
+                            w.pending.by_ref().take(unit_jobs).collect()
                         };
-                        let r = match encoders {
-                            Some(enc) => run_unit(ctx, layout, &mut ws, &ids, chunk_jobs, enc)
-                                .map(Piece::Encoded),
-                            None => run_chunk(ctx, layout, &mut ws, &ids, None)
-                                .and_then(RanChunk::into_chunk)
-                                .map(Piece::Raw),
-                        };
-                        if res_tx.send((seq, ids.len(), r)).is_err() {
+                        if ids.is_empty() {
+                            permits.release();
                             return;
                         }
-                    }
-                });
-            }
-            drop(res_tx);
-            let mut next_send = 0u64;
-            let mut ready: BTreeMap<u64, (usize, Result<Piece, StoreError>)> = BTreeMap::new();
-            for (seq, n, r) in res_rx.iter() {
-                ready.insert(seq, (n, r));
-                while let Some((n, r)) = ready.remove(&next_send) {
-                    next_send += 1;
-                    match r {
-                        Ok(chunk) if failure.is_none() => {
-                            if tx.send(chunk).is_err() {
-                                // The writer stopped: its error is reported below.
-                                failure = Some(StoreError {
-                                    path: out.display().to_string(),
-                                    message: "the writer stopped".into(),
-                                });
-                            } else {
-                                progress.inc(n as u64);
-                            }
-                        }
-                        Ok(_) => {}
-                        Err(e) => failure = failure.take().or(Some(e)),
-                    }
-                    if failure.is_some() {
-                        work.lock().unwrap_or_else(|e| e.into_inner()).stop = true;
-                    }
-                    permits.release();
+                        w.next_seq += 1;
+                        (w.next_seq - 1, ids)
+                    };
+                    let r = match encoders {
+                        Some(enc) => run_unit(ctx, layout, &mut ws, &ids, chunk_jobs, enc)
+                            .map(Piece::Encoded),
+                        None => run_chunk(ctx, layout, &mut ws, &ids, None)
+                            .and_then(RanChunk::into_chunk)
+                            .map(Piece::Raw),
+                    };
+                    commits.offer(seq, ids.len(), r, work, permits);
                 }
-            }
-        });
-        drop(tx);
-        progress.finish();
-        let written = writer_thread.join().unwrap_or_else(|_| {
-            Err(StoreError {
-                path: out.display().to_string(),
-                message: "the writer thread panicked".into(),
-            })
-        })?;
-        if let Some(e) = failure {
-            return Err(e.into());
+            });
         }
-        Ok(written)
-    })?;
+    });
+    let committer = commits
+        .writing
+        .into_inner()
+        .unwrap_or_else(|e| e.into_inner());
+    committer.progress.finish();
+    if let Some(e) = committer.failure {
+        // What is committed stays; the parts being written are removed (the writer drops).
+        return Err(e.into());
+    }
+    let stats = committer.writer.finish()?;
     Ok(Summary {
         shard_jobs,
         already_done,
