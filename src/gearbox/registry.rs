@@ -1127,7 +1127,36 @@ pub fn defaults() -> Vec<(&'static Param, String)> {
 
 /// The range message of a number rule: "must be a finite number greater than 0 and at most
 /// 1e14 N/m".
+///
+/// Inlined into every validation site: a value in range costs its comparisons only (a job of
+/// a sweep validates about a hundred numbers), the message is made out of line.
+#[inline]
 pub(crate) fn check_number(info: &ParamInfo, field: &str, x: f64) -> Result<f64, InvalidField> {
+    let ok = match info.rule {
+        Rule::Number {
+            lo,
+            hi,
+            open_lo,
+            open_hi,
+        } => {
+            x.is_finite()
+                && (if open_lo { x > lo } else { x >= lo })
+                && (if open_hi { x < hi } else { x <= hi })
+        }
+        Rule::Finite => x.is_finite(),
+        _ => true,
+    };
+    if ok {
+        Ok(x)
+    } else {
+        Err(number_error(info, field, x))
+    }
+}
+
+/// Why `x` fails its number rule (see [`check_number`]).
+#[cold]
+#[inline(never)]
+fn number_error(info: &ParamInfo, field: &str, x: f64) -> InvalidField {
     match info.rule {
         Rule::Number {
             lo,
@@ -1135,12 +1164,6 @@ pub(crate) fn check_number(info: &ParamInfo, field: &str, x: f64) -> Result<f64,
             open_lo,
             open_hi,
         } => {
-            let ok = x.is_finite()
-                && (if open_lo { x > lo } else { x >= lo })
-                && (if open_hi { x < hi } else { x <= hi });
-            if ok {
-                return Ok(x);
-            }
             let lo_s = fmt_value(lo);
             let hi_s = fmt_value(hi);
             let lo_w = if open_lo {
@@ -1159,18 +1182,17 @@ pub(crate) fn check_number(info: &ParamInfo, field: &str, x: f64) -> Result<f64,
             } else {
                 format!(" {unit}")
             };
-            Err(InvalidField {
+            InvalidField {
                 field: field.to_string(),
                 value: fmt_value(x),
                 reason: format!("must be a finite number {lo_w} and {hi_w}{unit}"),
-            })
+            }
         }
-        Rule::Finite if !x.is_finite() => Err(InvalidField {
+        _ => InvalidField {
             field: field.to_string(),
             value: fmt_value(x),
             reason: format!("must be a finite number ({})", info.unit_word()),
-        }),
-        _ => Ok(x),
+        },
     }
 }
 

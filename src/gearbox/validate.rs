@@ -328,8 +328,67 @@ fn fault(
 }
 
 fn stage(index: u8, s: &Stage, sun_hz: f64, gb: &Gearbox) -> Result<StageDesign, InvalidField> {
-    stage_fields(index, s, sun_hz, gb)
+    stage_memo(index, s, sun_hz, gb)
         .map_err(|e| e.prefixed(if index == 1 { "stage1" } else { "stage2" }))
+}
+
+/// The last stage validated on this thread, by stage index: its input (whose copied fields
+/// [`same_but_copied`] overwrites), the sun speed and tolerances it was validated with, and
+/// the result.
+type StageMemo = (Stage, u64, crate::group::Tolerances, StageDesign);
+
+thread_local! {
+    static LAST_STAGES: std::cell::RefCell<[Option<StageMemo>; 2]> =
+        const { std::cell::RefCell::new([None, None]) };
+}
+
+/// Whether `s` equals `memo` but for the fields [`stage_fields`] only range-checks and
+/// copies into the design (mesh stiffnesses, bodies): those of `memo` are set to `s`'s, and
+/// the whole stages compared (the derived `PartialEq`, so a field added to [`Stage`] later is
+/// never left out), with no allocation.
+fn same_but_copied(memo: &mut Stage, s: &Stage) -> bool {
+    memo.sun_mesh_stiffness = s.sun_mesh_stiffness;
+    memo.ring_mesh_stiffness = s.ring_mesh_stiffness;
+    memo.carrier = s.carrier;
+    memo.ring = s.ring;
+    memo.sun = s.sun;
+    memo.planet = s.planet;
+    memo == s
+}
+
+/// [`stage_fields`], reusing this thread's last design of the stage when only the mesh
+/// stiffnesses or the bodies differ (a sweep over those validates the geometry, spacing,
+/// classification and fault once, not once per job: issue 14). The copied fields are checked
+/// in the order `stage_fields` checks them, so the first error is the same either way (a
+/// unit test compares both).
+fn stage_memo(
+    index: u8,
+    s: &Stage,
+    sun_hz: f64,
+    gb: &Gearbox,
+) -> Result<StageDesign, InvalidField> {
+    let slot = usize::from(index.clamp(1, 2) - 1);
+    let hit = LAST_STAGES.with(|m| match &mut m.borrow_mut()[slot] {
+        Some((k, hz, tol, d)) => {
+            let same = *hz == sun_hz.to_bits() && *tol == gb.classification;
+            (same && same_but_copied(k, s)).then(|| d.clone())
+        }
+        None => None,
+    });
+    if let Some(mut d) = hit {
+        d.sun_mesh_stiffness = num!("sun_mesh_stiffness", s.sun_mesh_stiffness)?;
+        d.ring_mesh_stiffness = num!("ring_mesh_stiffness", s.ring_mesh_stiffness)?;
+        d.carrier = body("carrier", &s.carrier)?;
+        d.ring = body("ring", &s.ring)?;
+        d.sun = body("sun", &s.sun)?;
+        d.planet = body("planet", &s.planet)?;
+        return Ok(d);
+    }
+    let d = stage_fields(index, s, sun_hz, gb)?;
+    LAST_STAGES.with(|m| {
+        m.borrow_mut()[slot] = Some((s.clone(), sun_hz.to_bits(), gb.classification, d.clone()));
+    });
+    Ok(d)
 }
 
 /// Field names are leaves here (no allocation); [`stage`] prefixes them on error.
@@ -541,5 +600,70 @@ impl Gearbox {
             lumped: self.lumped.clone(),
             problems,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The memo gives what validating from scratch gives, design or first error, whatever
+    /// changed since the stage it remembers.
+    #[test]
+    fn the_stage_memo_equals_validating_from_scratch() {
+        let gb = super::super::presets::preset("feki2017-case1").unwrap();
+        let base = gb.stage1.clone();
+        let mut cases: Vec<Stage> = Vec::new();
+        let mut push = |f: &dyn Fn(&mut Stage)| {
+            let mut s = base.clone();
+            f(&mut s);
+            cases.push(s);
+        };
+        push(&|_| {});
+        push(&|s| s.ring_mesh_stiffness *= 1.5);
+        push(&|s| s.sun_mesh_stiffness = 3.0e8);
+        push(&|s| s.sun_mesh_stiffness = -1.0);
+        push(&|s| s.ring_mesh_stiffness = f64::NAN);
+        push(&|s| s.planet.mass_kg = 0.0);
+        push(&|s| {
+            s.sun_mesh_stiffness = -1.0;
+            s.carrier.k_radial = -2.0;
+        });
+        push(&|s| s.carrier.k_torsion = 1.0e9);
+        push(&|s| s.ring_teeth += 1);
+        push(&|s| s.spacing_deg = Some(vec![0.0, 118.0, 242.0]));
+        push(&|s| {
+            s.spacing_deg = Some(vec![0.0, 118.0, 242.0]);
+            s.ring_mesh_stiffness = 2.0e8;
+        });
+        push(&|s| s.pressure_deg = 95.0);
+        push(&|s| {
+            s.pressure_deg = 95.0;
+            s.ring_mesh_stiffness = 2.0e8;
+        });
+        push(&|s| s.fault_member = FaultMember::Sun);
+        push(&|s| {
+            s.fault_member = FaultMember::Sun;
+            s.sun_mesh_stiffness = 9.0e8;
+        });
+        let mut hits = 0;
+        // Every case after every other, so each meets the memo of each.
+        for a in &cases {
+            for b in &cases {
+                for s in [a, b] {
+                    let memo_before = LAST_STAGES.with(|m| {
+                        m.borrow_mut()[0]
+                            .as_mut()
+                            .is_some_and(|(k, ..)| same_but_copied(&mut k.clone(), s))
+                    });
+                    let got = stage_memo(1, s, 7.166, &gb);
+                    let want = stage_fields(1, s, 7.166, &gb);
+                    assert_eq!(got, want, "{s:?}");
+                    hits += usize::from(memo_before);
+                }
+            }
+        }
+        // The memo was used, not only filled.
+        assert!(hits > cases.len() * 4, "{hits} hits");
     }
 }
