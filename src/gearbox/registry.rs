@@ -1133,17 +1133,12 @@ pub fn defaults() -> Vec<(&'static Param, String)> {
 #[inline]
 pub(crate) fn check_number(info: &ParamInfo, field: &str, x: f64) -> Result<f64, InvalidField> {
     let ok = match info.rule {
-        Rule::Number {
-            lo,
-            hi,
-            open_lo,
-            open_hi,
-        } => {
+        Rule::Number { .. } | Rule::Finite => {
+            let (lo, hi, open_lo, open_hi) = number_bounds(info.rule);
             x.is_finite()
                 && (if open_lo { x > lo } else { x >= lo })
                 && (if open_hi { x < hi } else { x <= hi })
         }
-        Rule::Finite => x.is_finite(),
         _ => true,
     };
     if ok {
@@ -1153,17 +1148,27 @@ pub(crate) fn check_number(info: &ParamInfo, field: &str, x: f64) -> Result<f64,
     }
 }
 
-/// Why `x` fails its number rule (see [`check_number`]).
-#[cold]
-#[inline(never)]
-fn number_error(info: &ParamInfo, field: &str, x: f64) -> InvalidField {
-    match info.rule {
+/// The bounds `(lo, hi, open_lo, open_hi)` of a number rule (any finite number for others).
+#[inline]
+fn number_bounds(rule: Rule) -> (f64, f64, bool, bool) {
+    match rule {
         Rule::Number {
             lo,
             hi,
             open_lo,
             open_hi,
-        } => {
+        } => (lo, hi, open_lo, open_hi),
+        _ => (f64::NEG_INFINITY, f64::INFINITY, false, false),
+    }
+}
+
+/// Why `x` fails its number rule (see [`check_number`]).
+#[cold]
+#[inline(never)]
+fn number_error(info: &ParamInfo, field: &str, x: f64) -> InvalidField {
+    match info.rule {
+        Rule::Number { .. } => {
+            let (lo, hi, open_lo, open_hi) = number_bounds(info.rule);
             let lo_s = fmt_value(lo);
             let hi_s = fmt_value(hi);
             let lo_w = if open_lo {
