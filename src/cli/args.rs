@@ -426,7 +426,8 @@ pub struct RunArgs {
     /// The dataset directory (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
-    /// Worker threads (default: all cores).
+    /// Worker threads (default: all cores). They also write the parts, so N threads keep N
+    /// cores busy (a sync thread that only waits on the disk makes parts durable).
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
     /// Continue an interrupted run of the same spec (starts fresh if DIR is empty).

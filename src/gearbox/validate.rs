@@ -328,67 +328,51 @@ fn fault(
 }
 
 fn stage(index: u8, s: &Stage, sun_hz: f64, gb: &Gearbox) -> Result<StageDesign, InvalidField> {
-    stage_memo(index, s, sun_hz, gb)
+    stage_fields(index, s, sun_hz, gb)
         .map_err(|e| e.prefixed(if index == 1 { "stage1" } else { "stage2" }))
 }
 
-/// The last stage validated on this thread, by stage index: its input (whose copied fields
-/// [`same_but_copied`] overwrites), the sun speed and tolerances it was validated with, and
-/// the result.
-type StageMemo = (Stage, u64, crate::group::Tolerances, StageDesign);
-
-thread_local! {
-    static LAST_STAGES: std::cell::RefCell<[Option<StageMemo>; 2]> =
-        const { std::cell::RefCell::new([None, None]) };
-}
-
-/// Whether `s` equals `memo` but for the fields [`stage_fields`] only range-checks and
-/// copies into the design (mesh stiffnesses, bodies): those of `memo` are set to `s`'s, and
-/// the whole stages compared (the derived `PartialEq`, so a field added to [`Stage`] later is
-/// never left out), with no allocation.
-fn same_but_copied(memo: &mut Stage, s: &Stage) -> bool {
-    memo.sun_mesh_stiffness = s.sun_mesh_stiffness;
-    memo.ring_mesh_stiffness = s.ring_mesh_stiffness;
-    memo.carrier = s.carrier;
-    memo.ring = s.ring;
-    memo.sun = s.sun;
-    memo.planet = s.planet;
-    memo == s
-}
-
-/// [`stage_fields`], reusing this thread's last design of the stage when only the mesh
-/// stiffnesses or the bodies differ (a sweep over those validates the geometry, spacing,
-/// classification and fault once, not once per job: issue 14). The copied fields are checked
-/// in the order `stage_fields` checks them, so the first error is the same either way (a
-/// unit test compares both).
-fn stage_memo(
-    index: u8,
-    s: &Stage,
-    sun_hz: f64,
-    gb: &Gearbox,
-) -> Result<StageDesign, InvalidField> {
-    let slot = usize::from(index.clamp(1, 2) - 1);
-    let hit = LAST_STAGES.with(|m| match &mut m.borrow_mut()[slot] {
-        Some((k, hz, tol, d)) => {
-            let same = *hz == sun_hz.to_bits() && *tol == gb.classification;
-            (same && same_but_copied(k, s)).then(|| d.clone())
-        }
-        None => None,
-    });
-    if let Some(mut d) = hit {
+/// Sets the fields of `d` that [`stage_fields`] only range-checks and copies from `s` (mesh
+/// stiffnesses, bodies), checking them in the order `stage_fields` does, so the first error is
+/// the same.
+fn patch_copied(index: u8, d: &mut StageDesign, s: &Stage) -> Result<(), InvalidField> {
+    let patch = |d: &mut StageDesign| -> Result<(), InvalidField> {
         d.sun_mesh_stiffness = num!("sun_mesh_stiffness", s.sun_mesh_stiffness)?;
         d.ring_mesh_stiffness = num!("ring_mesh_stiffness", s.ring_mesh_stiffness)?;
         d.carrier = body("carrier", &s.carrier)?;
         d.ring = body("ring", &s.ring)?;
         d.sun = body("sun", &s.sun)?;
         d.planet = body("planet", &s.planet)?;
-        return Ok(d);
+        Ok(())
+    };
+    patch(d).map_err(|e| e.prefixed(if index == 1 { "stage1" } else { "stage2" }))
+}
+
+/// Copies into `memo`'s stages the fields [`patch_copied`] sets from `gb`'s, then compares
+/// the whole gearboxes (the derived `PartialEq`, so a field added to [`Gearbox`] or [`Stage`]
+/// later is never left out): whether `gb` validates to `memo`'s design but for those fields.
+/// Allocates nothing.
+fn same_but_copied(memo: &mut Gearbox, gb: &Gearbox) -> bool {
+    fn copy(m: &mut Stage, s: &Stage) {
+        m.sun_mesh_stiffness = s.sun_mesh_stiffness;
+        m.ring_mesh_stiffness = s.ring_mesh_stiffness;
+        m.carrier = s.carrier;
+        m.ring = s.ring;
+        m.sun = s.sun;
+        m.planet = s.planet;
     }
-    let d = stage_fields(index, s, sun_hz, gb)?;
-    LAST_STAGES.with(|m| {
-        m.borrow_mut()[slot] = Some((s.clone(), sun_hz.to_bits(), gb.classification, d.clone()));
-    });
-    Ok(d)
+    copy(&mut memo.stage1, &gb.stage1);
+    if let (Some(m), Some(s)) = (memo.stage2.as_mut(), gb.stage2.as_ref()) {
+        copy(m, s);
+    }
+    memo == gb
+}
+
+thread_local! {
+    /// The last gearbox validated on this thread (its copied fields overwritten by
+    /// [`same_but_copied`]) and its design.
+    static LAST_DESIGN: std::cell::RefCell<Option<(Gearbox, Design)>> =
+        const { std::cell::RefCell::new(None) };
 }
 
 /// Field names are leaves here (no allocation); [`stage`] prefixes them on error.
@@ -551,7 +535,31 @@ fn stage_fields(
 
 impl Gearbox {
     /// Validates every field and derives the kinematics (physics.md section 1).
+    ///
+    /// A gearbox equal to the last one validated on this thread but for its stages' mesh
+    /// stiffnesses and bodies (a sweep over those) takes that design with those fields checked
+    /// and set: the geometry, spacing, classification, fault and mounting
+    /// are validated once, not once per job (issue 14). The design and the first error are
+    /// those of validating from scratch (a unit test compares both).
     pub fn validate(&self) -> Result<Design, InvalidField> {
+        let hit = LAST_DESIGN.with(|m| match &mut *m.borrow_mut() {
+            Some((g, d)) => same_but_copied(g, self).then(|| d.clone()),
+            None => None,
+        });
+        if let Some(mut d) = hit {
+            patch_copied(1, &mut d.stages[0], &self.stage1)?;
+            if let (Some(s2), Some(d2)) = (&self.stage2, d.stages.get_mut(1)) {
+                patch_copied(2, d2, s2)?;
+            }
+            return Ok(d);
+        }
+        let d = self.validate_fresh()?;
+        LAST_DESIGN.with(|m| *m.borrow_mut() = Some((self.clone(), d.clone())));
+        Ok(d)
+    }
+
+    /// [`Gearbox::validate`] from scratch.
+    fn validate_fresh(&self) -> Result<Design, InvalidField> {
         let input = num!("input_speed_hz", self.input_speed_hz)?;
         let tol = self.classification;
         num!("classification.spacing_tol_deg", tol.spacing_tol_deg)?;
@@ -608,57 +616,68 @@ mod tests {
     use super::*;
 
     /// The memo gives what validating from scratch gives, design or first error, whatever
-    /// changed since the stage it remembers.
+    /// changed since the gearbox it remembers.
     #[test]
-    fn the_stage_memo_equals_validating_from_scratch() {
+    fn the_design_memo_equals_validating_from_scratch() {
         let gb = super::super::presets::preset("feki2017-case1").unwrap();
-        let base = gb.stage1.clone();
-        let mut cases: Vec<Stage> = Vec::new();
-        let mut push = |f: &dyn Fn(&mut Stage)| {
-            let mut s = base.clone();
-            f(&mut s);
-            cases.push(s);
+        let mut cases: Vec<Gearbox> = Vec::new();
+        let mut push = |f: &dyn Fn(&mut Gearbox)| {
+            let mut g = gb.clone();
+            f(&mut g);
+            cases.push(g);
         };
         push(&|_| {});
-        push(&|s| s.ring_mesh_stiffness *= 1.5);
-        push(&|s| s.sun_mesh_stiffness = 3.0e8);
-        push(&|s| s.sun_mesh_stiffness = -1.0);
-        push(&|s| s.ring_mesh_stiffness = f64::NAN);
-        push(&|s| s.planet.mass_kg = 0.0);
-        push(&|s| {
-            s.sun_mesh_stiffness = -1.0;
-            s.carrier.k_radial = -2.0;
+        push(&|g| g.stage1.ring_mesh_stiffness *= 1.5);
+        push(&|g| g.stage1.sun_mesh_stiffness = 3.0e8);
+        push(&|g| g.stage1.sun_mesh_stiffness = -1.0);
+        push(&|g| g.stage1.ring_mesh_stiffness = f64::NAN);
+        push(&|g| g.stage1.planet.mass_kg = 0.0);
+        push(&|g| {
+            g.stage1.sun_mesh_stiffness = -1.0;
+            g.stage1.carrier.k_radial = -2.0;
         });
-        push(&|s| s.carrier.k_torsion = 1.0e9);
-        push(&|s| s.ring_teeth += 1);
-        push(&|s| s.spacing_deg = Some(vec![0.0, 118.0, 242.0]));
-        push(&|s| {
-            s.spacing_deg = Some(vec![0.0, 118.0, 242.0]);
-            s.ring_mesh_stiffness = 2.0e8;
+        push(&|g| {
+            // Both stages wrong: stage 1's error comes first.
+            g.stage1.ring.k_axial = -1.0;
+            g.stage2.as_mut().unwrap().sun_mesh_stiffness = 0.0;
         });
-        push(&|s| s.pressure_deg = 95.0);
-        push(&|s| {
-            s.pressure_deg = 95.0;
-            s.ring_mesh_stiffness = 2.0e8;
+        push(&|g| g.stage2.as_mut().unwrap().ring_mesh_stiffness = 4.0e8);
+        push(&|g| g.stage2.as_mut().unwrap().planet.k_torsion = f64::INFINITY);
+        push(&|g| g.stage1.carrier.k_torsion = 1.0e9);
+        push(&|g| g.stage1.ring_teeth += 1);
+        push(&|g| g.stage1.spacing_deg = Some(vec![0.0, 118.0, 242.0]));
+        push(&|g| {
+            g.stage1.spacing_deg = Some(vec![0.0, 118.0, 242.0]);
+            g.stage1.ring_mesh_stiffness = 2.0e8;
         });
-        push(&|s| s.fault_member = FaultMember::Sun);
-        push(&|s| {
-            s.fault_member = FaultMember::Sun;
-            s.sun_mesh_stiffness = 9.0e8;
+        push(&|g| g.stage1.pressure_deg = 95.0);
+        push(&|g| {
+            g.stage1.pressure_deg = 95.0;
+            g.stage1.ring_mesh_stiffness = 2.0e8;
+        });
+        push(&|g| g.stage1.fault_member = FaultMember::Sun);
+        push(&|g| {
+            g.stage1.fault_member = FaultMember::Sun;
+            g.stage1.sun_mesh_stiffness = 9.0e8;
+        });
+        push(&|g| g.input_speed_hz = 12.0);
+        push(&|g| g.coupling.axial_stiffness = -5.0);
+        push(&|g| g.stage2 = None);
+        push(&|g| {
+            g.stage2 = None;
+            g.stage1.ring_mesh_stiffness = 7.0e8;
         });
         let mut hits = 0;
         // Every case after every other, so each meets the memo of each.
         for a in &cases {
             for b in &cases {
-                for s in [a, b] {
-                    let memo_before = LAST_STAGES.with(|m| {
-                        m.borrow_mut()[0]
-                            .as_mut()
-                            .is_some_and(|(k, ..)| same_but_copied(&mut k.clone(), s))
+                for g in [a, b] {
+                    let memo_before = LAST_DESIGN.with(|m| {
+                        m.borrow()
+                            .as_ref()
+                            .is_some_and(|(k, _)| same_but_copied(&mut k.clone(), g))
                     });
-                    let got = stage_memo(1, s, 7.166, &gb);
-                    let want = stage_fields(1, s, 7.166, &gb);
-                    assert_eq!(got, want, "{s:?}");
+                    assert_eq!(g.validate(), g.validate_fresh(), "{g:?}");
                     hits += usize::from(memo_before);
                 }
             }
