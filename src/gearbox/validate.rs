@@ -542,20 +542,32 @@ impl Gearbox {
     /// are validated once, not once per job (issue 14). The design and the first error are
     /// those of validating from scratch (a unit test compares both).
     pub fn validate(&self) -> Result<Design, InvalidField> {
-        let hit = LAST_DESIGN.with(|m| match &mut *m.borrow_mut() {
-            Some((g, d)) => same_but_copied(g, self).then(|| d.clone()),
-            None => None,
-        });
-        if let Some(mut d) = hit {
+        LAST_DESIGN.with(|m| self.validate_reusing(&mut m.borrow_mut()).cloned())
+    }
+
+    /// [`Gearbox::validate`] with the caller's memo (the last gearbox validated with it and
+    /// its design) instead of this thread's: a sweep worker keeps one and borrows the design,
+    /// patched in place, so a job over mesh stiffnesses or bodies neither validates nor
+    /// copies a design. The memo holds this gearbox's design afterwards (or, after an error,
+    /// a design whose copied fields the next hit sets again).
+    pub fn validate_reusing<'m>(
+        &self,
+        memo: &'m mut Option<(Gearbox, Design)>,
+    ) -> Result<&'m Design, InvalidField> {
+        let hit = match memo.as_mut() {
+            Some((g, _)) => same_but_copied(g, self),
+            None => false,
+        };
+        if !hit {
+            let d = self.validate_fresh()?;
+            *memo = Some((self.clone(), d));
+        } else if let Some((_, d)) = memo.as_mut() {
             patch_copied(1, &mut d.stages[0], &self.stage1)?;
             if let (Some(s2), Some(d2)) = (&self.stage2, d.stages.get_mut(1)) {
                 patch_copied(2, d2, s2)?;
             }
-            return Ok(d);
         }
-        let d = self.validate_fresh()?;
-        LAST_DESIGN.with(|m| *m.borrow_mut() = Some((self.clone(), d.clone())));
-        Ok(d)
+        Ok(&memo.as_ref().expect("set above").1)
     }
 
     /// [`Gearbox::validate`] from scratch.

@@ -14,6 +14,7 @@ use crate::spectrum::{Line, OutputRange};
 use crate::store::schema::{JobRow, LumpedRow, StageRow, Status};
 use crate::store::sidebands::{DeferredBlock, LineBlock, SidebandColumns};
 use crate::store::signals::{SignalColumns, StageLabel};
+use std::borrow::Cow;
 use std::time::Instant;
 
 /// What every job of a sweep shares.
@@ -175,6 +176,9 @@ pub struct Workspace {
     pub unit_cache: Option<UnitCache>,
     /// `signals` rows of the chunk being run (sweeps with `[output] signals`).
     pub signals: SignalColumns,
+    /// The last gearbox this worker validated and its design
+    /// ([`Gearbox::validate_reusing`](gearbox::Gearbox::validate_reusing)).
+    design_memo: Option<(gearbox::Gearbox, Design)>,
 }
 
 /// The encoded sideband columns (all but `job_id`) of a unit of `jobs` jobs that all wrote
@@ -218,9 +222,9 @@ pub fn tolerance_axes(spec: &Spec) -> Vec<Option<usize>> {
 
 /// A job's design and what its tolerances drew.
 #[derive(Debug)]
-pub struct Built {
-    /// The design, validated.
-    pub design: Design,
+pub struct Built<'m> {
+    /// The design, validated (borrowed from a worker's memo, or owned).
+    pub design: Cow<'m, Design>,
     /// The drawn values, in tolerance entry order (empty without tolerances).
     pub drawn: Vec<ParamValue>,
     /// Per stage: the group of the design point without its errors (tolerances only).
@@ -234,18 +238,31 @@ pub struct Built {
 /// Builds job `id`'s design: its parameters set on the base gearbox through the registry
 /// (the same setters and planet-count rule as `--set`), then validated.
 pub fn design(ctx: &JobContext<'_>, id: u64) -> Result<Design, String> {
-    build(ctx, &ctx.plan.job(id)).map(|b| b.design)
+    build(ctx, &ctx.plan.job(id)).map(|b| b.design.into_owned())
 }
 
 /// [`design`], with the tolerance draws: the design point's gearbox is built and validated
 /// (its groups are the nominal ones), then the replicate's errors are drawn around its values
 /// and the result validated again.
-pub fn build(ctx: &JobContext<'_>, job: &Job) -> Result<Built, String> {
+pub fn build(ctx: &JobContext<'_>, job: &Job) -> Result<Built<'static>, String> {
+    build_with(ctx, job, None)
+}
+
+/// [`build`], validating with the worker's memo ([`Gearbox::validate_reusing`]) when it is
+/// given: the design is then borrowed from it.
+fn build_with<'m>(
+    ctx: &JobContext<'_>,
+    job: &Job,
+    memo: Option<&'m mut Option<(gearbox::Gearbox, Design)>>,
+) -> Result<Built<'m>, String> {
     let mut gb = ctx.base_gearbox.clone();
     gearbox::registry::apply(&mut gb, ctx.plan.assignments(job)).map_err(|e| e.to_string())?;
     let verdict = |d: &Design| d.feasibility().map_err(|e| e.reasons.join("; "));
     let (Some(tol), Some(rep)) = (ctx.tolerances, job.replicate) else {
-        let design = gb.validate().map_err(|e| e.to_string())?;
+        let design = match memo {
+            Some(m) => Cow::Borrowed(gb.validate_reusing(m).map_err(|e| e.to_string())?),
+            None => Cow::Owned(gb.validate().map_err(|e| e.to_string())?),
+        };
         return Ok(Built {
             feasibility: verdict(&design),
             design,
@@ -265,7 +282,7 @@ pub fn build(ctx: &JobContext<'_>, job: &Job) -> Result<Built, String> {
         .map_err(|e| format!("with the drawn manufacturing errors: {e}"))?;
     Ok(Built {
         feasibility: verdict(&nominal),
-        design,
+        design: Cow::Owned(design),
         drawn,
         nominal_groups,
     })
@@ -315,7 +332,8 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
     let mut lumped_steady = None;
     let mut lumped_series = None;
     let result = crate::panics::catch_in_job(|| -> Result<(), (Status, String)> {
-        let built = build(ctx, &job).map_err(|e| (Status::Infeasible, e))?;
+        let built = build_with(ctx, &job, Some(&mut ws.design_memo))
+            .map_err(|e| (Status::Infeasible, e))?;
         let mut own = 0;
         for (v, axis) in built.drawn.into_iter().zip(&ctx.tolerance_axes) {
             match axis {
