@@ -81,10 +81,13 @@ pub(crate) fn writer_properties(
                 .set_column_dictionary_enabled(c.clone(), false)
                 .set_column_data_page_row_count_limit(c.clone(), usize::MAX)
                 .set_column_encoding(c, Encoding::DELTA_BINARY_PACKED);
-        } else if matches!(name, "stage" | "k" | "q" | "l") {
+        } else if matches!(name, "stage" | "k" | "q" | "l" | "r") {
             // Small orders: plain values that ZSTD compresses as well as a dictionary would
             // (1.2x the dictionary's bytes for the stiffness sweep, the same for the geometry
-            // sweep), without hashing every value.
+            // sweep), without hashing every value. Measured again on the geometry grid (issue
+            // 14): a dictionary 12% slower, DELTA_BINARY_PACKED 8% slower for 1% fewer bytes.
+            // `r` (0 but for fault orders) too: its dictionary hashing was 2% of the geometry
+            // grid's time, for 60 kB of its 610 MB.
             b = b
                 .set_column_dictionary_enabled(c.clone(), false)
                 .set_column_encoding(c, Encoding::PLAIN);
