@@ -1,5 +1,5 @@
 //! Row groups encoded anywhere: column writers that turn record batches into finished Parquet
-//! column chunks (encoded, compressed, with statistics) off the writer thread.
+//! column chunks (encoded, compressed, with statistics) outside the part writer.
 //!
 //! A sweep's workers encode their own row groups in parallel ([`TableEncoder::start`], then
 //! [`OpenGroup::write`] per batch, then [`OpenGroup::finish`]); the single writer only

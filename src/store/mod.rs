@@ -3,9 +3,10 @@
 //!
 //! - [`schema`]: the tables' columns and the column buffers workers fill.
 //! - [`signals`]: the optional third table, each job's time signals (`[output] signals`).
-//! - [`encode`]: row groups encoded off the writer thread (by the workers, in parallel).
+//! - [`encode`]: row groups encoded outside the part writer (by the workers, in parallel).
 //! - [`part`]: atomic part files (temporary name, finish, fsync, rename, directory fsync).
-//! - [`writer`]: the single writer that rolls part pairs over by size and age.
+//! - [`writer`]: the one writer (used by one worker at a time) that rolls part pairs over by
+//!   size and age, their fsyncs and renames on a sync thread.
 //! - [`dataset`]: the directory: manifest, per-shard lock, resume, cleanup.
 //! - [`read`]: the committed parts read back as plain values (figures, status, diff).
 //! - [`status`]: done, failed and missing jobs per shard.

@@ -15,8 +15,8 @@
 //! (about `row_group_rows` sideband rows at most, from the output range's line count), run in
 //! sub-chunks of at most [`CHUNK_ROWS`] rows that are encoded as they come
 //! ([`crate::store::encode`]), and the writer only appends the finished row groups. Encoding
-//! is then spread over every core instead of the one writer thread. Lumped sweeps (slow jobs)
-//! send one job's batches at a time and the writer encodes them into its row groups.
+//! is then spread over every core. Lumped sweeps (slow jobs) hand over one job's batches at
+//! a time and the writer encodes them into its row groups.
 
 use super::job::{self, JobContext, UnitCache, Workspace};
 use super::plan::{Plan, Shard};

@@ -1,7 +1,8 @@
 //! The sweep engine: specs, the lazy plan, jobs, and the parallel executor.
 //!
-//! `spec.toml -> Spec -> Plan (job index -> parameters) -> executor (rayon pool) -> chunks of
-//! rows -> one writer thread -> Parquet dataset` ([`crate::store`]).
+//! `spec.toml -> Spec -> Plan (job index -> parameters) -> executor (rayon pool) -> units of
+//! rows, written in order by whichever worker finds the writer free -> Parquet dataset`
+//! ([`crate::store`]).
 
 pub mod axis;
 pub mod estimate;
