@@ -413,12 +413,7 @@ fn the_lumped_signal_s_fft_equals_the_harmonic_balance_lines() {
         .unwrap()
         .series
         .sample(rate, 4096);
-    let peak = x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-    let diff = x
-        .iter()
-        .zip(&newmark)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f64::max);
+    let (diff, peak) = common::worst_and_peak(&x, &newmark);
     eprintln!(
         "faulty lumped signal against the Newmark record: {:.1e} of the peak",
         diff / peak

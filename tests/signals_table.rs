@@ -381,12 +381,7 @@ fn lumped_rows_for_every_design_and_resume_gives_every_row_once() {
         .unwrap()
         .series
         .sample(2000.0, 500);
-    let peak = want.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-    let diff = want
-        .iter()
-        .zip(&newmark)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f64::max);
+    let (diff, peak) = common::worst_and_peak(&want, &newmark);
     assert!(diff < 1e-2 * peak, "{diff:e} of {peak:e}");
     // Lose the last commit's jobs part: its signals and sidebands parts are orphans, removed
     // on resume, and the job runs again.

@@ -145,3 +145,14 @@ pub fn check_synthesis_with(
     }
     (lines, worst)
 }
+
+/// The largest absolute difference between two signals and the first one's peak `|x|`.
+pub fn worst_and_peak(x: &[f64], y: &[f64]) -> (f64, f64) {
+    let peak = x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let worst = x
+        .iter()
+        .zip(y)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    (worst, peak)
+}
