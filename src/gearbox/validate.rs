@@ -351,7 +351,8 @@ fn patch_copied(index: u8, d: &mut StageDesign, s: &Stage) -> Result<(), Invalid
 /// Copies into `memo`'s stages the fields [`patch_copied`] sets from `gb`'s, then compares
 /// the whole gearboxes (the derived `PartialEq`, so a field added to [`Gearbox`] or [`Stage`]
 /// later is never left out): whether `gb` validates to `memo`'s design but for those fields.
-/// Allocates nothing.
+/// Allocates nothing. It must copy no field that [`patch_copied`] does not set (that field
+/// would keep the memo's value on a hit); the unit test varies each one it sets.
 fn same_but_copied(memo: &mut Gearbox, gb: &Gearbox) -> bool {
     fn copy(m: &mut Stage, s: &Stage) {
         m.sun_mesh_stiffness = s.sun_mesh_stiffness;
@@ -366,13 +367,6 @@ fn same_but_copied(memo: &mut Gearbox, gb: &Gearbox) -> bool {
         copy(m, s);
     }
     memo == gb
-}
-
-thread_local! {
-    /// The last gearbox validated on this thread (its copied fields overwritten by
-    /// [`same_but_copied`]) and its design.
-    static LAST_DESIGN: std::cell::RefCell<Option<(Gearbox, Design)>> =
-        const { std::cell::RefCell::new(None) };
 }
 
 /// Field names are leaves here (no allocation); [`stage`] prefixes them on error.
@@ -534,22 +528,14 @@ fn stage_fields(
 }
 
 impl Gearbox {
-    /// Validates every field and derives the kinematics (physics.md section 1).
-    ///
-    /// A gearbox equal to the last one validated on this thread but for its stages' mesh
-    /// stiffnesses and bodies (a sweep over those) takes that design with those fields checked
-    /// and set: the geometry, spacing, classification, fault and mounting
-    /// are validated once, not once per job (issue 14). The design and the first error are
-    /// those of validating from scratch (a unit test compares both).
-    pub fn validate(&self) -> Result<Design, InvalidField> {
-        LAST_DESIGN.with(|m| self.validate_reusing(&mut m.borrow_mut()).cloned())
-    }
-
     /// [`Gearbox::validate`] with the caller's memo (the last gearbox validated with it and
-    /// its design) instead of this thread's: a sweep worker keeps one and borrows the design,
-    /// patched in place, so a job over mesh stiffnesses or bodies neither validates nor
-    /// copies a design. The memo holds this gearbox's design afterwards (or, after an error,
-    /// a design whose copied fields the next hit sets again).
+    /// its design): a gearbox equal to the memo's but for its stages' mesh stiffnesses and
+    /// bodies (a sweep over those) takes the memo's design with those fields checked and set
+    /// in place, so the geometry, spacing, classification, fault and mounting are validated
+    /// once, not once per job, and no design is copied (issue 14). A sweep worker keeps one
+    /// memo and borrows the design. The design and the first error are those of
+    /// [`Gearbox::validate`] (a unit test compares both). The memo holds this gearbox's design
+    /// afterwards (or, after an error, a design whose copied fields the next hit sets again).
     pub fn validate_reusing<'m>(
         &self,
         memo: &'m mut Option<(Gearbox, Design)>,
@@ -559,7 +545,7 @@ impl Gearbox {
             None => false,
         };
         if !hit {
-            let d = self.validate_fresh()?;
+            let d = self.validate()?;
             *memo = Some((self.clone(), d));
         } else if let Some((_, d)) = memo.as_mut() {
             patch_copied(1, &mut d.stages[0], &self.stage1)?;
@@ -570,8 +556,8 @@ impl Gearbox {
         Ok(&memo.as_ref().expect("set above").1)
     }
 
-    /// [`Gearbox::validate`] from scratch.
-    fn validate_fresh(&self) -> Result<Design, InvalidField> {
+    /// Validates every field and derives the kinematics (physics.md section 1).
+    pub fn validate(&self) -> Result<Design, InvalidField> {
         let input = num!("input_speed_hz", self.input_speed_hz)?;
         let tol = self.classification;
         num!("classification.spacing_tol_deg", tol.spacing_tol_deg)?;
@@ -680,16 +666,19 @@ mod tests {
             g.stage1.ring_mesh_stiffness = 7.0e8;
         });
         let mut hits = 0;
+        let mut memo = None;
         // Every case after every other, so each meets the memo of each.
         for a in &cases {
             for b in &cases {
                 for g in [a, b] {
-                    let memo_before = LAST_DESIGN.with(|m| {
-                        m.borrow()
-                            .as_ref()
-                            .is_some_and(|(k, _)| same_but_copied(&mut k.clone(), g))
+                    let memo_before = memo.as_ref().is_some_and(|(k, _): &(Gearbox, Design)| {
+                        same_but_copied(&mut k.clone(), g)
                     });
-                    assert_eq!(g.validate(), g.validate_fresh(), "{g:?}");
+                    assert_eq!(
+                        g.validate_reusing(&mut memo).cloned(),
+                        g.validate(),
+                        "{g:?}"
+                    );
                     hits += usize::from(memo_before);
                 }
             }
