@@ -642,6 +642,8 @@ mod tests {
         push(&|g| g.stage2.as_mut().unwrap().ring_mesh_stiffness = 4.0e8);
         push(&|g| g.stage2.as_mut().unwrap().planet.k_torsion = f64::INFINITY);
         push(&|g| g.stage1.carrier.k_torsion = 1.0e9);
+        push(&|g| g.stage1.sun.mass_kg *= 2.0);
+        push(&|g| g.stage2.as_mut().unwrap().carrier.k_tilt *= 3.0);
         push(&|g| g.stage1.ring_teeth += 1);
         push(&|g| g.stage1.spacing_deg = Some(vec![0.0, 118.0, 242.0]));
         push(&|g| {
