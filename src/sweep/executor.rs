@@ -18,6 +18,7 @@
 //! is then spread over every core. Lumped sweeps (slow jobs) hand over one job's batches at
 //! a time and the writer encodes them into its row groups.
 
+use super::commit::{Commits, Committer, Piece, Semaphore, Work};
 use super::job::{self, JobContext, UnitCache, Workspace};
 use super::plan::{Plan, Shard};
 use super::progress::{Progress, ProgressMode};
@@ -79,41 +80,6 @@ pub enum RunError {
     Pool(String),
 }
 
-/// The shared queue of pending jobs.
-struct Work<'a> {
-    pending: Box<dyn Iterator<Item = u64> + Send + 'a>,
-    next_seq: u64,
-    stop: bool,
-}
-
-/// A counting semaphore whose waiters sleep.
-struct Semaphore {
-    count: std::sync::Mutex<usize>,
-    cv: std::sync::Condvar,
-}
-
-impl Semaphore {
-    fn new(n: usize) -> Self {
-        Semaphore {
-            count: std::sync::Mutex::new(n),
-            cv: std::sync::Condvar::new(),
-        }
-    }
-
-    fn acquire(&self) {
-        let mut c = self.count.lock().unwrap_or_else(|e| e.into_inner());
-        while *c == 0 {
-            c = self.cv.wait(c).unwrap_or_else(|e| e.into_inner());
-        }
-        *c -= 1;
-    }
-
-    fn release(&self) {
-        *self.count.lock().unwrap_or_else(|e| e.into_inner()) += 1;
-        self.cv.notify_one();
-    }
-}
-
 /// Jobs per chunk at most: about 10 ms of work for the phenomenological model.
 pub const CHUNK_JOBS: usize = 256;
 
@@ -144,105 +110,6 @@ pub fn chunk_jobs(spec: &Spec) -> usize {
 /// Signal samples per chunk at most (8 MB), for sweeps with `[output] signals`; a chunk
 /// holds one job at least.
 pub const CHUNK_SIGNAL_VALUES: usize = 1 << 20;
-
-/// What goes to the writer: batches to encode there, or row groups encoded by a worker.
-enum Piece {
-    Raw(Chunk),
-    Encoded(EncodedChunk),
-}
-
-/// A finished unit waiting for its turn: its job count and its rows (or why it failed).
-type Ready = (usize, Result<Piece, StoreError>);
-
-/// Finished units and the writer, shared by the workers.
-struct Commits {
-    /// Units finished out of order, by sequence number (held briefly).
-    ready: std::sync::Mutex<BTreeMap<u64, Ready>>,
-    /// The writer and what goes with it (held while writing).
-    writing: std::sync::Mutex<Committer>,
-}
-
-/// The writer's side of a run.
-struct Committer {
-    writer: Writer,
-    progress: Progress,
-    /// The next unit to write.
-    next: u64,
-    /// The first failure: nothing more is written, no more units are started.
-    failure: Option<StoreError>,
-}
-
-impl Commits {
-    /// Offers finished unit `seq`; writes it, and every unit after it that is ready, if the
-    /// writer is free (and leaves them to the worker writing otherwise). Every unit offered
-    /// is written (or passed over after a failure) and its permit released: a worker that
-    /// leaves its unit to the writing worker has put it in `ready` before trying the writer,
-    /// and the writing worker looks at `ready` again after letting the writer go.
-    fn offer(
-        &self,
-        seq: u64,
-        jobs: usize,
-        r: Result<Piece, StoreError>,
-        work: &std::sync::Mutex<Work<'_>>,
-        permits: &Semaphore,
-    ) {
-        self.ready
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .insert(seq, (jobs, r));
-        loop {
-            let mut c = match self.writing.try_lock() {
-                Ok(c) => c,
-                Err(std::sync::TryLockError::WouldBlock) => return,
-                Err(std::sync::TryLockError::Poisoned(p)) => p.into_inner(),
-            };
-            loop {
-                let next = c.next;
-                let Some((n, r)) = self
-                    .ready
-                    .lock()
-                    .unwrap_or_else(|e| e.into_inner())
-                    .remove(&next)
-                else {
-                    break;
-                };
-                c.next += 1;
-                c.write(n, r);
-                if c.failure.is_some() {
-                    work.lock().unwrap_or_else(|e| e.into_inner()).stop = true;
-                }
-                permits.release();
-            }
-            let next = c.next;
-            drop(c);
-            let more = self
-                .ready
-                .lock()
-                .unwrap_or_else(|e| e.into_inner())
-                .contains_key(&next);
-            if !more {
-                return;
-            }
-        }
-    }
-}
-
-impl Committer {
-    /// Writes one unit in order (nothing after a failure).
-    fn write(&mut self, jobs: usize, r: Result<Piece, StoreError>) {
-        if self.failure.is_some() {
-            return;
-        }
-        let written = r.and_then(|piece| match piece {
-            Piece::Raw(chunk) => self.writer.write(&chunk),
-            Piece::Encoded(chunk) => self.writer.write_encoded(chunk),
-        });
-        match written {
-            Ok(()) => self.progress.inc(jobs as u64),
-            Err(e) => self.failure = Some(e),
-        }
-    }
-}
 
 /// Jobs per unit of a sweep whose workers encode (no lumped model): one row group of about
 /// `row_group_rows` sideband rows at most, no more than a part's `part_rows` (a part commits

@@ -5,6 +5,7 @@
 //! ([`crate::store`]).
 
 pub mod axis;
+mod commit;
 pub mod estimate;
 pub mod executor;
 pub mod job;
