@@ -673,11 +673,16 @@ fn sigkill_then_resume_equals_an_uninterrupted_run() {
         ])
         .spawn()
         .unwrap();
-    // Kill once a few parts are committed.
+    // Kill once a few parts are committed: committed parts only, not the `.tmp` files of
+    // parts still being written or waiting for their fsync.
     let t = std::time::Instant::now();
     loop {
         let n = std::fs::read_dir(cut.join("jobs"))
-            .map(|d| d.count())
+            .map(|d| {
+                d.filter_map(|e| e.ok())
+                    .filter(|e| e.file_name().to_string_lossy().ends_with(".parquet"))
+                    .count()
+            })
             .unwrap_or(0);
         if n >= 3 || t.elapsed().as_secs() > 60 {
             break;
