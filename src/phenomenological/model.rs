@@ -3,7 +3,9 @@
 use crate::gearbox::{Design, FaultDesign, FaultMember, MeshVibration, StageDesign};
 use crate::group::Group;
 use crate::mesh::HelicalMesh;
-use crate::spectrum::{fold_line, FrequencyGrid, HannWindow, Line, LineList, OutputRange};
+use crate::spectrum::{
+    fold_line, fold_term, phase_of, FrequencyGrid, HannWindow, Line, LineList, OutputRange,
+};
 use rustfft::num_complex::Complex64;
 
 /// Per-stage amplitudes, precomputed for one output range (the planet geometry and phasing
@@ -238,7 +240,14 @@ impl Model {
     /// Builds the model. The mesh vibrations hold `range.harmonics` harmonics, the stage-2
     /// modulation of stage 1 `range.intermod` harmonics.
     pub fn new(design: &Design, range: &OutputRange) -> Self {
-        let lines = LineList::new(design, range);
+        Model::new_reusing(design, range, None)
+    }
+
+    /// [`Model::new`], reusing the planet tables of `prev` (the model of an earlier design)
+    /// that were made from the same inputs ([`LineList::new_reusing`]): the same model, with
+    /// less work when a sweep changes one stage's geometry at a time.
+    pub fn new_reusing(design: &Design, range: &OutputRange, prev: Option<Model>) -> Self {
+        let lines = LineList::new_reusing(design, range, prev.map(|m| m.lines));
         let k_max = range.harmonics as usize;
         let q_max = range.sidebands as i64;
         let two = design.stages.len() == 2;
@@ -411,6 +420,11 @@ impl Model {
     pub fn spectrum_into(&self, keep_cancelled: bool, out: &mut Vec<Line>) {
         let f0 = self.grid().base_hz;
         let q_max = self.range().sidebands as i64;
+        let start = out.len();
+        // Two passes: the lines with their complex coefficient (folded: conjugated at a
+        // negative frequency) held in `amplitude` and `phase_rad`, then every amplitude and
+        // phase in one loop of independent iterations (one phase after another in the first
+        // loop, their latency was most of its time). The values are `fold_line`'s.
         self.lines.for_each(keep_cancelled, |t| {
             let s = &self.stages[t.stage as usize - 1];
             let alpha = s.alpha_q[(t.q + q_max) as usize];
@@ -422,7 +436,7 @@ impl Model {
             }
             let aqb = alpha * s.beta[t.k as usize - 1];
             let c = aqb * s.g(t.l) * (t.fault_amp * t.phasing_sum);
-            let (freq, phase) = fold_line(t.index, c, f0);
+            let (freq, c) = fold_term(t.index, c, f0);
             out.push(Line {
                 stage: t.stage,
                 k: t.k as i32,
@@ -430,11 +444,16 @@ impl Model {
                 l: t.l as i32,
                 r: t.r as i32,
                 freq_hz: freq,
-                amplitude: 2.0 * (c.re * c.re + c.im * c.im).sqrt(),
-                phase_rad: phase,
+                amplitude: c.re,
+                phase_rad: c.im,
                 phasing: t.phasing,
             });
         });
+        for l in &mut out[start..] {
+            let (re, im) = (l.amplitude, l.phase_rad);
+            l.amplitude = 2.0 * (re * re + im * im).sqrt();
+            l.phase_rad = phase_of(Complex64::new(re, im));
+        }
     }
 
     /// Every line of the output range (see [`Model::spectrum_into`]).
@@ -568,5 +587,74 @@ mod tests {
                 "{must} must change the key"
             );
         }
+    }
+
+    /// A model that takes the previous design's planet tables ([`Model::new_reusing`]) is the
+    /// model built from scratch, every line bit for bit, along a sequence of designs that
+    /// changes the inputs of each table in turn (and an output range), leaving the others.
+    #[test]
+    fn reusing_the_previous_tables_equals_building_from_scratch() {
+        let wide = OutputRange::new(4, 8, 2).unwrap();
+        let steps: &[(&[&str], bool)] = &[
+            (&[], false),
+            (&["stage1.ring_teeth=153"], false),
+            (&["stage1.spacing_deg=[0.0, 118.0, 242.0]"], false),
+            (&["stage2.spacing_deg=[0.0, 121.0, 239.5]"], false),
+            (
+                &[
+                    "stage2.spacing_deg=[0.0, 121.0, 239.5]",
+                    "stage2.ring_teeth=70",
+                ],
+                false,
+            ),
+            (&["stage2.ring_teeth=70"], false),
+            (&["stage1.spacing_deg=[0.0, 118.0, 242.0]"], true),
+            (&["phenomenological.intermod_pairing=\"common\""], true),
+            (
+                &[
+                    "stage1.planets=4",
+                    "stage1.spacing_deg=[0.0, 90.0, 180.0, 270.0]",
+                ],
+                true,
+            ),
+            (
+                &[
+                    "stage1.planets=4",
+                    "stage1.spacing_deg=[0.0, 90.0, 181.0, 270.0]",
+                ],
+                false,
+            ),
+            (&[], false),
+            (&["stage1.sensor_angle_deg=30.0"], false),
+        ];
+        let mut prev: Option<Model> = None;
+        let mut reused = 0;
+        for (sets, is_wide) in steps {
+            let mut all: Vec<Override> = vec!["assembly=\"warn\"".parse().unwrap()];
+            all.extend(sets.iter().map(|s| s.parse::<Override>().unwrap()));
+            let d = load(&Source::Preset("feki2017-case1".into()), &all)
+                .unwrap_or_else(|e| panic!("{sets:?}: {e}"));
+            let range = if *is_wide {
+                wide
+            } else {
+                OutputRange::default()
+            };
+            let fresh = Model::new(&d, &range);
+            let had = prev.is_some();
+            let m = Model::new_reusing(&d, &range, prev.take());
+            reused += usize::from(had);
+            let (a, b) = (m.spectrum(true), fresh.spectrum(true));
+            assert_eq!(a.len(), b.len(), "{sets:?}");
+            for (x, y) in a.iter().zip(&b) {
+                assert!(
+                    x == y
+                        && x.amplitude.to_bits() == y.amplitude.to_bits()
+                        && x.phase_rad.to_bits() == y.phase_rad.to_bits(),
+                    "{sets:?}: {x:?} != {y:?}"
+                );
+            }
+            prev = Some(m);
+        }
+        assert_eq!(reused, steps.len() - 1);
     }
 }

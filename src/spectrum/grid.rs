@@ -6,17 +6,30 @@ use rustfft::num_complex::Complex64;
 /// Frequency `|index| f0` and phase in `(-pi, pi]` of the single-sided line of a term with
 /// two-sided coefficient `c` at `index f0` (a negative frequency folds with its phase negated).
 pub fn fold_line(index: i64, c: Complex64, f0: f64) -> (f64, f64) {
-    let (freq, phase) = if index < 0 {
-        (-(index as f64) * f0, -c.arg())
+    let (freq, c) = fold_term(index, c, f0);
+    (freq, phase_of(c))
+}
+
+/// Frequency `|index| f0` and the coefficient whose phase is the line's: `c`, conjugated at
+/// a negative frequency (`fold_line` in two steps, for callers that take many phases at once).
+#[inline]
+pub fn fold_term(index: i64, c: Complex64, f0: f64) -> (f64, Complex64) {
+    if index < 0 {
+        (-(index as f64) * f0, c.conj())
     } else {
-        (index as f64 * f0, c.arg())
-    };
-    let phase = if phase <= -std::f64::consts::PI {
+        (index as f64 * f0, c)
+    }
+}
+
+/// The phase of `c` in `(-pi, pi]` ([`super::arg::atan2`]; `-pi` is taken to `pi`).
+#[inline]
+pub fn phase_of(c: Complex64) -> f64 {
+    let phase = super::arg::atan2(c.im, c.re);
+    if phase <= -std::f64::consts::PI {
         phase + std::f64::consts::TAU
     } else {
         phase
-    };
-    (freq, phase)
+    }
 }
 
 /// Every line frequency is an integer multiple of a base frequency `f0`: `fc1 = p f0`,

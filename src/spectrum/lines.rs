@@ -281,7 +281,25 @@ impl LineList {
         LineList::build(design, range, true)
     }
 
+    /// [`LineList::new`], taking the planet tables of `prev` (the list of an earlier design)
+    /// that were made from the same inputs instead of computing them again: a sweep over one
+    /// stage's geometry keeps the other stage's tables (and the intermodulation table of
+    /// stage 1, which is stage 2's spacing), bit for bit what they would be.
+    pub fn new_reusing(design: &Design, range: &OutputRange, prev: Option<LineList>) -> Self {
+        LineList::build_reusing(design, range, false, prev)
+    }
+
     fn build(design: &Design, range: &OutputRange, stage2_intermod: bool) -> Self {
+        LineList::build_reusing(design, range, stage2_intermod, None)
+    }
+
+    fn build_reusing(
+        design: &Design,
+        range: &OutputRange,
+        stage2_intermod: bool,
+        mut prev: Option<LineList>,
+    ) -> Self {
+        let prev_q = prev.as_ref().map(|p| p.range.sidebands as i64);
         let grid = FrequencyGrid::with_faults(design);
         let k_max = range.harmonics as usize;
         let q_max = range.sidebands as i64;
@@ -324,17 +342,42 @@ impl LineList {
                     (0, 0, vec![0.0; n], 0)
                 };
                 let zr = i64::from(s.ring_teeth);
-                let mut tab_k = Vec::with_capacity(n * k_max);
-                let mut tab_q = Vec::with_capacity(n * (2 * q_max as usize + 1));
-                let mut tab_l = Vec::with_capacity(n * (2 * lm as usize + 1));
+                // Each table is a function of the inputs its test names (and of `n`, which
+                // the spacing holds): taken from the previous list's stage when they match.
+                let old = prev.as_mut().and_then(|p| p.stages.get_mut(si));
+                let (mut tab_k, mut tab_q, mut tab_l) = (Vec::new(), Vec::new(), Vec::new());
+                let (mut has_k, mut has_q, mut has_l) = (false, false, false);
+                if let Some(o) = old {
+                    let spacing = o.spacing_deg == s.spacing_deg;
+                    if spacing && o.zr == zr && o.k_max == k_max {
+                        (tab_k, has_k) = (std::mem::take(&mut o.tab_k), true);
+                    }
+                    if spacing && prev_q == Some(q_max) {
+                        (tab_q, has_q) = (std::mem::take(&mut o.tab_q), true);
+                    }
+                    if o.spacing_deg.len() == n
+                        && o.mod_spacing_deg == mod_spacing_deg
+                        && o.mod_zr == mod_zr
+                        && o.l_max == lm
+                    {
+                        (tab_l, has_l) = (std::mem::take(&mut o.tab_l), true);
+                    }
+                }
                 for (&psi, &psi2) in s.spacing_deg.iter().zip(&mod_spacing_deg) {
-                    tab_k.extend(
-                        (1..=k_max as i64).map(|k| cis_neg_deg(((k * zr) as f64 * psi) % 360.0)),
-                    );
-                    tab_q.extend((-q_max..=q_max).map(|q| cis_neg_deg(q as f64 * psi)));
-                    tab_l.extend(
-                        (-lm..=lm).map(|l| cis_neg_deg(((l * mod_zr) as f64 * psi2) % 360.0)),
-                    );
+                    if !has_k {
+                        tab_k.extend(
+                            (1..=k_max as i64)
+                                .map(|k| cis_neg_deg(((k * zr) as f64 * psi) % 360.0)),
+                        );
+                    }
+                    if !has_q {
+                        tab_q.extend((-q_max..=q_max).map(|q| cis_neg_deg(q as f64 * psi)));
+                    }
+                    if !has_l {
+                        tab_l.extend(
+                            (-lm..=lm).map(|l| cis_neg_deg(((l * mod_zr) as f64 * psi2) % 360.0)),
+                        );
+                    }
                 }
                 StagePhasing {
                     index: s.index,

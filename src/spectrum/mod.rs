@@ -5,6 +5,7 @@
 //! stage-2 lines at `f = k fp2 + q fc2` (`l = 0`). `f` is reported as `|f|`; a term whose
 //! formula gives a negative frequency is folded with its phase negated ([`fold_line`]).
 //!
+//! - [`arg`]: the phase of a line, `atan2` without libm (within 2 ulp).
 //! - [`mod@line`]: [`Line`], the [`OutputRange`] of orders to compute, [`ZERO_PHASING`].
 //! - [`grid`]: the [`FrequencyGrid`] (every line frequency is a multiple of one base
 //!   frequency `f0`, the inverse of the sensor signal's period) and [`fold_line`].
@@ -13,12 +14,13 @@
 //!   frequency index and planet phasing factor. The phenomenological model gives each its
 //!   analytic amplitude; the lumped model reads each from the FFT of its simulated signal.
 
+pub mod arg;
 pub mod grid;
 pub mod line;
 pub mod lines;
 pub mod window;
 
-pub use grid::{fold_line, FrequencyGrid};
+pub use grid::{fold_line, fold_term, phase_of, FrequencyGrid};
 pub use line::{Line, OutputRange, RangeError, MAX_ORDER, ZERO_PHASING};
 pub use lines::{LineList, LineTerm};
 pub use window::HannWindow;

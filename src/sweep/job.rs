@@ -179,6 +179,9 @@ pub struct Workspace {
     /// The last gearbox this worker validated and its design
     /// ([`Gearbox::validate_reusing`](gearbox::Gearbox::validate_reusing)).
     design_memo: Option<(gearbox::Gearbox, Design)>,
+    /// The last phenomenological model this worker built: the next one takes the planet
+    /// tables it can ([`Model::new_reusing`]).
+    model: Option<Model>,
 }
 
 /// The encoded sideband columns (all but `job_id`) of a unit of `jobs` jobs that all wrote
@@ -364,7 +367,9 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
                     if ws.lines_of.as_ref() != Some(&inputs) {
                         ws.lines_of.take();
                         ws.lines.clear();
-                        Model::new(&d, &ctx.range).spectrum_into(ctx.keep_cancelled, &mut ws.lines);
+                        let model = Model::new_reusing(&d, &ctx.range, ws.model.take());
+                        model.spectrum_into(ctx.keep_cancelled, &mut ws.lines);
+                        ws.model = Some(model);
                         ws.block.clear();
                         for l in &ws.lines {
                             let g = d.stages[l.stage as usize - 1].classification.group;
