@@ -13,6 +13,7 @@
 # - on-disk size of each dataset, and, with OLD=path/to/an/older/gearsweep, the older build's
 #   time and size on 2 threads for the same spec (its ratio to today's size);
 # - peak RSS at 300 000 and 3 000 000 jobs (sweeps/bench-stiffness-3m.toml; skip with QUICK=1);
+# - SPECS="a.toml b.toml" runs those sweeps instead of the three above;
 # - the machine's own ceiling for the 2-vs-1 ratio, measured in the same run: two sha256sum
 #   processes over a 256 MB file against one (no shared state at all). On this 2-vCPU VM it
 #   was 1.92x on one day and 1.83x on another, so a sweep's ratio is read against it;
@@ -72,8 +73,8 @@ ceil=$(ceiling)
 echo "== machine: two sha256sum processes against one: ${ceil}x (the ceiling of a 2-vs-1 ratio here)"
 # median of the arguments
 median() { printf '%s\n' "$@" | sort -g | awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2}'; }
-for spec in sweeps/bench-stiffness-300k.toml sweeps/bench-geometry-300k.toml \
-    sweeps/bench-wide-300k.toml; do
+specs=${SPECS:-sweeps/bench-stiffness-300k.toml sweeps/bench-geometry-300k.toml sweeps/bench-wide-300k.toml}
+for spec in $specs; do
     echo "== $spec"
     t1=1e9 t2=1e9 tp=1e9 rss1=0 rss2=0 busy=0 scale=() peer=()
     for i in $(seq "$reps"); do

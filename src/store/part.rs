@@ -40,7 +40,8 @@ impl StoreError {
 
 /// Writer properties of every part: Parquet 2, ZSTD level 1, chunk statistics, footer
 /// metadata; per column (measured with scripts/bench-sweep.sh, issue 14): dictionaries for
-/// strings only, `job_id` delta-encoded, orders and floats plain.
+/// strings only, `job_id` delta-encoded, orders and floats plain; label columns' statistics
+/// made from their keys (`super::encode`, the same statistics).
 pub(crate) fn writer_properties(
     schema: &SchemaRef,
     row_group_rows: usize,
@@ -70,6 +71,11 @@ pub(crate) fn writer_properties(
             // Measured floats: plain (a dictionary only costs; byte-stream-split made the
             // geometry sweep's sidebands 1.56x larger).
             b = b.set_column_dictionary_enabled(c, false);
+        } else if super::encode::is_label(f) {
+            // Labels: their chunk statistics are made from their keys by the row group's
+            // encoder (`super::encode`), the same statistics without comparing every row's
+            // string.
+            b = b.set_column_statistics_enabled(c, EnabledStatistics::None);
         } else if name == "job_id" {
             // Ids only grow: deltas of 0 and 1 pack to a bit or less per row.
             // Its pages end by size only (1 MiB), not after 20 000 rows: repeated ids pack a
@@ -133,6 +139,7 @@ impl PartWriter {
             File::create(&tmp).map_err(|e| StoreError::new(&tmp, format!("cannot create: {e}")))?;
         // The Arrow writer puts the Arrow schema into the footer metadata; its file writer and
         // column-writer factory then take row groups encoded anywhere.
+        let labels_of = props.clone();
         let (writer, factory) = ArrowWriter::try_new(
             BufWriter::with_capacity(1 << 20, file),
             schema.clone(),
@@ -144,7 +151,7 @@ impl PartWriter {
             tmp,
             dest,
             writer: Some(writer),
-            encoder: TableEncoder::from_factory(schema, factory),
+            encoder: TableEncoder::from_factory(schema, factory, &labels_of),
             open: None,
             row_group_rows: row_group_rows.max(1),
             rows: 0,

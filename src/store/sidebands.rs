@@ -294,6 +294,23 @@ impl LineBlock {
         self.phasing.push(line.phasing);
     }
 
+    /// Appends `lines`, each of a stage whose group is `group_of(stage)` (the same rows as
+    /// [`LineBlock::push`] of each line): one column at a time, with room made once.
+    pub fn extend_lines(&mut self, lines: &[Line], group_of: impl Fn(u8) -> Group) {
+        self.reserve(lines.len());
+        self.stage.extend(lines.iter().map(|l| l.stage));
+        self.group
+            .extend(lines.iter().map(|l| group_key(group_of(l.stage))));
+        self.k.extend(lines.iter().map(|l| l.k));
+        self.q.extend(lines.iter().map(|l| l.q));
+        self.l.extend(lines.iter().map(|l| l.l));
+        self.r.extend(lines.iter().map(|l| l.r));
+        self.freq_hz.extend(lines.iter().map(|l| l.freq_hz));
+        self.amplitude.extend(lines.iter().map(|l| l.amplitude));
+        self.phase_rad.extend(lines.iter().map(|l| l.phase_rad));
+        self.phasing.extend(lines.iter().map(|l| l.phasing));
+    }
+
     /// Appends every line of `other`.
     pub fn extend(&mut self, other: &LineBlock) {
         self.stage.extend_from_slice(&other.stage);

@@ -371,10 +371,9 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
                         model.spectrum_into(ctx.keep_cancelled, &mut ws.lines);
                         ws.model = Some(model);
                         ws.block.clear();
-                        for l in &ws.lines {
-                            let g = d.stages[l.stage as usize - 1].classification.group;
-                            ws.block.push(g, l);
-                        }
+                        ws.block.extend_lines(&ws.lines, |s| {
+                            d.stages[s as usize - 1].classification.group
+                        });
                         ws.lines_of = Some(inputs);
                         ws.generation += 1;
                     }
