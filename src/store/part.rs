@@ -40,7 +40,8 @@ impl StoreError {
 
 /// Writer properties of every part: Parquet 2, ZSTD level 1, chunk statistics, footer
 /// metadata; per column (measured with scripts/bench-sweep.sh, issue 14): dictionaries for
-/// strings only, `job_id` delta-encoded, orders and floats plain; label columns' statistics
+/// strings only, `job_id` delta-encoded, orders and floats plain, amplitudes and phases at
+/// ZSTD level -3; label columns' statistics
 /// made from their keys (`super::encode`, the same statistics).
 pub(crate) fn writer_properties(
     schema: &SchemaRef,
@@ -70,7 +71,21 @@ pub(crate) fn writer_properties(
         if f.data_type() == &arrow_schema::DataType::Float64 {
             // Measured floats: plain (a dictionary only costs; byte-stream-split made the
             // geometry sweep's sidebands 1.56x larger).
-            b = b.set_column_dictionary_enabled(c, false);
+            b = b.set_column_dictionary_enabled(c.clone(), false);
+            if matches!(name, "amplitude" | "phase_rad") {
+                // The lines' amplitudes and phases: new in every job of a geometry sweep, and
+                // their low bytes random, so ZSTD gains by entropy-coding bytes, not by
+                // matches. ZSTD's fast level -3 there (measured on the geometry grid, 60 000
+                // jobs, best of 6-8 interleaved runs, issue 14): 5-13% less CPU for 1.048x
+                // the bytes; 1.007x on the stiffness grid, 1.06x on the wide range. Level -4
+                // stops entropy-coding: 1.58x the bytes. The other float columns repeat
+                // (frequencies, phasing factors) and stay at level 1: at -3 they made the
+                // stiffness grid's parts 5x larger.
+                b = b.set_column_compression(
+                    c,
+                    Compression::ZSTD(ZstdLevel::try_new(-3).expect("level -3 is valid")),
+                );
+            }
         } else if super::encode::is_label(f) {
             // Labels: their chunk statistics are made from their keys by the row group's
             // encoder (`super::encode`), the same statistics without comparing every row's
