@@ -134,6 +134,15 @@ impl ParamInfo {
         self.pattern.rsplit('.').next().unwrap_or(self.pattern)
     }
 
+    /// Whether the leaf is `name` (`leaf() == name` without splitting the pattern: a sweep
+    /// asks this of every parameter of every job).
+    fn leaf_is(&self, name: &str) -> bool {
+        match self.pattern.strip_suffix(name) {
+            Some(rest) => rest.is_empty() || rest.ends_with('.'),
+            None => false,
+        }
+    }
+
     /// The unit word used in range messages (`"N/m"`), with the automatic-zero note where the
     /// parameter has one.
     fn range_unit(&self) -> String {
@@ -873,16 +882,15 @@ impl Param {
     /// Whether this is `stageS.planets`, and of which stage (0-based).
     fn planets_of(&self) -> Option<usize> {
         match self.target {
-            Target::Stage(s) if self.info.leaf() == "planets" => Some(s),
+            Target::Stage(s) if self.info.leaf_is("planets") => Some(s),
             _ => None,
         }
     }
 
     fn stage_list_of(&self) -> Option<(usize, &'static str)> {
         match self.target {
-            Target::Stage(s) if matches!(self.info.leaf(), "spacing_deg" | "load_share") => {
-                Some((s, self.info.leaf()))
-            }
+            Target::Stage(s) if self.info.leaf_is("spacing_deg") => Some((s, "spacing_deg")),
+            Target::Stage(s) if self.info.leaf_is("load_share") => Some((s, "load_share")),
             _ => None,
         }
     }
@@ -1214,6 +1222,19 @@ impl ParamInfo {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `leaf_is` agrees with comparing `leaf()`, for every entry against every leaf (and
+    /// suffixes of leaves that are not leaves, such as `teeth` of `ring_teeth`).
+    #[test]
+    fn leaf_is_compares_the_leaf() {
+        let mut names: Vec<&str> = entries().iter().map(ParamInfo::leaf).collect();
+        names.extend(["teeth", "deg", "share", "s", "", "planets.x"]);
+        for e in entries() {
+            for n in &names {
+                assert_eq!(e.leaf_is(n), e.leaf() == *n, "{} against {n}", e.pattern);
+            }
+        }
+    }
 
     #[test]
     fn leaves_are_unique() {
