@@ -8,7 +8,7 @@
 //! (`PartWriter::write`), so a part's bytes do not depend on who encoded them.
 //!
 //! Label columns (non-nullable, dictionary-encoded strings: `model`, `group`, `status`) get
-//! their chunk statistics here, from their keys ([`label_statistics`]): the column writer
+//! their chunk statistics here, from their keys (`label_statistics`): the column writer
 //! compares every row's string with the running minimum and maximum (issue 14: 5% of a
 //! geometry sweep's time, for two columns of a few distinct values), while counting keys
 //! costs next to nothing. The statistics and the footer are the ones the column writer would
