@@ -67,8 +67,9 @@ pub fn atan2(y: f64, x: f64) -> f64 {
     let c = e(8) + P[0] * z2; // 8..=10
     let p = a + b * z4 + c * z8;
     let p = t + t * z * p; // atan(t)
-                           // The octant: the angle is `m pi/4 + p` or `m pi/4 - p` (`pi/2 - a` when |y| > |x|,
-                           // `pi - a` when x < 0), added in one rounding with `m pi/4`'s remainder.
+
+    // The octant: the angle is `m pi/4 + p` or `m pi/4 - p` (`pi/2 - a` when |y| > |x|,
+    // `pi - a` when x < 0), added in one rounding with `m pi/4`'s remainder.
     let (swap, neg) = (ay > ax, x.is_sign_negative());
     let f = far as usize;
     let m = match (neg, swap) {

@@ -344,41 +344,47 @@ impl LineList {
                 let zr = i64::from(s.ring_teeth);
                 // Each table is a function of the inputs its test names (and of `n`, which
                 // the spacing holds): taken from the previous list's stage when they match.
-                let old = prev.as_mut().and_then(|p| p.stages.get_mut(si));
-                let (mut tab_k, mut tab_q, mut tab_l) = (Vec::new(), Vec::new(), Vec::new());
-                let (mut has_k, mut has_q, mut has_l) = (false, false, false);
-                if let Some(o) = old {
+                let (mut old_k, mut old_q, mut old_l) = (None, None, None);
+                if let Some(o) = prev.as_mut().and_then(|p| p.stages.get_mut(si)) {
                     let spacing = o.spacing_deg == s.spacing_deg;
                     if spacing && o.zr == zr && o.k_max == k_max {
-                        (tab_k, has_k) = (std::mem::take(&mut o.tab_k), true);
+                        old_k = Some(std::mem::take(&mut o.tab_k));
                     }
                     if spacing && prev_q == Some(q_max) {
-                        (tab_q, has_q) = (std::mem::take(&mut o.tab_q), true);
+                        old_q = Some(std::mem::take(&mut o.tab_q));
                     }
                     if o.spacing_deg.len() == n
                         && o.mod_spacing_deg == mod_spacing_deg
                         && o.mod_zr == mod_zr
                         && o.l_max == lm
                     {
-                        (tab_l, has_l) = (std::mem::take(&mut o.tab_l), true);
+                        old_l = Some(std::mem::take(&mut o.tab_l));
                     }
                 }
-                for (&psi, &psi2) in s.spacing_deg.iter().zip(&mod_spacing_deg) {
-                    if !has_k {
-                        tab_k.extend(
+                let tab_k = old_k.unwrap_or_else(|| {
+                    s.spacing_deg
+                        .iter()
+                        .flat_map(|&psi| {
                             (1..=k_max as i64)
-                                .map(|k| cis_neg_deg(((k * zr) as f64 * psi) % 360.0)),
-                        );
-                    }
-                    if !has_q {
-                        tab_q.extend((-q_max..=q_max).map(|q| cis_neg_deg(q as f64 * psi)));
-                    }
-                    if !has_l {
-                        tab_l.extend(
-                            (-lm..=lm).map(|l| cis_neg_deg(((l * mod_zr) as f64 * psi2) % 360.0)),
-                        );
-                    }
-                }
+                                .map(move |k| cis_neg_deg(((k * zr) as f64 * psi) % 360.0))
+                        })
+                        .collect()
+                });
+                let tab_q = old_q.unwrap_or_else(|| {
+                    s.spacing_deg
+                        .iter()
+                        .flat_map(|&psi| (-q_max..=q_max).map(move |q| cis_neg_deg(q as f64 * psi)))
+                        .collect()
+                });
+                let tab_l = old_l.unwrap_or_else(|| {
+                    mod_spacing_deg
+                        .iter()
+                        .flat_map(|&psi2| {
+                            (-lm..=lm)
+                                .map(move |l| cis_neg_deg(((l * mod_zr) as f64 * psi2) % 360.0))
+                        })
+                        .collect()
+                });
                 StagePhasing {
                     index: s.index,
                     zr,

@@ -4,6 +4,7 @@
 //! - [`schema`]: the tables' columns and the column buffers workers fill.
 //! - [`signals`]: the optional third table, each job's time signals (`[output] signals`).
 //! - [`encode`]: row groups encoded outside the part writer (by the workers, in parallel).
+//! - [`labels`]: label columns' chunk statistics made from their keys.
 //! - [`part`]: atomic part files (temporary name, finish, fsync, rename, directory fsync).
 //! - [`writer`]: the one writer (used by one worker at a time) that rolls part pairs over by
 //!   size and age, their fsyncs and renames on a sync thread.
@@ -18,6 +19,7 @@
 pub mod dataset;
 pub mod diff;
 pub mod encode;
+pub mod labels;
 pub mod part;
 pub mod read;
 pub mod schema;

@@ -6,6 +6,7 @@
 //! which the next run of the same shard removes.
 
 use super::encode::{EncodedGroup, OpenGroup, TableEncoder};
+use super::labels::label_columns;
 use arrow_array::RecordBatch;
 use arrow_schema::SchemaRef;
 use parquet::arrow::ArrowWriter;
@@ -41,8 +42,8 @@ impl StoreError {
 /// Writer properties of every part: Parquet 2, ZSTD level 1, chunk statistics, footer
 /// metadata; per column (measured with scripts/bench-sweep.sh, issue 14): dictionaries for
 /// strings only, `job_id` delta-encoded, orders and floats plain, amplitudes and phases at
-/// ZSTD level -3; label columns' statistics
-/// made from their keys (`super::encode`, the same statistics).
+/// ZSTD level -3; label columns' statistics made from their keys (`super::labels`, the same
+/// statistics).
 pub(crate) fn writer_properties(
     schema: &SchemaRef,
     row_group_rows: usize,
@@ -86,9 +87,9 @@ pub(crate) fn writer_properties(
                     Compression::ZSTD(ZstdLevel::try_new(-3).expect("level -3 is valid")),
                 );
             }
-        } else if super::encode::is_label(f) {
+        } else if super::labels::is_label(f) {
             // Labels: their chunk statistics are made from their keys by the row group's
-            // encoder (`super::encode`), the same statistics without comparing every row's
+            // encoder (`super::labels`), the same statistics without comparing every row's
             // string.
             b = b.set_column_statistics_enabled(c, EnabledStatistics::None);
         } else if name == "job_id" {
@@ -154,7 +155,7 @@ impl PartWriter {
             File::create(&tmp).map_err(|e| StoreError::new(&tmp, format!("cannot create: {e}")))?;
         // The Arrow writer puts the Arrow schema into the footer metadata; its file writer and
         // column-writer factory then take row groups encoded anywhere.
-        let labels_of = props.clone();
+        let labels = label_columns(schema, &props);
         let (writer, factory) = ArrowWriter::try_new(
             BufWriter::with_capacity(1 << 20, file),
             schema.clone(),
@@ -166,7 +167,7 @@ impl PartWriter {
             tmp,
             dest,
             writer: Some(writer),
-            encoder: TableEncoder::from_factory(schema, factory, &labels_of),
+            encoder: TableEncoder::from_factory(schema, factory, labels),
             open: None,
             row_group_rows: row_group_rows.max(1),
             rows: 0,
