@@ -38,7 +38,7 @@ for job in 0 1; do
     target/release/gearsweep plot spectrum --dataset out/feki2017 --job "$job" --model both \
         -o "out/feki2017-job$job.png"
 done
-echo "dataset: out/feki2017 (load it with: python scripts/load_results.py out/feki2017)"
+echo "dataset: out/feki2017 (load it with: python scripts/examples/load_results.py out/feki2017)"
 echo "figures: out/feki2017-job0.png (case 1), out/feki2017-job1.png (case 2)"
 
 # The exploration: which design choice drives the first carrier sideband of the stage-1 mesh

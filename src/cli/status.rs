@@ -81,7 +81,7 @@ fn table(s: &Survey, dir: &str) -> String {
         .collect();
     if !todo.is_empty() {
         t.push_str(&format!(
-            "to finish: re-run shard(s) {} with `gearsweep run {} --out {dir} --shard K/{n} --resume`, on Slurm `sbatch --array={} ... scripts/slurm/sweep.sbatch` (SHARDS={n})\n",
+            "to finish: re-run shard(s) {} with `gearsweep run {} --out {dir} --shard K/{n} --resume`, on Slurm `sbatch --array={} ... scripts/deploy/slurm/sweep.sbatch` (SHARDS={n})\n",
             array_list(&todo),
             if m.spec_file.is_empty() { "SPEC" } else { &m.spec_file },
             array_list(&todo),

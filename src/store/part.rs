@@ -40,7 +40,7 @@ impl StoreError {
 }
 
 /// Writer properties of every part: Parquet 2, ZSTD level 1, chunk statistics, footer
-/// metadata; per column (measured with scripts/bench-sweep.sh, issue 14): dictionaries for
+/// metadata; per column (measured with scripts/bench/sweep.sh, issue 14): dictionaries for
 /// strings only, `job_id` delta-encoded, orders and floats plain, amplitudes and phases at
 /// ZSTD level -3; label columns' statistics made from their keys (`super::labels`, the same
 /// statistics).
@@ -52,7 +52,7 @@ pub(crate) fn writer_properties(
     let mut b = WriterProperties::builder()
         .set_writer_version(WriterVersion::PARQUET_2_0)
         .set_compression(Compression::ZSTD(
-            // Level 1 (measured with scripts/bench-sweep.sh, best of 3): 19% faster than 3 on
+            // Level 1 (measured with scripts/bench/sweep.sh, best of 3): 19% faster than 3 on
             // the stiffness grid with half the bytes (13.3 against 25.7 MB), 8% faster on the
             // geometry grid at the same size (611 MB), 13% faster on the wide range at 1.03x.
             ZstdLevel::try_new(1).expect("level 1 is valid"),

@@ -1,0 +1,47 @@
+//! The integration tests: one binary, so a library change relinks once.
+//!
+//! Tiers: a plain `cargo test` runs the fast tier (about 90 s of running on 2 cores); the slow
+//! tests are `#[ignore = "slow: ..."]` and run with `cargo test -- --include-ignored`, as
+//! `scripts/test.sh` (CI) does. A slow test that regenerates a stored reference under
+//! `tests/data/` writes it back with `GEARSWEEP_BLESS=1`.
+//!
+//! Contents:
+//! - [`architecture`]: module and file dependencies point one way; names spelled once.
+//! - [`cli`]: the real binary's outputs, exit codes and one-line errors.
+//! - [`diff`]: `gearsweep diff` on equal runs and on every kind of difference.
+//! - [`faults`]: local tooth faults against the time signal's FFT and closed forms.
+//! - [`gearbox`]: kinematics, presets, assembly, overrides and validation.
+//! - [`lumped`]: the lumped model's modes, the Newmark integrators, the selection rule.
+//! - [`lumped_harmonic`]: the harmonic balance against RK4, Newmark and the phasing.
+//! - [`lumped_modal_table`]: natural frequencies against a published table.
+//! - [`lumped_numerics`]: the lumped numbers depend on the gearbox only.
+//! - [`lumped_statics`]: statics and geometry against closed forms.
+//! - [`phenomenological`]: the analytic model against independent computations.
+//! - [`plot`]: every figure rendered by the binary, parsed and counted.
+//! - [`reliability`]: kills, write failures, concurrent processes, fuzzed specs.
+//! - [`shards`]: sharded sweeps in one shared directory.
+//! - [`signal`]: `gearsweep signal` against the line table.
+//! - [`signals_table`]: a sweep's `signals` table against its jobs' models.
+//! - [`statistics`]: tolerance draws, Sobol' specs and the commands' errors.
+//! - [`sweep`]: plans, specs, runs, resume, refusals end to end.
+//! - [`common`]: shared helpers (the binary, scratch directories, test designs).
+
+mod architecture;
+mod cli;
+mod common;
+mod diff;
+mod faults;
+mod gearbox;
+mod lumped;
+mod lumped_harmonic;
+mod lumped_modal_table;
+mod lumped_numerics;
+mod lumped_statics;
+mod phenomenological;
+mod plot;
+mod reliability;
+mod shards;
+mod signal;
+mod signals_table;
+mod statistics;
+mod sweep;
