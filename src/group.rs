@@ -8,7 +8,6 @@
 //! A: equal and in phase; B: equal, out of phase; C: unequal, in phase; D: unequal, out of phase.
 
 use serde::{Deserialize, Serialize};
-use std::fmt;
 
 /// Tolerances of the A/B/C/D classification and of the assembly check.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -30,30 +29,21 @@ impl Default for Tolerances {
     }
 }
 
-/// The group of a planetary set.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Group {
-    /// Equally spaced planets, in-phase meshing: symmetric sidebands.
-    A,
-    /// Equally spaced planets, out-of-phase meshing: asymmetric sidebands, no mesh line.
-    B,
-    /// Unequally spaced planets, in-phase meshing: symmetric sidebands.
-    C,
-    /// Unequally spaced planets, out-of-phase meshing: asymmetric, rich sidebands.
-    D,
+crate::choice! {
+    /// The group of a planetary set (its letter is its name).
+    pub enum Group {
+        /// Equally spaced planets, in-phase meshing: symmetric sidebands.
+        A = "A",
+        /// Equally spaced planets, out-of-phase meshing: asymmetric sidebands, no mesh line.
+        B = "B",
+        /// Unequally spaced planets, in-phase meshing: symmetric sidebands.
+        C = "C",
+        /// Unequally spaced planets, out-of-phase meshing: asymmetric, rich sidebands.
+        D = "D",
+    }
 }
 
 impl Group {
-    /// The group's letter.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Group::A => "A",
-            Group::B => "B",
-            Group::C => "C",
-            Group::D => "D",
-        }
-    }
-
     /// The paper's description of the group (Table 1).
     pub fn description(self) -> &'static str {
         match self {
@@ -64,12 +54,6 @@ impl Group {
             Group::C => "unequally spaced planets, in-phase meshing: symmetric sidebands",
             Group::D => "unequally spaced planets, out-of-phase meshing: asymmetric, rich sidebands",
         }
-    }
-}
-
-impl fmt::Display for Group {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.as_str())
     }
 }
 

@@ -47,6 +47,7 @@
 #![warn(missing_docs)]
 
 pub mod analysis;
+pub mod choice;
 pub mod cli;
 pub mod gearbox;
 pub mod group;

@@ -96,7 +96,7 @@ pub fn add_noise(x: &mut [f64], snr_db: f64, seed: u64, job: u64, model: ModelKi
     let power = x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64;
     let sd = (power / 10f64.powf(snr_db / 10.0)).sqrt();
     for (n, v) in x.iter_mut().enumerate() {
-        *v += sd * crate::random::normal(seed, job, model.index() as u64, u64::MAX, n as u64);
+        *v += sd * crate::random::normal(seed, job, model.key() as u64, u64::MAX, n as u64);
     }
 }
 

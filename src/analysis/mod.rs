@@ -6,6 +6,7 @@ pub mod data;
 pub mod sobol;
 
 use crate::store::read::{committed_parts, read_part, Value};
+use crate::store::schema::Status;
 pub use data::{line_data, DataError, JobLine, LineData, LineQuery, DB_FLOOR};
 use serde::Serialize;
 use sobol::Indices;
@@ -87,9 +88,10 @@ fn resolved_u64(m: &crate::store::dataset::Manifest, key: &str) -> Option<u64> {
 pub fn sensitivity(dir: &Path, q: &LineQuery, metric: Metric) -> Result<Sensitivity, DataError> {
     let data = line_data(dir, q)?;
     let m = &data.manifest;
-    if m.spec_resolved["design"].as_str() != Some("saltelli") {
+    let saltelli = crate::sweep::DesignKind::Saltelli.as_str();
+    if m.spec_resolved["design"].as_str() != Some(saltelli) {
         return Err(DataError(format!(
-            "{}: design is \"{}\"; sensitivity indices need a design = \"saltelli\" sweep",
+            "{}: design is \"{}\"; sensitivity indices need a design = \"{saltelli}\" sweep",
             dir.display(),
             m.spec_resolved["design"].as_str().unwrap_or("?")
         )));
@@ -118,7 +120,7 @@ pub fn sensitivity(dir: &Path, q: &LineQuery, metric: Metric) -> Result<Sensitiv
             for r in 0..reps {
                 let id = point * reps + r;
                 match data.jobs.get(&id) {
-                    Some(j) if j.status == "ok" => {
+                    Some(j) if j.status == Status::Ok.as_str() => {
                         sum += match metric {
                             Metric::Amplitude => j.amplitude,
                             Metric::Db => j.level_db,
@@ -285,7 +287,7 @@ pub fn summary(dir: &Path, q: &LineQuery, by: &[String]) -> Result<Summary, Data
             let Some(j) = row[0].as_u64().and_then(|id| data.jobs.get(&id)) else {
                 return;
             };
-            if j.status != "ok" {
+            if j.status != Status::Ok.as_str() {
                 other += 1;
                 return;
             }

@@ -15,7 +15,7 @@ pub(super) fn run() -> Result<(), CliError> {
             p.path(),
             info.unit,
             info.kind.name(),
-            info.doc
+            info.meaning()
         ));
     }
     emit(&text)

@@ -17,7 +17,7 @@ pub(super) fn run(a: &PlanArgs) -> Result<(), CliError> {
         a.spec.display(),
         spec.hash(),
         spec.base,
-        crate::sweep::spec::design_name(spec.design),
+        spec.design.as_str(),
         spec.models
             .iter()
             .map(|m| m.as_str())

@@ -13,6 +13,7 @@ use crate::plot::spectrum::{Marker, Scale, Series, SpectrumFigure};
 use crate::plot::{Format, PlotError};
 use crate::spectrum::Line;
 use crate::store::read::{column_names, read_table, require_dataset, Value, LINE_COLUMNS};
+use crate::store::schema::Status;
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -231,7 +232,7 @@ fn dataset_series(
             manifest.job_count
         )));
     };
-    if row[1] != Value::Str("ok".into()) {
+    if row[1] != Value::Str(Status::Ok.as_str().into()) {
         return Err(CliError::usage(format!(
             "--job {job}: the job is {} in {} ({}); it has no lines",
             row[1].display(),
@@ -258,7 +259,7 @@ fn dataset_series(
         });
     }
     let mut series = Vec::new();
-    for m in ModelKind::ALL {
+    for m in ModelKind::all() {
         let name = m.as_str();
         if let (true, Some(lines)) = (model.includes(m), by_model.remove(name)) {
             let marker = if series.is_empty() {

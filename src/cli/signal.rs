@@ -167,7 +167,7 @@ fn metadata(a: &SignalArgs, d: &Design) -> Vec<(String, String)> {
         (
             key("fault"),
             if fault.is_empty() {
-                "none".into()
+                crate::gearbox::FaultMember::None.as_str().into()
             } else {
                 fault
             },

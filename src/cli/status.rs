@@ -4,6 +4,7 @@
 
 use super::args::StatusArgs;
 use super::{emit, CliError};
+use crate::store::schema::Status;
 use crate::store::status::{survey, Survey};
 
 /// Shard indices as a Slurm `--array` list with ranges (`0-3,7,9-10`).
@@ -34,7 +35,12 @@ fn table(s: &Survey, dir: &str) -> String {
     );
     t.push_str(&format!(
         "{:>13} {:>10} {:>10} {:>8} {:>10} {:>10}  state\n",
-        "shard", "jobs", "ok", "failed", "infeasible", "missing"
+        "shard",
+        "jobs",
+        Status::Ok.as_str(),
+        Status::Failed.as_str(),
+        Status::Infeasible.as_str(),
+        "missing"
     ));
     let mut sum = [0u64; 5];
     for sh in &s.shards {
@@ -98,9 +104,9 @@ fn json(s: &Survey) -> String {
             serde_json::json!({
                 "shard": sh.shard,
                 "jobs": sh.expected,
-                "ok": sh.ok,
-                "failed": sh.failed,
-                "infeasible": sh.infeasible,
+                Status::Ok.as_str(): sh.ok,
+                Status::Failed.as_str(): sh.failed,
+                Status::Infeasible.as_str(): sh.infeasible,
                 "missing": sh.missing(),
                 "running": sh.running,
             })

@@ -32,32 +32,20 @@
 //! A fault of depth 0 (or member `none`) is no fault: the design has none
 //! ([`crate::gearbox::StageDesign::fault`] is `None`) and its lines are the healthy ones.
 
-use serde::{Deserialize, Serialize};
-
-/// Which member of a stage carries the faulty tooth.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
-#[serde(rename_all = "lowercase")]
-pub enum FaultMember {
-    /// No fault.
-    #[default]
-    None,
-    /// A sun tooth.
-    Sun,
-    /// A tooth of one planet (`fault_planet`).
-    Planet,
-    /// A ring tooth.
-    Ring,
-}
-
-impl FaultMember {
-    /// The name in specs, the `params` listing and the jobs table.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            FaultMember::None => "none",
-            FaultMember::Sun => "sun",
-            FaultMember::Planet => "planet",
-            FaultMember::Ring => "ring",
-        }
+crate::choice! {
+    /// Which member of a stage carries the faulty tooth (the name in specs, the `params`
+    /// listing and the jobs table).
+    #[derive(Default)]
+    pub enum FaultMember {
+        /// No fault.
+        #[default]
+        None = "none",
+        /// A sun tooth.
+        Sun = "sun",
+        /// A tooth of one planet (`fault_planet`).
+        Planet = "planet",
+        /// A ring tooth.
+        Ring = "ring",
     }
 }
 

@@ -9,33 +9,35 @@ pub use super::fault::FaultMember;
 pub use crate::group::Tolerances;
 use serde::{Deserialize, Serialize};
 
-/// What to do with a design that cannot be assembled or whose planets collide.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "lowercase")]
-pub enum AssemblyPolicy {
-    /// The design is infeasible: no spectrum is computed, the reason is reported.
-    #[default]
-    Require,
-    /// The design is analysed; the problems are reported as warnings.
-    Warn,
-    /// The design is analysed; the problems are not reported.
-    Ignore,
+crate::choice! {
+    /// What to do with a design that cannot be assembled or whose planets collide.
+    #[derive(Default)]
+    pub enum AssemblyPolicy {
+        /// The design is infeasible: no spectrum is computed, the reason is reported.
+        #[default]
+        Require = "require",
+        /// The design is analysed; the problems are reported as warnings.
+        Warn = "warn",
+        /// The design is analysed; the problems are not reported.
+        Ignore = "ignore",
+    }
 }
 
-/// How planet `i` of stage 1 is paired with a stage-2 planet for the stage-2 mesh modulation
-/// of stage 1 (paper eq. 19, term `u_2(t - tau_i2')`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "lowercase")]
-pub enum IntermodPairing {
-    /// `paired` when both stages have the same planet count, `common` otherwise.
-    #[default]
-    Auto,
-    /// The paper's reading: planet `i` of stage 1 sees the stage-2 mesh vibration delayed by
-    /// planet `i` of stage 2 (`tau_i2' = psi_i2 Tc2 / 2 pi`). Needs `N1 == N2`.
-    Paired,
-    /// The stage-2 mesh vibration reaches every stage-1 planet alike (no per-planet delay),
-    /// as a shaft-borne modulation would.
-    Common,
+crate::choice! {
+    /// How planet `i` of stage 1 is paired with a stage-2 planet for the stage-2 mesh
+    /// modulation of stage 1 (paper eq. 19, term `u_2(t - tau_i2')`).
+    #[derive(Default)]
+    pub enum IntermodPairing {
+        /// `paired` when both stages have the same planet count, `common` otherwise.
+        #[default]
+        Auto = "auto",
+        /// The paper's reading: planet `i` of stage 1 sees the stage-2 mesh vibration delayed
+        /// by planet `i` of stage 2 (`tau_i2' = psi_i2 Tc2 / 2 pi`). Needs `N1 == N2`.
+        Paired = "paired",
+        /// The stage-2 mesh vibration reaches every stage-1 planet alike (no per-planet
+        /// delay), as a shaft-borne modulation would.
+        Common = "common",
+    }
 }
 
 /// Settings of the phenomenological model that concern the whole gearbox.
@@ -55,6 +57,20 @@ impl Default for PhenomenologicalSettings {
             intermod_depth: 1.0,
             intermod_pairing: IntermodPairing::Auto,
         }
+    }
+}
+
+crate::choice! {
+    /// A body of a stage, as named in parameter paths (`stageS.BODY.mass_kg`).
+    pub enum BodyName {
+        /// The carrier.
+        Carrier = "carrier",
+        /// The ring.
+        Ring = "ring",
+        /// The sun.
+        Sun = "sun",
+        /// Every planet alike.
+        Planet = "planet",
     }
 }
 
@@ -219,44 +235,37 @@ impl Default for Coupling {
     }
 }
 
-/// How the lumped model's steady state is computed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-pub enum LumpedMethod {
-    /// The quasi-periodic steady state solved in the frequency domain (harmonic balance on a
-    /// lattice of both stages' mesh orders, [`crate::lumped::harmonic`]): exact lines, no time
-    /// step, no transient, no leakage; the default.
-    #[default]
-    #[serde(rename = "harmonic-balance")]
-    HarmonicBalance,
-    /// Newmark integration through a transient and one signal period, lines by FFT: the
-    /// reference, and the method for what the frequency domain cannot do (a transient, a
-    /// design at a parametric instability).
-    #[serde(rename = "newmark")]
-    Newmark,
-}
-
-impl LumpedMethod {
-    /// The name in specs and in the `lumped_method` column.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            LumpedMethod::HarmonicBalance => "harmonic-balance",
-            LumpedMethod::Newmark => "newmark",
-        }
+crate::choice! {
+    /// How the lumped model's steady state is computed (its name is also the
+    /// `lumped_method` column's value).
+    #[derive(Default)]
+    pub enum LumpedMethod {
+        /// The quasi-periodic steady state solved in the frequency domain (harmonic balance
+        /// on a lattice of both stages' mesh orders, [`crate::lumped::harmonic`]): exact
+        /// lines, no time step, no transient, no leakage; the default.
+        #[default]
+        HarmonicBalance = "harmonic-balance",
+        /// Newmark integration through a transient and one signal period, lines by FFT: the
+        /// reference, and the method for what the frequency domain cannot do (a transient, a
+        /// design at a parametric instability).
+        Newmark = "newmark",
     }
 }
 
-/// How the lumped model is damped.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "lowercase")]
-pub enum DampingModel {
-    /// Every elastic mode of the mean system gets the ratio `damping_ratio`
-    /// (`C = M Phi diag(2 zeta w_i) Phi^T M`); the drivetrain's rigid rotation is undamped.
-    #[default]
-    Modal,
-    /// Rayleigh `C = alpha M + beta K_mean` with the ratio `damping_ratio` at the two
-    /// frequencies `rayleigh_hz` (absent: the lowest and the highest elastic natural
-    /// frequencies); modes between them are damped less, modes outside more.
-    Rayleigh,
+crate::choice! {
+    /// How the lumped model is damped.
+    #[derive(Default)]
+    pub enum DampingModel {
+        /// Every elastic mode of the mean system gets the ratio `damping_ratio`
+        /// (`C = M Phi diag(2 zeta w_i) Phi^T M`); the drivetrain's rigid rotation is
+        /// undamped.
+        #[default]
+        Modal = "modal",
+        /// Rayleigh `C = alpha M + beta K_mean` with the ratio `damping_ratio` at the two
+        /// frequencies `rayleigh_hz` (absent: the lowest and the highest elastic natural
+        /// frequencies); modes between them are damped less, modes outside more.
+        Rayleigh = "rayleigh",
+    }
 }
 
 /// Settings of the lumped-parameter model (paper section 2, physics.md section 4). Each is

@@ -24,9 +24,10 @@
 
 use super::fault::FaultMember;
 use super::model::{
-    AssemblyPolicy, Body, DampingModel, Gearbox, IntermodPairing, LumpedMethod, Stage,
+    AssemblyPolicy, Body, BodyName, DampingModel, Gearbox, IntermodPairing, LumpedMethod, Stage,
 };
 use super::validate::{fmt_value, InvalidField, MAX_PLANETS, MAX_STIFFNESS};
+use crate::choice::Choice;
 use crate::param::{ParamKind, ParamValue};
 use std::sync::OnceLock;
 
@@ -115,6 +116,9 @@ pub struct ParamInfo {
     /// What `gearsweep params` shows as the default when the field is absent from the
     /// reference gearbox (an optional list whose absence means something).
     pub absent: &'static str,
+    /// Whether the parameter describes a tooth fault (a sweep that varies one sizes its
+    /// buffers for the fault orders).
+    pub fault: bool,
     pub(crate) rule: Rule,
     pub(crate) access: Access,
 }
@@ -129,6 +133,15 @@ impl std::fmt::Debug for ParamInfo {
 }
 
 impl ParamInfo {
+    /// What the parameter means, with its options for a choice (`... (modal | rayleigh)`),
+    /// as `gearsweep params` shows it.
+    pub fn meaning(&self) -> String {
+        match self.rule {
+            Rule::Choice(names) => format!("{} ({})", self.doc, names.join(" | ")),
+            _ => self.doc.to_string(),
+        }
+    }
+
     /// The last component of the pattern (`ring_teeth`): unique over the registry.
     pub fn leaf(&self) -> &'static str {
         self.pattern.rsplit('.').next().unwrap_or(self.pattern)
@@ -172,48 +185,21 @@ fn text(v: &ParamValue) -> String {
     v.as_text().unwrap_or_default().to_string()
 }
 
-fn choice<T: Copy>(v: &ParamValue, options: &[(&str, T)]) -> Result<T, String> {
+/// The option named by a text value, or serde's message for an unknown name.
+fn choice<T: Choice>(v: &ParamValue) -> Result<T, String> {
     let s = v.as_text().unwrap_or_default();
-    options
-        .iter()
-        .find(|(name, _)| *name == s)
-        .map(|(_, t)| *t)
-        .ok_or_else(|| {
-            let names: Vec<String> = options.iter().map(|(n, _)| format!("`{n}`")).collect();
-            format!(
-                "unknown variant `{s}`, expected one of {}",
-                names.join(", ")
-            )
-        })
+    T::from_name(s).ok_or_else(|| {
+        let names: Vec<String> = T::NAMES.iter().map(|n| format!("`{n}`")).collect();
+        format!(
+            "unknown variant `{s}`, expected one of {}",
+            names.join(", ")
+        )
+    })
 }
 
-const ASSEMBLY: [(&str, AssemblyPolicy); 3] = [
-    ("require", AssemblyPolicy::Require),
-    ("warn", AssemblyPolicy::Warn),
-    ("ignore", AssemblyPolicy::Ignore),
-];
-const METHOD: [(&str, LumpedMethod); 2] = [
-    ("harmonic-balance", LumpedMethod::HarmonicBalance),
-    ("newmark", LumpedMethod::Newmark),
-];
-const DAMPING: [(&str, DampingModel); 2] = [
-    ("modal", DampingModel::Modal),
-    ("rayleigh", DampingModel::Rayleigh),
-];
-const FAULT: [(&str, FaultMember); 4] = [
-    ("none", FaultMember::None),
-    ("sun", FaultMember::Sun),
-    ("planet", FaultMember::Planet),
-    ("ring", FaultMember::Ring),
-];
-const PAIRING: [(&str, IntermodPairing); 3] = [
-    ("auto", IntermodPairing::Auto),
-    ("paired", IntermodPairing::Paired),
-    ("common", IntermodPairing::Common),
-];
-
-fn name_of<T: PartialEq + Copy>(t: T, options: &[(&'static str, T)]) -> &'static str {
-    options.iter().find(|(_, x)| *x == t).map_or("", |(n, _)| n)
+/// A choice's value as a parameter value.
+fn named<T: Choice>(t: T) -> Option<ParamValue> {
+    Some(ParamValue::Text(t.name().into()))
 }
 
 macro_rules! entry {
@@ -224,6 +210,7 @@ macro_rules! entry {
             unit: $unit,
             doc: $doc,
             absent: "",
+            fault: false,
             rule: $rule,
             access: $access,
         }
@@ -342,12 +329,12 @@ fn build() -> Vec<ParamInfo> {
             "assembly",
             String,
             "",
-            Rule::Choice(&["require", "warn", "ignore"]),
-            "require | warn | ignore: designs whose planets cannot be mounted",
+            Rule::Choice(AssemblyPolicy::NAMES),
+            "designs whose planets cannot be mounted",
             Access::Gearbox {
-                get: |g| Some(ParamValue::Text(name_of(g.assembly, &ASSEMBLY).into())),
+                get: |g| named(g.assembly),
                 set: |g, v| {
-                    g.assembly = choice(v, &ASSEMBLY)?;
+                    g.assembly = choice(v)?;
                     Ok(())
                 },
             }
@@ -380,16 +367,12 @@ fn build() -> Vec<ParamInfo> {
             "phenomenological.intermod_pairing",
             String,
             "",
-            Rule::Choice(&["auto", "paired", "common"]),
-            "auto | paired | common: stage-2 delay seen by stage-1 planet i",
+            Rule::Choice(IntermodPairing::NAMES),
+            "stage-2 delay seen by stage-1 planet i",
             Access::Gearbox {
-                get: |g| {
-                    Some(ParamValue::Text(
-                        name_of(g.phenomenological.intermod_pairing, &PAIRING).into(),
-                    ))
-                },
+                get: |g| named(g.phenomenological.intermod_pairing),
                 set: |g, v| {
-                    g.phenomenological.intermod_pairing = choice(v, &PAIRING)?;
+                    g.phenomenological.intermod_pairing = choice(v)?;
                     Ok(())
                 },
             }
@@ -430,12 +413,12 @@ fn build() -> Vec<ParamInfo> {
             "lumped.method",
             String,
             "",
-            Rule::Choice(&["harmonic-balance", "newmark"]),
-            "lumped: harmonic-balance (frequency domain, exact lines) | newmark (time steps)",
+            Rule::Choice(LumpedMethod::NAMES),
+            "lumped: how the steady state is solved (frequency domain, exact lines; or time steps)",
             Access::Gearbox {
-                get: |g| Some(ParamValue::Text(name_of(g.lumped.method, &METHOD).into())),
+                get: |g| named(g.lumped.method),
                 set: |g, v| {
-                    g.lumped.method = choice(v, &METHOD)?;
+                    g.lumped.method = choice(v)?;
                     Ok(())
                 },
             }
@@ -444,12 +427,12 @@ fn build() -> Vec<ParamInfo> {
             "lumped.damping",
             String,
             "",
-            Rule::Choice(&["modal", "rayleigh"]),
-            "lumped: modal | rayleigh: how the damping ratio is spread over the modes",
+            Rule::Choice(DampingModel::NAMES),
+            "lumped: how the damping ratio is spread over the modes",
             Access::Gearbox {
-                get: |g| Some(ParamValue::Text(name_of(g.lumped.damping, &DAMPING).into())),
+                get: |g| named(g.lumped.damping),
                 set: |g, v| {
-                    g.lumped.damping = choice(v, &DAMPING)?;
+                    g.lumped.damping = choice(v)?;
                     Ok(())
                 },
             }
@@ -676,52 +659,67 @@ fn build() -> Vec<ParamInfo> {
                 stage_list!(mesh_phases_deg, no_default)
             )
         },
-        entry!(
+        ParamInfo {
+            fault: true,
+            ..entry!(
             "stageS.fault_member",
             String,
             "",
-            Rule::Choice(&["none", "sun", "planet", "ring"]),
-            "tooth fault: none | sun | planet | ring (the member with the faulty tooth)",
+            Rule::Choice(FaultMember::NAMES),
+            "tooth fault: the member with the faulty tooth",
             Access::Stage {
-                get: |s| Some(ParamValue::Text(name_of(s.fault_member, &FAULT).into())),
+                get: |s| named(s.fault_member),
                 set: |s, v| {
-                    s.fault_member = choice(v, &FAULT)?;
+                    s.fault_member = choice(v)?;
                     Ok(())
                 },
             }
-        ),
-        entry!(
+        )
+        },
+        ParamInfo {
+            fault: true,
+            ..entry!(
             "stageS.fault_planet",
             Integer,
-            "planet",
+            BodyName::Planet.as_str(),
             closed(1.0, MAX_PLANETS as f64),
             "the faulty planet (1-based), for fault_member = planet",
             stage_int!(fault_planet)
-        ),
-        entry!(
+        )
+        },
+        ParamInfo {
+            fault: true,
+            ..entry!(
             "stageS.fault_depth",
             Float,
             "",
             closed(0.0, 1.0),
             "relative mesh stiffness loss at the faulty tooth's contact centre (0: no fault)",
             stage_float!(fault_depth)
-        ),
-        entry!(
+        )
+        },
+        ParamInfo {
+            fault: true,
+            ..entry!(
             "stageS.fault_width",
             Float,
             "period",
             above(0.0, 1e4),
             "width of the raised-cosine stiffness dip of the faulty tooth",
             stage_float!(fault_width)
-        ),
-        entry!(
+        )
+        },
+        ParamInfo {
+            fault: true,
+            ..entry!(
             "stageS.fault_angle_deg",
             Float,
             "deg",
             Rule::Finite,
             "where the faulty tooth is at t = 0 (sun: short of planet 1; planet: past its ring contact; ring: past the sensor)",
             stage_float!(fault_angle_deg)
-        ),
+        )
+        },
         entry!(
             "stageS.BODY.mass_kg",
             Float,
@@ -794,7 +792,7 @@ pub(crate) fn by_leaf(leaf: &str) -> Option<&'static ParamInfo> {
 }
 
 /// The stage bodies, as named in paths.
-pub(crate) const BODIES: [&str; 4] = ["carrier", "ring", "sun", "planet"];
+pub(crate) const BODIES: &[&str] = BodyName::NAMES;
 
 /// Which part of a gearbox a resolved parameter writes to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -1051,26 +1049,11 @@ pub fn resolve(path: &str) -> Result<Param, ParamError> {
     }
 }
 
-/// Edit distance, for suggestions.
-fn levenshtein(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut cur = vec![i + 1];
-        for (j, cb) in b.iter().enumerate() {
-            let sub = prev[j] + usize::from(ca != *cb);
-            cur.push(sub.min(prev[j + 1] + 1).min(cur[j] + 1));
-        }
-        prev = cur;
-    }
-    prev[b.len()]
-}
-
 /// The valid paths nearest to `path` (at most three).
 pub(crate) fn nearest_paths(path: &str) -> Vec<String> {
     let mut scored: Vec<(usize, &str)> = all()
         .iter()
-        .map(|p| (levenshtein(path, &p.path), p.path.as_str()))
+        .map(|p| (strsim::levenshtein(path, &p.path), p.path.as_str()))
         .collect();
     scored.sort();
     scored

@@ -5,7 +5,7 @@ use super::assembly;
 use super::design::{Design, MeshVibration, StageDesign};
 use super::fault::{FaultDesign, FaultMember};
 use super::geometry::{overlap_ratio, StageGeometry};
-use super::model::{Body, DampingModel, Gearbox, IntermodPairing, LumpedSettings, Stage};
+use super::model::{Body, BodyName, DampingModel, Gearbox, IntermodPairing, LumpedSettings, Stage};
 use super::registry::{self, Param, Rule};
 use crate::group::{classify, equal_spacing_deg, Tolerances};
 use crate::param::ParamValue;
@@ -297,11 +297,12 @@ fn fault(
             format!("must be a planet of the stage, 1 to {n}"),
         ));
     }
-    let (z, flanks, name) = match s.fault_member {
-        FaultMember::Sun => (teeth[0], 1.0, "sun"),
-        FaultMember::Planet => (teeth[1], 2.0, "planet"),
-        FaultMember::Ring => (teeth[2], 1.0, "ring"),
-        FaultMember::None => (u32::MAX, 1.0, "none"),
+    let name = s.fault_member.as_str();
+    let (z, flanks) = match s.fault_member {
+        FaultMember::Sun => (teeth[0], 1.0),
+        FaultMember::Planet => (teeth[1], 2.0),
+        FaultMember::Ring => (teeth[2], 1.0),
+        FaultMember::None => (u32::MAX, 1.0),
     };
     if width > f64::from(z) / flanks {
         return Err(bad(
@@ -339,10 +340,10 @@ fn patch_copied(index: u8, d: &mut StageDesign, s: &Stage) -> Result<(), Invalid
     let patch = |d: &mut StageDesign| -> Result<(), InvalidField> {
         d.sun_mesh_stiffness = num!("sun_mesh_stiffness", s.sun_mesh_stiffness)?;
         d.ring_mesh_stiffness = num!("ring_mesh_stiffness", s.ring_mesh_stiffness)?;
-        d.carrier = body("carrier", &s.carrier)?;
-        d.ring = body("ring", &s.ring)?;
-        d.sun = body("sun", &s.sun)?;
-        d.planet = body("planet", &s.planet)?;
+        d.carrier = body(BodyName::Carrier.as_str(), &s.carrier)?;
+        d.ring = body(BodyName::Ring.as_str(), &s.ring)?;
+        d.sun = body(BodyName::Sun.as_str(), &s.sun)?;
+        d.planet = body(BodyName::Planet.as_str(), &s.planet)?;
         Ok(())
     };
     patch(d).map_err(|e| e.prefixed(if index == 1 { "stage1" } else { "stage2" }))
@@ -517,10 +518,10 @@ fn stage_fields(
         sensor_angle_rad: s.sensor_angle_deg.to_radians(),
         window_factor,
         mesh_vibration,
-        carrier: body("carrier", &s.carrier)?,
-        ring: body("ring", &s.ring)?,
-        sun: body("sun", &s.sun)?,
-        planet: body("planet", &s.planet)?,
+        carrier: body(BodyName::Carrier.as_str(), &s.carrier)?,
+        ring: body(BodyName::Ring.as_str(), &s.ring)?,
+        sun: body(BodyName::Sun.as_str(), &s.sun)?,
+        planet: body(BodyName::Planet.as_str(), &s.planet)?,
         sun_hz,
         carrier_hz,
         mesh_hz: f64::from(zr) * carrier_hz,

@@ -22,6 +22,7 @@ use super::map::MapFigure;
 use super::short_number;
 use crate::store::dataset::Manifest;
 use crate::store::read::{column_names, read_table, require_dataset, Value};
+use crate::store::schema::Status;
 use crate::store::StoreError;
 use std::cmp::Ordering;
 use std::collections::BTreeMap;
@@ -214,7 +215,7 @@ pub fn map_data(dir: &Path, q: &MapQuery) -> Result<MapData, MapError> {
         .map(|r| {
             let mut r = r.into_iter();
             let id = r.next().and_then(|v| v.as_u64()).unwrap_or(u64::MAX);
-            let ok = r.next() == Some(Value::Str("ok".into()));
+            let ok = r.next() == Some(Value::Str(Status::Ok.as_str().into()));
             let x = r.next().unwrap_or(Value::Null);
             let y = r.next().unwrap_or(Value::Null);
             let group = match r.next() {

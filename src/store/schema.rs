@@ -28,6 +28,7 @@
 //! Dictionary columns are `Dictionary(Int32, Utf8)` over fixed value lists, so they load as
 //! pandas `category` and polars `Categorical`.
 
+use crate::choice::Choice;
 use crate::group::Group;
 use crate::models::ModelKind;
 use crate::param::{ParamKind, ParamValue};
@@ -41,12 +42,12 @@ use arrow_array::{
 use arrow_schema::{ArrowError, DataType, Field, Schema, SchemaRef};
 use std::sync::Arc;
 
-/// Values of the `model` column ([`ModelKind::ALL`] order).
-pub const MODELS: [&str; 2] = [ModelKind::ALL[0].as_str(), ModelKind::ALL[1].as_str()];
+/// Values of the `model` column (every model, in key order).
+pub const MODELS: &[&str] = ModelKind::NAMES;
 /// Values of the `group` columns.
-pub const GROUPS: [&str; 4] = ["A", "B", "C", "D"];
+pub const GROUPS: &[&str] = Group::NAMES;
 /// Values of the `status` column.
-pub const STATUSES: [&str; 3] = ["ok", "failed", "infeasible"];
+pub const STATUSES: &[&str] = Status::NAMES;
 
 pub(crate) fn dict_type() -> DataType {
     DataType::Dictionary(Box::new(DataType::Int32), Box::new(DataType::Utf8))
@@ -61,38 +62,25 @@ pub(crate) fn dict(keys: Int32Array, values: &[&str]) -> Result<ArrayRef, ArrowE
 
 /// The group's key in [`GROUPS`].
 pub(crate) fn group_key(g: Group) -> i32 {
-    match g {
-        Group::A => 0,
-        Group::B => 1,
-        Group::C => 2,
-        Group::D => 3,
-    }
+    g.index() as i32
 }
 
-/// The job status.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Status {
-    /// Every model ran.
-    Ok,
-    /// A model failed (numerical error, panic): `error` says where.
-    Failed,
-    /// The design cannot be built: `error` says why.
-    Infeasible,
+crate::choice! {
+    /// The job status (the `status` column's value).
+    pub enum Status {
+        /// Every model ran.
+        Ok = "ok",
+        /// A model failed (numerical error, panic): `error` says where.
+        Failed = "failed",
+        /// The design cannot be built: `error` says why.
+        Infeasible = "infeasible",
+    }
 }
 
 impl Status {
     /// Key in [`STATUSES`].
     pub(crate) fn key(self) -> i32 {
-        match self {
-            Status::Ok => 0,
-            Status::Failed => 1,
-            Status::Infeasible => 2,
-        }
-    }
-
-    /// Name in the `status` column.
-    pub fn as_str(self) -> &'static str {
-        STATUSES[self.key() as usize]
+        self.index() as i32
     }
 }
 
@@ -119,7 +107,7 @@ impl StageRow {
     pub fn fault_label(&self) -> String {
         use crate::gearbox::FaultMember;
         match self.fault {
-            None => "none".into(),
+            None => FaultMember::None.as_str().into(),
             Some((FaultMember::Planet, p)) => format!("planet{}", p + 1),
             Some((m, _)) => m.as_str().into(),
         }
@@ -491,9 +479,15 @@ mod tests {
 
     #[test]
     fn the_model_column_dictionary_follows_the_model_keys() {
-        for m in ModelKind::ALL {
-            assert_eq!(MODELS[m.index() as usize], m.as_str());
+        for m in ModelKind::all() {
+            assert_eq!(MODELS[m.key() as usize], m.as_str());
         }
-        assert_eq!(MODELS.len(), ModelKind::ALL.len());
+        assert_eq!(MODELS.len(), ModelKind::all().count());
+        for s in [Status::Ok, Status::Failed, Status::Infeasible] {
+            assert_eq!(STATUSES[s.key() as usize], s.as_str());
+        }
+        for g in [Group::A, Group::B, Group::C, Group::D] {
+            assert_eq!(GROUPS[group_key(g) as usize], g.as_str());
+        }
     }
 }

@@ -104,8 +104,7 @@ impl SidebandColumns {
                 self.job_id.extend(std::iter::repeat_n(id, n));
                 self.lines.extend(&d.block);
             }
-            self.model
-                .extend(std::iter::repeat_n(d.model.index(), rows));
+            self.model.extend(std::iter::repeat_n(d.model.key(), rows));
         }
     }
 
@@ -144,7 +143,7 @@ impl SidebandColumns {
     pub fn push(&mut self, job_id: u64, model: ModelKind, group: Group, line: &Line) {
         self.materialize();
         self.job_id.push(job_id);
-        self.model.push(model.index());
+        self.model.push(model.key());
         self.lines.push(group, line);
     }
 
@@ -154,7 +153,7 @@ impl SidebandColumns {
         self.materialize();
         let n = block.len();
         self.job_id.extend(std::iter::repeat_n(job_id, n));
-        self.model.extend(std::iter::repeat_n(model.index(), n));
+        self.model.extend(std::iter::repeat_n(model.key(), n));
         self.lines.extend(block);
     }
 

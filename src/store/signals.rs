@@ -99,7 +99,7 @@ impl SignalColumns {
         tach: Vec<f64>,
     ) {
         self.job_id.push(job_id);
-        self.model.push(model.index());
+        self.model.push(model.key());
         self.rate_hz.push(rate_hz);
         self.samples.push(sensor.len() as u64);
         self.noise.push(noise_snr_db);

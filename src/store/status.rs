@@ -8,6 +8,7 @@
 use super::dataset::{lock_held, lock_name, shard_prefix, DoneSet, Manifest};
 use super::part::StoreError;
 use super::read::{committed_parts, read_part, require_dataset, Value};
+use super::schema::Status;
 use std::path::Path;
 
 /// One shard's state.
@@ -116,8 +117,8 @@ pub fn survey(dir: &Path) -> Result<Survey, StoreError> {
             }
             let s = &mut shards[(id % n) as usize];
             match &row[1] {
-                Value::Str(x) if x == "ok" => s.ok += 1,
-                Value::Str(x) if x == "infeasible" => s.infeasible += 1,
+                Value::Str(x) if x == Status::Ok.as_str() => s.ok += 1,
+                Value::Str(x) if x == Status::Infeasible.as_str() => s.infeasible += 1,
                 _ => {
                     s.failed += 1;
                     if failures.len() < LISTED_FAILURES {

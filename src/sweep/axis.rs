@@ -1,7 +1,7 @@
 //! Sweep axes: a parameter and its levels, the value at a level or at a unit-cube point, and the
 //! checks of an axis as written in a spec.
 
-use super::spec::{design_name, Ctx, DesignKind, SpecError, MAX_JOBS};
+use super::spec::{Ctx, DesignKind, SpecError, MAX_JOBS};
 use crate::gearbox::{check_value, registry, Param};
 use crate::param::{ParamKind, ParamValue};
 use serde::Deserialize;
@@ -232,7 +232,7 @@ pub(super) fn check_axis(
                         None,
                         format!(
                         "design \"{}\" needs steps (only sampled designs take continuous ranges)",
-                        design_name(design)
+                        design.as_str()
                     ),
                     ))
                 }

@@ -17,5 +17,5 @@ pub mod tolerance;
 
 pub use executor::{run, RunError, RunOptions, Summary};
 pub use plan::{Plan, Shard};
-pub use spec::{Spec, SpecError};
+pub use spec::{DesignKind, Spec, SpecError};
 pub use tolerance::{Spread, Tolerance, Tolerances};

@@ -65,24 +65,24 @@ pub struct SpecError {
     pub message: String,
 }
 
-/// How axes combine into jobs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum DesignKind {
-    /// The cartesian product of the axes (the last axis varies fastest).
-    Grid,
-    /// Axes advance together (all of one length).
-    Zip,
-    /// Independent uniform samples.
-    Random,
-    /// Latin hypercube samples (one sample per stratum of every axis).
-    Lhs,
-    /// Scrambled Sobol points (at most 32 axes).
-    Sobol,
-    /// Saltelli's cross-sampled Sobol points for first-order and total sensitivity indices:
-    /// `samples` base rows of `D + 2` jobs each (`A`, `AB_1 .. AB_D`, `B`: SALib's order for
-    /// `calc_second_order = False`), at most 16 axes.
-    Saltelli,
+crate::choice! {
+    /// How axes combine into jobs.
+    pub enum DesignKind {
+        /// The cartesian product of the axes (the last axis varies fastest).
+        Grid = "grid",
+        /// Axes advance together (all of one length).
+        Zip = "zip",
+        /// Independent uniform samples.
+        Random = "random",
+        /// Latin hypercube samples (one sample per stratum of every axis).
+        Lhs = "lhs",
+        /// Scrambled Sobol points (at most 32 axes).
+        Sobol = "sobol",
+        /// Saltelli's cross-sampled Sobol points for first-order and total sensitivity
+        /// indices: `samples` base rows of `D + 2` jobs each (`A`, `AB_1 .. AB_D`, `B`:
+        /// SALib's order for `calc_second_order = False`), at most 16 axes.
+        Saltelli = "saltelli",
+    }
 }
 
 impl DesignKind {
@@ -262,11 +262,11 @@ impl Spec {
         self.base_gearbox
             .stages()
             .any(|s| s.fault_member != crate::gearbox::FaultMember::None && s.fault_depth != 0.0)
-            || self.axes.iter().any(|a| a.param.contains(".fault_"))
+            || self.axes.iter().any(|a| a.resolved().info().fault)
             || self
                 .tolerances
                 .as_ref()
-                .is_some_and(|t| t.entries.iter().any(|e| e.param.contains(".fault_")))
+                .is_some_and(|t| t.entries.iter().any(|e| e.resolved.info().fault))
     }
 
     /// Lines per job at most, for sizing chunks and row groups.
@@ -350,7 +350,7 @@ impl Spec {
                 return Err(ctx.err(
                     "samples",
                     None,
-                    format!("design \"{}\" needs samples = N", design_name(design)),
+                    format!("design \"{}\" needs samples = N", design.as_str()),
                 ))
             }
             (true, Some(n)) if !(1..=MAX_JOBS as i64).contains(&n) => {
@@ -367,7 +367,7 @@ impl Spec {
                     Some(n.to_string()),
                     format!(
                     "only random, lhs, sobol and saltelli designs take samples (design is \"{}\")",
-                    design_name(design)
+                    design.as_str()
                 ),
                 ))
             }
@@ -660,18 +660,6 @@ impl Spec {
             h = h.wrapping_mul(0x0000_0100_0000_01b3);
         }
         format!("{h:016x}")
-    }
-}
-
-/// The name of a design in specs.
-pub(crate) fn design_name(d: DesignKind) -> &'static str {
-    match d {
-        DesignKind::Grid => "grid",
-        DesignKind::Zip => "zip",
-        DesignKind::Random => "random",
-        DesignKind::Lhs => "lhs",
-        DesignKind::Sobol => "sobol",
-        DesignKind::Saltelli => "saltelli",
     }
 }
 
