@@ -1,9 +1,10 @@
 //! `gearsweep sensitivity` and `gearsweep summary`: statistics of one line over a dataset.
 
+use super::args::parse_line;
 use super::args::{
     LineArgs, MetricArg, PlotDistArgs, PlotSensitivityArgs, SensitivityArgs, SummaryArgs,
 };
-use super::plot::{parse_line, plot_error};
+use super::error::plot_error;
 use super::{emit, CliError};
 use crate::analysis::{self, LineQuery, Metric};
 use crate::models::ModelKind;

@@ -1,5 +1,6 @@
 //! Raw command-line arguments (clap). These types stay in the CLI module.
 
+use super::error::CliError;
 use crate::gearbox::Override;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
@@ -565,4 +566,19 @@ pub struct SpectrumArgs {
     /// Also print lines cancelled by the planet phasing (phasing factor zero to rounding).
     #[arg(long)]
     pub all: bool,
+}
+
+/// Parses a `--line K,Q,L` value.
+pub(crate) fn parse_line(s: &str) -> Result<(i32, i32, i32), CliError> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let bad = || {
+        CliError::usage(format!(
+            "--line '{s}': give the orders K,Q,L, e.g. 1,0,0 or 2,-3,1"
+        ))
+    };
+    if parts.len() != 3 {
+        return Err(bad());
+    }
+    let n = |p: &str| p.parse::<i32>().map_err(|_| bad());
+    Ok((n(parts[0])?, n(parts[1])?, n(parts[2])?))
 }

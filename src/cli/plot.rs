@@ -1,8 +1,10 @@
 //! `gearsweep plot spectrum` and `gearsweep plot map`.
 
+use super::args::parse_line;
 use super::args::{
     Aggregate, GearboxArgs, PlotArgs, PlotCommand, PlotMapArgs, PlotModel, PlotSpectrumArgs,
 };
+use super::error::plot_error;
 use super::spectrum::{load_design, output_range};
 use super::CliError;
 use crate::gearbox::Design;
@@ -10,7 +12,7 @@ use crate::models::ModelKind;
 use crate::phenomenological::Model;
 use crate::plot::map_data::{map_data, Aggregate as Agg, MapQuery};
 use crate::plot::spectrum::{Marker, Scale, Series, SpectrumFigure};
-use crate::plot::{Format, PlotError};
+use crate::plot::Format;
 use crate::spectrum::Line;
 use crate::store::read::{column_names, read_table, require_dataset, Value, LINE_COLUMNS};
 use crate::store::schema::Status;
@@ -23,17 +25,6 @@ pub(super) fn run(a: &PlotArgs) -> Result<(), CliError> {
         PlotCommand::Map(m) => map(m),
         PlotCommand::Sensitivity(a) => super::analysis::plot_sensitivity(a),
         PlotCommand::Dist(a) => super::analysis::plot_dist(a),
-    }
-}
-
-pub(super) fn plot_error(e: PlotError) -> CliError {
-    match e {
-        e @ (PlotError::Extension { .. }
-        | PlotError::NotAFile { .. }
-        | PlotError::NoDirectory { .. }) => CliError::usage(format!("--out {e}")),
-        e @ PlotError::Size { .. } => CliError::usage(format!("--size {e}")),
-        PlotError::Empty(m) => CliError::usage(m),
-        w @ PlotError::Write { .. } => CliError::failure(w.to_string()),
     }
 }
 
@@ -297,20 +288,6 @@ fn dataset_series(
         format!("{groups_text} ({})", dir.display()),
         series,
     ))
-}
-
-pub(super) fn parse_line(s: &str) -> Result<(i32, i32, i32), CliError> {
-    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
-    let bad = || {
-        CliError::usage(format!(
-            "--line '{s}': give the orders K,Q,L, e.g. 1,0,0 or 2,-3,1"
-        ))
-    };
-    if parts.len() != 3 {
-        return Err(bad());
-    }
-    let n = |p: &str| p.parse::<i32>().map_err(|_| bad());
-    Ok((n(parts[0])?, n(parts[1])?, n(parts[2])?))
 }
 
 fn map(a: &PlotMapArgs) -> Result<(), CliError> {

@@ -14,6 +14,7 @@ mod assembly;
 mod design;
 pub mod fault;
 mod geometry;
+mod invalid;
 mod model;
 pub mod overrides;
 mod presets;
@@ -23,6 +24,7 @@ mod validate;
 pub use design::{Design, Infeasible, MeshVibration, StageDesign};
 pub use fault::{FaultDesign, FaultMember};
 pub use geometry::StageGeometry;
+pub use invalid::{InvalidField, MAX_PLANETS, MAX_STIFFNESS, MAX_TEETH};
 pub use model::{
     AssemblyPolicy, Body, Coupling, DampingModel, Gearbox, IntermodPairing, LumpedMethod,
     LumpedSettings, PhenomenologicalSettings, Stage, Tolerances,
@@ -30,8 +32,8 @@ pub use model::{
 pub use overrides::Override;
 pub use presets::{preset, PRESET_NAMES};
 pub use registry::{Param, ParamError};
+pub use validate::check_value;
 pub(crate) use validate::{check_planets, check_spacing, check_teeth};
-pub use validate::{check_value, InvalidField, MAX_PLANETS, MAX_STIFFNESS, MAX_TEETH};
 
 use std::path::{Path, PathBuf};
 use toml::{Table, Value};

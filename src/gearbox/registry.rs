@@ -23,10 +23,10 @@
 //! registry's concrete paths are exactly the leaf paths a serialised gearbox has.
 
 use super::fault::FaultMember;
+use super::invalid::{fmt_value, InvalidField, MAX_PLANETS, MAX_STIFFNESS};
 use super::model::{
     AssemblyPolicy, Body, BodyName, DampingModel, Gearbox, IntermodPairing, LumpedMethod, Stage,
 };
-use super::validate::{fmt_value, InvalidField, MAX_PLANETS, MAX_STIFFNESS};
 use crate::choice::Choice;
 use crate::param::{ParamKind, ParamValue};
 use std::sync::OnceLock;

@@ -5,45 +5,15 @@ use super::assembly;
 use super::design::{Design, MeshVibration, StageDesign};
 use super::fault::{FaultDesign, FaultMember};
 use super::geometry::{overlap_ratio, StageGeometry};
+use super::invalid::{fmt_value, InvalidField, MAX_PLANETS, MAX_TEETH};
 use super::model::{Body, BodyName, DampingModel, Gearbox, IntermodPairing, LumpedSettings, Stage};
 use super::registry::{self, Param, Rule};
 use crate::group::{classify, equal_spacing_deg, Tolerances};
 use crate::param::ParamValue;
 
-/// A gearbox value that is not allowed.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{field} = {value}: {reason}")]
-pub struct InvalidField {
-    /// Parameter path, e.g. `stage1.ring_teeth`.
-    pub field: String,
-    /// The offending value as written.
-    pub value: String,
-    /// What is wrong, with a hint where one helps.
-    pub reason: String,
-}
-
-/// Formats a float the way a user would write it.
-pub(crate) fn fmt_value(x: f64) -> String {
-    if x.is_finite() && x != 0.0 && (x.abs() >= 1e6 || x.abs() < 1e-3) {
-        format!("{x:e}")
-    } else {
-        format!("{x}")
-    }
-}
-
 fn fmt_list(xs: &[f64]) -> String {
     let items: Vec<String> = xs.iter().map(|&x| fmt_value(x)).collect();
     format!("[{}]", items.join(", "))
-}
-
-impl InvalidField {
-    /// The same error with its field under `prefix` (`ring_teeth` -> `stage1.ring_teeth`).
-    pub(crate) fn prefixed(self, prefix: &str) -> Self {
-        InvalidField {
-            field: format!("{prefix}.{}", self.field),
-            ..self
-        }
-    }
 }
 
 fn bad(field: &str, value: impl Into<String>, reason: impl Into<String>) -> InvalidField {
@@ -53,13 +23,6 @@ fn bad(field: &str, value: impl Into<String>, reason: impl Into<String>) -> Inva
         reason: reason.into(),
     }
 }
-
-/// Most teeth a gear may have before the value is taken for a typing mistake.
-pub const MAX_TEETH: i64 = 10_000;
-/// Most planets a stage may have.
-pub const MAX_PLANETS: i64 = 100;
-/// Largest stiffness accepted, N/m.
-pub const MAX_STIFFNESS: f64 = 1e14;
 
 /// The registry entry of a validated field (named by path or leaf).
 fn entry_of(field: &str) -> &'static registry::ParamInfo {

@@ -3,8 +3,7 @@
 //! differ in group (cells without jobs draw no boundary), and the group letter in every cell
 //! large enough to hold it. Cells without data (no job, or only failed jobs) are grey.
 
-use super::spectrum::title_block;
-use super::{render_to, short_number, viridis, Draw, PlotError};
+use super::canvas::{render_to, short_number, title_block, viridis, Draw, PlotError};
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 

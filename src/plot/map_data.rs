@@ -18,8 +18,8 @@
 //! [`map_data`] reads and aggregates; [`MapData::figure`] turns the result into a
 //! [`MapFigure`]. Error messages name the `gearsweep plot map` flag they concern.
 
+use super::canvas::short_number;
 use super::map::MapFigure;
-use super::short_number;
 use crate::store::dataset::Manifest;
 use crate::store::read::{column_names, read_table, require_dataset, Value};
 use crate::store::schema::Status;

@@ -11,7 +11,9 @@
 //! scale; lines below are left out (the lumped spectrum carries every line of the output
 //! range down to the leakage floor).
 
-use super::{legend_entry, stage_colour, with_backend, write_atomic, PlotError, Swatch};
+use super::canvas::{
+    legend_entry, stage_colour, title_block, with_backend, write_atomic, PlotError, Swatch,
+};
 use crate::spectrum::Line;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
@@ -284,27 +286,4 @@ impl SpectrumFigure {
         }
         Ok(())
     }
-}
-
-/// A title line and a smaller subtitle line, centred.
-pub(crate) fn title_block<DB: plotters::prelude::DrawingBackend>(
-    area: &plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
-    title: &str,
-    subtitle: &str,
-) -> Result<(), plotters::prelude::DrawingAreaErrorKind<DB::ErrorType>> {
-    use plotters::prelude::*;
-    let (w, _) = area.dim_in_pixel();
-    let centre = |size| {
-        ("sans-serif", size)
-            .into_font()
-            .color(&BLACK)
-            .pos(Pos::new(HPos::Center, VPos::Top))
-    };
-    area.draw(&Text::new(title.to_string(), (w as i32 / 2, 8), centre(20)))?;
-    area.draw(&Text::new(
-        subtitle.to_string(),
-        (w as i32 / 2, 34),
-        centre(14),
-    ))?;
-    Ok(())
 }

@@ -2,7 +2,7 @@
 //! ([`SensitivityFigure`]) and box plots of a line's distribution per group of jobs
 //! ([`DistFigure`]).
 
-use super::{legend_entry, render_to, titled_page, Draw, PlotError, Swatch};
+use super::canvas::{legend_entry, render_to, titled_page, Draw, PlotError, Swatch};
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::RGBColor;
 use std::path::Path;

@@ -14,7 +14,8 @@
 //! part without a jobs twin (written by a run killed between the renames), then reads `job_id`
 //! of its committed jobs parts to skip finished jobs.
 
-use super::part::{sync_dir, StoreError};
+use super::error::StoreError;
+use super::part::sync_dir;
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use parquet::arrow::ProjectionMask;
 use serde::{Deserialize, Serialize};

@@ -15,7 +15,7 @@
 //! over ranges of job ids, so memory stays bounded (about two million lines per pass); each
 //! pass reads only the row groups whose `job_id` statistics overlap its range.
 
-use super::part::StoreError;
+use super::error::StoreError;
 use super::read::{
     committed_parts, projected_reader, read_part_ids, require_dataset, Value, LINE_COLUMNS,
 };

@@ -10,8 +10,8 @@
 //! Label columns get their chunk statistics from their keys' counts while a row group is
 //! encoded ([`super::labels`]).
 
+use super::error::StoreError;
 use super::labels::{label_columns, LabelStats};
-use super::part::StoreError;
 use arrow_array::RecordBatch;
 use arrow_schema::SchemaRef;
 use bytes::Bytes;

@@ -19,6 +19,7 @@
 pub mod dataset;
 pub mod diff;
 pub mod encode;
+pub mod error;
 pub mod labels;
 pub mod part;
 pub mod read;
@@ -36,4 +37,4 @@ pub mod writer;
 ///   `r = 0`; a version-1 dataset is not resumed (README, "Migration").
 pub const FORMAT_VERSION: u32 = 2;
 
-pub use part::StoreError;
+pub use error::StoreError;

@@ -17,27 +17,9 @@ use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::types::ColumnPath;
 use std::fs::File;
 use std::io::BufWriter;
+// Kept here too: callers name the error with the part that raises it.
+pub use super::error::StoreError;
 use std::path::{Path, PathBuf};
-
-/// An I/O or encoding failure, naming the file.
-#[derive(Debug, thiserror::Error)]
-#[error("{path}: {message}")]
-pub struct StoreError {
-    /// The file or directory.
-    pub path: String,
-    /// What failed.
-    pub message: String,
-}
-
-impl StoreError {
-    /// An error about `path`.
-    pub fn new(path: &Path, message: impl std::fmt::Display) -> Self {
-        StoreError {
-            path: path.display().to_string(),
-            message: message.to_string(),
-        }
-    }
-}
 
 /// Writer properties of every part: Parquet 2, ZSTD level 1, chunk statistics, footer
 /// metadata; per column (measured with scripts/bench/sweep.sh, issue 14): dictionaries for

@@ -6,7 +6,7 @@
 //! name exists (the writer commits the jobs part last), temporary files are skipped.
 
 use super::dataset::{files, read_manifest};
-use super::part::StoreError;
+use super::error::StoreError;
 use arrow_array::cast::AsArray;
 use arrow_array::types::{
     Float32Type, Float64Type, Int16Type, Int32Type, Int64Type, Int8Type, UInt16Type, UInt32Type,

@@ -6,7 +6,7 @@
 //! on several machines into one shared directory is surveyed like any other.
 
 use super::dataset::{lock_held, lock_name, shard_prefix, DoneSet, Manifest};
-use super::part::StoreError;
+use super::error::StoreError;
 use super::read::{committed_parts, read_part, require_dataset, Value};
 use super::schema::Status;
 use std::path::Path;

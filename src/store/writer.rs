@@ -4,7 +4,8 @@
 
 use super::dataset::{part_name, KEY_FORMAT, KEY_SPEC_HASH};
 use super::encode::{EncodedGroup, TableEncoder};
-use super::part::{sync_dir, writer_properties, FinishedPart, PartWriter, StoreError};
+use super::error::StoreError;
+use super::part::{sync_dir, writer_properties, FinishedPart, PartWriter};
 use arrow_array::RecordBatch;
 use arrow_schema::SchemaRef;
 use parquet::file::properties::WriterProperties;

@@ -1,7 +1,8 @@
 //! Sweep axes: a parameter and its levels, the value at a level or at a unit-cube point, and the
 //! checks of an axis as written in a spec.
 
-use super::spec::{Ctx, DesignKind, SpecError, MAX_JOBS};
+use super::design::DesignKind;
+use super::spec_error::{Ctx, SpecError, MAX_JOBS};
 use crate::gearbox::{check_value, registry, Param};
 use crate::param::{ParamKind, ParamValue};
 use serde::Deserialize;

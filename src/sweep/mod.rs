@@ -6,6 +6,7 @@
 
 pub mod axis;
 mod commit;
+pub mod design;
 pub mod estimate;
 pub mod executor;
 pub mod job;
@@ -13,9 +14,12 @@ pub mod plan;
 pub mod progress;
 pub(crate) mod sampling;
 pub mod spec;
+pub mod spec_error;
 pub mod tolerance;
 
+pub use design::DesignKind;
 pub use executor::{run, RunError, RunOptions, Summary};
 pub use plan::{Plan, Shard};
-pub use spec::{DesignKind, Spec, SpecError};
+pub use spec::Spec;
+pub use spec_error::SpecError;
 pub use tolerance::{Spread, Tolerance, Tolerances};

@@ -43,6 +43,8 @@
 
 use super::axis::{check_axis, RawAxis};
 pub use super::axis::{Axis, Levels};
+pub use super::design::DesignKind;
+use super::spec_error::{Ctx, SpecError, MAX_JOBS};
 use super::tolerance::check_tolerances;
 pub use super::tolerance::{Spread, Tolerance, Tolerances};
 use crate::gearbox::{self, overrides, Gearbox, Source};
@@ -50,50 +52,6 @@ use crate::spectrum::OutputRange;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use toml::{Table, Value};
-
-/// A spec error: file, field path, value and what is wrong.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{file}: {field}{}: {message}", value.as_ref().map(|v| format!(" = {v}")).unwrap_or_default())]
-pub struct SpecError {
-    /// The spec file.
-    pub file: String,
-    /// Field path in the spec (`axis[1].range.steps`).
-    pub field: String,
-    /// The offending value, when there is one.
-    pub value: Option<String>,
-    /// What is wrong, with a hint.
-    pub message: String,
-}
-
-crate::choice! {
-    /// How axes combine into jobs.
-    pub enum DesignKind {
-        /// The cartesian product of the axes (the last axis varies fastest).
-        Grid = "grid",
-        /// Axes advance together (all of one length).
-        Zip = "zip",
-        /// Independent uniform samples.
-        Random = "random",
-        /// Latin hypercube samples (one sample per stratum of every axis).
-        Lhs = "lhs",
-        /// Scrambled Sobol points (at most 32 axes).
-        Sobol = "sobol",
-        /// Saltelli's cross-sampled Sobol points for first-order and total sensitivity
-        /// indices: `samples` base rows of `D + 2` jobs each (`A`, `AB_1 .. AB_D`, `B`:
-        /// SALib's order for `calc_second_order = False`), at most 16 axes.
-        Saltelli = "saltelli",
-    }
-}
-
-impl DesignKind {
-    /// Whether the design samples the unit cube.
-    pub fn sampled(self) -> bool {
-        matches!(
-            self,
-            DesignKind::Random | DesignKind::Lhs | DesignKind::Sobol | DesignKind::Saltelli
-        )
-    }
-}
 
 pub use crate::models::ModelKind;
 
@@ -230,29 +188,6 @@ impl Default for RawOutput {
 
 /// Most signal samples one job of a sweep writes (both channels, every model): 64 MB.
 pub const MAX_SWEEP_SIGNAL_VALUES: usize = 1 << 23;
-
-/// Most jobs a plan may have.
-pub(crate) const MAX_JOBS: u64 = 1 << 40;
-
-pub(super) struct Ctx<'a> {
-    pub(super) file: &'a str,
-}
-
-impl Ctx<'_> {
-    pub(super) fn err(
-        &self,
-        field: impl Into<String>,
-        value: Option<String>,
-        message: impl Into<String>,
-    ) -> SpecError {
-        SpecError {
-            file: self.file.to_string(),
-            field: field.into(),
-            value,
-            message: message.into(),
-        }
-    }
-}
 
 impl Spec {
     /// Whether a job of the sweep may have a tooth fault: the base gearbox has one, or an

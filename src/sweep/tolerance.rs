@@ -24,7 +24,7 @@
 //! Draws are not clipped: a draw that leaves a parameter's domain (a negative load share, two
 //! planets out of order) makes that job `infeasible`, with the reason, like any bad design.
 
-use super::spec::{Ctx, SpecError};
+use super::spec_error::{Ctx, SpecError};
 use crate::gearbox::{registry, Gearbox, Param};
 use crate::param::{ParamKind, ParamValue};
 use serde::Serialize;

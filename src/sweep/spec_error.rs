@@ -1,0 +1,42 @@
+//! A spec's errors: [`SpecError`] names the file, field and value, and the limits a spec is
+//! checked against.
+
+/// A spec error: file, field path, value and what is wrong.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{file}: {field}{}: {message}", value.as_ref().map(|v| format!(" = {v}")).unwrap_or_default())]
+pub struct SpecError {
+    /// The spec file.
+    pub file: String,
+    /// Field path in the spec (`axis[1].range.steps`).
+    pub field: String,
+    /// The offending value, when there is one.
+    pub value: Option<String>,
+    /// What is wrong, with a hint.
+    pub message: String,
+}
+
+/// Most jobs a plan may have.
+pub(crate) const MAX_JOBS: u64 = 1 << 40;
+
+/// Where spec errors come from: the spec file being read.
+pub(super) struct Ctx<'a> {
+    /// The spec file.
+    pub(super) file: &'a str,
+}
+
+impl Ctx<'_> {
+    /// An error at `field` of this file.
+    pub(super) fn err(
+        &self,
+        field: impl Into<String>,
+        value: Option<String>,
+        message: impl Into<String>,
+    ) -> SpecError {
+        SpecError {
+            file: self.file.to_string(),
+            field: field.into(),
+            value,
+            message: message.into(),
+        }
+    }
+}
