@@ -1,6 +1,9 @@
 //! One line's value in every job of a dataset: the input of `sensitivity` and `summary`.
 
+use crate::models::ModelKind;
+use crate::store::columns::jobs;
 use crate::store::dataset::{read_manifest, Manifest};
+use crate::store::lines::{line_per_job, LineKey};
 use crate::store::read::{committed_parts, read_part, Value};
 use std::collections::HashMap;
 use std::path::Path;
@@ -96,7 +99,7 @@ pub fn line_data(dir: &Path, q: &LineQuery) -> Result<LineData, DataError> {
     }
     let mut jobs: HashMap<u64, JobLine> = HashMap::new();
     for part in committed_parts(dir, "jobs").map_err(err)? {
-        read_part(&part, &["job_id", "status"], |row| {
+        read_part(&part, &[jobs::JOB_ID.name, jobs::STATUS.name], |row| {
             if let (Some(id), Value::Str(s)) = (row[0].as_u64(), &row[1]) {
                 jobs.insert(
                     id,
@@ -110,37 +113,25 @@ pub fn line_data(dir: &Path, q: &LineQuery) -> Result<LineData, DataError> {
         })
         .map_err(err)?;
     }
-    // The line's amplitude and the strongest line of each job.
-    let mut top: HashMap<u64, f64> = HashMap::new();
+    // The fault-free line `(k, q, l)`, `r = 0` (a format-1 part reads as all zeros).
+    let kind = ModelKind::from_name(&model)
+        .ok_or_else(|| DataError(format!("the dataset names an unknown model '{model}'")))?;
     let (k, qq, l) = q.line;
-    // `r` (format 2): the line `(k, q, l)` is the fault-free one, `r = 0` (a version-1 part
-    // reads as all zeros).
-    let cols = ["job_id", "model", "stage", "k", "q", "l", "amplitude", "r"];
-    for part in committed_parts(dir, "sidebands").map_err(err)? {
-        read_part(&part, &cols, |row| {
-            let Value::Str(m) = &row[1] else { return };
-            if *m != model {
-                return;
-            }
-            let (Some(id), Some(a)) = (row[0].as_u64(), row[6].as_f64()) else {
-                return;
-            };
-            let t = top.entry(id).or_insert(0.0);
-            *t = t.max(a);
-            let int = |v: &Value| v.as_f64().map(|x| x as i64);
-            if int(&row[2]) == Some(i64::from(q.stage))
-                && int(&row[3]) == Some(i64::from(k))
-                && int(&row[4]) == Some(i64::from(qq))
-                && int(&row[5]) == Some(i64::from(l))
-                && int(&row[7]) == Some(0)
-            {
-                if let Some(j) = jobs.get_mut(&id) {
-                    j.amplitude = a;
-                }
-            }
-        })
-        .map_err(err)?;
+    let key = LineKey {
+        model: kind,
+        stage: q.stage,
+        k,
+        q: qq,
+        l,
+        r: 0,
+    };
+    let found = line_per_job(dir, &key).map_err(err)?;
+    for (id, a) in &found.amplitude {
+        if let Some(j) = jobs.get_mut(id) {
+            j.amplitude = *a;
+        }
     }
+    let top = found.strongest;
     for (id, j) in jobs.iter_mut() {
         let t = top.get(id).copied().unwrap_or(0.0);
         j.level_db = if j.amplitude > 0.0 && t > 0.0 {

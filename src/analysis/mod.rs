@@ -5,6 +5,7 @@
 pub mod data;
 pub mod sobol;
 
+use crate::store::columns::{jobs, sidebands};
 use crate::store::read::{committed_parts, read_part, Value};
 use crate::store::schema::Status;
 pub use data::{line_data, DataError, JobLine, LineData, LineQuery, DB_FLOOR};
@@ -258,8 +259,8 @@ pub struct Summary {
 /// (`stageS_group`) and per value of each column of `by` (a jobs column or parameter path).
 pub fn summary(dir: &Path, q: &LineQuery, by: &[String]) -> Result<Summary, DataError> {
     let data = line_data(dir, q)?;
-    let group_col = format!("stage{}_group", q.stage);
-    let mut cols: Vec<String> = vec!["job_id".into(), group_col.clone()];
+    let group_col = jobs::STAGE_GROUP.for_stage(usize::from(q.stage));
+    let mut cols: Vec<String> = vec![jobs::JOB_ID.name.into(), group_col.clone()];
     let parts = committed_parts(dir, "jobs").map_err(|e| DataError(e.to_string()))?;
     let names = match parts.first() {
         Some(_) => {
@@ -319,7 +320,7 @@ pub fn summary(dir: &Path, q: &LineQuery, by: &[String]) -> Result<Summary, Data
             .into_iter()
             .map(|((i, value), (a, db))| SummaryRow {
                 by: if i == 0 {
-                    "group".into()
+                    sidebands::GROUP.name.into()
                 } else {
                     cols[i + 1].clone()
                 },

@@ -10,6 +10,7 @@ use crate::analysis::{self, LineQuery, Metric};
 use crate::models::ModelKind;
 use crate::plot::stats::{DistBox, DistFigure, IndexBars, SensitivityFigure};
 use crate::plot::Format;
+use crate::store::columns::sidebands::AMPLITUDE;
 
 fn query(a: &LineArgs) -> Result<LineQuery, CliError> {
     Ok(LineQuery {
@@ -41,7 +42,7 @@ fn metric(m: MetricArg) -> Metric {
 
 fn metric_name(m: Metric) -> &'static str {
     match m {
-        Metric::Amplitude => "amplitude",
+        Metric::Amplitude => AMPLITUDE.name,
         Metric::Db => "level in dB",
     }
 }
@@ -90,7 +91,7 @@ pub(super) fn plot_dist(a: &PlotDistArgs) -> Result<(), CliError> {
         value_label: if a.db {
             "level, dB re the job's strongest line".into()
         } else {
-            "amplitude".into()
+            AMPLITUDE.name.into()
         },
         boxes: s
             .rows

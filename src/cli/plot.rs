@@ -14,6 +14,7 @@ use crate::plot::map_data::{map_data, Aggregate as Agg, MapQuery};
 use crate::plot::spectrum::{Marker, Scale, Series, SpectrumFigure};
 use crate::plot::Format;
 use crate::spectrum::Line;
+use crate::store::columns::jobs;
 use crate::store::read::{column_names, read_table, require_dataset, Value, LINE_COLUMNS};
 use crate::store::schema::Status;
 use std::collections::BTreeMap;
@@ -207,12 +208,11 @@ fn dataset_series(
 ) -> Result<(String, String, Vec<Series>), CliError> {
     let manifest = require_dataset(dir).map_err(store_error)?;
     let names = column_names(dir, "jobs").map_err(store_error)?;
-    let groups: Vec<String> = names
-        .iter()
-        .filter(|c| c.starts_with("stage") && c.ends_with("_group") && !c.contains("nominal"))
-        .cloned()
+    let groups: Vec<String> = (1..=2)
+        .map(|s| jobs::STAGE_GROUP.for_stage(s))
+        .filter(|c| names.contains(c))
         .collect();
-    let mut cols = vec!["job_id", "status", "error"];
+    let mut cols = vec![jobs::JOB_ID.name, jobs::STATUS.name, jobs::ERROR.name];
     cols.extend(groups.iter().map(|s| s.as_str()));
     let jobs =
         read_table(dir, "jobs", &cols, |r| r[0].as_u64() == Some(job)).map_err(store_error)?;

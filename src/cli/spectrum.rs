@@ -133,10 +133,22 @@ pub(super) fn run(a: &SpectrumArgs) -> Result<(), CliError> {
     } else {
         text.push_str(&header(&design));
         text.push_str(&note);
-        text.push_str(&format!(
-            "{:>5} {:>5} {:>4} {:>5} {:>4} {:>4} {:>14} {:>13} {:>10} {:>8}\n",
-            "stage", "group", "k", "q", "l", "r", "freq_hz", "amplitude", "phase_rad", "phasing"
-        ));
+        {
+            use crate::store::columns::sidebands::*;
+            text.push_str(&format!(
+                "{:>5} {:>5} {:>4} {:>5} {:>4} {:>4} {:>14} {:>13} {:>10} {:>8}\n",
+                STAGE.name,
+                GROUP.name,
+                K.name,
+                Q.name,
+                L.name,
+                R.name,
+                FREQ_HZ.name,
+                AMPLITUDE.name,
+                PHASE_RAD.name,
+                PHASING.name
+            ));
+        }
         for l in &lines {
             text.push_str(&format!(
                 "{:>5} {:>5} {:>4} {:>5} {:>4} {:>4} {:>14.6} {:>13.6e} {:>10.6} {:>8.6}\n",

@@ -4,6 +4,7 @@
 
 use super::args::StatusArgs;
 use super::{emit, CliError};
+use crate::store::columns::jobs;
 use crate::store::schema::Status;
 use crate::store::status::{survey, Survey};
 
@@ -120,7 +121,7 @@ fn json(s: &Survey) -> String {
         "complete": s.complete(),
         "duplicates": s.duplicates,
         "misplaced": s.misplaced,
-        "failures": s.failures.iter().map(|f| serde_json::json!({"job_id": f.job_id, "error": f.error})).collect::<Vec<_>>(),
+        "failures": s.failures.iter().map(|f| serde_json::json!({jobs::JOB_ID.name: f.job_id, jobs::ERROR.name: f.error})).collect::<Vec<_>>(),
     });
     format!("{}\n", serde_json::to_string_pretty(&v).expect("json"))
 }

@@ -20,7 +20,10 @@
 
 use super::canvas::short_number;
 use super::map::MapFigure;
+use crate::models::ModelKind;
+use crate::store::columns::jobs as jc;
 use crate::store::dataset::Manifest;
+use crate::store::lines::{line_per_job, LineKey};
 use crate::store::read::{column_names, read_table, require_dataset, Value};
 use crate::store::schema::Status;
 use crate::store::StoreError;
@@ -119,12 +122,12 @@ pub struct MapData {
 
 /// Jobs columns that are not parameters (left out of the list of columns a message offers).
 const NOT_PARAMETERS: [&str; 6] = [
-    "job_id",
-    "status",
-    "error",
-    "elapsed_s",
-    "lumped_steps",
-    "lumped_dof",
+    jc::JOB_ID.name,
+    jc::STATUS.name,
+    jc::ERROR.name,
+    jc::ELAPSED_S.name,
+    jc::LUMPED_STEPS.name,
+    jc::LUMPED_DOF.name,
 ];
 
 /// Reads the jobs and the line's rows of the dataset in `dir` and aggregates them into cells.
@@ -171,7 +174,7 @@ pub fn map_data(dir: &Path, q: &MapQuery) -> Result<MapData, MapError> {
             .ok_or_else(|| MapError::Query(format!("--where '{f}': give COLUMN=VALUE")))?;
         filters.push((column("--where", c.trim())?, v.trim().to_string()));
     }
-    let mut cols: Vec<&str> = vec!["job_id", "status", &xc, &yc, &group_col];
+    let mut cols: Vec<&str> = vec![jc::JOB_ID.name, jc::STATUS.name, &xc, &yc, &group_col];
     cols.extend(filters.iter().map(|(c, _)| c.as_str()));
     let jobs = read_table(dir, "jobs", &cols, |r| {
         filters
@@ -188,27 +191,18 @@ pub fn map_data(dir: &Path, q: &MapQuery) -> Result<MapData, MapError> {
     }
     check_line(&manifest, dir, &q.model, q.line)?;
     let (k, l_q, l) = q.line;
-    let stage = i64::from(q.stage);
-    let lines = read_table(
-        dir,
-        "sidebands",
-        // `r` (format 2): the fault-free line, `r = 0` (version-1 parts read as zeros).
-        &["job_id", "model", "stage", "k", "q", "l", "amplitude", "r"],
-        |r| {
-            r[2] == Value::Int(stage)
-                && r[3] == Value::Int(k as i64)
-                && r[4] == Value::Int(l_q as i64)
-                && r[5] == Value::Int(l as i64)
-                && r[7] == Value::Int(0)
-                && r[1] == Value::Str(q.model.clone())
-        },
-    )?;
-    let mut amplitude: BTreeMap<u64, f64> = BTreeMap::new();
-    for r in &lines.rows {
-        if let (Some(id), Some(v)) = (r[0].as_u64(), r[6].as_f64()) {
-            *amplitude.entry(id).or_insert(0.0) += v;
-        }
-    }
+    let model = ModelKind::from_name(&q.model)
+        .ok_or_else(|| MapError::Query(format!("--model {}: no such model", q.model)))?;
+    // The fault-free line, `r = 0` (format-1 parts read as zeros).
+    let key = LineKey {
+        model,
+        stage: q.stage,
+        k,
+        q: l_q,
+        l,
+        r: 0,
+    };
+    let amplitude = line_per_job(dir, &key)?.amplitude;
     let points: Vec<JobPoint> = jobs
         .rows
         .into_iter()
@@ -278,7 +272,7 @@ impl MapData {
             value_label: if db_floor.is_some() {
                 "amplitude, dB re strongest cell".into()
             } else {
-                "amplitude".into()
+                crate::store::columns::sidebands::AMPLITUDE.name.into()
             },
             size,
         }

@@ -377,7 +377,7 @@ pub(crate) fn read_job_ids(path: &Path, spec_hash: &str) -> Result<Vec<u64>, Sto
             ),
         ));
     }
-    let mask = ProjectionMask::columns(builder.parquet_schema(), ["job_id"]);
+    let mask = ProjectionMask::columns(builder.parquet_schema(), [super::columns::JOB_ID.name]);
     let reader = builder
         .with_projection(mask)
         .build()

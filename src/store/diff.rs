@@ -15,14 +15,11 @@
 //! over ranges of job ids, so memory stays bounded (about two million lines per pass); each
 //! pass reads only the row groups whose `job_id` statistics overlap its range.
 
+use super::columns::{jobs, sidebands as sb};
 use super::error::StoreError;
-use super::read::{
-    committed_parts, projected_reader, read_part_ids, require_dataset, Value, LINE_COLUMNS,
-};
+use super::lines::for_each_line;
+use super::read::{committed_parts, read_part_ids, require_dataset, Value};
 use super::schema::MODELS;
-use arrow_array::cast::AsArray;
-use arrow_array::types::{Float64Type, Int32Type, UInt64Type, UInt8Type};
-use arrow_array::{Array, RecordBatch};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -153,75 +150,15 @@ fn rows_of(dir: &Path, table: &str) -> Result<u64, StoreError> {
 }
 
 /// Reads the lines of `dir` with `job_id` in `[lo, hi)` (row groups outside are skipped by
-/// their statistics).
+/// their statistics), sorted by their key.
 fn lines(dir: &Path, (lo, hi): (u64, u64)) -> Result<Vec<Row>, StoreError> {
     let mut out = Vec::new();
-    for path in committed_parts(dir, "sidebands")? {
-        let (reader, at) = projected_reader(&path, &LINE_COLUMNS, Some((lo, hi)))?;
-        let bad = |c: &str| StoreError::new(&path, format!("column '{c}' has an unexpected type"));
-        for batch in reader {
-            let batch: RecordBatch = batch.map_err(|e| StoreError::new(&path, e))?;
-            // A version-1 part has no `r`: its lines are fault-free.
-            let zeros: arrow_array::ArrayRef =
-                std::sync::Arc::new(arrow_array::Int32Array::from(vec![0; batch.num_rows()]));
-            let col = |i: usize| at[i].map_or(&zeros, |a| batch.column(a));
-            let job = col(0)
-                .as_primitive_opt::<UInt64Type>()
-                .ok_or_else(|| bad("job_id"))?;
-            let model = col(1).as_any_dictionary_opt().ok_or_else(|| bad("model"))?;
-            let names = model
-                .values()
-                .as_string_opt::<i32>()
-                .ok_or_else(|| bad("model"))?;
-            let codes: Vec<u8> = (0..names.len())
-                .map(|i| {
-                    MODELS
-                        .iter()
-                        .position(|m| *m == names.value(i))
-                        .map_or(u8::MAX, |p| p as u8)
-                })
-                .collect();
-            let keys = model.normalized_keys();
-            let stage = col(2)
-                .as_primitive_opt::<UInt8Type>()
-                .ok_or_else(|| bad("stage"))?;
-            let ints: Vec<_> = (3..7)
-                .map(|i| col(i).as_primitive_opt::<Int32Type>())
-                .collect::<Option<_>>()
-                .ok_or_else(|| bad("k, q, l, r"))?;
-            let floats: Vec<_> = (7..11)
-                .map(|i| col(i).as_primitive_opt::<Float64Type>())
-                .collect::<Option<_>>()
-                .ok_or_else(|| bad("freq_hz, amplitude, phase_rad, phasing"))?;
-            for r in 0..batch.num_rows() {
-                let id = job.value(r);
-                if id < lo || id >= hi {
-                    continue;
-                }
-                let m = codes[keys[r]];
-                if m == u8::MAX {
-                    return Err(StoreError::new(&path, "a line of an unknown model"));
-                }
-                out.push(Row {
-                    key: (
-                        id,
-                        m,
-                        stage.value(r),
-                        ints[0].value(r),
-                        ints[1].value(r),
-                        ints[2].value(r),
-                        ints[3].value(r),
-                    ),
-                    v: [
-                        floats[0].value(r),
-                        floats[1].value(r),
-                        floats[2].value(r),
-                        floats[3].value(r),
-                    ],
-                });
-            }
-        }
-    }
+    for_each_line(dir, Some((lo, hi)), |l| {
+        out.push(Row {
+            key: (l.job_id, l.model.key() as u8, l.stage, l.k, l.q, l.l, l.r),
+            v: [l.freq_hz, l.amplitude, l.phase_rad, l.phasing],
+        });
+    })?;
     out.sort_unstable_by_key(|r| r.key);
     Ok(out)
 }
@@ -274,11 +211,11 @@ pub fn diff(a: &Path, b: &Path, opt: &DiffOptions) -> Result<DiffReport, StoreEr
         .filter(|c| keep(c) && !cols_a.contains(c))
         .cloned()
         .collect();
-    let mut common: Vec<&str> = vec!["job_id"];
+    let mut common: Vec<&str> = vec![jobs::JOB_ID.name];
     common.extend(
         cols_a
             .iter()
-            .filter(|c| keep(c) && c.as_str() != "job_id" && cols_b.contains(c))
+            .filter(|c| keep(c) && c.as_str() != jobs::JOB_ID.name && cols_b.contains(c))
             .map(String::as_str),
     );
     let most = rows_of(a, "sidebands")?.max(rows_of(b, "sidebands")?);
@@ -385,11 +322,11 @@ pub fn diff(a: &Path, b: &Path, opt: &DiffOptions) -> Result<DiffReport, StoreEr
                         });
                     };
                     if !close(x.v[0], y.v[0], opt.rtol, 0.0) {
-                        flag("freq_hz", x.v[0], y.v[0], rel(x.v[0], y.v[0], 0.0));
+                        flag(sb::FREQ_HZ.name, x.v[0], y.v[0], rel(x.v[0], y.v[0], 0.0));
                     }
                     if !close(x.v[1], y.v[1], opt.rtol, opt.floor * pk) {
                         flag(
-                            "amplitude",
+                            sb::AMPLITUDE.name,
                             x.v[1],
                             y.v[1],
                             rel(x.v[1], y.v[1], opt.floor * pk),
@@ -401,11 +338,11 @@ pub fn diff(a: &Path, b: &Path, opt: &DiffOptions) -> Result<DiffReport, StoreEr
                         let d = (x.v[2] - y.v[2]).rem_euclid(tau);
                         let d = d.min(tau - d);
                         if d.is_nan() || d > opt.phase_tol {
-                            flag("phase_rad", x.v[2], y.v[2], d / std::f64::consts::PI);
+                            flag(sb::PHASE_RAD.name, x.v[2], y.v[2], d / std::f64::consts::PI);
                         }
                     }
                     if !close(x.v[3], y.v[3], opt.rtol, 1e-12) {
-                        flag("phasing", x.v[3], y.v[3], rel(x.v[3], y.v[3], 0.0));
+                        flag(sb::PHASING.name, x.v[3], y.v[3], rel(x.v[3], y.v[3], 0.0));
                     }
                     rep.lines_changed += u64::from(changed);
                     i += 1;

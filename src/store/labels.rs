@@ -177,7 +177,7 @@ mod tests {
         // A small table with a label whose dictionary holds unused values, and a float.
         let small = Arc::new(Schema::new(vec![
             Field::new("job_id", DataType::UInt64, false),
-            Field::new("model", crate::store::schema::dict_type(), false),
+            crate::store::columns::MODEL.field(),
             Field::new("x", DataType::Float64, false),
         ]));
         let keys: Vec<i32> = (0..500).map(|i| i32::from(i % 9 == 0)).collect();

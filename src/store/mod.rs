@@ -16,11 +16,13 @@
 //! Parts carry footer metadata `gearsweep.format_version` and `gearsweep.spec_hash`; they are
 //! ZSTD-compressed Parquet 2 with chunk statistics, and dictionary-encoded strings.
 
+pub mod columns;
 pub mod dataset;
 pub mod diff;
 pub mod encode;
 pub mod error;
 pub mod labels;
+pub mod lines;
 pub mod part;
 pub mod read;
 pub mod schema;

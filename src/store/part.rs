@@ -18,14 +18,15 @@ use parquet::schema::types::ColumnPath;
 use std::fs::File;
 use std::io::BufWriter;
 // Kept here too: callers name the error with the part that raises it.
+use super::columns::{self, sidebands as sb, Column};
 pub use super::error::StoreError;
 use std::path::{Path, PathBuf};
 
 /// Writer properties of every part: Parquet 2, ZSTD level 1, chunk statistics, footer
-/// metadata; per column (measured with scripts/bench/sweep.sh, issue 14): dictionaries for
-/// strings only, `job_id` delta-encoded, orders and floats plain, amplitudes and phases at
-/// ZSTD level -3; label columns' statistics made from their keys (`super::labels`, the same
-/// statistics).
+/// metadata; per column: dictionaries for labels only, `job_id` delta-encoded, orders and
+/// floats plain, amplitudes and phases at ZSTD level -3; label columns' statistics made from
+/// their keys (`super::labels`, the same statistics). Why each choice, with the figures:
+/// `scripts/bench/records/2026-12-20-part-encoding.md`.
 pub(crate) fn writer_properties(
     schema: &SchemaRef,
     row_group_rows: usize,
@@ -33,10 +34,8 @@ pub(crate) fn writer_properties(
 ) -> WriterProperties {
     let mut b = WriterProperties::builder()
         .set_writer_version(WriterVersion::PARQUET_2_0)
+        // Level 1: faster than 3 at the same or fewer bytes on every bench grid.
         .set_compression(Compression::ZSTD(
-            // Level 1 (measured with scripts/bench/sweep.sh, best of 3): 19% faster than 3 on
-            // the stiffness grid with half the bytes (13.3 against 25.7 MB), 8% faster on the
-            // geometry grid at the same size (611 MB), 13% faster on the wide range at 1.03x.
             ZstdLevel::try_new(1).expect("level 1 is valid"),
         ))
         .set_statistics_enabled(EnabledStatistics::Chunk)
@@ -48,50 +47,31 @@ pub(crate) fn writer_properties(
                 .map(|(k, v)| KeyValue::new(k.clone(), v.clone()))
                 .collect(),
         ));
+    let is = |name: &str, cols: &[Column]| cols.iter().any(|c| c.name == name);
     for f in schema.fields() {
         let c = ColumnPath::from(f.name().as_str());
         let name = f.name().as_str();
         if f.data_type() == &arrow_schema::DataType::Float64 {
-            // Measured floats: plain (a dictionary only costs; byte-stream-split made the
-            // geometry sweep's sidebands 1.56x larger).
+            // Measured floats: a dictionary only costs.
             b = b.set_column_dictionary_enabled(c.clone(), false);
-            if matches!(name, "amplitude" | "phase_rad") {
-                // The lines' amplitudes and phases: new in every job of a geometry sweep, and
-                // their low bytes random, so ZSTD gains by entropy-coding bytes, not by
-                // matches. ZSTD's fast level -3 there (measured on the geometry grid, 60 000
-                // jobs, best of 6-8 interleaved runs, issue 14): 5-13% less CPU for 1.048x
-                // the bytes; 1.007x on the stiffness grid, 1.06x on the wide range. Level -4
-                // stops entropy-coding: 1.58x the bytes. The other float columns repeat
-                // (frequencies, phasing factors) and stay at level 1: at -3 they made the
-                // stiffness grid's parts 5x larger.
+            if is(name, &[sb::AMPLITUDE, sb::PHASE_RAD]) {
+                // Random low bytes: ZSTD gains by entropy coding, not matches (-4 stops it).
                 b = b.set_column_compression(
                     c,
                     Compression::ZSTD(ZstdLevel::try_new(-3).expect("level -3 is valid")),
                 );
             }
         } else if super::labels::is_label(f) {
-            // Labels: their chunk statistics are made from their keys by the row group's
-            // encoder (`super::labels`), the same statistics without comparing every row's
-            // string.
+            // Statistics from the keys (the row group's encoder), not every row's string.
             b = b.set_column_statistics_enabled(c, EnabledStatistics::None);
-        } else if name == "job_id" {
-            // Ids only grow: deltas of 0 and 1 pack to a bit or less per row.
-            // Its pages end by size only (1 MiB), not after 20 000 rows: repeated ids pack a
-            // unit's 262 144 rows into a few kilobytes, and each page is compressed on its
-            // own (a ZSTD frame, its tables reset) with a header and statistics. The other
-            // columns keep the 20 000-row pages: a page's values are buffered until it ends,
-            // and 1 MiB pages of twelve columns would not stay in a core's cache.
+        } else if name == columns::JOB_ID.name {
+            // Ids only grow: deltas pack to a bit a row; pages end by size, not row count.
             b = b
                 .set_column_dictionary_enabled(c.clone(), false)
                 .set_column_data_page_row_count_limit(c.clone(), usize::MAX)
                 .set_column_encoding(c, Encoding::DELTA_BINARY_PACKED);
-        } else if matches!(name, "stage" | "k" | "q" | "l" | "r") {
-            // Small orders: plain values that ZSTD compresses as well as a dictionary would
-            // (1.2x the dictionary's bytes for the stiffness sweep, the same for the geometry
-            // sweep), without hashing every value. Measured again on the geometry grid (issue
-            // 14): a dictionary 12% slower, DELTA_BINARY_PACKED 8% slower for 1% fewer bytes.
-            // `r` (0 but for fault orders) too: its dictionary hashing was 2% of the geometry
-            // grid's time, for 60 kB of its 610 MB.
+        } else if is(name, &[sb::STAGE, sb::K, sb::Q, sb::L, sb::R]) {
+            // Small orders: plain values compress as well as a dictionary, without hashing.
             b = b
                 .set_column_dictionary_enabled(c.clone(), false)
                 .set_column_encoding(c, Encoding::PLAIN);

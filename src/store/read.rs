@@ -5,6 +5,7 @@
 //! Only committed parts are read: a `sidebands` part counts once the `jobs` part of the same
 //! name exists (the writer commits the jobs part last), temporary files are skipped.
 
+use super::columns;
 use super::dataset::{files, read_manifest};
 use super::error::StoreError;
 use arrow_array::cast::AsArray;
@@ -20,19 +21,7 @@ use std::fs::File;
 use std::path::{Path, PathBuf};
 
 /// The columns of a sidebands row that describe a line, in schema order (without `group`).
-pub(crate) const LINE_COLUMNS: [&str; 11] = [
-    "job_id",
-    "model",
-    "stage",
-    "k",
-    "q",
-    "l",
-    "r",
-    "freq_hz",
-    "amplitude",
-    "phase_rad",
-    "phasing",
-];
+pub(crate) const LINE_COLUMNS: [&str; 11] = columns::names(&columns::sidebands::LINE);
 
 /// One cell.
 #[derive(Debug, Clone, PartialEq)]
@@ -190,7 +179,7 @@ pub(crate) fn row_groups_for_ids(
         .schema_descr()
         .columns()
         .iter()
-        .position(|c| c.name() == "job_id");
+        .position(|c| c.name() == columns::JOB_ID.name);
     (0..meta.num_row_groups())
         .filter(|&g| {
             let stats = leaf.and_then(|i| meta.row_group(g).column(i).statistics());
@@ -207,7 +196,8 @@ pub(crate) fn row_groups_for_ids(
 
 /// Columns a part may lack, read as zeros: `r`, new in format version 2 (a version-1 part
 /// has only fault-free lines).
-pub(crate) const OPTIONAL_ZERO_COLUMNS: [&str; 1] = ["r"];
+pub(crate) const OPTIONAL_ZERO_COLUMNS: [&str; 1] =
+    columns::names(&columns::sidebands::OPTIONAL_ZERO);
 
 /// A reader of `columns` of one part file, limited to the row groups whose `job_id`
 /// statistics overlap `ids = [lo, hi)` when given, and the index of each of `columns` in its

@@ -28,6 +28,7 @@
 //! Dictionary columns are `Dictionary(Int32, Utf8)` over fixed value lists, so they load as
 //! pandas `category` and polars `Categorical`.
 
+use super::columns::{self, Column};
 use crate::choice::Choice;
 use crate::group::Group;
 use crate::models::ModelKind;
@@ -48,10 +49,6 @@ pub const MODELS: &[&str] = ModelKind::NAMES;
 pub const GROUPS: &[&str] = Group::NAMES;
 /// Values of the `status` column.
 pub const STATUSES: &[&str] = Status::NAMES;
-
-pub(crate) fn dict_type() -> DataType {
-    DataType::Dictionary(Box::new(DataType::Int32), Box::new(DataType::Utf8))
-}
 
 pub(crate) fn dict(keys: Int32Array, values: &[&str]) -> Result<ArrayRef, ArrowError> {
     let values: ArrayRef = Arc::new(StringArray::from(values.to_vec()));
@@ -256,25 +253,10 @@ impl JobsLayout {
         drawn: Vec<(String, ParamKind)>,
         tolerances: bool,
     ) -> Self {
-        let mut fields = vec![
-            Field::new("job_id", DataType::UInt64, false),
-            Field::new("status", dict_type(), false),
-            Field::new("error", DataType::Utf8, true),
-            Field::new("warnings", DataType::Utf8, true),
-            Field::new("elapsed_s", DataType::Float64, false),
-        ];
+        use super::columns::jobs;
+        let mut fields: Vec<Field> = jobs::HEAD.iter().map(Column::field).collect();
         let stage_cols: Vec<String> = (1..=stages)
-            .flat_map(|s| {
-                [
-                    "group",
-                    "planets",
-                    "ring_teeth",
-                    "carrier_hz",
-                    "mesh_hz",
-                    "fault",
-                ]
-                .map(|c| format!("stage{s}_{c}"))
-            })
+            .flat_map(|s| jobs::STAGE.iter().map(move |c| c.for_stage(s)))
             .collect();
         let mut param_written = Vec::new();
         for (name, kind) in &params {
@@ -288,58 +270,22 @@ impl JobsLayout {
             fields.push(Field::new(name, param_type(*kind), true));
         }
         if tolerances {
-            fields.push(Field::new("design_point", DataType::UInt64, true));
-            fields.push(Field::new("replicate", DataType::UInt64, true));
+            fields.extend(jobs::TOLERANCES.iter().map(Column::field));
         }
         for s in 1..=stages {
-            fields.push(Field::new(format!("stage{s}_group"), dict_type(), true));
-            if tolerances {
-                fields.push(Field::new(
-                    format!("stage{s}_nominal_group"),
-                    dict_type(),
-                    true,
-                ));
+            for c in jobs::STAGE {
+                if c != jobs::STAGE_NOMINAL_GROUP || tolerances {
+                    fields.push(c.stage_field(s));
+                }
             }
-            fields.push(Field::new(
-                format!("stage{s}_planets"),
-                DataType::Int64,
-                true,
-            ));
-            fields.push(Field::new(
-                format!("stage{s}_ring_teeth"),
-                DataType::Int64,
-                true,
-            ));
-            fields.push(Field::new(
-                format!("stage{s}_carrier_hz"),
-                DataType::Float64,
-                true,
-            ));
-            fields.push(Field::new(
-                format!("stage{s}_mesh_hz"),
-                DataType::Float64,
-                true,
-            ));
-            fields.push(Field::new(format!("stage{s}_fault"), DataType::Utf8, true));
         }
         if lumped {
-            fields.push(Field::new("lumped_steps", DataType::UInt64, true));
-            fields.push(Field::new("lumped_dof", DataType::UInt64, true));
-            fields.push(Field::new(
-                "lumped_capacitance_fallbacks",
-                DataType::UInt64,
-                true,
-            ));
-            fields.push(Field::new("lumped_method", DataType::Utf8, true));
-            fields.push(Field::new("lumped_harmonics_k", DataType::UInt64, true));
-            fields.push(Field::new("lumped_harmonics_l", DataType::UInt64, true));
-            fields.push(Field::new("lumped_iterations", DataType::UInt64, true));
-            fields.push(Field::new("lumped_residual", DataType::Float64, true));
+            fields.extend(jobs::LUMPED.iter().map(Column::field));
         }
         let stage_fixed = (1..=stages)
             .map(|s| {
-                let swept = |c: &str| params.iter().any(|(n, _)| n == &format!("stage{s}_{c}"));
-                [swept("planets"), swept("ring_teeth")]
+                let swept = |c: Column| params.iter().any(|(n, _)| *n == c.for_stage(s));
+                [swept(jobs::STAGE_PLANETS), swept(jobs::STAGE_RING_TEETH)]
             })
             .collect();
         JobsLayout {
@@ -398,10 +344,10 @@ impl JobsLayout {
         }
         for s in 0..self.stages {
             let st = |r: &JobRow| r.stages.get(s).copied().flatten();
-            let swept_int = |r: &JobRow, name: &str| {
+            let swept_int = |r: &JobRow, c: Column| {
                 self.params
                     .iter()
-                    .position(|(n, _)| n == &format!("stage{}_{name}", s + 1))
+                    .position(|(n, _)| *n == c.for_stage(s + 1))
                     .and_then(|a| r.params[a].as_int())
             };
             cols.push(dict(
@@ -420,14 +366,14 @@ impl JobsLayout {
             }
             cols.push(Arc::new(Int64Array::from_iter(rows.iter().map(|r| {
                 if self.stage_fixed[s][0] {
-                    swept_int(r, "planets")
+                    swept_int(r, columns::jobs::STAGE_PLANETS)
                 } else {
                     st(r).map(|x| x.planets)
                 }
             }))));
             cols.push(Arc::new(Int64Array::from_iter(rows.iter().map(|r| {
                 if self.stage_fixed[s][1] {
-                    swept_int(r, "ring_teeth")
+                    swept_int(r, columns::jobs::STAGE_RING_TEETH)
                 } else {
                     st(r).map(|x| x.ring_teeth)
                 }

@@ -3,30 +3,23 @@
 //! kept for reuse ([`LineBlock`]), and rows held by reference to a kept block while a unit may
 //! share its encoded columns ([`DeferredBlock`]).
 
-use super::schema::{dict, dict_type, group_key, GROUPS, MODELS};
+use super::columns::{self, Column};
+use super::schema::{dict, group_key, GROUPS, MODELS};
 use crate::group::Group;
 use crate::models::ModelKind;
 use crate::spectrum::Line;
 use arrow_array::{Float64Array, Int32Array, RecordBatch, UInt64Array, UInt8Array};
-use arrow_schema::{ArrowError, DataType, Field, Schema, SchemaRef};
+use arrow_schema::{ArrowError, Schema, SchemaRef};
 use std::sync::Arc;
 
 /// The schema of the `sidebands` table.
 pub fn sidebands_schema() -> SchemaRef {
-    Arc::new(Schema::new(vec![
-        Field::new("job_id", DataType::UInt64, false),
-        Field::new("model", dict_type(), false),
-        Field::new("stage", DataType::UInt8, false),
-        Field::new("group", dict_type(), false),
-        Field::new("k", DataType::Int32, false),
-        Field::new("q", DataType::Int32, false),
-        Field::new("l", DataType::Int32, false),
-        Field::new("r", DataType::Int32, false),
-        Field::new("freq_hz", DataType::Float64, false),
-        Field::new("amplitude", DataType::Float64, false),
-        Field::new("phase_rad", DataType::Float64, false),
-        Field::new("phasing", DataType::Float64, false),
-    ]))
+    Arc::new(Schema::new(
+        columns::sidebands::ALL
+            .iter()
+            .map(Column::field)
+            .collect::<Vec<_>>(),
+    ))
 }
 
 /// Column buffers of `sidebands` rows: the job id and model of each row beside its line.

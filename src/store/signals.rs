@@ -17,34 +17,22 @@
 //! writes none. Adding the table does not change the format version: readers of the other
 //! two tables are unaffected.
 
-use super::schema::{dict, dict_type, group_key, StageRow, GROUPS, MODELS};
+use super::columns::{self, Column};
+use super::schema::{dict, group_key, StageRow, GROUPS, MODELS};
 use crate::models::ModelKind;
 use arrow_array::builder::{Float64Builder, ListBuilder};
 use arrow_array::{ArrayRef, Float64Array, Int32Array, RecordBatch, StringArray, UInt64Array};
-use arrow_schema::{ArrowError, DataType, Field, Schema, SchemaRef};
+use arrow_schema::{ArrowError, Field, Schema, SchemaRef};
 use std::sync::Arc;
 
 /// The schema of the `signals` table for a base gearbox of `stages` stages.
 pub fn signals_schema(stages: usize) -> SchemaRef {
-    let mut fields = vec![
-        Field::new("job_id", DataType::UInt64, false),
-        Field::new("model", dict_type(), false),
-        Field::new("rate_hz", DataType::Float64, false),
-        Field::new("samples", DataType::UInt64, false),
-        Field::new("noise_snr_db", DataType::Float64, true),
-    ];
+    use columns::signals::{HEAD, STAGE, TAIL};
+    let mut fields: Vec<Field> = HEAD.iter().map(Column::field).collect();
     for s in 1..=stages {
-        fields.push(Field::new(format!("stage{s}_group"), dict_type(), true));
-        fields.push(Field::new(format!("stage{s}_fault"), DataType::Utf8, true));
-        fields.push(Field::new(
-            format!("stage{s}_fault_depth"),
-            DataType::Float64,
-            true,
-        ));
+        fields.extend(STAGE.iter().map(|c| c.stage_field(s)));
     }
-    let list = || DataType::List(Arc::new(Field::new("item", DataType::Float64, true)));
-    fields.push(Field::new("sensor", list(), false));
-    fields.push(Field::new("tach", list(), false));
+    fields.extend(TAIL.iter().map(Column::field));
     Arc::new(Schema::new(fields))
 }
 

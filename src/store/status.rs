@@ -5,6 +5,7 @@
 //! expected count of a shard follows from the manifest alone, and a dataset written by shards
 //! on several machines into one shared directory is surveyed like any other.
 
+use super::columns::jobs;
 use super::dataset::{lock_held, lock_name, shard_prefix, DoneSet, Manifest};
 use super::error::StoreError;
 use super::read::{committed_parts, read_part, require_dataset, Value};
@@ -102,34 +103,38 @@ pub fn survey(dir: &Path) -> Result<Survey, StoreError> {
             .unwrap_or_default();
         // part-KKKKKofNNNNN-SSSSSS.parquet
         let owner = (0..n).find(|&k| name.starts_with(&shard_prefix(k, n)));
-        read_part(&part, &["job_id", "status", "error"], |row| {
-            let Some(id) = row[0].as_u64() else {
-                misplaced += 1;
-                return;
-            };
-            if id >= total || owner != Some(id % n) {
-                misplaced += 1;
-                return;
-            }
-            if !seen.insert(id) {
-                duplicates += 1;
-                return;
-            }
-            let s = &mut shards[(id % n) as usize];
-            match &row[1] {
-                Value::Str(x) if x == Status::Ok.as_str() => s.ok += 1,
-                Value::Str(x) if x == Status::Infeasible.as_str() => s.infeasible += 1,
-                _ => {
-                    s.failed += 1;
-                    if failures.len() < LISTED_FAILURES {
-                        failures.push(Failure {
-                            job_id: id,
-                            error: row[2].display(),
-                        });
+        read_part(
+            &part,
+            &[jobs::JOB_ID.name, jobs::STATUS.name, jobs::ERROR.name],
+            |row| {
+                let Some(id) = row[0].as_u64() else {
+                    misplaced += 1;
+                    return;
+                };
+                if id >= total || owner != Some(id % n) {
+                    misplaced += 1;
+                    return;
+                }
+                if !seen.insert(id) {
+                    duplicates += 1;
+                    return;
+                }
+                let s = &mut shards[(id % n) as usize];
+                match &row[1] {
+                    Value::Str(x) if x == Status::Ok.as_str() => s.ok += 1,
+                    Value::Str(x) if x == Status::Infeasible.as_str() => s.infeasible += 1,
+                    _ => {
+                        s.failed += 1;
+                        if failures.len() < LISTED_FAILURES {
+                            failures.push(Failure {
+                                job_id: id,
+                                error: row[2].display(),
+                            });
+                        }
                     }
                 }
-            }
-        })?;
+            },
+        )?;
     }
     Ok(Survey {
         manifest,

@@ -28,7 +28,7 @@ const CHOICES: &[(&str, &[&str])] = &[
     ("gearbox/model.rs", &["carrier", "ring", "sun", "planet"]),
     ("gearbox/fault.rs", &["sun", "planet", "ring"]),
     (
-        "sweep/spec.rs",
+        "sweep/design.rs",
         &["grid", "zip", "random", "lhs", "sobol", "saltelli"],
     ),
     ("models.rs", &["phenomenological", "lumped"]),
@@ -493,8 +493,17 @@ fn files_form_no_import_cycle() {
 fn assert_spelled_in_owner(what: &str, owners: impl Fn(&str) -> Vec<&'static str>) {
     let mut bad = Vec::new();
     for (rel, text) in src_files() {
+        let lines: Vec<&str> = text.lines().collect();
         for (line, tok) in tokens(&text) {
             let Tok::Str(s) = tok else { continue };
+            // Attributes name other things (a clap argument, a serde field), not columns.
+            let attribute = line
+                .checked_sub(1)
+                .and_then(|i| lines.get(i))
+                .is_some_and(|l| l.trim_start().starts_with("#["));
+            if attribute {
+                continue;
+            }
             let o = owners(&s);
             if !o.is_empty() && !o.contains(&rel.as_str()) {
                 bad.push(format!(

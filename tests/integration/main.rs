@@ -9,6 +9,7 @@
 //! - [`architecture`]: module and file dependencies point one way; names spelled once.
 //! - [`cli`]: the real binary's outputs, exit codes and one-line errors.
 //! - [`diff`]: `gearsweep diff` on equal runs and on every kind of difference.
+//! - [`docs`]: the dataset docs list the column table.
 //! - [`faults`]: local tooth faults against the time signal's FFT and closed forms.
 //! - [`gearbox`]: kinematics, presets, assembly, overrides and validation.
 //! - [`lumped`]: the lumped model's modes, the Newmark integrators, the selection rule.
@@ -30,6 +31,7 @@ mod architecture;
 mod cli;
 mod common;
 mod diff;
+mod docs;
 mod faults;
 mod gearbox;
 mod lumped;

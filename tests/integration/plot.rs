@@ -719,3 +719,55 @@ fn a_faulty_spectrum_marks_every_fault_line() {
     let h = std::fs::read_to_string(&healthy).unwrap();
     assert!(!h.contains("fault lines"));
 }
+
+/// A damaged dataset holding one job's line twice (its parts copied under a second name) is
+/// refused by `plot map` and `summary` with an error naming the job, where the intact one
+/// is read (one rule for "this line of this job": `store::lines`).
+#[test]
+fn a_line_twice_in_one_job_is_refused_by_map_and_summary() {
+    let d = fresh_dir("plot", "twice");
+    let data = dataset(
+        &d,
+        "name = \"twice\"\nbase = \"feki2017-case1\"\ndesign = \"grid\"\n\
+         [[axis]]\nparam = \"stage1.ring_mesh_stiffness\"\nvalues = [1e8, 2e8]\n\
+         [[axis]]\nparam = \"stage1.sun_mesh_stiffness\"\nvalues = [1e8, 2e8]\n",
+    );
+    let svg = d.join("map.svg");
+    let map = |out: &Path| {
+        gearsweep(&[
+            "plot",
+            "map",
+            "--dataset",
+            data.to_str().unwrap(),
+            "--x",
+            "stage1.ring_mesh_stiffness",
+            "--y",
+            "stage1.sun_mesh_stiffness",
+            "--line",
+            "1,0,0",
+            "-o",
+            out.to_str().unwrap(),
+        ])
+    };
+    let summary = || gearsweep(&["summary", data.to_str().unwrap(), "--line", "1,0,0"]);
+    assert!(map(&svg).status.success());
+    assert!(summary().status.success());
+    for table in ["sidebands", "jobs"] {
+        let dir = data.join(table);
+        std::fs::copy(
+            dir.join("part-00000of00001-000000.parquet"),
+            dir.join("part-00000of00001-000001.parquet"),
+        )
+        .unwrap();
+    }
+    for o in [map(&d.join("damaged.svg")), summary()] {
+        let err = common::stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(
+            err.contains("has two rows of the phenomenological line"),
+            "{err}"
+        );
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+    }
+    assert!(!d.join("damaged.svg").exists());
+}
