@@ -4,9 +4,8 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use gearsweep::gearbox::{load, Source};
-use gearsweep::lumped::newmark::{
-    static_solution, Fast, NewmarkConfig, Plain, RayleighDamping, State,
-};
+use gearsweep::lumped::damping::RayleighDamping;
+use gearsweep::lumped::newmark::{static_solution, Fast, NewmarkConfig, Plain, State};
 use gearsweep::lumped::System;
 use std::hint::black_box;
 

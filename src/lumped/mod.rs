@@ -3,6 +3,7 @@
 //! - [`assembly`]: `M`, the bearing and coupling stiffness, the mesh contact points as rank-one
 //!   springs with their time-varying stiffness (no load).
 //! - [`mod@modes`]: natural frequencies and mode families of the mean system.
+//! - [`damping`]: the system's damping (modal or Rayleigh), from the design, for both solvers.
 //! - [`system`]: the assembly with its modes (one eigen decomposition) and the balanced load
 //!   derived from their rigid-body mode.
 //! - [`newmark`]: implicit Newmark integration, fast (one factorisation, rank-one updates) and
@@ -12,6 +13,7 @@
 //!   frequency domain, no time stepping).
 
 pub mod assembly;
+pub mod damping;
 pub mod harmonic;
 pub mod modes;
 pub mod newmark;

@@ -25,6 +25,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::assembly::Assembly;
+use super::damping::RayleighDamping;
 use nalgebra::{Cholesky, DMatrix, DVector};
 
 /// A numerical failure, with where it happened.
@@ -175,27 +176,6 @@ struct Coefficients {
     old_weight: f64,
     /// `gamma`: weight of the new acceleration in the velocity update.
     new_weight: f64,
-}
-
-/// Rayleigh damping `C = alpha M + beta K`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RayleighDamping {
-    /// Mass-proportional coefficient `alpha`, 1/s.
-    pub alpha: f64,
-    /// Stiffness-proportional coefficient `beta`, s.
-    pub beta: f64,
-}
-
-impl RayleighDamping {
-    /// `C = alpha M + beta K` of an assembly's mass and the stiffness `k` (dense row-major).
-    pub fn matrix(&self, asm: &Assembly, k: &[f64]) -> Vec<f64> {
-        let n = asm.n;
-        let mut c: Vec<f64> = k.iter().map(|x| self.beta * x).collect();
-        for i in 0..n {
-            c[i * n + i] += self.alpha * asm.mass[i];
-        }
-        c
-    }
 }
 
 /// `K + a1 C + a0 M` in place: the effective stiffness of stiffness `k` (dense row-major).

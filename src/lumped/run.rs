@@ -14,9 +14,7 @@
 //! - Transient: [`TRANSIENT_DECAY_TIMES`] decay times `1 / (zeta w1)` of the lowest elastic
 //!   mode, in whole steps (`lumped.transient_s` overrides), integrated from the static solution
 //!   at the mean stiffness at `t = 0` and discarded.
-//! - Damping ([`Damping`]): modal (every elastic mode `lumped.damping_ratio`, the rigid rotation
-//!   none) or Rayleigh `C = alpha M + beta K_mean` with the ratio at `lumped.rayleigh_hz` (or
-//!   the lowest and highest elastic natural frequencies).
+//! - Damping: the system's ([`Damping`], [`super::damping`]), modal or Rayleigh.
 //!
 //! ## Sensor
 //! The ring-planet dynamic mesh force of planet `i` (both contact points, minus its static
@@ -32,12 +30,10 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::assembly::MeshKind;
-use super::modes::Family;
-use super::newmark::{
-    mean_static_solution, Fast, NewmarkConfig, NewmarkError, RayleighDamping, State,
-};
+use super::damping::{damping, elastic_hz, Damping};
+use super::newmark::{mean_static_solution, Fast, NewmarkConfig, NewmarkError, State};
 use super::system::System;
-use crate::gearbox::{DampingModel, Design};
+use crate::gearbox::Design;
 use crate::mesh::SAMPLES_PER_HARMONIC;
 use crate::spectrum::{FrequencyGrid, HannWindow, Line, LineList, OutputRange};
 use rustfft::num_complex::Complex64;
@@ -74,47 +70,6 @@ pub const TRANSIENT_DECAY_TIMES: f64 = 18.0;
 
 /// Largest number of recorded steps of one job.
 pub(crate) const MAX_RECORD_STEPS: u64 = 20_000_000;
-
-/// The damping a lumped job uses (from `lumped.damping` and `lumped.damping_ratio`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Damping {
-    /// Every elastic mode of the mean system with this ratio; the rigid rotation undamped.
-    Modal {
-        /// The modal damping ratio.
-        ratio: f64,
-    },
-    /// Rayleigh damping on `M` and the mean stiffness.
-    Rayleigh(RayleighDamping),
-}
-
-impl Damping {
-    /// The damping matrix, dense row-major: `M Phi diag(2 zeta w_i) Phi^T M` over the elastic
-    /// modes (mass-normalised shapes), or `alpha M + beta K_mean`.
-    pub fn matrix(&self, sys: &System) -> Vec<f64> {
-        let asm = &sys.assembly;
-        let n = asm.n;
-        match self {
-            Damping::Rayleigh(r) => r.matrix(asm, &asm.k_mean()),
-            Damping::Modal { ratio } => {
-                let mut c = vec![0.0; n * n];
-                let mut mphi = vec![0.0; n];
-                for m in sys.modes.iter().filter(|m| m.family != Family::Rigid) {
-                    let coef = 2.0 * ratio * TAU * m.frequency_hz;
-                    for i in 0..n {
-                        mphi[i] = asm.mass[i] * m.shape[i];
-                    }
-                    for i in 0..n {
-                        let ci = coef * mphi[i];
-                        for j in 0..n {
-                            c[i * n + j] += ci * mphi[j];
-                        }
-                    }
-                }
-                c
-            }
-        }
-    }
-}
 
 /// The numbers a lumped job chose. None depends on the output range: they follow from the
 /// design (its modes, its stiffness harmonics, its kinematics) and the lumped settings.
@@ -233,41 +188,6 @@ impl SensorSeries {
             .map(|n| self.at(n as f64 / rate_hz, norm))
             .collect()
     }
-}
-
-/// The damping of a design's system (`lumped.damping`, `lumped.damping_ratio`, the Rayleigh
-/// anchors or the lowest and highest elastic natural frequencies): the part of [`plan`] the
-/// harmonic-balance path ([`super::harmonic`]) shares, without the time plan's limits.
-pub(crate) fn damping(d: &Design, sys: &System) -> Damping {
-    let elastic = elastic_hz(sys);
-    let first = elastic.first().copied().unwrap_or(1.0);
-    let zeta = d.lumped.damping_ratio;
-    match d.lumped.damping {
-        DampingModel::Modal => Damping::Modal { ratio: zeta },
-        DampingModel::Rayleigh => {
-            let (f1, f2) = match d.lumped.rayleigh_hz.as_slice() {
-                [a, b] => (*a, *b),
-                _ => (first, elastic.last().copied().unwrap_or(2.0 * first)),
-            };
-            let (w1, mut w2) = (TAU * f1, TAU * f2);
-            if w2 <= w1 {
-                w2 = 2.0 * w1;
-            }
-            Damping::Rayleigh(RayleighDamping {
-                alpha: 2.0 * zeta * w1 * w2 / (w1 + w2),
-                beta: 2.0 * zeta / (w1 + w2),
-            })
-        }
-    }
-}
-
-/// The elastic natural frequencies of a system, Hz, increasing.
-fn elastic_hz(sys: &System) -> Vec<f64> {
-    sys.modes
-        .iter()
-        .filter(|m| m.family != Family::Rigid && m.frequency_hz > 0.0)
-        .map(|m| m.frequency_hz)
-        .collect()
 }
 
 /// Chooses the step, record and damping of a design's system (its modes computed once).

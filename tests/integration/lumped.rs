@@ -4,10 +4,9 @@
 
 use gearsweep::gearbox::{self, Design, Override, Source};
 use gearsweep::lumped::assembly::{BodyKind, Contact, MeshKind};
+use gearsweep::lumped::damping::RayleighDamping;
 use gearsweep::lumped::modes::{modes, multiplicities, Family};
-use gearsweep::lumped::newmark::{
-    static_solution, Fast, NewmarkConfig, Plain, RayleighDamping, State,
-};
+use gearsweep::lumped::newmark::{static_solution, Fast, NewmarkConfig, Plain, State};
 use gearsweep::lumped::{Assembly, System};
 use gearsweep::mesh::{HelicalMesh, MeshStiffness};
 use gearsweep::spectrum::OutputRange;

@@ -31,8 +31,8 @@
 //! never a spectrum. It is solved for the dynamic part `e = d - b` (`b`: the static
 //! deflections at the mean stiffness), `e + G Gamma e = -G Gamma b`, so that rounding scales
 //! with the dynamic response rather than the static one; the sensor's dynamic ring forces are
-//! then `k_mean e + Gamma (b + e)` with no large static force subtracted. The damping is the Newmark job's
-//! ([`super::run::Damping`]), without its time plan.
+//! then `k_mean e + Gamma (b + e)` with no large static force subtracted. The damping is the
+//! system's ([`super::damping::Damping`], as the Newmark job's), without its time plan.
 //!
 //! ## Truncation
 //! The orders kept form a plus ([`Lattice::plus`]): rows `|l| <= T` reach `|k| <= K1`,
@@ -115,8 +115,8 @@ pub use stability::parametric_margin;
 pub use steady::SteadyState;
 
 use super::assembly::{Assembly, MeshKind};
+use super::damping::{damping, Damping};
 use super::modes::{Family, Mode};
-use super::run::{damping, Damping};
 use super::system::System;
 use crate::gearbox::Design;
 use crate::spectrum::{Line, OutputRange};

@@ -2,8 +2,8 @@
 
 use super::{gamma, Modal, C64};
 use crate::lumped::assembly::Assembly;
+use crate::lumped::damping::Damping;
 use crate::lumped::modes::Mode;
-use crate::lumped::run::Damping;
 use std::f64::consts::TAU;
 
 /// The first-order stability margin of the parametric resonances of the meshes (method of
