@@ -4,7 +4,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use gearsweep::gearbox::{load, Source};
-use gearsweep::lumped::{harmonic, run};
+use gearsweep::lumped::{harmonic, newmark};
 use gearsweep::spectrum::OutputRange;
 use std::hint::black_box;
 use std::time::Duration;
@@ -22,7 +22,7 @@ fn bench(c: &mut Criterion) {
         g.sample_size(10);
         g.measurement_time(Duration::from_secs(12));
         g.bench_function("newmark", |b| {
-            b.iter(|| run::run(black_box(&d), &range).unwrap())
+            b.iter(|| newmark::run(black_box(&d), &range).unwrap())
         });
         g.finish();
     }

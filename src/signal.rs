@@ -6,7 +6,7 @@
 //!   steady state summed in time ([`crate::lumped::harmonic::SteadyState::sensor`], whatever
 //!   `lumped.method` says: the steady state has no transient), a tooth fault's orders
 //!   included. A sweep job of a faulty design run by Newmark gives its own record instead
-//!   ([`crate::lumped::run::SensorSeries`]: one period of the steady state after the
+//!   ([`crate::lumped::newmark::SensorSeries`]: one period of the steady state after the
 //!   transient, interpolated to the asked instants and repeated), and so does a fault for
 //!   which Newmark is the cheaper method ([`crate::lumped::solve::newmark_is_cheaper`]) or
 //!   which the harmonic balance declines ([`crate::lumped::harmonic::HbError::Fault`]).
@@ -60,7 +60,7 @@ pub fn sensor(
         ModelKind::Phenomenological => Ok(synth::sample(&Model::new(d, range), rate_hz, count)),
         ModelKind::Lumped => {
             let newmark = || {
-                crate::lumped::run::run(d, range)
+                crate::lumped::newmark::run(d, range)
                     .map(|o| o.series.sample(rate_hz, count))
                     .map_err(|e| e.to_string())
             };

@@ -1,7 +1,7 @@
 //! The damping of the lumped system, shared by both solvers: Newmark multiplies its matrix
 //! ([`Damping::matrix`]), the harmonic balance takes its modal coefficients.
 //!
-//! From the design ([`damping`]): modal (every elastic mode `lumped.damping_ratio`, the rigid
+//! From the design (`damping`): modal (every elastic mode `lumped.damping_ratio`, the rigid
 //! rotation none) or Rayleigh `C = alpha M + beta K_mean` with the ratio at
 //! `lumped.rayleigh_hz` (or the lowest and highest elastic natural frequencies).
 
@@ -78,7 +78,7 @@ impl Damping {
 
 /// The damping of a design's system (`lumped.damping`, `lumped.damping_ratio`, the Rayleigh
 /// anchors or the lowest and highest elastic natural frequencies): what the Newmark job's
-/// plan ([`super::run::plan`]) and the harmonic balance ([`super::harmonic`]) share,
+/// plan ([`super::newmark::plan`]) and the harmonic balance ([`super::harmonic`]) share,
 /// without the time plan's limits.
 pub(crate) fn damping(d: &Design, sys: &System) -> Damping {
     let elastic = elastic_hz(sys);

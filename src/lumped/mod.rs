@@ -7,8 +7,8 @@
 //! - [`system`]: the assembly with its modes (one eigen decomposition) and the balanced load
 //!   derived from their rigid-body mode.
 //! - [`newmark`]: implicit Newmark integration, fast (one factorisation, rank-one updates) and
-//!   plain (refactorising every step).
-//! - [`run`]: one job: time plan, integration, the sensor signal and its lines.
+//!   plain (refactorising every step), and one job by it: time plan, integration, the sensor
+//!   signal and its lines.
 //! - [`harmonic`]: the same job's lines by harmonic balance (periodic steady state in the
 //!   frequency domain, no time stepping).
 
@@ -17,7 +17,6 @@ pub mod damping;
 pub mod harmonic;
 pub mod modes;
 pub mod newmark;
-pub mod run;
 pub mod solve;
 pub mod system;
 

@@ -1,11 +1,12 @@
 //! One lumped job by the method its design asks for (`lumped.method`): the frequency-domain
-//! steady state ([`super::harmonic`], the default) or Newmark integration ([`super::run`], the
-//! reference). Both give the same lines in the same order; the outcome says what each did. A
-//! design with a tooth fault runs by either: the harmonic balance carries the fault orders on
-//! a refined axis ([`super::harmonic`], section Tooth faults), Newmark the dips in time.
+//! steady state ([`super::harmonic`], the default) or Newmark integration
+//! ([`super::newmark`], the reference). Both give the same lines in the same order; the
+//! outcome says what each did. A design with a tooth fault runs by either: the harmonic
+//! balance carries the fault orders on a refined axis ([`super::harmonic`], section Tooth
+//! faults), Newmark the dips in time.
 
 use super::harmonic::{self, HbError};
-use super::run::{self, LumpedError};
+use super::newmark::{LumpedError, SensorSeries};
 use crate::gearbox::{Design, LumpedMethod};
 use crate::spectrum::{Line, OutputRange};
 
@@ -44,7 +45,7 @@ pub struct Outcome {
     /// Harmonic balance: the steady state itself, for its time signal (`None` by Newmark).
     pub steady: Option<harmonic::SteadyState>,
     /// Newmark: the record, for its time signal (`None` by harmonic balance).
-    pub series: Option<run::SensorSeries>,
+    pub series: Option<SensorSeries>,
 }
 
 /// The least factor by which a tooth fault must lengthen the Newmark record (one period of
@@ -83,7 +84,7 @@ pub fn newmark_is_cheaper(d: &Design) -> Option<String> {
 /// [`harmonic::HbSettings::max_fault_points`]); the outcome's method and summary say so.
 pub fn solve(d: &Design, range: &OutputRange) -> Result<Outcome, SolveError> {
     let newmark = |why: &str| -> Result<Outcome, SolveError> {
-        let o = run::run(d, range)?;
+        let o = super::newmark::run(d, range)?;
         Ok(Outcome {
             summary: format!(
                 "newmark{why}: {} DOF, {} steps, dt = {:.4e} s, transient {} steps, record {} steps",

@@ -4,7 +4,7 @@
 //! [`Assembly::new`] builds the matrices without the load; [`modes`] decomposes them once; the
 //! balanced load (input force on sun 1, reaction on the last carrier) is derived from that
 //! decomposition's rigid-body mode, and the same modes serve the time plan
-//! ([`super::run::plan`]) and the static solution. Dependencies point one way:
+//! ([`super::newmark::plan`]) and the static solution. Dependencies point one way:
 //! `system -> modes -> assembly`.
 
 use super::assembly::Assembly;

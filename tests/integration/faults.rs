@@ -426,7 +426,7 @@ fn a_faulty_lumped_signal_is_the_newmark_steady_state() {
     use std::f64::consts::{PI, TAU};
     let range = range(3);
     let d = single_stage_sun_fault(0.3);
-    let o = gearsweep::lumped::run::run(&d, &range).unwrap();
+    let o = gearsweep::lumped::newmark::run(&d, &range).unwrap();
     let m = o.plan.record_steps as usize;
     let f0 = o.series.base_hz;
     assert_eq!(o.series.values.len(), m);
@@ -585,11 +585,13 @@ fn single_stage_fault(member: &str) -> Design {
 /// Newmark's lines of `gb` at `1 / divide` of its default step, three times its transient.
 fn newmark_at(d: &Design, divide: f64) -> Vec<Line> {
     let sys = gearsweep::lumped::system::System::new(d);
-    let p = gearsweep::lumped::run::plan(d, &sys).unwrap();
+    let p = gearsweep::lumped::newmark::plan(d, &sys).unwrap();
     let mut d = d.clone();
     d.lumped.dt_s = p.dt / divide;
     d.lumped.transient_s = 3.0 * p.transient_steps as f64 * p.dt;
-    gearsweep::lumped::run::run(&d, &range(3)).unwrap().lines
+    gearsweep::lumped::newmark::run(&d, &range(3))
+        .unwrap()
+        .lines
 }
 
 /// Case 1 with a fault of depth 0.3 on `member` of stage `stage`.
@@ -768,7 +770,10 @@ fn a_two_stage_ring_fault_runs_by_newmark_and_says_why() {
     let o = gearsweep::lumped::solve(&d, &r).unwrap();
     assert_eq!(o.method, gearsweep::gearbox::LumpedMethod::Newmark);
     assert!(o.summary.contains("cheaper"), "{}", o.summary);
-    assert_eq!(o.lines, gearsweep::lumped::run::run(&d, &r).unwrap().lines);
+    assert_eq!(
+        o.lines,
+        gearsweep::lumped::newmark::run(&d, &r).unwrap().lines
+    );
     let d = case1_fault(2, "sun");
     assert!(gearsweep::lumped::solve::newmark_is_cheaper(&d).is_some());
     // A stage-1 sun fault lengthens the record 7 times: harmonic balance.

@@ -293,7 +293,7 @@ fn fast_newmark_equals_the_plain_one_for_a_numerically_damped_scheme() {
 fn lumped_spectrum_keeps_the_selection_rule_of_both_paper_cases() {
     for preset in ["feki2017-case1", "feki2017-case2"] {
         let d = gearbox::load(&Source::Preset(preset.into()), &[]).unwrap();
-        let o = gearsweep::lumped::run::run(&d, &OutputRange::default()).unwrap();
+        let o = gearsweep::lumped::newmark::run(&d, &OutputRange::default()).unwrap();
         assert_eq!(o.lines.len(), OutputRange::default().lumped_line_count(2));
         for stage in 1..=2u8 {
             for k in 1..=3 {

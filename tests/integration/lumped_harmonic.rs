@@ -10,7 +10,7 @@ use gearsweep::gearbox::Design;
 use gearsweep::lumped::assembly::{Contact, MeshKind};
 use gearsweep::lumped::damping::{Damping, RayleighDamping};
 use gearsweep::lumped::harmonic::{self, HbError, HbSettings, Lattice, Reading};
-use gearsweep::lumped::run::{self, plan};
+use gearsweep::lumped::newmark::{self, plan};
 use gearsweep::lumped::{Assembly, Family, Mode, System};
 use gearsweep::mesh::{HelicalMesh, MeshStiffness};
 use gearsweep::spectrum::{Line, OutputRange};
@@ -243,7 +243,7 @@ fn newmark(d: &Design, preset: &str, sets: &[&str], divide: f64, transient: f64)
         transient * p.transient_steps as f64 * p.dt
     ));
     let refs: Vec<&str> = all.iter().map(String::as_str).collect();
-    run::run(&design(preset, &refs), &OutputRange::default())
+    newmark::run(&design(preset, &refs), &OutputRange::default())
         .unwrap()
         .lines
 }
@@ -581,7 +581,7 @@ fn regenerate_newmark_reference_single_stage() {
                 3.0 * p.transient_steps as f64 * p.dt
             ),
         ];
-        run::run(&one_stage_group_d(&extra), &OutputRange::default())
+        newmark::run(&one_stage_group_d(&extra), &OutputRange::default())
             .unwrap()
             .lines
     };

@@ -7,7 +7,7 @@ use crate::common;
 use common::design;
 use gearsweep::gearbox::Design;
 use gearsweep::lumped::damping::Damping;
-use gearsweep::lumped::run::{plan, run};
+use gearsweep::lumped::newmark::{plan, run};
 use gearsweep::lumped::System;
 use gearsweep::spectrum::{Line, OutputRange};
 use std::collections::BTreeMap;

@@ -133,7 +133,7 @@ fn both_models_overlay_circles_and_the_db_scale_keeps_weaker_lines() {
     ]);
     let design = common::design("feki2017-case1", &[]);
     let pheno = Model::new(&design, &default_range()).spectrum(false);
-    let lumped = gearsweep::lumped::run::run(&design, &default_range())
+    let lumped = gearsweep::lumped::newmark::run(&design, &default_range())
         .unwrap()
         .lines;
     let floor = 10f64.powf(-80.0 / 20.0);

@@ -409,7 +409,7 @@ fn the_lumped_signal_s_fft_equals_the_harmonic_balance_lines() {
     assert!(fault_lines > 0);
     // And it is the Newmark record's steady state, to Newmark's own step error (about 1e-3
     // of the lines at the default step, tests/lumped_harmonic.rs).
-    let newmark = gearsweep::lumped::run::run(&faulty, &range)
+    let newmark = gearsweep::lumped::newmark::run(&faulty, &range)
         .unwrap()
         .series
         .sample(rate, 4096);

@@ -377,7 +377,7 @@ fn lumped_rows_for_every_design_and_resume_gives_every_row_once() {
         .unwrap()
         .sensor(&d, 2000.0, 500);
     assert_eq!(rows[5].sensor, want);
-    let newmark = gearsweep::lumped::run::run(&d, &s.output.range)
+    let newmark = gearsweep::lumped::newmark::run(&d, &s.output.range)
         .unwrap()
         .series
         .sample(2000.0, 500);

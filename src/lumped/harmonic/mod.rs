@@ -55,7 +55,7 @@
 //! [`HbOutcome::truncation_change`]); otherwise the probe is converged in full and grown again.
 //!
 //! ## Sensor
-//! As in [`super::run`]: per stage, `x_s(t) = sum_i W_i a(turns_i(t)) f_i(t)` over the
+//! As in [`super::newmark`]: per stage, `x_s(t) = sum_i W_i a(turns_i(t)) f_i(t)` over the
 //! stage's ring contacts, `f_i` the dynamic ring force (total minus the static force at the
 //! mean stiffness), `turns_i = fc t - theta / 2 pi - psi_i / 360`, `a = sum_q alpha_q
 //! e^{j 2 pi q turns}` ([`HannWindow::alpha`](crate::spectrum::HannWindow::alpha)). Ring-force term `(k', l')` of planet `i`
@@ -70,7 +70,7 @@
 //! Newmark record does; the two differ only where two labels of a stage share a frequency
 //! (far down on stage 1; exactly on some stage-2 lines `l != 0` when `fm1` is commensurate
 //! with the stage-2 carrier, as `3 fm1 = 1976 fc2` in case 2). The line is then folded
-//! with [`fold_line`](crate::spectrum::fold_line), amplitude `2 |c|`, exactly as in [`super::run`].
+//! with [`fold_line`](crate::spectrum::fold_line), amplitude `2 |c|`, exactly as in [`super::newmark`].
 //!
 //! ## Tooth faults
 //! A stage with a tooth fault ([`crate::gearbox::fault`]) has its dips every `Z` mesh periods
@@ -251,7 +251,7 @@ pub enum HbError {
 /// What a harmonic-balance job produced.
 #[derive(Debug, Clone, PartialEq)]
 pub struct HbOutcome {
-    /// Every line of the output range, in the [`LineList`](crate::spectrum::LineList) order (as [`super::run::run`]).
+    /// Every line of the output range, in the [`LineList`](crate::spectrum::LineList) order (as [`super::newmark::run`]).
     pub lines: Vec<Line>,
     /// Stage-1 mesh orders kept, `|k| <= K1` (on an axis refined for a tooth fault, its
     /// orders of `fm / Z` up to `K1 Z`).
@@ -483,7 +483,7 @@ fn solve_on(
 }
 
 /// Runs the lumped model of a design by harmonic balance and returns its lines (the same
-/// lines, in the same order, as [`super::run::run`]).
+/// lines, in the same order, as [`super::newmark::run`]).
 pub fn run(d: &Design, range: &OutputRange) -> Result<HbOutcome, HbError> {
     run_with(d, range, &HbSettings::default())
 }

@@ -1,67 +1,22 @@
-//! One lumped-parameter job: integrate, move to the sensor, read the lines.
-//!
-//! ## Time step, duration, damping: from the design, never from the output range
-//! - Mesh stiffness: each contact's band-limited series ([`crate::mesh::MeshStiffness`],
-//!   `lumped.mesh_harmonics` harmonics, automatic by default).
-//! - `dt`: [`crate::mesh::SAMPLES_PER_HARMONIC`] steps per period of the highest stiffness
-//!   harmonic of any mesh, shortened so that a whole number of steps spans the record
-//!   (`lumped.dt_s` overrides the bound). The Nyquist frequency is then above the products of
-//!   stiffness and response harmonics, so the sampled meshes of the planets are exact shifts of
-//!   one another and the planet phasing cancels what it cancels in the phenomenological model.
-//! - Record: one full period `1 / f0` of the sensor signal (every line of both stages falls on
-//!   an FFT bin: no leakage from the periodic steady state; it spans whole carrier revolutions
-//!   of both stages, so sidebands `fc2` apart are resolved).
-//! - Transient: [`TRANSIENT_DECAY_TIMES`] decay times `1 / (zeta w1)` of the lowest elastic
-//!   mode, in whole steps (`lumped.transient_s` overrides), integrated from the static solution
-//!   at the mean stiffness at `t = 0` and discarded.
-//! - Damping: the system's ([`Damping`], [`super::damping`]), modal or Rayleigh.
-//!
-//! ## Sensor
-//! The ring-planet dynamic mesh force of planet `i` (both contact points, minus its static
-//! value) seen through the transmission window ([`HannWindow`], as in the phenomenological
-//! model): the sensor signal is `x(t) = sum_stages x_s(t)`, `x_s(t) = sum_i W_i a(t - t1 -
-//! tau_i) F_ri(t)` over the planets of stage `s`, sampled over the record. Each line
-//! `(stage, k, q, l)` of the [`LineList`] is read from the FFT bin of its frequency in its own
-//! stage's `x_s` and referred to `t = 0`, so a line of one stage is not mixed with a line of
-//! the other stage at the same frequency (the sensor sees their sum). `phasing` is the
-//! list's geometric factor.
+//! One Newmark job: its plan (step, record, transient, damping), the integration, the sensor
+//! record and its lines read by FFT (the parent module's docs, sections Job and Sensor).
 
 // Dense numerical kernels read best with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
-use super::assembly::MeshKind;
-use super::damping::{damping, elastic_hz, Damping};
-use super::newmark::{mean_static_solution, Fast, NewmarkConfig, NewmarkError, State};
-use super::system::System;
+use super::config::NewmarkConfig;
+use super::error::LumpedError;
+use super::state::{mean_static_solution, State};
+use super::step::Fast;
 use crate::gearbox::Design;
+use crate::lumped::assembly::MeshKind;
+use crate::lumped::damping::{damping, elastic_hz, Damping};
+use crate::lumped::system::System;
 use crate::mesh::SAMPLES_PER_HARMONIC;
 use crate::spectrum::{FrequencyGrid, HannWindow, Line, LineList, OutputRange};
 use rustfft::num_complex::Complex64;
 use rustfft::FftPlanner;
 use std::f64::consts::TAU;
-
-/// Why a lumped job failed.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum LumpedError {
-    /// The integrator failed.
-    #[error("lumped: {0}")]
-    Newmark(#[from] NewmarkError),
-    /// The static problem has no solution.
-    #[error(
-        "lumped: the static problem is singular (a free body other than the drivetrain rotation?)"
-    )]
-    Singular,
-    /// The record would be too long.
-    #[error("lumped: the record of one signal period ({record_s:.1} s, {steps} steps) exceeds the limit of {limit} steps; set lumped.dt_s larger or choose tooth counts with a shorter common period")]
-    TooLong {
-        /// Record length (one signal period `1 / f0`), s.
-        record_s: f64,
-        /// Steps the record would take at the largest allowed step.
-        steps: u64,
-        /// The limit, `MAX_RECORD_STEPS`.
-        limit: u64,
-    },
-}
 
 /// Decay times `1 / (zeta w1)` of the lowest elastic mode integrated and discarded before
 /// the record: what is left of the start is `exp(-18) = 1.5e-8` of it (-156 dB), below the
@@ -97,7 +52,7 @@ pub struct Outcome {
     /// Newmark steps taken (transient and record).
     pub steps: u64,
     /// Steps whose capacitance system the fixed-point iterations did not solve, so the fast
-    /// integrator fell back to an LU solve ([`super::newmark::Stats::capacitance_fallbacks`]);
+    /// integrator fell back to an LU solve ([`super::Stats::capacitance_fallbacks`]);
     /// 0 normally, many when the mesh stiffness variation is large against `K0`.
     pub capacitance_fallbacks: u64,
     /// Degrees of freedom.

@@ -1,62 +1,16 @@
-//! Newmark integration of `M q'' + C q' + K(t) q = F` with `K(t) = K_s + sum_m k_m(t) w_m w_m^T`,
-//! by default average acceleration (`gamma = 1/2`, `beta = 1/4`,
-//! [`NewmarkConfig::average_acceleration`]).
-//!
-//! Each step solves `K_eff(t_{n+1}) q_{n+1} = F_{n+1} + M (a0 q + a2 v + a3 a) + C (a1 q + a4 v + a5 a)`
-//! with `K_eff(t) = K(t) + a0 M + a1 C`, then `a_{n+1} = a0 (q_{n+1} - q) - a2 v - a3 a` and
-//! `v_{n+1} = v + dt ((1 - gamma) a + gamma a_{n+1})`, where `a0 = 1 / (beta dt^2)`,
-//! `a1 = gamma / (beta dt)`, `a2 = 1 / (beta dt)`, `a3 = 1 / (2 beta) - 1`,
-//! `a4 = gamma / beta - 1`, `a5 = dt (gamma / beta - 2) / 2` (Bathe's notation; average
-//! acceleration: `4 / dt^2`, `2 / dt`, `4 / dt`, 1, 1, 0). They are computed in one place,
-//! from a [`NewmarkConfig`]. The stiffness and the force are those of `t_{n+1}` (not lagged by
-//! a step). Unconditionally stable for `2 beta >= gamma >= 1/2`.
-//!
-//! - [`Fast`]: `K_eff(t) = K0 + W D(t) W^T` with `K0` at the mean mesh stiffness and
-//!   `D = diag(k_m(t) - k_mean_m)`; `K0` is factorised once (Cholesky, then kept as the dense
-//!   `K0^-1`, whose product vectorises) and each step solves the small `r x r` capacitance
-//!   system of the Woodbury identity `x = y - Z (I + D G)^-1 D W^T y`, `y = K0^-1 b`,
-//!   `Z = K0^-1 W`, `G = W^T Z`. Rayleigh damping ([`RayleighDamping`]) is folded into
-//!   that one product (see `StiffnessDampingFold`); any other damping matrix (modal damping)
-//!   costs one more dense product per step. The waveform is each contact's band-limited
-//!   series (`mesh::MeshStiffness`).
-//! - [`Plain`]: assembles and factorises the dense `K_eff(t)` every step (the reference).
+//! One time step: the plain integrator (a dense factorisation per step) and the fast one
+//! (one factorisation, a small capacitance solve per step).
 
 // Dense numerical kernels read best with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
-use super::assembly::Assembly;
-use super::damping::RayleighDamping;
+use super::config::{Coefficients, NewmarkConfig};
+use super::error::NewmarkError;
+use super::kernels::{lu_solve, mat_vec, solve_lower, solve_upper_t};
+use super::state::{next_time, State};
+use crate::lumped::assembly::Assembly;
+use crate::lumped::damping::RayleighDamping;
 use nalgebra::{Cholesky, DMatrix, DVector};
-
-/// A numerical failure, with where it happened.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum NewmarkError {
-    /// The state stopped being finite or grew without bound.
-    #[error("the integration diverged at t = {time:.6} s (step {step})")]
-    Diverged {
-        /// Time of the failing step, s.
-        time: f64,
-        /// Step number.
-        step: u64,
-    },
-    /// The effective stiffness is not positive definite (its Cholesky factorisation failed).
-    #[error("the effective stiffness is not positive definite at t = {time:.6} s (step {step})")]
-    NotPositiveDefinite {
-        /// Time, s (0 for the factorisation of `K0` in [`Fast::new`]).
-        time: f64,
-        /// Step number (0 for the factorisation of `K0` in [`Fast::new`]).
-        step: u64,
-    },
-    /// The capacitance system `(I + D G) c = D W^T y` of the fast integrator did not converge
-    /// by fixed-point iteration and its LU factorisation met a zero (or non-finite) pivot.
-    #[error("capacitance system singular at t = {time:.6} s (step {step})")]
-    CapacitanceSingular {
-        /// Time of the failing step, s.
-        time: f64,
-        /// Step number.
-        step: u64,
-    },
-}
 
 /// Integration statistics.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -69,113 +23,6 @@ pub struct Stats {
     pub capacitance_iterations: u64,
     /// Steps whose capacitance system was solved by LU instead.
     pub capacitance_fallbacks: u64,
-}
-
-/// Displacement, velocity and acceleration.
-#[derive(Debug, Clone, PartialEq)]
-pub struct State {
-    /// Time, s.
-    pub t: f64,
-    /// Displacements `q` (translations in m, rotations as base-circle displacements).
-    pub q: Vec<f64>,
-    /// Velocities `dq/dt`.
-    pub v: Vec<f64>,
-    /// Accelerations `d2q/dt2`.
-    pub a: Vec<f64>,
-}
-
-/// The time one step after `t`: `(n + 1) dt` when `t` is step `n`'s time `n dt` (a state
-/// started at `t = 0`), so that the times are the products, rounded once, and not a running
-/// sum whose rounding accumulates (over the 10^6 steps of a tooth fault's long record the sum
-/// drifts by up to 4e-10 s: a phase error of 4e-7 rad at the mesh frequency, which leaks the
-/// mesh line into its neighbouring bins at 5e-7 of its amplitude, measured against the
-/// harmonic balance); `t + dt` otherwise.
-#[inline]
-pub fn next_time(t: f64, dt: f64) -> f64 {
-    let n = (t / dt).round();
-    if (0.0..9.0e15).contains(&n) && n * dt == t {
-        (n + 1.0) * dt
-    } else {
-        t + dt
-    }
-}
-
-impl State {
-    /// At rest at `t = 0` in displacement `q` (velocities and accelerations zero): the start
-    /// from a static solution.
-    pub fn at_rest(q: Vec<f64>) -> State {
-        let n = q.len();
-        State {
-            t: 0.0,
-            q,
-            v: vec![0.0; n],
-            a: vec![0.0; n],
-        }
-    }
-}
-
-/// Newmark's two parameters and the time step.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct NewmarkConfig {
-    /// Newmark's `beta`: weight of the new acceleration in the displacement update
-    /// (`q_{n+1} = q + dt v + dt^2 ((1/2 - beta) a + beta a_{n+1})`).
-    pub beta: f64,
-    /// Newmark's `gamma`: weight of the new acceleration in the velocity update
-    /// (`v_{n+1} = v + dt ((1 - gamma) a + gamma a_{n+1})`); above 1/2 it damps numerically.
-    pub gamma: f64,
-    /// Time step, s.
-    pub dt: f64,
-}
-
-impl NewmarkConfig {
-    /// The average-acceleration (trapezoidal) rule, `beta = 1/4`, `gamma = 1/2`: second order,
-    /// unconditionally stable, no numerical damping. The integrators' default.
-    pub fn average_acceleration(dt: f64) -> Self {
-        NewmarkConfig {
-            beta: 0.25,
-            gamma: 0.5,
-            dt,
-        }
-    }
-
-    /// The integration constants (the one place they are computed).
-    fn coefficients(&self) -> Coefficients {
-        let NewmarkConfig { beta, gamma, dt } = *self;
-        Coefficients {
-            dt,
-            a0: 1.0 / (beta * dt * dt),
-            a1: gamma / (beta * dt),
-            a2: 1.0 / (beta * dt),
-            a3: 1.0 / (2.0 * beta) - 1.0,
-            a4: gamma / beta - 1.0,
-            a5: 0.5 * dt * (gamma / beta - 2.0),
-            old_weight: 1.0 - gamma,
-            new_weight: gamma,
-        }
-    }
-}
-
-/// The constants of one [`NewmarkConfig`] (module docs; Bathe's `a0..a5`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Coefficients {
-    /// Time step, s.
-    dt: f64,
-    /// `1 / (beta dt^2)`: of `M` in `K_eff` and of `q` in the mass term.
-    a0: f64,
-    /// `gamma / (beta dt)`: of `C` in `K_eff` and of `q` in the damping term.
-    a1: f64,
-    /// `1 / (beta dt)`: of `v` in the mass term.
-    a2: f64,
-    /// `1 / (2 beta) - 1`: of `a` in the mass term.
-    a3: f64,
-    /// `gamma / beta - 1`: of `v` in the damping term.
-    a4: f64,
-    /// `dt (gamma / beta - 2) / 2`: of `a` in the damping term.
-    a5: f64,
-    /// `1 - gamma`: weight of the old acceleration in the velocity update.
-    old_weight: f64,
-    /// `gamma`: weight of the new acceleration in the velocity update.
-    new_weight: f64,
 }
 
 /// `K + a1 C + a0 M` in place: the effective stiffness of stiffness `k` (dense row-major).
@@ -361,32 +208,6 @@ pub struct Fast<'a> {
     c_iter: Vec<f64>,
     piv: Vec<usize>,
     simd: bool,
-}
-
-/// `b <- L^-1 b` with `lt = L^T` row-major (column sweeps: vectorisable axpys).
-#[inline(always)]
-fn solve_lower(lt: &[f64], n: usize, b: &mut [f64]) {
-    for j in 0..n {
-        let x = b[j] / lt[j * n + j];
-        b[j] = x;
-        let col = &lt[j * n + j + 1..(j + 1) * n];
-        for (bi, lij) in b[j + 1..].iter_mut().zip(col) {
-            *bi -= lij * x;
-        }
-    }
-}
-
-/// `b <- L^-T b` with `l` row-major (row sweeps: vectorisable axpys).
-#[inline(always)]
-fn solve_upper_t(l: &[f64], n: usize, b: &mut [f64]) {
-    for i in (0..n).rev() {
-        let x = b[i] / l[i * n + i];
-        b[i] = x;
-        let row = &l[i * n..i * n + i];
-        for (bj, lij) in b[..i].iter_mut().zip(row) {
-            *bj -= lij * x;
-        }
-    }
 }
 
 /// The damping term `C sv` of the right-hand side, `sv = a1 q + a4 v + a5 a`, folded into the
@@ -658,179 +479,11 @@ impl<'a> Fast<'a> {
     }
 }
 
-/// `y = A x` for a dense row-major `rows x cols` matrix, with the AVX2 + FMA kernel when
-/// `simd` (the caller checked the processor) and portable code otherwise.
-#[inline(always)]
-fn mat_vec(simd: bool, a: &[f64], rows: usize, cols: usize, x: &[f64], y: &mut [f64]) {
-    assert!(a.len() >= rows * cols && x.len() >= cols && y.len() >= rows);
-    #[cfg(target_arch = "x86_64")]
-    {
-        if simd {
-            // SAFETY: `simd` is set only where AVX2 and FMA were detected; the lengths are
-            // checked above.
-            unsafe { mat_vec_avx2(a, rows, cols, x, y) };
-            return;
-        }
-    }
-    let _ = simd;
-    for i in 0..rows {
-        let row = &a[i * cols..(i + 1) * cols];
-        let mut acc = [0.0f64; 4];
-        let mut j = 0;
-        while j + 4 <= cols {
-            for u in 0..4 {
-                acc[u] += row[j + u] * x[j + u];
-            }
-            j += 4;
-        }
-        let mut t = (acc[0] + acc[1]) + (acc[2] + acc[3]);
-        for jj in j..cols {
-            t += row[jj] * x[jj];
-        }
-        y[i] = t;
-    }
-}
-
-/// The AVX2 + FMA kernel of [`mat_vec`]: four rows at a time, so each load of `x` serves
-/// four fused multiply-adds, with one horizontal reduction per four rows.
-///
-/// # Safety
-/// The processor must support AVX2 and FMA; `a`, `x`, `y` must hold `rows * cols`, `cols`
-/// and `rows` values.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn mat_vec_avx2(a: &[f64], rows: usize, cols: usize, x: &[f64], y: &mut [f64]) {
-    use std::arch::x86_64::*;
-    let cb = cols / 4 * 4;
-    let (ap, xp) = (a.as_ptr(), x.as_ptr());
-    let mut i = 0;
-    while i + 4 <= rows {
-        let p = [
-            ap.add(i * cols),
-            ap.add((i + 1) * cols),
-            ap.add((i + 2) * cols),
-            ap.add((i + 3) * cols),
-        ];
-        let (mut s0, mut s1, mut s2, mut s3) = (
-            _mm256_setzero_pd(),
-            _mm256_setzero_pd(),
-            _mm256_setzero_pd(),
-            _mm256_setzero_pd(),
-        );
-        let mut j = 0;
-        while j < cb {
-            let xv = _mm256_loadu_pd(xp.add(j));
-            s0 = _mm256_fmadd_pd(_mm256_loadu_pd(p[0].add(j)), xv, s0);
-            s1 = _mm256_fmadd_pd(_mm256_loadu_pd(p[1].add(j)), xv, s1);
-            s2 = _mm256_fmadd_pd(_mm256_loadu_pd(p[2].add(j)), xv, s2);
-            s3 = _mm256_fmadd_pd(_mm256_loadu_pd(p[3].add(j)), xv, s3);
-            j += 4;
-        }
-        // [s0, s1, s2, s3] summed lane-wise: hadd pairs, then add the 128-bit halves.
-        let t0 = _mm256_hadd_pd(s0, s1);
-        let t1 = _mm256_hadd_pd(s2, s3);
-        let sum = _mm256_add_pd(
-            _mm256_permute2f128_pd(t0, t1, 0x20),
-            _mm256_permute2f128_pd(t0, t1, 0x31),
-        );
-        let mut out = [0.0f64; 4];
-        _mm256_storeu_pd(out.as_mut_ptr(), sum);
-        for (r, o) in out.iter().enumerate() {
-            let mut t = *o;
-            for jj in cb..cols {
-                t += *p[r].add(jj) * x[jj];
-            }
-            y[i + r] = t;
-        }
-        i += 4;
-    }
-    for ii in i..rows {
-        let row = &a[ii * cols..(ii + 1) * cols];
-        y[ii] = row.iter().zip(x).map(|(p, q)| p * q).sum();
-    }
-}
-
-/// Solves `h x = b` in place (LU with partial pivoting); false if singular.
-#[inline(always)]
-fn lu_solve(h: &mut [f64], r: usize, piv: &mut [usize], b: &mut [f64]) -> bool {
-    for k in 0..r {
-        let mut p = k;
-        let mut best = h[k * r + k].abs();
-        for i in k + 1..r {
-            let v = h[i * r + k].abs();
-            if v > best {
-                best = v;
-                p = i;
-            }
-        }
-        if best == 0.0 || !best.is_finite() {
-            return false;
-        }
-        piv[k] = p;
-        if p != k {
-            for j in 0..r {
-                h.swap(k * r + j, p * r + j);
-            }
-            b.swap(k, p);
-        }
-        let d = h[k * r + k];
-        for i in k + 1..r {
-            let f = h[i * r + k] / d;
-            if f != 0.0 {
-                h[i * r + k] = f;
-                for j in k + 1..r {
-                    h[i * r + j] -= f * h[k * r + j];
-                }
-                b[i] -= f * b[k];
-            }
-        }
-    }
-    for k in (0..r).rev() {
-        let mut acc = b[k];
-        for j in k + 1..r {
-            acc -= h[k * r + j] * b[j];
-        }
-        b[k] = acc / h[k * r + k];
-    }
-    true
-}
-
-/// Static solution of `K(t) q = F` for a drivetrain with a rigid-body mode `phi` (or none):
-/// solved as `(K + M phi phi^T M mu) q = F` with `F` free of the rigid component, so the
-/// solution has none either.
-pub fn static_solution(asm: &Assembly, t: f64, phi: Option<&[f64]>) -> Option<Vec<f64>> {
-    solve_static(asm, asm.k_at(t), phi)
-}
-
-/// The static solution at the mean mesh stiffness, `K_mean q = F` (rigid mode fixed as in
-/// [`static_solution`]): the same for every planet of a symmetric design, unlike the
-/// solution at one instant, where each planet's mesh sits at another point of its waveform.
-pub fn mean_static_solution(asm: &Assembly, phi: Option<&[f64]>) -> Option<Vec<f64>> {
-    solve_static(asm, asm.k_mean(), phi)
-}
-
-fn solve_static(asm: &Assembly, mut k: Vec<f64>, phi: Option<&[f64]>) -> Option<Vec<f64>> {
-    let n = asm.n;
-    if let Some(phi) = phi {
-        let mu = k.iter().step_by(n + 1).cloned().fold(0.0, f64::max);
-        for i in 0..n {
-            for j in 0..n {
-                k[i * n + j] += mu * asm.mass[i] * phi[i] * asm.mass[j] * phi[j];
-            }
-        }
-    }
-    let chol = Cholesky::new(DMatrix::from_row_slice(n, n, &k))?;
-    Some(
-        chol.solve(&DVector::from_column_slice(&asm.force))
-            .as_slice()
-            .to_vec(),
-    )
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::gearbox::{load, Source};
+    use crate::lumped::newmark::static_solution;
     use crate::lumped::System;
 
     /// The portable path of the fast step (forced, whatever the processor) equals the plain
@@ -868,40 +521,6 @@ mod tests {
             }
             assert!(worst < 1e-9, "{preset}: {worst}");
             assert_eq!(fast.stats.steps, 1500);
-        }
-    }
-
-    /// Both kernels of `mat_vec` (AVX2 + FMA where the processor has it, portable otherwise)
-    /// equal a naive sum to 1e-13 relative, on shapes with and without tails of 4.
-    #[test]
-    fn mat_vec_kernels_match_a_naive_product() {
-        let mut seed = 12345u64;
-        let mut next = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
-        #[cfg(target_arch = "x86_64")]
-        let simd = std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma");
-        #[cfg(not(target_arch = "x86_64"))]
-        let simd = false;
-        for (rows, cols) in [(72, 72), (12, 12), (5, 7), (1, 1), (9, 3), (16, 33), (3, 8)] {
-            let a: Vec<f64> = (0..rows * cols).map(|_| next()).collect();
-            let x: Vec<f64> = (0..cols).map(|_| next()).collect();
-            for use_simd in [false, simd] {
-                let mut y = vec![f64::NAN; rows];
-                mat_vec(use_simd, &a, rows, cols, &x, &mut y);
-                for i in 0..rows {
-                    let exact: f64 = (0..cols).map(|j| a[i * cols + j] * x[j]).sum();
-                    let scale: f64 = (0..cols).map(|j| (a[i * cols + j] * x[j]).abs()).sum();
-                    assert!(
-                        (y[i] - exact).abs() <= 1e-13 * scale.max(1e-300),
-                        "{rows}x{cols} simd {use_simd} row {i}: {} vs {exact}",
-                        y[i]
-                    );
-                }
-            }
         }
     }
 }
