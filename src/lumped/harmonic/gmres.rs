@@ -2,10 +2,12 @@
 //! operator's real inner product every scalar of the iteration is real, so the iterates keep
 //! the mirror symmetry of the kept halves (modified Gram-Schmidt, Givens rotations).
 
+use super::complex::{C64, ZERO};
+use super::config::HbSettings;
+use super::error::HbError;
 use super::kernels::{axpy_f64, reals, reals_mut};
 use super::operator::Operator;
 use super::pool;
-use super::{HbError, HbSettings, C64, ZERO};
 
 /// Restarted GMRES on `op x = b` from `x`; returns (iterations, relative residual).
 ///

@@ -1,9 +1,21 @@
 //! The inner loops of the harmonic balance, compiled twice: for the baseline x86-64 target and,
 //! chosen at run time where the CPU has it, for AVX2 (wider vectors for the same operations:
-//! no fused multiply-add, no reordered sums, so both give identical numbers).
+//! no fused multiply-add, no reordered sums, so both give identical numbers), and the layout
+//! of the blocks `G` they read ([`block_at`]).
 
-use super::operator::block_at;
-use super::C64;
+use super::complex::C64;
+
+/// Where the block entry of `pair` at point `p` is stored: the points in pairs, each pair of
+/// points holding every block entry of both (`[pair][point of the two]`), so that the block
+/// product reads its blocks in one stream.
+pub(super) fn block_at(npairs: usize, pair: usize, p: usize) -> usize {
+    (p / 2) * 2 * npairs + 2 * pair + p % 2
+}
+
+/// The length of the block storage of `nh` points.
+pub(super) fn block_len(npairs: usize, nh: usize) -> usize {
+    nh.div_ceil(2) * 2 * npairs
+}
 
 /// Defines `fn NAME(args)` that runs its body compiled for AVX2 when the CPU has it.
 macro_rules! kernel {

@@ -11,14 +11,18 @@
 //! row for stage-1 contacts, between rows for stage-2 contacts) and the per-point products by
 //! the blocks `G_p` run over contiguous memory.
 
+// Dense numerical kernels read best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
+use super::complex::{C64, ZERO};
 use super::kernels::{
-    axpy_dot_f64, axpy_norm2_f64, block_product, convolve_padded, convolve_rows, dot_f64, gram,
-    mul_by, mul_into, reals, reals_mut,
+    axpy_dot_f64, axpy_norm2_f64, block_at, block_len, block_product, convolve_padded,
+    convolve_rows, dot_f64, gram, mul_by, mul_into, reals, reals_mut,
 };
 use super::lattice::Lattice;
 use super::pool;
 use super::refined::Refined;
-use super::{Modal, C64, ZERO};
+use super::state::Modal;
 use crate::lumped::assembly::Assembly;
 use std::cell::RefCell;
 use std::f64::consts::TAU;
@@ -28,18 +32,6 @@ const SHORT: usize = 24;
 
 /// Points per block when forming `G`: the modes' inverses of a block stay in cache.
 const CHUNK: usize = 64;
-
-/// Where the block entry of `pair` at point `p` is stored: the points in pairs, each pair of
-/// points holding every block entry of both (`[pair][point of the two]`), so that the block
-/// product reads its blocks in one stream.
-pub(super) fn block_at(npairs: usize, pair: usize, p: usize) -> usize {
-    (p / 2) * 2 * npairs + 2 * pair + p % 2
-}
-
-/// The length of the block storage of `nh` points.
-fn block_len(npairs: usize, nh: usize) -> usize {
-    nh.div_ceil(2) * 2 * npairs
-}
 
 /// `x.rem_euclid(1.0)` without the slow `fmod` call, number for number: `x - floor(x)` is the
 /// one rounding of the same exact value, and a whole `x` keeps its sign on the zero (`-0.0`
@@ -541,7 +533,8 @@ fn convolve(coef: &[f64], u: &[C64], dst: &mut [C64], pad: &mut Vec<C64>) {
 
 #[cfg(test)]
 mod tests {
-    use super::super::{gamma, Setup};
+    use super::super::job::{refined_plus, Setup};
+    use super::super::state::gamma;
     use super::*;
     use crate::gearbox::{load, Source};
 
@@ -615,7 +608,7 @@ mod tests {
         let r = asm.contacts.len();
         let z = setup.z;
         assert_eq!(z, [21, 1]);
-        let lat = super::super::refined_plus([6, 3, 1], z);
+        let lat = refined_plus([6, 3, 1], z);
         assert!(lat.half_width(0).unwrap() > 96 && lat.half_width(2).unwrap() < 48);
         let op = Operator::new(asm, &setup.modal, setup.base_hz, z, &lat, None);
         let np = lat.points();

@@ -4,7 +4,7 @@
 //! blocks `G`, right-hand sides); fresh pages of such sizes cost a page fault each on first
 //! touch. A thread keeps what it freed, up to [`KEEP`] buffers, and hands them out again.
 
-use super::{C64, ZERO};
+use super::complex::{C64, ZERO};
 use std::cell::RefCell;
 
 /// Buffers a thread keeps at most.

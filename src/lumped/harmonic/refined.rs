@@ -19,8 +19,11 @@
 //! The lattice lines are read whole (the mirrored points conjugated) and only the kept
 //! points written, as in [`super::operator`].
 
+// Dense numerical kernels read best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
+use super::complex::{C64, ZERO};
 use super::lattice::Lattice;
-use super::{C64, ZERO};
 use crate::lumped::assembly::Assembly;
 use rustfft::{Fft, FftPlanner};
 use std::cell::RefCell;

@@ -1,7 +1,9 @@
 //! The sensor's lines from the ring-contact forces of a harmonic-balance steady state, by
 //! label or by FFT bin ([`Reading`]); see the parent module's docs, section Sensor.
 
-use super::{ContactSolution, Reading, C64, ZERO};
+use super::complex::{C64, ZERO};
+use super::config::Reading;
+use super::state::ContactSolution;
 use crate::gearbox::Design;
 use crate::lumped::assembly::Assembly;
 use crate::spectrum::{HannWindow, Line, LineList, OutputRange};

@@ -1,6 +1,10 @@
 //! The first-order parametric stability check of the harmonic balance.
 
-use super::{gamma, Modal, C64};
+// Dense numerical kernels read best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
+use super::complex::C64;
+use super::state::{gamma, Modal};
 use crate::lumped::assembly::Assembly;
 use crate::lumped::damping::Damping;
 use crate::lumped::modes::Mode;
@@ -123,7 +127,7 @@ pub(super) fn margin_of(
 
 #[cfg(test)]
 mod tests {
-    use super::super::Setup;
+    use super::super::job::Setup;
     use super::*;
     use crate::gearbox::{load, Source};
 

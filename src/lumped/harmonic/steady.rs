@@ -1,7 +1,8 @@
 //! A harmonic-balance steady state kept for its time signal: the ring contacts' forces on the
 //! lattice summed in time through each planet's window ([`SteadyState::sensor`]).
 
-use super::{ContactSolution, HbOutcome, C64, ZERO};
+use super::complex::{C64, ZERO};
+use super::state::{ContactSolution, HbOutcome};
 use crate::gearbox::Design;
 use std::f64::consts::TAU;
 
