@@ -1,71 +1,22 @@
-//! One lumped-parameter job: integrate, move to the sensor, read the lines.
-//!
-//! ## Time step, duration, damping: from the design, never from the output range
-//! - Mesh stiffness: each contact's band-limited series ([`crate::mesh::MeshStiffness`],
-//!   `lumped.mesh_harmonics` harmonics, automatic by default).
-//! - `dt`: [`crate::mesh::SAMPLES_PER_HARMONIC`] steps per period of the highest stiffness
-//!   harmonic of any mesh, shortened so that a whole number of steps spans the record
-//!   (`lumped.dt_s` overrides the bound). The Nyquist frequency is then above the products of
-//!   stiffness and response harmonics, so the sampled meshes of the planets are exact shifts of
-//!   one another and the planet phasing cancels what it cancels in the phenomenological model.
-//! - Record: one full period `1 / f0` of the sensor signal (every line of both stages falls on
-//!   an FFT bin: no leakage from the periodic steady state; it spans whole carrier revolutions
-//!   of both stages, so sidebands `fc2` apart are resolved).
-//! - Transient: [`TRANSIENT_DECAY_TIMES`] decay times `1 / (zeta w1)` of the lowest elastic
-//!   mode, in whole steps (`lumped.transient_s` overrides), integrated from the static solution
-//!   at the mean stiffness at `t = 0` and discarded.
-//! - Damping ([`Damping`]): modal (every elastic mode `lumped.damping_ratio`, the rigid rotation
-//!   none) or Rayleigh `C = alpha M + beta K_mean` with the ratio at `lumped.rayleigh_hz` (or
-//!   the lowest and highest elastic natural frequencies).
-//!
-//! ## Sensor
-//! The ring-planet dynamic mesh force of planet `i` (both contact points, minus its static
-//! value) seen through the transmission window ([`HannWindow`], as in the phenomenological
-//! model): the sensor signal is `x(t) = sum_stages x_s(t)`, `x_s(t) = sum_i W_i a(t - t1 -
-//! tau_i) F_ri(t)` over the planets of stage `s`, sampled over the record. Each line
-//! `(stage, k, q, l)` of the [`LineList`] is read from the FFT bin of its frequency in its own
-//! stage's `x_s` and referred to `t = 0`, so a line of one stage is not mixed with a line of
-//! the other stage at the same frequency (the sensor sees their sum). `phasing` is the
-//! list's geometric factor.
+//! One Newmark job: its plan (step, record, transient, damping), the integration, the sensor
+//! record and its lines read by FFT (the parent module's docs, sections Job and Sensor).
 
 // Dense numerical kernels read best with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
-use super::assembly::MeshKind;
-use super::modes::Family;
-use super::newmark::{
-    mean_static_solution, Fast, NewmarkConfig, NewmarkError, RayleighDamping, State,
-};
-use super::system::System;
-use crate::gearbox::{DampingModel, Design};
+use super::config::NewmarkConfig;
+use super::error::LumpedError;
+use super::state::{mean_static_solution, State};
+use super::step::Fast;
+use crate::gearbox::Design;
+use crate::lumped::assembly::MeshKind;
+use crate::lumped::damping::{damping, elastic_hz, Damping};
+use crate::lumped::system::System;
 use crate::mesh::SAMPLES_PER_HARMONIC;
 use crate::spectrum::{FrequencyGrid, HannWindow, Line, LineList, OutputRange};
 use rustfft::num_complex::Complex64;
 use rustfft::FftPlanner;
 use std::f64::consts::TAU;
-
-/// Why a lumped job failed.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum LumpedError {
-    /// The integrator failed.
-    #[error("lumped: {0}")]
-    Newmark(#[from] NewmarkError),
-    /// The static problem has no solution.
-    #[error(
-        "lumped: the static problem is singular (a free body other than the drivetrain rotation?)"
-    )]
-    Singular,
-    /// The record would be too long.
-    #[error("lumped: the record of one signal period ({record_s:.1} s, {steps} steps) exceeds the limit of {limit} steps; set lumped.dt_s larger or choose tooth counts with a shorter common period")]
-    TooLong {
-        /// Record length (one signal period `1 / f0`), s.
-        record_s: f64,
-        /// Steps the record would take at the largest allowed step.
-        steps: u64,
-        /// The limit, `MAX_RECORD_STEPS`.
-        limit: u64,
-    },
-}
 
 /// Decay times `1 / (zeta w1)` of the lowest elastic mode integrated and discarded before
 /// the record: what is left of the start is `exp(-18) = 1.5e-8` of it (-156 dB), below the
@@ -74,47 +25,6 @@ pub const TRANSIENT_DECAY_TIMES: f64 = 18.0;
 
 /// Largest number of recorded steps of one job.
 pub(crate) const MAX_RECORD_STEPS: u64 = 20_000_000;
-
-/// The damping a lumped job uses (from `lumped.damping` and `lumped.damping_ratio`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Damping {
-    /// Every elastic mode of the mean system with this ratio; the rigid rotation undamped.
-    Modal {
-        /// The modal damping ratio.
-        ratio: f64,
-    },
-    /// Rayleigh damping on `M` and the mean stiffness.
-    Rayleigh(RayleighDamping),
-}
-
-impl Damping {
-    /// The damping matrix, dense row-major: `M Phi diag(2 zeta w_i) Phi^T M` over the elastic
-    /// modes (mass-normalised shapes), or `alpha M + beta K_mean`.
-    pub fn matrix(&self, sys: &System) -> Vec<f64> {
-        let asm = &sys.assembly;
-        let n = asm.n;
-        match self {
-            Damping::Rayleigh(r) => r.matrix(asm, &asm.k_mean()),
-            Damping::Modal { ratio } => {
-                let mut c = vec![0.0; n * n];
-                let mut mphi = vec![0.0; n];
-                for m in sys.modes.iter().filter(|m| m.family != Family::Rigid) {
-                    let coef = 2.0 * ratio * TAU * m.frequency_hz;
-                    for i in 0..n {
-                        mphi[i] = asm.mass[i] * m.shape[i];
-                    }
-                    for i in 0..n {
-                        let ci = coef * mphi[i];
-                        for j in 0..n {
-                            c[i * n + j] += ci * mphi[j];
-                        }
-                    }
-                }
-                c
-            }
-        }
-    }
-}
 
 /// The numbers a lumped job chose. None depends on the output range: they follow from the
 /// design (its modes, its stiffness harmonics, its kinematics) and the lumped settings.
@@ -142,7 +52,7 @@ pub struct Outcome {
     /// Newmark steps taken (transient and record).
     pub steps: u64,
     /// Steps whose capacitance system the fixed-point iterations did not solve, so the fast
-    /// integrator fell back to an LU solve ([`super::newmark::Stats::capacitance_fallbacks`]);
+    /// integrator fell back to an LU solve ([`super::Stats::capacitance_fallbacks`]);
     /// 0 normally, many when the mesh stiffness variation is large against `K0`.
     pub capacitance_fallbacks: u64,
     /// Degrees of freedom.
@@ -233,41 +143,6 @@ impl SensorSeries {
             .map(|n| self.at(n as f64 / rate_hz, norm))
             .collect()
     }
-}
-
-/// The damping of a design's system (`lumped.damping`, `lumped.damping_ratio`, the Rayleigh
-/// anchors or the lowest and highest elastic natural frequencies): the part of [`plan`] the
-/// harmonic-balance path ([`super::harmonic`]) shares, without the time plan's limits.
-pub(crate) fn damping(d: &Design, sys: &System) -> Damping {
-    let elastic = elastic_hz(sys);
-    let first = elastic.first().copied().unwrap_or(1.0);
-    let zeta = d.lumped.damping_ratio;
-    match d.lumped.damping {
-        DampingModel::Modal => Damping::Modal { ratio: zeta },
-        DampingModel::Rayleigh => {
-            let (f1, f2) = match d.lumped.rayleigh_hz.as_slice() {
-                [a, b] => (*a, *b),
-                _ => (first, elastic.last().copied().unwrap_or(2.0 * first)),
-            };
-            let (w1, mut w2) = (TAU * f1, TAU * f2);
-            if w2 <= w1 {
-                w2 = 2.0 * w1;
-            }
-            Damping::Rayleigh(RayleighDamping {
-                alpha: 2.0 * zeta * w1 * w2 / (w1 + w2),
-                beta: 2.0 * zeta / (w1 + w2),
-            })
-        }
-    }
-}
-
-/// The elastic natural frequencies of a system, Hz, increasing.
-fn elastic_hz(sys: &System) -> Vec<f64> {
-    sys.modes
-        .iter()
-        .filter(|m| m.family != Family::Rigid && m.frequency_hz > 0.0)
-        .map(|m| m.frequency_hz)
-        .collect()
 }
 
 /// Chooses the step, record and damping of a design's system (its modes computed once).
