@@ -548,7 +548,10 @@ impl Assembly {
         let mut f = vec![0.0; self.n];
         let s1 = self.offset(0, BodyKind::Sun).expect("sun 1") + 5;
         let last = d.stages.len() - 1;
-        let c_out = self.offset(last, BodyKind::Carrier).expect("carrier") + 5;
+        let c_out = self
+            .offset(last, BodyKind::Carrier)
+            .expect("every stage has a carrier")
+            + 5;
         // A clockwise (negative about +z) torque T: the force -T / R_bs1 on rho_z.
         f[s1] = -d.lumped.input_torque_nm / d.stages[0].geometry.sun_base_m;
         if let Some(phi) = rigid {
