@@ -50,18 +50,25 @@ pub trait Choice: Copy + Eq + Sized + 'static {
 /// Declares a [`Choice`] enum: its variants each with their name, and the traits that read
 /// them (`Serialize` and `Deserialize` as the name, `Display`).
 ///
-/// ```ignore
-/// choice! {
-///     /// How the steady state is computed.
+/// ```
+/// use gearsweep::choice::Choice;
+///
+/// gearsweep::choice! {
+///     /// How a fruit is served.
 ///     #[derive(Default)]
-///     pub enum LumpedMethod {
-///         /// Harmonic balance.
+///     pub enum Serving {
+///         /// Whole.
 ///         #[default]
-///         HarmonicBalance = "harmonic-balance",
-///         /// Newmark integration.
-///         Newmark = "newmark",
+///         Whole = "whole",
+///         /// In slices.
+///         Sliced = "in-slices",
 ///     }
 /// }
+///
+/// assert_eq!(Serving::Sliced.as_str(), "in-slices");
+/// assert_eq!(Serving::from_name("whole"), Some(Serving::Whole));
+/// assert_eq!(Serving::NAMES, ["whole", "in-slices"]);
+/// assert_eq!(Serving::default().index(), 0);
 /// ```
 #[macro_export]
 macro_rules! choice {

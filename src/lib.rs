@@ -59,6 +59,7 @@ pub mod param;
 pub mod phenomenological;
 pub mod plot;
 pub mod random;
+pub mod sensor;
 pub mod signal;
 pub mod spectrum;
 pub mod store;

@@ -25,7 +25,7 @@ pub(crate) fn sinc(x: f64) -> f64 {
 /// `(rho / 2) sinc(r rho) / (1 - (r rho)^2)`: the Fourier coefficient of order `r` of a unit
 /// raised-cosine lobe of relative width `rho` in a unit period, exact where `r rho` is an
 /// integer (`rho / 2` at 0, `rho / 4` at +-1, 0 elsewhere). The transmission window's
-/// coefficients ([`crate::spectrum::HannWindow::alpha`]) and a tooth fault's dip train's
+/// coefficients ([`crate::sensor::HannWindow::alpha`]) and a tooth fault's dip train's
 /// ([`crate::gearbox::FaultDesign::dip_coefficient`]).
 pub(crate) fn hann_coefficient(rho: f64, r: i64) -> f64 {
     let x = r as f64 * rho;

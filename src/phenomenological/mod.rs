@@ -4,7 +4,7 @@
 //!
 //! `x_ij(t) = W_i a_j(t - t1_j - tau_i) v_j(t - tau_i) [u_2(t - tau_i2')]`
 //!
-//! where `a_j` is the transmission window ([`crate::spectrum::HannWindow`]), `v_j` the mesh vibration with the output
+//! where `a_j` is the transmission window ([`crate::sensor::HannWindow`]), `v_j` the mesh vibration with the output
 //! range's `K` harmonics (by default the relative fluctuation of the helical mesh stiffness,
 //! [`crate::mesh`]; or explicit harmonics), `W_i` the load share, and, for stage 1 only,
 //! `u_2(t) = 1 + d v_2(t)` the stage-2 mesh modulation (paper eq. 19) with `L` harmonics and

@@ -3,9 +3,8 @@
 use crate::gearbox::{Design, FaultDesign, FaultMember, MeshVibration, StageDesign};
 use crate::group::Group;
 use crate::mesh::HelicalMesh;
-use crate::spectrum::{
-    fold_line, fold_term, phase_of, FrequencyGrid, HannWindow, Line, LineList, OutputRange,
-};
+use crate::sensor::{HannWindow, Path, StagePath, TransferPath};
+use crate::spectrum::{fold_line, fold_term, phase_of, FrequencyGrid, Line, LineList, OutputRange};
 use rustfft::num_complex::Complex64;
 
 /// Per-stage amplitudes, precomputed for one output range (the planet geometry and phasing
@@ -13,7 +12,8 @@ use rustfft::num_complex::Complex64;
 #[derive(Debug, Clone)]
 struct StageModel {
     group: Group,
-    window: HannWindow,
+    /// The stage's transfer path to the sensor.
+    path: Path,
     /// A ring tooth fault: it shapes every planet's window alike.
     ring_fault: Option<RingFault>,
     theta1: f64,
@@ -89,9 +89,11 @@ impl RingFault {
         total
     }
 
-    /// `alpha'_q`.
-    fn alpha(&self, w: &HannWindow, q: i64) -> Complex64 {
-        Complex64::new(w.alpha(q), 0.0) - self.depth * self.coefficient(w, q)
+    /// `alpha'_q` of the path `p` reshaped by the dip.
+    fn alpha(&self, p: &Path, q: i64) -> Complex64 {
+        match p {
+            Path::Hann(w) => Complex64::new(w.alpha(q), 0.0) - self.depth * self.coefficient(w, q),
+        }
     }
 }
 
@@ -147,8 +149,8 @@ impl StageModel {
     /// The (reshaped, with a ring fault) window coefficient `alpha_q`.
     fn alpha(&self, q: i64) -> Complex64 {
         match &self.ring_fault {
-            Some(f) => f.alpha(&self.window, q),
-            None => Complex64::new(self.window.alpha(q), 0.0),
+            Some(f) => f.alpha(&self.path, q),
+            None => Complex64::new(self.path.alpha(q), 0.0),
         }
     }
 
@@ -266,21 +268,22 @@ impl Model {
                 } else {
                     Vec::new()
                 };
-                let window = HannWindow::of_stage(s);
+                let sensor = StagePath::of(s);
+                let path = *sensor.path();
                 let ring_fault = RingFault::of(s);
-                let theta1 = s.sensor_angle_rad;
+                let theta1 = sensor.sensor_rad();
                 let alpha_q = (-q_max..=q_max)
                     .map(|q| {
                         let a = match &ring_fault {
-                            Some(f) => f.alpha(&window, q),
-                            None => Complex64::new(window.alpha(q), 0.0),
+                            Some(f) => f.alpha(&path, q),
+                            None => Complex64::new(path.alpha(q), 0.0),
                         };
                         a * Complex64::from_polar(1.0, -(q as f64) * theta1)
                     })
                     .collect();
                 StageModel {
                     group: s.classification.group,
-                    window,
+                    path,
                     ring_fault,
                     theta1,
                     beta: mesh_coefficients(s, k_max),
@@ -476,7 +479,7 @@ impl Model {
                     zr: geo.zr,
                     spacing_deg: &geo.spacing_deg,
                     weights: &geo.weights,
-                    window: s.window,
+                    path: s.path,
                     theta1: s.theta1,
                     beta: &s.beta,
                     mod_mesh_units: geo.mod_zr * self.grid().r,
@@ -496,7 +499,7 @@ pub(crate) struct SynthStage<'a> {
     pub zr: i64,
     pub spacing_deg: &'a [f64],
     pub weights: &'a [f64],
-    pub window: HannWindow,
+    pub path: Path,
     pub theta1: f64,
     pub beta: &'a [Complex64],
     pub mod_mesh_units: i64,

@@ -17,6 +17,7 @@
 //! frequency lengthens ([`crate::spectrum::FrequencyGrid::with_faults`]).
 
 use super::model::{Model, SynthStage};
+use crate::sensor::TransferPath;
 use rustfft::num_complex::Complex64;
 use rustfft::FftPlanner;
 use std::f64::consts::TAU;
@@ -100,7 +101,7 @@ fn stage_value(s: &SynthStage<'_>, p: &Phase) -> f64 {
     let mut x = 0.0;
     for i in 0..s.spacing_deg.len() {
         let psi = s.spacing_deg[i] / 360.0;
-        let a = s.window.value(p.carrier - theta_turns - psi);
+        let a = s.path.value(p.carrier - theta_turns - psi);
         if a == 0.0 {
             continue;
         }

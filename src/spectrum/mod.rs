@@ -9,7 +9,6 @@
 //! - [`mod@line`]: [`Line`], the [`OutputRange`] of orders to compute, [`ZERO_PHASING`].
 //! - [`grid`]: the [`FrequencyGrid`] (every line frequency is a multiple of one base
 //!   frequency `f0`, the inverse of the sensor signal's period) and [`fold_line`].
-//! - [`window`]: the transmission window [`HannWindow`] `a(t)` and its Fourier coefficients.
 //! - [`lines`]: the [`LineList`]: which lines a design has for an output range, their
 //!   frequency index and planet phasing factor. The phenomenological model gives each its
 //!   analytic amplitude; the lumped model reads each from the FFT of its simulated signal.
@@ -18,9 +17,7 @@ pub mod arg;
 pub mod grid;
 pub mod line;
 pub mod lines;
-pub mod window;
 
 pub use grid::{fold_line, fold_term, phase_of, FrequencyGrid};
 pub use line::{Line, OutputRange, RangeError, MAX_ORDER, ZERO_PHASING};
 pub use lines::{LineList, LineTerm};
-pub use window::HannWindow;

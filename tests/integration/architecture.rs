@@ -180,6 +180,18 @@ fn dependencies_point_one_way() {
                 "plot",
             ],
         ),
+        // The sensor: what both models read through; it knows neither.
+        (
+            "sensor",
+            &[
+                "phenomenological",
+                "lumped",
+                "sweep",
+                "store",
+                "cli",
+                "plot",
+            ],
+        ),
         (
             "phenomenological",
             &["lumped", "sweep", "store", "cli", "plot"],

@@ -6,7 +6,8 @@ use crate::common;
 use common::*;
 use gearsweep::phenomenological::synth::SynthesisSettings;
 use gearsweep::phenomenological::Model;
-use gearsweep::spectrum::{HannWindow, OutputRange, ZERO_PHASING};
+use gearsweep::sensor::HannWindow;
+use gearsweep::spectrum::{OutputRange, ZERO_PHASING};
 
 fn check_synthesis(name: &str, d: &gearsweep::gearbox::Design, range: OutputRange) {
     let alias = SynthesisSettings::default().alias_sidebands;

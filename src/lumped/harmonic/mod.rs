@@ -58,7 +58,7 @@
 //! As in [`super::newmark`]: per stage, `x_s(t) = sum_i W_i a(turns_i(t)) f_i(t)` over the
 //! stage's ring contacts, `f_i` the dynamic ring force (total minus the static force at the
 //! mean stiffness), `turns_i = fc t - theta / 2 pi - psi_i / 360`, `a = sum_q alpha_q
-//! e^{j 2 pi q turns}` ([`HannWindow::alpha`](crate::spectrum::HannWindow::alpha)). Ring-force term `(k', l')` of planet `i`
+//! e^{j 2 pi q turns}` ([`HannWindow::alpha`](crate::sensor::HannWindow::alpha)). Ring-force term `(k', l')` of planet `i`
 //! seen through window order `q'` lands at `k' fm1 + l' fm2 + q' fc` with the factor
 //! `W_i alpha_q' e^{-j 2 pi q' (theta / 2 pi + psi_i / 360)}`. Line `(k, q, l)` of stage 1
 //! takes every term with its label ([`Reading::Label`], the default): `l' = l` and

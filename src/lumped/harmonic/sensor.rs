@@ -6,7 +6,8 @@ use super::config::Reading;
 use super::state::ContactSolution;
 use crate::gearbox::Design;
 use crate::lumped::assembly::Assembly;
-use crate::spectrum::{HannWindow, Line, LineList, OutputRange};
+use crate::sensor::SensorPath;
+use crate::spectrum::{Line, LineList, OutputRange};
 use std::collections::HashMap;
 use std::f64::consts::TAU;
 
@@ -31,17 +32,13 @@ fn label_lines(
     let f0 = list.grid().base_hz;
     let lat = &sol.lattice;
     let np = lat.points();
-    let windows: Vec<HannWindow> = d.stages.iter().map(HannWindow::of_stage).collect();
+    let paths = SensorPath::of(d);
     let zr: Vec<i64> = d.stages.iter().map(|s| i64::from(s.ring_teeth)).collect();
     // theta_i in turns, per stage and planet.
-    let theta: Vec<Vec<f64>> = d
+    let theta: Vec<Vec<f64>> = paths
         .stages
         .iter()
-        .map(|s| {
-            (0..s.spacing_deg.len())
-                .map(|i| s.sensor_angle_rad / TAU + s.spacing_deg[i] / 360.0)
-                .collect()
-        })
+        .map(|p| (0..p.planets()).map(|i| p.theta(i)).collect())
         .collect();
     // Weighted terms per (stage, other order o), per ring contact: `W_i e^{j 2 pi j Zr
     // theta_i} f_i(j, o)` for own orders j = -J..=J (J: the lattice's largest order along
@@ -58,7 +55,7 @@ fn label_lines(
                 .filter(|&&m| asm.contacts[m].stage == st)
                 .map(|&m| {
                     let planet = asm.contacts[m].planet;
-                    let w = d.stages[st].load_share[planet];
+                    let w = paths.stages[st].weight(planet);
                     let th = theta[st][planet];
                     let v = (-big_j..=big_j)
                         .map(|j| {
@@ -79,7 +76,7 @@ fn label_lines(
         let n = t.k * zr[st] + t.q;
         let alpha = alphas.entry((st, n)).or_insert_with(|| {
             (-big_j..=big_j)
-                .map(|j| windows[st].alpha(n - j * zr[st]))
+                .map(|j| paths.stages[st].alpha(n - j * zr[st]))
                 .collect()
         });
         let mut c = ZERO;
@@ -141,7 +138,7 @@ fn bin_lines(
             / i64::from(z[1].max(1)),
     ];
     let units_c = [grid.p, grid.r];
-    let windows: Vec<HannWindow> = d.stages.iter().map(HannWindow::of_stage).collect();
+    let paths = SensorPath::of(d);
     // Terms per stage keyed by their frequency index modulo the stage's carrier frequency.
     let mut terms: Vec<Terms> = vec![HashMap::new(); d.stages.len()];
     let np = sol.lattice.points();
@@ -188,7 +185,7 @@ fn bin_lines(
                     (hi[st] - amin).div_euclid(uc) + 1,
                 )
             };
-            let planets = d.stages[st].spacing_deg.len();
+            let planets = paths.stages[st].planets();
             FactorTable {
                 q0,
                 len: (q1 - q0 + 1).max(0) as usize,
@@ -199,7 +196,7 @@ fn bin_lines(
     let mut lines = Vec::with_capacity(range.lumped_line_count(d.stages.len()));
     list.for_each(true, |t| {
         let st = t.stage as usize - 1;
-        let s = &d.stages[st];
+        let path = &paths.stages[st];
         let uc = units_c[st].max(1);
         let table = &mut tables[st];
         let mut c = ZERO;
@@ -207,15 +204,7 @@ fn bin_lines(
             // The window order that carries the term onto the line.
             let q = (t.index - at) / uc;
             let planet = asm.contacts[m].planet;
-            let factor = table.get(planet, q, || {
-                let a = windows[st].alpha(q);
-                if a == 0.0 {
-                    return None;
-                }
-                let theta = s.sensor_angle_rad / TAU + s.spacing_deg[planet] / 360.0;
-                let ph = -TAU * (q as f64 * theta).rem_euclid(1.0);
-                Some(s.load_share[planet] * a * C64::from_polar(1.0, ph))
-            });
+            let factor = table.get(planet, q, || path.factor(planet, q));
             if let Some(v) = factor {
                 c += v * f;
             }

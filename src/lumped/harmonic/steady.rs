@@ -33,11 +33,7 @@ impl SteadyState {
         let np = lat.points();
         let (kmax, lmax) = (lat.k_max() as i64, lat.l_max() as i64);
         let fm = self.base_hz;
-        let windows: Vec<crate::spectrum::HannWindow> = d
-            .stages
-            .iter()
-            .map(crate::spectrum::HannWindow::of_stage)
-            .collect();
+        let paths = crate::sensor::SensorPath::of(d);
         let points: Vec<(i64, i64, usize)> = lat.iter().collect();
         let mut out = vec![0.0; count];
         let mut z1 = vec![ZERO; (2 * kmax + 1) as usize];
@@ -60,9 +56,8 @@ impl SteadyState {
             powers(C64::from_polar(1.0, turns(fm[1])), &mut z2, lmax);
             let mut acc = 0.0;
             for &(st, planet, m) in &self.ring {
-                let s = &d.stages[st];
-                let u = s.carrier_hz * t - s.sensor_angle_rad / TAU - s.spacing_deg[planet] / 360.0;
-                let a = windows[st].value(u);
+                let path = &paths.stages[st];
+                let a = path.gain(planet, t);
                 if a == 0.0 {
                     continue;
                 }
@@ -72,7 +67,7 @@ impl SteadyState {
                     let e = z1[(k + kmax) as usize] * z2[(l + lmax) as usize];
                     force += f[p].re * e.re - f[p].im * e.im;
                 }
-                acc += s.load_share[planet] * a * force;
+                acc += path.weight(planet) * a * force;
             }
             *x = acc;
         }

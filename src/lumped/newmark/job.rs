@@ -13,7 +13,8 @@ use crate::lumped::assembly::MeshKind;
 use crate::lumped::damping::{damping, elastic_hz, Damping};
 use crate::lumped::system::System;
 use crate::mesh::SAMPLES_PER_HARMONIC;
-use crate::spectrum::{FrequencyGrid, HannWindow, Line, LineList, OutputRange};
+use crate::sensor::SensorPath;
+use crate::spectrum::{FrequencyGrid, Line, LineList, OutputRange};
 use rustfft::num_complex::Complex64;
 use rustfft::FftPlanner;
 use std::f64::consts::TAU;
@@ -224,8 +225,7 @@ pub fn run(d: &Design, range: &OutputRange) -> Result<Outcome, LumpedError> {
         nm.step(&mut state)?;
     }
     let t_rec = state.t;
-    // Windows of every stage.
-    let windows: Vec<HannWindow> = d.stages.iter().map(HannWindow::of_stage).collect();
+    let paths = SensorPath::of(d);
     // One sensor signal per stage: the windowed ring forces of that stage's planets. Lines
     // are read per stage, so a line of one stage is never mixed with a line of the other that
     // falls on the same frequency (e.g. `21 fc1 = fp2 + fc2` in case 2).
@@ -238,11 +238,9 @@ pub fn run(d: &Design, range: &OutputRange) -> Result<Outcome, LumpedError> {
         let mut acc = [0.0; 2];
         for (j, &m) in ring.iter().enumerate() {
             let cont = &asm.contacts[m];
-            let s = &d.stages[cont.stage];
+            let path = &paths.stages[cont.stage];
             let force = nm.contact_stiffness()[m] * cont.deflection(&state.q) - static_force[j];
-            let turns =
-                s.carrier_hz * t - s.sensor_angle_rad / TAU - s.spacing_deg[cont.planet] / 360.0;
-            acc[cont.stage] += s.load_share[cont.planet] * windows[cont.stage].value(turns) * force;
+            acc[cont.stage] += path.weight(cont.planet) * path.gain(cont.planet, t) * force;
         }
         for (st, xs) in x.iter_mut().enumerate() {
             xs[i] = Complex64::new(acc[st], 0.0);

@@ -44,7 +44,7 @@
 //! ## Sensor
 //! The ring-planet dynamic mesh force of planet `i` (both contact points, minus its static
 //! value) seen through the transmission window
-//! ([`HannWindow`](crate::spectrum::HannWindow), as in the phenomenological model): the
+//! ([`HannWindow`](crate::sensor::HannWindow), as in the phenomenological model): the
 //! sensor signal is `x(t) = sum_stages x_s(t)`, `x_s(t) = sum_i W_i a(t - t1 - tau_i)
 //! F_ri(t)` over the planets of stage `s`, sampled over the record. Each line
 //! `(stage, k, q, l)` of the [`LineList`](crate::spectrum::LineList) is read from the FFT bin

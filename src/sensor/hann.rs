@@ -1,4 +1,4 @@
-//! The transmission window `a(t)`: one Hann lobe per carrier revolution (physics.md section 3).
+//! The Hann transmission path `a(t)`: one Hann lobe per carrier revolution.
 //!
 //! `a(t) = 1/2 + 1/2 cos(2 pi t / w)` for `|t| < w / 2`, zero for the rest of the carrier
 //! period `Tc`, repeated every `Tc`; `t = 0` is the moment the planet passes the sensor and the
