@@ -57,11 +57,8 @@ pub const MIN_RECORD_GROWTH: f64 = 4.0;
 /// than [`MIN_RECORD_GROWTH`] times. The harmonic balance refines the faulty stage's axis by
 /// the member's teeth `Z` whatever the record, while Newmark's cost is its record's: a fault
 /// whose period already divides the healthy signal's (a ring fault, `fm / Zr = fc`; case 1's
-/// stage-2 sun fault) leaves the record as short as a healthy design's. Measured on case 1,
-/// one job each (Newmark against harmonic balance): record 7x longer (stage-1 sun fault) 4.3
-/// s against 0.39 s; 32x (stage-1 planet) 19 s against 0.89 s; 31x (stage-2 planet) 19 s
-/// against 0.59 s; 1x (stage-2 sun, ring faults of stage 2 and 1) 0.7 s against 3.0, 5.2
-/// and 9.5 s.
+/// stage-2 sun fault) leaves the record as short as a healthy design's (the costs:
+/// `scripts/bench/records/2026-12-19-fault-method-costs.md`).
 pub fn newmark_is_cheaper(d: &Design) -> Option<String> {
     if !d.has_fault() {
         return None;

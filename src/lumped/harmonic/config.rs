@@ -23,12 +23,9 @@ pub struct HbSettings {
     pub stability_margin: f64,
     /// Most points of the first lattice of a design with a tooth fault (its axis refined to
     /// orders of `fm / Z`); a finer one is [`HbError::Fault`](super::HbError::Fault) and
-    /// [`crate::lumped::solve()`] runs the design by Newmark. Measured on case 1 (two
-    /// stages): a sun fault (`Z = 21`, 23 000 points at the start) takes 0.39 s and 150 MB
-    /// by harmonic balance against 4.3 s and 190 MB by Newmark, a planet fault (`Z = 64`,
-    /// 65 000) 0.89 s and 430 MB against 19 s and 820 MB, a ring fault (`Z = 150`, 153 000)
-    /// 9.5 s and about 2 GB against 0.7 s and 33 MB (its dips repeat at the carrier
-    /// frequency, which the Newmark record resolves anyway).
+    /// [`crate::lumped::solve()`] runs the design by Newmark: past it the lattice costs
+    /// seconds and gigabytes where Newmark's record is short
+    /// (`scripts/bench/records/2026-12-19-fault-method-costs.md`).
     pub max_fault_points: usize,
 }
 
