@@ -185,7 +185,7 @@ mod tests {
             small.clone(),
             vec![
                 Arc::new(UInt64Array::from_iter_values(0..500)),
-                dict(Int32Array::from(keys), &MODELS).unwrap(),
+                dict(Int32Array::from(keys), MODELS).unwrap(),
                 Arc::new(Float64Array::from_iter_values((0..500).map(f64::from))),
             ],
         )

@@ -365,7 +365,7 @@ impl JobsLayout {
             Arc::new(UInt64Array::from_iter_values(rows.iter().map(|r| r.job_id))),
             dict(
                 rows.iter().map(|r| Some(r.status.key())).collect(),
-                &STATUSES,
+                STATUSES,
             )?,
             Arc::new(StringArray::from_iter(
                 rows.iter().map(|r| r.error.as_deref()),
@@ -408,14 +408,14 @@ impl JobsLayout {
                 rows.iter()
                     .map(|r| st(r).map(|x| group_key(x.group)))
                     .collect(),
-                &GROUPS,
+                GROUPS,
             )?);
             if self.tolerances {
                 cols.push(dict(
                     rows.iter()
                         .map(|r| r.nominal_groups.get(s).copied().flatten().map(group_key))
                         .collect(),
-                    &GROUPS,
+                    GROUPS,
                 )?);
             }
             cols.push(Arc::new(Int64Array::from_iter(rows.iter().map(|r| {

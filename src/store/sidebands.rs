@@ -196,9 +196,9 @@ impl SidebandColumns {
             schema.clone(),
             vec![
                 Arc::new(UInt64Array::from(job_id)),
-                dict(Int32Array::from(model), &MODELS)?,
+                dict(Int32Array::from(model), MODELS)?,
                 Arc::new(UInt8Array::from(l.stage)),
-                dict(Int32Array::from(l.group), &GROUPS)?,
+                dict(Int32Array::from(l.group), GROUPS)?,
                 Arc::new(Int32Array::from(l.k)),
                 Arc::new(Int32Array::from(l.q)),
                 Arc::new(Int32Array::from(l.l)),

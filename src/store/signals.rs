@@ -126,7 +126,7 @@ impl SignalColumns {
         let stages = (schema.fields().len() - 7) / 3;
         let mut cols: Vec<ArrayRef> = vec![
             Arc::new(UInt64Array::from(c.job_id)),
-            dict(Int32Array::from(c.model), &MODELS)?,
+            dict(Int32Array::from(c.model), MODELS)?,
             Arc::new(Float64Array::from(c.rate_hz)),
             Arc::new(UInt64Array::from(c.samples)),
             Arc::new(Float64Array::from(c.noise)),
@@ -141,7 +141,7 @@ impl SignalColumns {
                         .map(|l| l.as_ref().map(|l| group_key(l.row.group)))
                         .collect::<Vec<_>>(),
                 ),
-                &GROUPS,
+                GROUPS,
             )?);
             cols.push(Arc::new(StringArray::from(
                 labels
