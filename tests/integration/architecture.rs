@@ -465,7 +465,10 @@ fn file_graph() -> Edges {
 #[test]
 fn files_form_no_import_cycle() {
     let g = file_graph();
-    assert!(g["sweep/job.rs"].contains_key("store/schema.rs"), "{g:?}");
+    assert!(
+        g["sweep/job/run.rs"].contains_key("store/schema.rs"),
+        "{g:?}"
+    );
     let files = g
         .iter()
         .map(|(f, to)| (f.clone(), to.keys().cloned().collect()));
