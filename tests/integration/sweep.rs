@@ -236,7 +236,7 @@ fn job_designs_match_the_gearbox_file_format() {
         let ctx = JobContext::new(&s, &plan);
         for id in (0..plan.len()).step_by((plan.len() / 200).max(1) as usize) {
             assert_eq!(
-                design(&ctx, id),
+                design(&ctx, id).map_err(|e| e.to_string()),
                 design_via_file_format(&s, &plan, id),
                 "job {id}"
             );

@@ -2,7 +2,8 @@
 //! drawn; and the stage figures of its `jobs` row.
 
 use super::context::JobContext;
-use crate::gearbox::{self, Design, Gearbox};
+use super::error::{JobError, JobErrorKind};
+use crate::gearbox::{self, Design, Gearbox, InvalidField};
 use crate::group::Group;
 use crate::param::ParamValue;
 use crate::store::schema::StageRow;
@@ -21,7 +22,7 @@ pub struct Built<'m> {
     /// Whether the design can be assembled (the assembly policy's verdict): judged on the
     /// design point, not on its drawn errors (the carrier's pin-hole errors do not change
     /// which planets the ring and sun let in; a design point that mounts stays mountable).
-    pub feasibility: Result<Vec<String>, String>,
+    pub feasibility: Result<Vec<String>, JobError>,
 }
 
 /// The last gearbox a worker validated and its design
@@ -34,21 +35,21 @@ pub struct DesignMemo {
 
 impl DesignMemo {
     /// [`build`], validating through the memo: the design is borrowed from it.
-    pub fn build(&mut self, ctx: &JobContext<'_>, job: &Job) -> Result<Built<'_>, String> {
+    pub fn build(&mut self, ctx: &JobContext<'_>, job: &Job) -> Result<Built<'_>, JobError> {
         build_with(ctx, job, Some(&mut self.last))
     }
 }
 
 /// Builds job `id`'s design: its parameters set on the base gearbox through the registry
 /// (the same setters and planet-count rule as `--set`), then validated.
-pub fn design(ctx: &JobContext<'_>, id: u64) -> Result<Design, String> {
+pub fn design(ctx: &JobContext<'_>, id: u64) -> Result<Design, JobError> {
     build(ctx, &ctx.plan.job(id)).map(|b| b.design.into_owned())
 }
 
 /// [`design`], with the tolerance draws: the design point's gearbox is built and validated
 /// (its groups are the nominal ones), then the replicate's errors are drawn around its values
 /// and the result validated again.
-pub fn build(ctx: &JobContext<'_>, job: &Job) -> Result<Built<'static>, String> {
+pub fn build(ctx: &JobContext<'_>, job: &Job) -> Result<Built<'static>, JobError> {
     build_with(ctx, job, None)
 }
 
@@ -58,14 +59,24 @@ fn build_with<'m>(
     ctx: &JobContext<'_>,
     job: &Job,
     memo: Option<&'m mut Option<(Gearbox, Design)>>,
-) -> Result<Built<'m>, String> {
+) -> Result<Built<'m>, JobError> {
     let mut gb = ctx.base_gearbox.clone();
-    gearbox::registry::apply(&mut gb, ctx.plan.assignments(job)).map_err(|e| e.to_string())?;
-    let verdict = |d: &Design| d.feasibility().map_err(|e| e.reasons.join("; "));
+    gearbox::registry::apply(&mut gb, ctx.plan.assignments(job))
+        .map_err(|e| JobError::new(JobErrorKind::Parameter, e.to_string()))?;
+    let verdict = |d: &Design| {
+        d.feasibility()
+            .map_err(|e| JobError::new(JobErrorKind::Unassemblable, e.reasons.join("; ")))
+    };
     let (Some(tol), Some(rep)) = (ctx.tolerances, job.replicate) else {
         let design = match memo {
-            Some(m) => Cow::Borrowed(gb.validate_reusing(m).map_err(|e| e.to_string())?),
-            None => Cow::Owned(gb.validate().map_err(|e| e.to_string())?),
+            Some(m) => Cow::Borrowed(
+                gb.validate_reusing(m)
+                    .map_err(|e| invalid(e, JobErrorKind::InvalidDesign))?,
+            ),
+            None => Cow::Owned(
+                gb.validate()
+                    .map_err(|e| invalid(e, JobErrorKind::InvalidDesign))?,
+            ),
         };
         return Ok(Built {
             feasibility: verdict(&design),
@@ -76,20 +87,27 @@ fn build_with<'m>(
     };
     let nominal = gb
         .validate()
-        .map_err(|e| format!("the design point is invalid: {e}"))?;
+        .map_err(|e| invalid(e, JobErrorKind::InvalidDesignPoint))?;
     let nominal_groups = (0..ctx.stages)
         .map(|s| nominal.stages.get(s).map(|st| st.classification.group))
         .collect();
-    let drawn = tol.apply(&mut gb, job.point, rep)?;
+    let drawn = tol
+        .apply(&mut gb, job.point, rep)
+        .map_err(|e| JobError::new(JobErrorKind::Draw, e))?;
     let design = gb
         .validate()
-        .map_err(|e| format!("with the drawn manufacturing errors: {e}"))?;
+        .map_err(|e| invalid(e, JobErrorKind::InvalidDrawnDesign))?;
     Ok(Built {
         feasibility: verdict(&nominal),
         design: Cow::Owned(design),
         drawn,
         nominal_groups,
     })
+}
+
+/// A validation error as a job's error of kind `kind`.
+fn invalid(e: InvalidField, kind: JobErrorKind) -> JobError {
+    JobError::new(kind, e.to_string())
 }
 
 /// The `jobs` row's figures of each of the first `stages` stages of `d` (`None` past its own).

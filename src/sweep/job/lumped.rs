@@ -1,5 +1,6 @@
 //! The lumped model of a worker's jobs.
 
+use super::error::{JobError, JobErrorKind};
 use crate::gearbox::Design;
 use crate::lumped::solve::Outcome;
 use crate::spectrum::OutputRange;
@@ -21,8 +22,9 @@ impl LumpedRunner {
         d: &Design,
         range: &OutputRange,
         out: &mut SidebandColumns,
-    ) -> Result<(LumpedRow, Outcome), String> {
-        let o = crate::lumped::solve(d, range).map_err(|e| e.to_string())?;
+    ) -> Result<(LumpedRow, Outcome), JobError> {
+        let o = crate::lumped::solve(d, range)
+            .map_err(|e| JobError::new(JobErrorKind::Model(ModelKind::Lumped), e.to_string()))?;
         let row = LumpedRow {
             method: o.method.as_str(),
             steps: o.steps,

@@ -11,6 +11,7 @@
 
 mod context;
 mod design;
+mod error;
 mod lumped;
 mod phenomenological;
 mod reasons;
@@ -20,6 +21,7 @@ mod workspace;
 
 pub use context::{tolerance_axes, JobContext, INJECT_PANIC_ENV};
 pub use design::{build, design, Built};
+pub use error::{JobError, JobErrorKind};
 pub use reasons::{reason_kind, ReasonCount, Reasons};
 pub use run::run;
 pub use workspace::{UnitCache, Workspace};

@@ -3,6 +3,7 @@
 
 use super::context::JobContext;
 use super::design::stage_rows;
+use super::error::{JobError, JobErrorKind};
 use super::signals;
 use super::workspace::Workspace;
 use crate::group::Group;
@@ -21,23 +22,19 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
     let rows_before = out.len();
     let signals_before = ws.signals.len();
     ws.last_block = None;
-    let result = crate::panics::catch_in_job(|| run_models(ctx, &job, ws, out, &mut row));
-    let error = match result {
-        Ok(Ok(block)) => {
-            ws.last_block = block;
-            None
+    let result = crate::panics::catch_in_job(|| run_models(ctx, &job, ws, out, &mut row))
+        .unwrap_or_else(|msg| Err(JobError::new(JobErrorKind::Panic, msg)));
+    match result {
+        Ok(block) => ws.last_block = block,
+        Err(e) => {
+            out.truncate(rows_before);
+            ws.signals.truncate(signals_before);
+            row.status = e.status();
+            row.error = Some(e.to_string());
+            if let Ok(mut r) = ctx.reasons.lock() {
+                r.add(row.status, &e.to_string());
+            }
         }
-        Ok(Err(e)) => Some(e),
-        Err(msg) => Some((Status::Failed, format!("internal error (panic): {msg}"))),
-    };
-    if let Some((status, msg)) = error {
-        out.truncate(rows_before);
-        ws.signals.truncate(signals_before);
-        if let Ok(mut r) = ctx.reasons.lock() {
-            r.add(status, &msg);
-        }
-        row.status = status;
-        row.error = Some(msg);
     }
     row.elapsed_s = start.elapsed().as_secs_f64();
     row
@@ -73,13 +70,10 @@ fn run_models(
     ws: &mut Workspace,
     out: &mut SidebandColumns,
     row: &mut JobRow,
-) -> Result<Option<u64>, (Status, String)> {
+) -> Result<Option<u64>, JobError> {
     let id = job.id;
     let rows_before = out.len();
-    let built = ws
-        .designs
-        .build(ctx, job)
-        .map_err(|e| (Status::Infeasible, e))?;
+    let built = ws.designs.build(ctx, job)?;
     let mut own = 0;
     for (v, axis) in built.drawn.into_iter().zip(&ctx.tolerance_axes) {
         match axis {
@@ -101,7 +95,7 @@ fn run_models(
     match feasibility {
         Ok(w) if !w.is_empty() => row.warnings = Some(w.join("; ")),
         Ok(_) => {}
-        Err(e) => return Err((Status::Infeasible, e)),
+        Err(e) => return Err(e),
     }
     let mut block = None;
     let mut lumped = None;
@@ -115,10 +109,7 @@ fn run_models(
                 block = Some(generation);
             }
             ModelKind::Lumped => {
-                let (figures, outcome) = ws
-                    .lumped
-                    .run(id, &d, &ctx.range, out)
-                    .map_err(|e| (Status::Failed, e))?;
+                let (figures, outcome) = ws.lumped.run(id, &d, &ctx.range, out)?;
                 row.lumped = Some(figures);
                 lumped = Some(outcome);
             }
