@@ -101,7 +101,7 @@ pub(super) fn run(a: &RunArgs) -> Result<(), CliError> {
                 "gearsweep: {} {}: {}",
                 r.count,
                 r.status.as_str(),
-                if r.count == 1 { &r.example } else { &r.kind }
+                r.summary
             );
         }
         if summary.reasons.len() > 3 {

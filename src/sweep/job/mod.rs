@@ -22,6 +22,6 @@ mod workspace;
 pub use context::{tolerance_axes, JobContext, INJECT_PANIC_ENV};
 pub use design::{build, design, Built};
 pub use error::{JobError, JobErrorKind};
-pub use reasons::{reason_kind, ReasonCount, Reasons};
+pub use reasons::{ReasonCount, Reasons};
 pub use run::run;
 pub use workspace::{UnitCache, Workspace};

@@ -32,7 +32,7 @@ pub fn run(ctx: &JobContext<'_>, id: u64, ws: &mut Workspace, out: &mut Sideband
             row.status = e.status();
             row.error = Some(e.to_string());
             if let Ok(mut r) = ctx.reasons.lock() {
-                r.add(row.status, &e.to_string());
+                r.add(&e);
             }
         }
     }
