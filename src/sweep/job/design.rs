@@ -1,12 +1,12 @@
 //! A job's design: its parameters set on the base gearbox, validated, its manufacturing errors
-//! drawn; and the stage figures of its `jobs` row.
+//! drawn; and what the design puts in its `jobs` row (drawn values, stage figures).
 
 use super::context::JobContext;
 use super::error::{JobError, JobErrorKind};
 use crate::gearbox::{self, Design, Gearbox, InvalidField};
 use crate::group::Group;
 use crate::param::ParamValue;
-use crate::store::schema::StageRow;
+use crate::store::schema::{JobRow, StageRow};
 use crate::sweep::plan::Job;
 use std::borrow::Cow;
 
@@ -108,6 +108,29 @@ fn build_with<'m>(
 /// A validation error as a job's error of kind `kind`.
 fn invalid(e: InvalidField, kind: JobErrorKind) -> JobError {
     JobError::new(kind, e.to_string())
+}
+
+/// Puts what a job's tolerances drew in its `jobs` row: each drawn value in the column of the
+/// axis that sweeps its parameter, or in a column of its own; the nominal groups.
+pub fn record_draws(
+    ctx: &JobContext<'_>,
+    drawn: Vec<ParamValue>,
+    nominal_groups: Vec<Option<Group>>,
+    row: &mut JobRow,
+) {
+    let mut own = 0;
+    for (v, axis) in drawn.into_iter().zip(&ctx.tolerance_axes) {
+        match axis {
+            Some(a) => row.params[*a] = v,
+            None => {
+                row.drawn[own] = Some(v);
+                own += 1;
+            }
+        }
+    }
+    if !nominal_groups.is_empty() {
+        row.nominal_groups = nominal_groups;
+    }
 }
 
 /// The `jobs` row's figures of each of the first `stages` stages of `d` (`None` past its own).

@@ -2,7 +2,7 @@
 //! failure or a panic becomes the row's status and error, with no lines left behind.
 
 use super::context::JobContext;
-use super::design::stage_rows;
+use super::design::{record_draws, stage_rows, Built};
 use super::error::{JobError, JobErrorKind};
 use super::signals;
 use super::workspace::Workspace;
@@ -73,29 +73,20 @@ fn run_models(
 ) -> Result<Option<u64>, JobError> {
     let id = job.id;
     let rows_before = out.len();
-    let built = ws.designs.build(ctx, job)?;
-    let mut own = 0;
-    for (v, axis) in built.drawn.into_iter().zip(&ctx.tolerance_axes) {
-        match axis {
-            Some(a) => row.params[*a] = v,
-            None => {
-                row.drawn[own] = Some(v);
-                own += 1;
-            }
-        }
-    }
-    if !built.nominal_groups.is_empty() {
-        row.nominal_groups = built.nominal_groups;
-    }
-    let (d, feasibility) = (built.design, built.feasibility);
+    let Built {
+        design: d,
+        drawn,
+        nominal_groups,
+        feasibility,
+    } = ws.designs.build(ctx, job)?;
+    record_draws(ctx, drawn, nominal_groups, row);
     if ctx.inject_panic == Some(id) {
         injected_panic(id, out);
     }
     row.stages = stage_rows(&d, ctx.stages);
-    match feasibility {
-        Ok(w) if !w.is_empty() => row.warnings = Some(w.join("; ")),
-        Ok(_) => {}
-        Err(e) => return Err(e),
+    let warnings = feasibility?;
+    if !warnings.is_empty() {
+        row.warnings = Some(warnings.join("; "));
     }
     let mut block = None;
     let mut lumped = None;
