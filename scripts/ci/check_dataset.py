@@ -80,6 +80,15 @@ def main(dataset: str, expect_jobs: int) -> None:
     manifest = json.load(open(f"{dataset}/manifest.json"))
     check("footer spec hash", meta.get(b"gearsweep.spec_hash", b"").decode() == manifest["spec_hash"])
     check("footer format version", meta.get(b"gearsweep.format_version") == b"2")
+    # Units in the Arrow field metadata (docs/dataset.md), as pyarrow reads them back.
+    import pathlib
+    units = {}
+    for table in ("sidebands", "jobs"):
+        schema = pq.read_schema(next(pathlib.Path(dataset, table).glob("*.parquet")))
+        units.update({f.name: (f.metadata or {}).get(b"unit", b"").decode() for f in schema})
+    check("field units", units["freq_hz"] == "Hz" and units["phase_rad"] == "rad"
+          and units["elapsed_s"] == "s" and units["stage1_mesh_hz"] == "Hz"
+          and units["amplitude"] == "" and units["k"] == "", str(units))
 
     # Physics spot check: group A stage-1 lines obey the selection rule (k Zr + q + l Zr2) mod N = 0.
     # (Fault-free lines only; a planet fault breaks the planet symmetry by design.)

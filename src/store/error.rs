@@ -21,3 +21,11 @@ impl StoreError {
         }
     }
 }
+
+/// An Arrow error building a batch, as the store's.
+pub fn batch_error(e: arrow_schema::ArrowError) -> StoreError {
+    StoreError {
+        path: "(batch)".into(),
+        message: e.to_string(),
+    }
+}

@@ -26,6 +26,7 @@ pub mod lines;
 pub mod part;
 pub mod read;
 pub mod schema;
+pub mod share;
 pub mod sidebands;
 pub mod signals;
 pub mod status;

@@ -6,6 +6,7 @@ use super::dataset::{part_name, KEY_FORMAT, KEY_SPEC_HASH};
 use super::encode::{EncodedGroup, TableEncoder};
 use super::error::StoreError;
 use super::part::{sync_dir, writer_properties, FinishedPart, PartWriter};
+use super::sidebands::{sidebands_schema, SidebandColumns};
 use arrow_array::RecordBatch;
 use arrow_schema::SchemaRef;
 use parquet::file::properties::WriterProperties;
@@ -40,6 +41,25 @@ pub struct EncodedChunk {
     pub statuses: [u64; 3],
 }
 
+impl Chunk {
+    /// A chunk of rows as record batches, its sideband rows taken from their column buffers.
+    pub fn from_rows(
+        jobs: RecordBatch,
+        mut sidebands: SidebandColumns,
+        signals: Option<RecordBatch>,
+        statuses: [u64; 3],
+    ) -> Result<Chunk, StoreError> {
+        Ok(Chunk {
+            jobs,
+            sidebands: sidebands
+                .take_batch(&sidebands_schema())
+                .map_err(super::error::batch_error)?,
+            signals,
+            statuses,
+        })
+    }
+}
+
 /// Settings of the writer.
 #[derive(Debug, Clone)]
 pub struct WriterConfig {
@@ -51,8 +71,6 @@ pub struct WriterConfig {
     pub first_seq: u64,
     /// Schema of `jobs`.
     pub jobs_schema: SchemaRef,
-    /// Schema of `sidebands`.
-    pub sidebands_schema: SchemaRef,
     /// Spec hash (footer metadata).
     pub spec_hash: String,
     /// Commit a part once it holds this many sideband rows...
@@ -224,7 +242,7 @@ impl Writer {
             (KEY_SPEC_HASH.to_string(), cfg.spec_hash.clone()),
         ];
         let jobs_props = writer_properties(&cfg.jobs_schema, cfg.row_group_rows, &meta);
-        let sb_props = writer_properties(&cfg.sidebands_schema, cfg.row_group_rows, &meta);
+        let sb_props = writer_properties(&sidebands_schema(), cfg.row_group_rows, &meta);
         let sig_props = cfg
             .signals
             .as_ref()
@@ -257,7 +275,7 @@ impl Writer {
     pub fn encoders(&self) -> Result<(TableEncoder, TableEncoder), StoreError> {
         Ok((
             TableEncoder::new(&self.cfg.jobs_schema, self.jobs_props.clone())?,
-            TableEncoder::new(&self.cfg.sidebands_schema, self.sb_props.clone())?,
+            TableEncoder::new(&sidebands_schema(), self.sb_props.clone())?,
         ))
     }
 
@@ -303,7 +321,7 @@ impl Writer {
                 sidebands: PartWriter::create(
                     &self.cfg.dir.join("sidebands"),
                     &name,
-                    &self.cfg.sidebands_schema,
+                    &sidebands_schema(),
                     self.sb_props.clone(),
                     self.cfg.row_group_rows,
                 )?,

@@ -19,21 +19,20 @@
 //! a time and the writer encodes them into its row groups.
 
 use super::commit::{Commits, Committer, Piece, Semaphore, Work};
-use super::job::{self, JobContext, UnitCache, Workspace};
+use super::job::{self, JobContext, Workspace};
 use super::plan::{Plan, Shard};
 use super::progress::{Progress, ProgressMode};
 use super::spec::Spec;
 use crate::store::dataset::{self, DatasetError, Manifest, OpenMode};
-use crate::store::encode::{EncodedGroup, TableEncoder};
+use crate::store::error::batch_error;
 use crate::store::schema::JobsLayout;
-use crate::store::sidebands::{sidebands_schema, DeferredBlock, SidebandColumns};
+use crate::store::share::{UnitEncoders, UnitSink};
+use crate::store::sidebands::{DeferredBlock, SidebandColumns};
 use crate::store::signals::signals_schema;
 use crate::store::writer::{Chunk, EncodedChunk, Writer, WriterConfig, WriterStats};
 use crate::store::StoreError;
-use arrow_array::{ArrayRef, UInt64Array};
 use std::collections::BTreeMap;
 use std::path::Path;
-use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// How to run.
@@ -190,7 +189,7 @@ pub const UNIT_SPREAD: usize = 8;
 /// in memory until it is finished (about 8 bytes a row for incompressible floats), so this
 /// bounds the memory per worker (peak RSS 71 MiB for the geometry bench sweep on 2 threads,
 /// 141 MiB with 1 M-row units, for the same bytes on disk).
-pub const UNIT_ROWS: usize = 1 << 18;
+pub const UNIT_ROWS: usize = crate::store::share::MAX_SHARED_ROWS;
 
 /// Whether a sweep's workers encode their own row groups (no lumped model: fast jobs; no
 /// signals, whose third table the writer encodes).
@@ -255,8 +254,8 @@ pub fn jobs_layout(spec: &Spec) -> JobsLayout {
 ///
 /// A sweep that varies only what the phenomenological lines do not read (mesh stiffness,
 /// load) writes the same sideband rows for every job but the job id. A unit whose jobs all
-/// wrote one line block ([`Workspace::last_block`]) is spliced ([`EncodedGroup::into_spliced`])
-/// and its columns but `job_id` kept ([`UnitCache`]); a later unit of as many jobs that all
+/// wrote one line block ([`Workspace::last_block`]) is spliced and its columns but `job_id`
+/// kept ([`crate::store::share::SharedUnit`]); a later unit of as many jobs that all
 /// wrote the same block encodes its `job_id` column only and shares the kept bytes of the
 /// others. Since units are the same consecutive id ranges for any thread count and encoding
 /// is deterministic, the parts are byte for byte those of encoding every unit in full (a
@@ -267,134 +266,19 @@ fn run_unit(
     ws: &mut Workspace,
     ids: &[u64],
     chunk: usize,
-    enc: &(TableEncoder, TableEncoder),
+    enc: &UnitEncoders,
 ) -> Result<EncodedChunk, StoreError> {
-    let mut jobs = enc.0.start()?;
-    let mut sidebands = enc.1.start()?;
-    let mut statuses = [0u64; 3];
-    // The block every job of the unit wrote so far (None: not all the same, or not all ok).
-    let mut uniform: Option<Option<u64>> = None;
-    // While the unit may share the kept columns, its rows wait here as job ids only (the
-    // kept block deferred); once it cannot, they are written out and encoded in full, and
-    // the rest streams.
-    let cached = ws
-        .unit_cache
-        .as_ref()
-        .filter(|c| c.jobs == ids.len() && !REPLAY_OFF.with(|o| *o))
-        .map(|c| c.deferred.clone());
-    let mut waiting: Vec<SidebandColumns> = Vec::new();
-    let mut sharing = cached.is_some();
-    let schema = sidebands_schema();
+    let mut sink = UnitSink::begin(enc, ws.unit_cache.as_ref(), ids.len())?;
     for part in ids.chunks(chunk.max(1)) {
-        let defer = cached.as_ref().filter(|_| sharing);
-        let mut c = run_chunk(ctx, layout, ws, part, defer)?;
-        jobs.write(&c.jobs)?;
-        let u = *uniform.get_or_insert(c.block);
-        if u != c.block {
-            uniform = Some(None);
-        }
-        for (a, b) in statuses.iter_mut().zip(c.statuses) {
-            *a += b;
-        }
-        if let Some(d) = defer {
-            if uniform.flatten() == Some(d.generation) && c.sidebands.all_deferred() {
-                waiting.push(c.sidebands);
-                continue;
-            }
-        }
-        if sharing {
-            sharing = false;
-            for mut b in waiting.drain(..) {
-                sidebands.write(&b.take_batch(&schema).map_err(batch_error)?)?;
-            }
-        }
-        sidebands.write(&c.sidebands.take_batch(&schema).map_err(batch_error)?)?;
+        let c = run_chunk(ctx, layout, ws, part, sink.deferring())?;
+        sink.rows(&c.jobs, c.sidebands, c.statuses, c.block)?;
     }
-    let jobs = jobs.finish()?;
-    if sharing {
-        // Every job wrote the kept block: encode the job ids, share the rest.
-        let mut ids_only = enc.1.start()?;
-        let rows: usize = waiting.iter().map(|b| b.len()).sum();
-        let cache = ws.unit_cache.as_ref().expect("checked above");
-        if rows == cache.rows {
-            // The job ids expanded a piece at a time (one row per line of the block).
-            let mut piece: Vec<u64> = Vec::with_capacity(ID_PIECE_ROWS);
-            for b in &waiting {
-                let (ids, n) = b.deferred_jobs().expect("all deferred");
-                for &id in ids {
-                    piece.extend(std::iter::repeat_n(id, n));
-                    if piece.len() >= ID_PIECE_ROWS {
-                        let a: ArrayRef = Arc::new(UInt64Array::from(std::mem::replace(
-                            &mut piece,
-                            Vec::with_capacity(ID_PIECE_ROWS),
-                        )));
-                        ids_only.write_first_array(&a)?;
-                    }
-                }
-            }
-            if !piece.is_empty() {
-                let a: ArrayRef = Arc::new(UInt64Array::from(piece));
-                ids_only.write_first_array(&a)?;
-            }
-            let mut columns = vec![ids_only.finish_first()?];
-            columns.extend(cache.columns.iter().filter_map(|c| c.share()));
-            return Ok(EncodedChunk {
-                jobs,
-                sidebands: EncodedGroup::from_columns(columns, rows),
-                statuses,
-            });
-        }
-        // Not the kept unit after all (cannot happen for one block and as many jobs): in full.
-        for mut b in waiting.drain(..) {
-            sidebands.write(&b.take_batch(&schema).map_err(batch_error)?)?;
-        }
+    let (chunk, keep) = sink.finish(ws.unit_cache.as_ref(), || ws.current_block())?;
+    if keep.is_some() {
+        ws.unit_cache = keep;
     }
-    let mut group = sidebands.finish()?;
-    // Kept only if sharing it is bounded: a unit that shares it holds its job ids (8 bytes
-    // a row) until the unit's end.
-    if let (Some(Some(block)), true) = (uniform, group.rows() <= UNIT_ROWS) {
-        if !REPLAY_OFF.with(|o| *o) {
-            group = group.into_spliced(&enc.1)?;
-            let deferred = ws.current_block();
-            debug_assert_eq!(deferred.generation, block);
-            ws.unit_cache = Some(UnitCache {
-                block,
-                jobs: ids.len(),
-                rows: group.rows(),
-                columns: group.columns()[1..]
-                    .iter()
-                    .filter_map(|c| c.share())
-                    .collect(),
-                deferred,
-            });
-        }
-    }
-    Ok(EncodedChunk {
-        jobs,
-        sidebands: group,
-        statuses,
-    })
+    Ok(chunk)
 }
-
-/// Rows of a shared unit's `job_id` column made at a time (64 KiB: the values stay in cache
-/// between being written and encoded).
-const ID_PIECE_ROWS: usize = 8192;
-
-fn batch_error(e: arrow_schema::ArrowError) -> StoreError {
-    StoreError {
-        path: "(batch)".into(),
-        message: e.to_string(),
-    }
-}
-
-thread_local! {
-    /// Tests: encode every unit in full (no shared columns), to compare the parts.
-    static REPLAY_OFF: bool = std::env::var_os(NO_SHARING_ENV).is_some();
-}
-
-/// Environment variable that turns the sharing of repeated sideband columns off (tests
-/// compare the parts written either way).
-pub const NO_SHARING_ENV: &str = "GEARSWEEP_NO_COLUMN_SHARING";
 
 /// A chunk of jobs run: its `jobs` batch, its sideband rows (still in columns: they may be
 /// deferred), its `signals` batch, and the line block every job of the chunk wrote
@@ -409,16 +293,8 @@ struct RanChunk {
 
 impl RanChunk {
     /// The chunk as record batches, for the writer to encode.
-    fn into_chunk(mut self) -> Result<Chunk, StoreError> {
-        Ok(Chunk {
-            jobs: self.jobs,
-            sidebands: self
-                .sidebands
-                .take_batch(&sidebands_schema())
-                .map_err(batch_error)?,
-            signals: self.signals,
-            statuses: self.statuses,
-        })
+    fn into_chunk(self) -> Result<Chunk, StoreError> {
+        Chunk::from_rows(self.jobs, self.sidebands, self.signals, self.statuses)
     }
 }
 
@@ -496,7 +372,6 @@ pub fn run(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Summary, RunErr
         shard: (shard.index, shard.count),
         first_seq: opened.next_seq,
         jobs_schema: layout.schema().clone(),
-        sidebands_schema: sidebands_schema(),
         spec_hash: manifest.spec_hash.clone(),
         part_rows: spec.output.part_rows,
         part_age: Duration::from_secs_f64(spec.output.part_seconds),

@@ -916,7 +916,8 @@ fn a_sweep_over_lumped_methods_records_each_and_they_agree() {
 /// block) and a shorter last unit, on one and two threads.
 #[test]
 fn shared_sideband_columns_give_the_same_parts_as_encoding_every_unit() {
-    use gearsweep::sweep::executor::{unit_jobs, NO_SHARING_ENV};
+    use gearsweep::store::share::NO_SHARING_ENV;
+    use gearsweep::sweep::executor::unit_jobs;
     let dir = tmp("sharing");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("s.toml");

@@ -25,4 +25,4 @@ pub use design::{build, design, Built};
 pub use error::{JobError, JobErrorKind};
 pub use reasons::{ReasonCount, Reasons};
 pub use run::run;
-pub use workspace::{UnitCache, Workspace};
+pub use workspace::Workspace;

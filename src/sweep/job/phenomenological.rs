@@ -52,7 +52,7 @@ impl PhenomenologicalRunner {
     }
 
     /// The last block computed, numbered, as a unit's shared block
-    /// ([`crate::sweep::job::UnitCache`]).
+    /// ([`crate::store::share::SharedUnit`]).
     pub fn current_block(&self) -> DeferredBlock {
         DeferredBlock {
             block: std::sync::Arc::new(self.block.clone()),

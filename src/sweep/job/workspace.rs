@@ -4,7 +4,7 @@
 use super::design::DesignMemo;
 use super::lumped::LumpedRunner;
 use super::phenomenological::PhenomenologicalRunner;
-use crate::store::encode::EncodedColumn;
+use crate::store::share::SharedUnit;
 use crate::store::sidebands::DeferredBlock;
 use crate::store::signals::SignalColumns;
 
@@ -24,32 +24,15 @@ pub struct Workspace {
     /// the job id.
     pub last_block: Option<u64>,
     /// The last uniform unit's sideband columns but the job id, spliced
-    /// ([`crate::sweep::executor`]).
-    pub unit_cache: Option<UnitCache>,
+    /// ([`crate::store::share`]).
+    pub unit_cache: Option<SharedUnit>,
     /// `signals` rows of the chunk being run (sweeps with `[output] signals`).
     pub signals: SignalColumns,
 }
 
-/// The encoded sideband columns (all but `job_id`) of a unit of `jobs` jobs that all wrote
-/// block `block` and nothing else: another such unit has the same columns, byte for byte.
-#[derive(Debug)]
-pub struct UnitCache {
-    /// The block number ([`Workspace::last_block`]).
-    pub block: u64,
-    /// Jobs in the unit.
-    pub jobs: usize,
-    /// Rows in the unit.
-    pub rows: usize,
-    /// The spliced column chunks, `job_id`'s left out.
-    pub columns: Vec<EncodedColumn>,
-    /// The block itself: a unit that may share the columns holds its jobs' rows as job ids
-    /// ([`SidebandColumns::deferring`](crate::store::sidebands::SidebandColumns::deferring)).
-    pub deferred: DeferredBlock,
-}
-
 impl Workspace {
     /// The phenomenological block the last job that computed one wrote, numbered
-    /// ([`Workspace::last_block`]), as the block of a [`UnitCache`].
+    /// ([`Workspace::last_block`]), as the block of a [`SharedUnit`].
     pub fn current_block(&self) -> DeferredBlock {
         self.phenomenological.current_block()
     }
