@@ -6,23 +6,27 @@
 # when missing). A developer's quick run is `cargo test --release` (the fast tier).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# Each phase's start is printed with the seconds since the suite began.
+phase() { echo "== [${SECONDS}s] $*"; }
 
-echo "== installing test dependencies (scripts/ci/install.sh)"
+phase "installing test dependencies (scripts/ci/install.sh)"
 bash scripts/ci/install.sh
 
-echo "== cargo fmt --check"
+phase "cargo fmt --check"
 cargo fmt --check
 
-echo "== cargo clippy --all-targets -- -D warnings"
+phase "cargo clippy --all-targets -- -D warnings"
 cargo clippy --release --all-targets --quiet -- -D warnings
 
-echo "== cargo test --release -- --include-ignored (fast and slow tiers)"
+phase "cargo test --release -- --include-ignored (fast and slow tiers)"
 cargo test --release -- --include-ignored
 
+phase "python checks (scripts/ci/python-checks.sh)"
 bash scripts/ci/python-checks.sh
 
-echo "== nightly script: four simulated nights (baseline, equal, result change, regression)"
+phase "nightly script: four simulated nights (baseline, equal, result change, regression)"
 bash scripts/ci/nightly-selftest.sh
 
-echo "== Slurm: a sharded sweep as job arrays on a private local cluster"
+phase "Slurm: a sharded sweep as job arrays on a private local cluster"
 PYTHON=.venv/bin/python GEARSWEEP=target/release/gearsweep bash scripts/ci/slurm-local-test.sh
+phase "done"

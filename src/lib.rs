@@ -18,10 +18,12 @@
 //!   tables do not).
 //!
 //! ## Modules
-//! Dependencies point one way (`tests/architecture.rs` checks it): `cli -> sweep -> store`,
-//! `cli -> plot -> store`, `sweep -> {phenomenological, lumped} -> spectrum -> gearbox ->
-//! {group, mesh, param}`. The physics knows nothing of Parquet, rayon or clap; the store
-//! knows nothing of sweeps; only the CLI names flags.
+//! Dependencies point one way (`tests/integration/architecture.rs` checks it, between
+//! modules and between files; `docs/ARCHITECTURE.md` has the map and where a change goes):
+//! `cli -> {plot, analysis, sweep} -> store`, `sweep -> {phenomenological, lumped} -> sensor
+//! -> spectrum -> gearbox -> {group, mesh, param, choice}`. The physics knows nothing of
+//! Parquet, rayon or clap; the store knows nothing of sweeps; only the CLI names flags.
+//! - [`mod@choice`]: closed sets of named options (`choice!`): each enum owns its names.
 //! - [`gearbox`]: descriptions (the TOML format), presets, the parameter [`gearbox::registry`]
 //!   (one entry per parameter path: kind, unit, meaning, domain, setter; `params`,
 //!   validation, `--set`, sweep axes and column types derive from it), overrides,
@@ -30,18 +32,20 @@
 //! - [`param`]: parameter kinds and typed values, shared by registry, sweep and store.
 //! - [`group`]: the A/B/C/D classification (paper Table 1) and its tolerances.
 //! - [`mesh`]: the helical mesh stiffness waveform.
+//! - [`sensor`]: the transfer path from each planet's ring contact to the sensor (the Hann
+//!   window today), built once per design and read by both models.
 //! - [`spectrum`]: what both models share: the line type and output range, the frequency
-//!   grid, the Hann transmission window, and the line list (which lines exist, their
-//!   frequencies and planet phasing).
+//!   grid, and the line list (which lines exist, their frequencies and planet phasing).
 //! - [`phenomenological`]: the analytic line spectrum (paper section 3) and its time-domain
 //!   synthesis.
 //! - [`lumped`]: the lumped-parameter model (paper section 2): assembly, modes (one
-//!   eigensolve per job), Newmark integration, the ring-sensor signal and its lines.
+//!   eigensolve per job), damping, Newmark integration and the harmonic balance.
 //! - [`models`]: the models' names (specs, CLI, the `model` column).
 //! - [`sweep`]: specs, axes, the lazy plan, jobs, the rayon executor, plan estimates.
-//! - [`store`]: the Parquet dataset: schema, atomic parts, writer, manifest, locks, reading,
-//!   status, diff.
-//! - [`plot`]: spectrum figures and sweep maps.
+//! - [`store`]: the Parquet dataset: the column table, atomic parts, the unit sink, writer,
+//!   manifest, locks, reading, status, diff.
+//! - [`analysis`]: Sobol' indices and summaries of a line over a dataset.
+//! - [`plot`]: spectrum figures, sweep maps, index bars and box plots.
 //! - [`cli`]: the command line: arguments in, library calls, messages and exit codes out.
 
 #![warn(missing_docs)]

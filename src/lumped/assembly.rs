@@ -24,7 +24,7 @@
 //! components cancel on a planet). Both normals point into the planet and push it clockwise,
 //! so the deflection `delta = V_a . q_a - V_b . q_b`, `V_j = [n ; (P - O_j) x n / R_bj]`, is a
 //! compression when positive, and every mesh of both stages is compressed in the static
-//! solution (tests/lumped_statics.rs).
+//! solution (tests/integration/lumped_statics.rs).
 //!
 //! Contact points: the pitch point of the mesh on the line of action (on the sun's or the
 //! ring's pitch circle, `r_w = (r_r - r_s) / 2` from the planet centre), at two axial stations

@@ -153,9 +153,18 @@ fn rows_of(dir: &Path, table: &str) -> Result<u64, StoreError> {
 /// their statistics), sorted by their key.
 fn lines(dir: &Path, (lo, hi): (u64, u64)) -> Result<Vec<Row>, StoreError> {
     let mut out = Vec::new();
-    for_each_line(dir, Some((lo, hi)), |l| {
+    for_each_line(dir, Some((lo, hi)), |row| {
+        let l = &row.line;
         out.push(Row {
-            key: (l.job_id, l.model.key() as u8, l.stage, l.k, l.q, l.l, l.r),
+            key: (
+                row.job_id,
+                row.model.key() as u8,
+                l.stage,
+                l.k,
+                l.q,
+                l.l,
+                l.r,
+            ),
             v: [l.freq_hz, l.amplitude, l.phase_rad, l.phasing],
         });
     })?;

@@ -11,6 +11,7 @@ use super::columns::sidebands as sb;
 use super::error::StoreError;
 use super::read::{committed_parts, projected_reader, LINE_COLUMNS};
 use crate::models::ModelKind;
+use crate::spectrum::Line;
 use arrow_array::cast::AsArray;
 use arrow_array::types::{Float64Type, Int32Type, UInt64Type, UInt8Type};
 use arrow_array::{Array, ArrayRef, Int32Array, RecordBatch};
@@ -18,31 +19,15 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Arc;
 
-/// One `sidebands` row.
+/// One `sidebands` row: a job's line of one model (its `group` column aside).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LineRow {
     /// `job_id`.
     pub job_id: u64,
     /// `model`.
     pub model: ModelKind,
-    /// `stage`.
-    pub stage: u8,
-    /// `k`.
-    pub k: i32,
-    /// `q`.
-    pub q: i32,
-    /// `l`.
-    pub l: i32,
-    /// `r` (0 in a format-1 part).
-    pub r: i32,
-    /// `freq_hz`.
-    pub freq_hz: f64,
-    /// `amplitude`.
-    pub amplitude: f64,
-    /// `phase_rad`.
-    pub phase_rad: f64,
-    /// `phasing`.
-    pub phasing: f64,
+    /// The line (`r` is 0 in a format-1 part).
+    pub line: Line,
 }
 
 /// Which line, of which model: `r = 0` is the fault-free line `(k, q, l)`.
@@ -65,12 +50,9 @@ pub struct LineKey {
 impl LineKey {
     /// Whether `row` is this line.
     pub fn matches(&self, row: &LineRow) -> bool {
+        let l = &row.line;
         row.model == self.model
-            && row.stage == self.stage
-            && row.k == self.k
-            && row.q == self.q
-            && row.l == self.l
-            && row.r == self.r
+            && (l.stage, l.k, l.q, l.l, l.r) == (self.stage, self.k, self.q, self.l, self.r)
     }
 }
 
@@ -126,15 +108,17 @@ pub fn for_each_line(
                 visit(&LineRow {
                     job_id: id,
                     model: m,
-                    stage: stage.value(r),
-                    k: ints[0].value(r),
-                    q: ints[1].value(r),
-                    l: ints[2].value(r),
-                    r: ints[3].value(r),
-                    freq_hz: floats[0].value(r),
-                    amplitude: floats[1].value(r),
-                    phase_rad: floats[2].value(r),
-                    phasing: floats[3].value(r),
+                    line: Line {
+                        stage: stage.value(r),
+                        k: ints[0].value(r),
+                        q: ints[1].value(r),
+                        l: ints[2].value(r),
+                        r: ints[3].value(r),
+                        freq_hz: floats[0].value(r),
+                        amplitude: floats[1].value(r),
+                        phase_rad: floats[2].value(r),
+                        phasing: floats[3].value(r),
+                    },
                 });
             }
         }
@@ -162,9 +146,12 @@ pub fn line_per_job(dir: &Path, key: &LineKey) -> Result<LinePerJob, StoreError>
             return;
         }
         let top = out.strongest.entry(row.job_id).or_insert(0.0);
-        *top = top.max(row.amplitude);
+        *top = top.max(row.line.amplitude);
         if key.matches(row)
-            && out.amplitude.insert(row.job_id, row.amplitude).is_some()
+            && out
+                .amplitude
+                .insert(row.job_id, row.line.amplitude)
+                .is_some()
             && twice.is_none()
         {
             twice = Some(row.job_id);

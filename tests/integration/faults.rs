@@ -618,7 +618,13 @@ fn newmark_extrapolated(name: &str) -> Vec<Line> {
 
 /// Recomputes the stored reference `name` of `d` and checks it against the file.
 fn regenerate(name: &str, about: &str, d: &Design) {
-    reference::check_regenerated(name, about, &newmark_at(d, 2.0), &newmark_at(d, 4.0));
+    // The two steps on two threads: the slow tier's longest test is this one.
+    let (half, quarter) = std::thread::scope(|s| {
+        let half = s.spawn(|| newmark_at(d, 2.0));
+        let quarter = newmark_at(d, 4.0);
+        (half.join().unwrap(), quarter)
+    });
+    reference::check_regenerated(name, about, &half, &quarter);
 }
 
 #[test]
@@ -634,7 +640,7 @@ fn regenerate_newmark_references_single_stage_faults() {
 }
 
 #[test]
-#[ignore = "slow: recomputes a stored Newmark reference (about 90 s)"]
+#[ignore = "slow: recomputes a stored Newmark reference (about 45 s)"]
 fn regenerate_newmark_reference_case1_stage1_sun_fault() {
     regenerate(
         "case1-stage1-sun-fault",

@@ -87,7 +87,7 @@
 //! on the fault-refined grid ([`crate::spectrum::FrequencyGrid::with_faults`]), and a term
 //! of order `n` at `n Zr fc / (Z f0)`. The stability check is the healthy waveforms' (orders of
 //! `fm`); the fault's own orders are not checked. Measured against Newmark extrapolated to a
-//! zero step (`cargo test --release --test faults -- --nocapture`): single-stage sun, planet
+//! zero step (`cargo test --release --test integration faults:: -- --nocapture`): single-stage sun, planet
 //! and ring faults of depth 0.3 agree to 4e-8 within 20 dB of the strongest line and 6e-7
 //! within 60 dB; case 1 with a stage-1 sun fault to 5e-8 and 1.3e-6 on both stages.
 //!

@@ -487,7 +487,7 @@ mod tests {
     use crate::lumped::System;
 
     /// The portable path of the fast step (forced, whatever the processor) equals the plain
-    /// integrator as the dispatching path does (tests/lumped.rs), to 1e-9 of the largest
+    /// integrator as the dispatching path does (tests/integration/lumped.rs), to 1e-9 of the largest
     /// displacement over 1500 steps of both paper cases.
     #[test]
     fn scalar_fast_newmark_equals_the_plain_one() {

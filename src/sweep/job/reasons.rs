@@ -14,7 +14,7 @@ use super::error::{JobError, JobErrorKind};
 use crate::store::schema::Status;
 use std::collections::hash_map::{Entry, HashMap};
 
-/// The errors of a run's failed and infeasible jobs, counted by kind ([module docs](self)).
+/// The errors of a run's failed and infeasible jobs, counted by kind (see the module docs).
 #[derive(Debug, Default)]
 pub struct Reasons {
     /// Per kind and text around the numbers: the jobs with that error.
