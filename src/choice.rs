@@ -87,6 +87,15 @@ macro_rules! choice {
         impl $crate::choice::Choice for $name {
             const OPTIONS: &'static [(Self, &'static str)] = &[ $( ($name::$variant, $text) ),+ ];
             const NAMES: &'static [&'static str] = $name::NAMES;
+
+            fn name(self) -> &'static str {
+                self.as_str()
+            }
+
+            // Fieldless variants count from 0 in declaration order, the order of OPTIONS.
+            fn index(self) -> usize {
+                self as usize
+            }
         }
 
         // Not every choice uses every helper.

@@ -36,11 +36,9 @@ const ID_PIECE_ROWS: usize = 8192;
 pub const MAX_SHARED_ROWS: usize = 1 << 18;
 
 /// The encoded sideband columns (all but `job_id`) of a unit of `jobs` jobs that all wrote
-/// block `block` and nothing else: another such unit has the same columns, byte for byte.
+/// the block `deferred` and nothing else: another such unit has the same columns, byte for byte.
 #[derive(Debug)]
 pub struct SharedUnit {
-    /// The block's number (the workspace's generation of it).
-    pub block: u64,
     /// Jobs in the unit.
     pub jobs: usize,
     /// Rows in the unit.
@@ -58,8 +56,7 @@ pub type UnitEncoders = (TableEncoder, TableEncoder);
 /// its jobs, in order, then [`UnitSink::finish`].
 pub struct UnitSink<'e> {
     enc: &'e UnitEncoders,
-    /// The unit's `jobs` rows (taken at the finish).
-    jobs: Option<OpenGroup>,
+    jobs: OpenGroup,
     sidebands: OpenGroup,
     statuses: [u64; 3],
     /// The block every job of the unit wrote so far (`Some(None)`: not all the same).
@@ -87,7 +84,7 @@ impl<'e> UnitSink<'e> {
             .map(|c| c.deferred.clone());
         Ok(UnitSink {
             enc,
-            jobs: Some(enc.0.start()?),
+            jobs: enc.0.start()?,
             sidebands: enc.1.start()?,
             statuses: [0; 3],
             uniform: None,
@@ -115,9 +112,7 @@ impl<'e> UnitSink<'e> {
         block: Option<u64>,
     ) -> Result<(), StoreError> {
         let defer = self.deferring().cloned();
-        if let Some(g) = self.jobs.as_mut() {
-            g.write(jobs)?;
-        }
+        self.jobs.write(jobs)?;
         let u = *self.uniform.get_or_insert(block);
         if u != block {
             self.uniform = Some(None);
@@ -156,52 +151,44 @@ impl<'e> UnitSink<'e> {
         kept: Option<&SharedUnit>,
         current: impl FnOnce() -> DeferredBlock,
     ) -> Result<(EncodedChunk, Option<SharedUnit>), StoreError> {
-        let jobs = match self.jobs.take() {
-            Some(g) => g.finish()?,
+        let rows = self.waiting_rows();
+        // Every job wrote the kept block: encode the job ids, share the rest.
+        let shared = match kept.filter(|c| self.sharing && c.rows == rows) {
+            Some(cache) => Some(self.shared_group(cache)?),
             None => {
-                return Err(batch_error(arrow_schema::ArrowError::InvalidArgumentError(
-                    "the unit was finished twice".into(),
-                )))
+                // Not the kept unit after all (cannot happen for one block and as many jobs).
+                self.flush_waiting()?;
+                None
             }
         };
-        let statuses = self.statuses;
-        if self.sharing {
-            if let Some(cache) = kept.filter(|c| c.rows == self.waiting_rows()) {
-                // Every job wrote the kept block: encode the job ids, share the rest.
-                let sidebands = self.shared_group(cache)?;
-                let chunk = EncodedChunk {
-                    jobs,
-                    sidebands,
-                    statuses,
-                };
-                return Ok((chunk, None));
-            }
-            // Not the kept unit after all (cannot happen for one block and as many jobs).
-            self.flush_waiting()?;
-        }
-        let mut group = self.sidebands.finish()?;
         let mut keep = None;
-        if let (Some(Some(block)), true) = (self.uniform, group.rows() <= MAX_SHARED_ROWS) {
-            if !SHARING_OFF.with(|o| *o) {
-                group = group.into_spliced(&self.enc.1)?;
-                let deferred = current();
-                debug_assert_eq!(deferred.generation, block);
-                keep = Some(SharedUnit {
-                    block,
-                    jobs: self.unit_jobs,
-                    rows: group.rows(),
-                    columns: group.columns()[1..]
-                        .iter()
-                        .filter_map(EncodedColumn::share)
-                        .collect(),
-                    deferred,
-                });
+        let sidebands = match shared {
+            Some(group) => group,
+            None => {
+                let mut group = self.sidebands.finish()?;
+                let uniform = self.uniform.flatten();
+                if uniform.is_some() && group.rows() <= MAX_SHARED_ROWS && !SHARING_OFF.with(|o| *o)
+                {
+                    group = group.into_spliced(&self.enc.1)?;
+                    let deferred = current();
+                    debug_assert_eq!(Some(deferred.generation), uniform);
+                    keep = Some(SharedUnit {
+                        jobs: self.unit_jobs,
+                        rows: group.rows(),
+                        columns: group.columns()[1..]
+                            .iter()
+                            .filter_map(EncodedColumn::share)
+                            .collect(),
+                        deferred,
+                    });
+                }
+                group
             }
-        }
+        };
         let chunk = EncodedChunk {
-            jobs,
-            sidebands: group,
-            statuses,
+            jobs: self.jobs.finish()?,
+            sidebands,
+            statuses: self.statuses,
         };
         Ok((chunk, keep))
     }
