@@ -109,6 +109,32 @@ pub fn classify(ring_teeth: u32, spacing_deg: &[f64], tol: &Tolerances) -> Class
 }
 
 impl Classification {
+    /// What the group means for this set's spectrum. As [`Group::description`], but group B
+    /// says where its sidebands are: about mesh harmonic `k` the phasing keeps the carrier
+    /// orders `q = -k Zr (mod N)`, and the mesh line itself only where `k Zr` is a multiple of
+    /// `N`. When `Zr mod N = N / 2` those orders are `q = +-N/2, +-3N/2, ...` about the odd
+    /// harmonics: symmetric sidebands, not the asymmetric ones of the paper's wording; the
+    /// even harmonics keep their mesh line.
+    pub fn description(&self) -> String {
+        let n = self.spacing_deg.len().max(1) as u32;
+        let r = self.ring_teeth % n;
+        match self.group {
+            Group::B if 2 * r == n => format!(
+                "equally spaced planets, out-of-phase meshing with Zr mod N = {r} = N/2: \
+                 symmetric sidebands q = +-{r}, +-{}, ... about the odd mesh harmonics, which have \
+                 no line at the mesh frequency; the even harmonics keep it",
+                3 * r
+            ),
+            Group::B => format!(
+                "equally spaced planets, out-of-phase meshing: asymmetric sidebands \
+                 (q = -k Zr mod N = {} mod {n} about mesh harmonic k = 1), no line at the mesh \
+                 frequency",
+                (n - r) % n
+            ),
+            g => g.description().to_string(),
+        }
+    }
+
     /// One sentence per finding: which planet broke which condition and by how much, or why
     /// a condition holds.
     pub fn reasons(&self) -> Vec<String> {

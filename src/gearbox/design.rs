@@ -3,7 +3,8 @@
 use super::fault::FaultDesign;
 use super::geometry::StageGeometry;
 use super::model::{
-    AssemblyPolicy, Body, Coupling, LumpedSettings, PhenomenologicalSettings, Tolerances,
+    AssemblyPolicy, Body, BodySource, Coupling, LumpedSettings, PhenomenologicalSettings,
+    Tolerances,
 };
 use crate::group::Classification;
 
@@ -55,6 +56,8 @@ pub struct StageDesign {
     pub window_factor: f64,
     /// The mesh vibration.
     pub mesh_vibration: MeshVibration,
+    /// Where the bodies' masses and inertias came from (`stageS.bodies`).
+    pub body_source: BodySource,
     /// The carrier's mass, inertias and bearing (lumped model).
     pub carrier: Body,
     /// The ring's mass, inertias and supports (lumped model).

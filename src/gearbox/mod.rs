@@ -11,6 +11,7 @@
 //! transverse pressure angle `pressure_deg`).
 
 mod assembly;
+pub mod bodies;
 mod design;
 pub mod fault;
 mod geometry;
@@ -20,20 +21,24 @@ pub mod overrides;
 mod presets;
 pub mod registry;
 mod validate;
+mod warnings;
 
+pub use assembly::{centre_distance, MAX_MESH_SHIFT, MAX_TOOTH_DEFICIT};
+pub(crate) use assembly::{mounting_problems, tip_overlap};
 pub use design::{Design, Infeasible, MeshVibration, StageDesign};
 pub use fault::{FaultDesign, FaultMember};
 pub use geometry::StageGeometry;
 pub use invalid::{InvalidField, MAX_PLANETS, MAX_STIFFNESS, MAX_TEETH};
 pub use model::{
-    AssemblyPolicy, Body, Coupling, DampingModel, Gearbox, IntermodPairing, LumpedMethod,
-    LumpedSettings, PhenomenologicalSettings, Stage, Tolerances,
+    AssemblyPolicy, Body, BodyName, BodySource, Coupling, DampingModel, Gearbox, IntermodPairing,
+    LumpedMethod, LumpedSettings, PhenomenologicalSettings, Stage, Tolerances,
 };
 pub use overrides::Override;
 pub use presets::{preset, PRESET_NAMES};
 pub use registry::{Param, ParamError};
 pub use validate::check_value;
 pub(crate) use validate::{check_planets, check_spacing, check_teeth};
+pub use warnings::{design_warnings, MAX_MESH_HZ};
 
 use std::path::{Path, PathBuf};
 use toml::{Table, Value};

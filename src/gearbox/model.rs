@@ -74,6 +74,21 @@ crate::choice! {
     }
 }
 
+crate::choice! {
+    /// Where a stage's body masses and inertias come from (`stageS.bodies`).
+    #[derive(Default)]
+    pub enum BodySource {
+        /// The `stageS.BODY.mass_kg`, `i_over_rb2_kg` and `j_over_rb2_kg` values as given (a
+        /// preset's, or a file's); the default.
+        #[default]
+        AsGiven = "as-given",
+        /// Masses and inertias of steel bodies sized by the stage's geometry (module, face
+        /// width, tooth counts; [`super::bodies`]); the given bearing and support stiffnesses are
+        /// kept, the given masses and inertias are ignored.
+        FromGeometry = "from-geometry",
+    }
+}
+
 /// A rigid body of the lumped-parameter model and its support (paper eqs. 6 and 8).
 ///
 /// Rotations are base-circle displacements (`rho = R_b * angle`, paper eq. 1), so inertias are
@@ -176,6 +191,9 @@ pub struct Stage {
     /// Where the faulty tooth is at `t = 0`, degrees ([`super::fault`] module docs).
     #[serde(default, skip_serializing_if = "is_default")]
     pub fault_angle_deg: f64,
+    /// Where the masses and inertias of the four bodies come from (default: as given).
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub bodies: BodySource,
     /// The carrier (lumped-parameter model).
     pub carrier: Body,
     /// The fixed ring (lumped-parameter model).

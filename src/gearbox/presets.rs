@@ -109,6 +109,7 @@ fn stage(sun: i64, planet: i64, ring: i64, k_sp: f64, bodies: [Body; 4]) -> Stag
         fault_depth: 0.0,
         fault_width: 1.0,
         fault_angle_deg: 0.0,
+        bodies: BodySource::AsGiven,
         carrier,
         ring: ring_body,
         sun: sun_body,

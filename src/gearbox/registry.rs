@@ -25,7 +25,8 @@
 use super::fault::FaultMember;
 use super::invalid::{fmt_value, InvalidField, MAX_PLANETS, MAX_STIFFNESS};
 use super::model::{
-    AssemblyPolicy, Body, BodyName, DampingModel, Gearbox, IntermodPairing, LumpedMethod, Stage,
+    AssemblyPolicy, Body, BodyName, BodySource, DampingModel, Gearbox, IntermodPairing,
+    LumpedMethod, Stage,
 };
 use crate::choice::Choice;
 use crate::param::{ParamKind, ParamValue};
@@ -721,6 +722,20 @@ fn build() -> Vec<ParamInfo> {
         )
         },
         entry!(
+            "stageS.bodies",
+            String,
+            "",
+            Rule::Choice(BodySource::NAMES),
+            "lumped: body masses and inertias as given, or of steel cylinders sized by module, face width and teeth",
+            Access::Stage {
+                get: |s| named(s.bodies),
+                set: |s, v| {
+                    s.bodies = choice(v)?;
+                    Ok(())
+                },
+            }
+        ),
+        entry!(
             "stageS.BODY.mass_kg",
             Float,
             "kg",
@@ -1244,6 +1259,7 @@ mod tests {
             s.fault_depth = 0.1;
             s.fault_width = 0.5;
             s.fault_angle_deg = 3.0;
+            s.bodies = crate::gearbox::BodySource::FromGeometry;
         }
         gb.lumped.rayleigh_hz = vec![100.0, 1000.0];
         let tree = toml::Value::try_from(&gb).unwrap();

@@ -2,11 +2,14 @@
 //! field path and value, and nothing invalid reaches the models.
 
 use super::assembly;
+use super::bodies;
 use super::design::{Design, MeshVibration, StageDesign};
 use super::fault::{FaultDesign, FaultMember};
 use super::geometry::{overlap_ratio, StageGeometry};
 use super::invalid::{fmt_value, InvalidField, MAX_PLANETS, MAX_TEETH};
-use super::model::{Body, BodyName, DampingModel, Gearbox, IntermodPairing, LumpedSettings, Stage};
+use super::model::{
+    Body, BodyName, BodySource, DampingModel, Gearbox, IntermodPairing, LumpedSettings, Stage,
+};
 use super::registry::{self, Param, Rule};
 use crate::group::{classify, equal_spacing_deg, Tolerances};
 use crate::param::ParamValue;
@@ -230,6 +233,21 @@ fn body(prefix: &str, b: &Body) -> Result<Body, InvalidField> {
     body_fields(b).map_err(|e| e.prefixed(prefix))
 }
 
+/// The stage's four bodies `[carrier, ring, sun, planet]`, each checked as given, then with
+/// masses and inertias from the geometry under `bodies = "from-geometry"` ([`bodies`]).
+fn stage_bodies(s: &Stage, g: &StageGeometry) -> Result<[Body; 4], InvalidField> {
+    let given = [
+        body(BodyName::Carrier.as_str(), &s.carrier)?,
+        body(BodyName::Ring.as_str(), &s.ring)?,
+        body(BodyName::Sun.as_str(), &s.sun)?,
+        body(BodyName::Planet.as_str(), &s.planet)?,
+    ];
+    Ok(match s.bodies {
+        BodySource::AsGiven => given,
+        BodySource::FromGeometry => bodies::from_geometry(g, given),
+    })
+}
+
 fn body_fields(b: &Body) -> Result<Body, InvalidField> {
     num!("mass_kg", b.mass_kg)?;
     num!("i_over_rb2_kg", b.i_over_rb2_kg)?;
@@ -303,10 +321,8 @@ fn patch_copied(index: u8, d: &mut StageDesign, s: &Stage) -> Result<(), Invalid
     let patch = |d: &mut StageDesign| -> Result<(), InvalidField> {
         d.sun_mesh_stiffness = num!("sun_mesh_stiffness", s.sun_mesh_stiffness)?;
         d.ring_mesh_stiffness = num!("ring_mesh_stiffness", s.ring_mesh_stiffness)?;
-        d.carrier = body(BodyName::Carrier.as_str(), &s.carrier)?;
-        d.ring = body(BodyName::Ring.as_str(), &s.ring)?;
-        d.sun = body(BodyName::Sun.as_str(), &s.sun)?;
-        d.planet = body(BodyName::Planet.as_str(), &s.planet)?;
+        // A hit has the memo's geometry and body source (they are compared, not copied).
+        [d.carrier, d.ring, d.sun, d.planet] = stage_bodies(s, &d.geometry)?;
         Ok(())
     };
     patch(d).map_err(|e| e.prefixed(if index == 1 { "stage1" } else { "stage2" }))
@@ -460,6 +476,7 @@ fn stage_fields(
     };
 
     let fault = fault(s, n, [zs, zp, zr], &spacing_deg)?;
+    let [carrier, ring, sun, planet] = stage_bodies(s, &geometry)?;
     let carrier_hz = sun_hz * f64::from(zs) / f64::from(zs + zr);
     Ok(StageDesign {
         index,
@@ -481,10 +498,11 @@ fn stage_fields(
         sensor_angle_rad: s.sensor_angle_deg.to_radians(),
         window_factor,
         mesh_vibration,
-        carrier: body(BodyName::Carrier.as_str(), &s.carrier)?,
-        ring: body(BodyName::Ring.as_str(), &s.ring)?,
-        sun: body(BodyName::Sun.as_str(), &s.sun)?,
-        planet: body(BodyName::Planet.as_str(), &s.planet)?,
+        body_source: s.bodies,
+        carrier,
+        ring,
+        sun,
+        planet,
         sun_hz,
         carrier_hz,
         mesh_hz: f64::from(zr) * carrier_hz,
@@ -607,6 +625,16 @@ mod tests {
         push(&|g| g.stage2.as_mut().unwrap().planet.k_torsion = f64::INFINITY);
         push(&|g| g.stage1.carrier.k_torsion = 1.0e9);
         push(&|g| g.stage1.sun.mass_kg *= 2.0);
+        push(&|g| g.stage1.bodies = BodySource::FromGeometry);
+        push(&|g| {
+            g.stage1.bodies = BodySource::FromGeometry;
+            g.stage1.sun.mass_kg *= 3.0;
+            g.stage1.planet.k_radial *= 2.0;
+        });
+        push(&|g| {
+            g.stage1.bodies = BodySource::FromGeometry;
+            g.stage1.module_mm = 10.0;
+        });
         push(&|g| g.stage2.as_mut().unwrap().carrier.k_tilt *= 3.0);
         push(&|g| g.stage1.ring_teeth += 1);
         push(&|g| g.stage1.spacing_deg = Some(vec![0.0, 118.0, 242.0]));

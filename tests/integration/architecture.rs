@@ -26,6 +26,7 @@ const CHOICES: &[(&str, &[&str])] = &[
     ("gearbox/model.rs", &["require", "warn", "ignore"]),
     ("gearbox/model.rs", &["auto", "paired", "common"]),
     ("gearbox/model.rs", &["carrier", "ring", "sun", "planet"]),
+    ("gearbox/model.rs", &["as-given", "from-geometry"]),
     ("gearbox/fault.rs", &["sun", "planet", "ring"]),
     (
         "sweep/design.rs",

@@ -11,6 +11,7 @@ use gearsweep::store::read::{committed_parts, read_table};
 const SPEC: &str = "name = \"d\"\nbase = \"feki2017-case1\"\ndesign = \"grid\"\n\
 [[axis]]\nparam = \"input_speed_hz\"\nrange = { from = 5.0, to = 10.0, steps = 300 }\n\
 [[axis]]\nparam = \"stage1.ring_teeth\"\nvalues = [150, 153]\n\
+[gearbox]\nassembly = \"warn\"\n\
 [output]\npart_rows = 1000\n";
 
 #[test]
@@ -99,8 +100,8 @@ fn changed_physics_is_reported_and_tolerances_decide() {
     assert!(zeroed.iter().all(|r| r[1].as_f64() == Some(0.0)));
     // a wider sensor window changes every amplitude but no job column or frequency
     let wider = all.replace(
-        "[output]",
-        "[gearbox]\nstage1.window_factor = 1.02\nstage2.window_factor = 1.02\n[output]",
+        "[gearbox]\n",
+        "[gearbox]\nstage1.window_factor = 1.02\nstage2.window_factor = 1.02\n",
     );
     let b = dataset(&d, "b", &wider, &[]);
     let r = diff(&a, &b, &DiffOptions::default()).unwrap();
@@ -126,7 +127,10 @@ fn changed_physics_is_reported_and_tolerances_decide() {
     // a changed parameter of the plan: the jobs column differs
     let other = all.replace("values = [150, 153]", "values = [150, 156]");
     let c = dataset(&d, "c", &other, &[]);
-    let r = diff(&a, &c, &DiffOptions::default()).unwrap();
+    // (Both ring counts miss the planets' centre distance: their warnings differ too.)
+    let mut no_warnings = DiffOptions::default();
+    no_warnings.ignore.push("warnings".into());
+    let r = diff(&a, &c, &no_warnings).unwrap();
     assert_eq!(r.jobs_changed, 300, "{r:?}");
     assert!(r
         .largest

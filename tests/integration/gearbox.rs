@@ -50,7 +50,8 @@ fn case_2_reproduces_the_paper_frequencies_with_an_assemblable_design() {
 
 #[test]
 fn the_papers_case_2_cannot_be_assembled() {
-    let sets: Vec<Override> = ["stage1.sun_teeth=21", "stage1.planet_teeth=64"]
+    // 65 planet teeth fit the centre distance (152 - 21 - 130 = 1): only the mounting fails.
+    let sets: Vec<Override> = ["stage1.sun_teeth=21", "stage1.planet_teeth=65"]
         .iter()
         .map(|s| s.parse().unwrap())
         .collect();

@@ -921,7 +921,8 @@ fn shared_sideband_columns_give_the_same_parts_as_encoding_every_unit() {
     let dir = tmp("sharing");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("s.toml");
-    let text = "base = \"feki2017-case1\"\n\
+    // 156 ring teeth mount 21/64 planets but miss their centre distance by 7 teeth: warn.
+    let text = "base = \"feki2017-case1\"\n[gearbox]\nassembly = \"warn\"\n\
         [[axis]]\nparam = \"stage1.ring_teeth\"\nvalues = [150, 156]\n\
         [[axis]]\nparam = \"stage1.ring_mesh_stiffness\"\n\
         range = { from = 1.0e8, to = 5.0e8, steps = 1100 }\n\
