@@ -507,27 +507,104 @@ pub struct RangeArgs {
     pub faults: u32,
 }
 
-/// `classify` arguments.
+/// `classify` arguments: a planetary set by its tooth counts and planets, or a stage of a
+/// gearbox (`--preset`/`--gearbox`, `--stage`, `--set`).
 #[derive(Debug, Args)]
 pub struct ClassifyArgs {
+    /// A built-in gearbox (feki2017-case1 or feki2017-case2): classify its stage --stage.
+    #[arg(long, conflicts_with_all = CLASSIFY_SET_FLAGS)]
+    pub preset: Option<String>,
+    /// A gearbox TOML file: classify its stage --stage.
+    #[arg(long, value_name = "FILE", conflicts_with_all = CLASSIFY_SET_FLAGS)]
+    pub gearbox: Option<PathBuf>,
+    /// Override a parameter of the preset or gearbox: PATH=VALUE (repeatable),
+    /// e.g. --set 'stage1.spacing_deg=[0, 118, 242]'.
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub sets: Vec<Override>,
+    /// The stage of --preset or --gearbox (default 1).
+    #[arg(long, value_name = "S")]
+    pub stage: Option<u8>,
     /// Ring teeth Zr.
-    #[arg(long, allow_negative_numbers = true)]
-    pub ring_teeth: i64,
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        required_unless_present_any = ["preset", "gearbox"]
+    )]
+    pub ring_teeth: Option<i64>,
     /// Planet count N.
-    #[arg(long, allow_negative_numbers = true)]
-    pub planets: i64,
-    /// Planet angles in degrees, comma-separated, first 0 (default: equal spacing).
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
-    pub spacing_deg: Option<Vec<f64>>,
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        required_unless_present_any = ["preset", "gearbox"]
+    )]
+    pub planets: Option<i64>,
+    /// Planet angles in degrees, first 0, as --set writes them: '[0, 118, 242]' (the older
+    /// 0,118,242 is read too). Default: equal spacing.
+    #[arg(long, value_name = "[DEG, ...]", allow_hyphen_values = true)]
+    pub spacing_deg: Option<Angles>,
     /// Sun teeth Zs: also check that the planets can be mounted.
     #[arg(long, allow_negative_numbers = true)]
     pub sun_teeth: Option<i64>,
-    /// Largest deviation from equal spacing still called equal, degrees.
-    #[arg(long, default_value_t = 1e-6)]
-    pub spacing_tol_deg: f64,
-    /// Largest distance of gamma from an integer still called an integer.
-    #[arg(long, default_value_t = 1e-6)]
-    pub phase_tol: f64,
+    /// Planet teeth Zp (with --sun-teeth): also check the centre distance
+    /// (|Zr - Zs - 2 Zp| <= 2, what profile shift absorbs) and that the planets clear each
+    /// other.
+    #[arg(long, allow_negative_numbers = true)]
+    pub planet_teeth: Option<i64>,
+    /// Largest deviation from equal spacing still called equal, degrees (default 1e-6, or the
+    /// gearbox's classification.spacing_tol_deg).
+    #[arg(long)]
+    pub spacing_tol_deg: Option<f64>,
+    /// Largest distance of gamma from an integer still called an integer (default 1e-6, or
+    /// the gearbox's classification.phase_tol).
+    #[arg(long)]
+    pub phase_tol: Option<f64>,
+}
+
+/// The flags that describe a planetary set directly (not with --preset or --gearbox).
+const CLASSIFY_SET_FLAGS: [&str; 6] = [
+    "gearbox",
+    "ring_teeth",
+    "planets",
+    "spacing_deg",
+    "sun_teeth",
+    "planet_teeth",
+];
+
+/// A list of planet angles, degrees: a TOML list `[0, 118, 242]` (as `--set` takes it) or,
+/// for compatibility, comma-separated numbers `0,118,242`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Angles(pub Vec<f64>);
+
+impl std::str::FromStr for Angles {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let t = s.trim();
+        let hint = "write the angles as a list, e.g. '[0, 118, 242]'";
+        if t.starts_with('[') {
+            let v =
+                crate::gearbox::overrides::parse_value(t).map_err(|e| format!("{e}; {hint}"))?;
+            let items = v
+                .as_array()
+                .ok_or_else(|| format!("'{t}' is not a list; {hint}"))?;
+            return items
+                .iter()
+                .map(|x| {
+                    x.as_float()
+                        .or_else(|| x.as_integer().map(|i| i as f64))
+                        .ok_or_else(|| format!("'{x}' in '{t}' is not a number; {hint}"))
+                })
+                .collect::<Result<_, _>>()
+                .map(Angles);
+        }
+        t.split(',')
+            .map(|x| {
+                x.trim()
+                    .parse::<f64>()
+                    .map_err(|_| format!("'{}' in '{t}' is not a number; {hint}", x.trim()))
+            })
+            .collect::<Result<_, _>>()
+            .map(Angles)
+    }
 }
 
 /// Which model computes a spectrum.

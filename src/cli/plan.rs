@@ -9,6 +9,9 @@ use crate::sweep::{Plan, Spec};
 pub(super) fn run(a: &PlanArgs) -> Result<(), CliError> {
     let spec = Spec::load(&a.spec).map_err(|e| CliError::usage(e.to_string()))?;
     let plan = Plan::new(&spec);
+    for w in spec.warnings() {
+        eprintln!("gearsweep: warning: {w}");
+    }
     let shard = a.shard.unwrap_or_default();
     let total = shard.len(plan.len());
     let mut text = format!(
@@ -87,7 +90,12 @@ pub(super) fn run(a: &PlanArgs) -> Result<(), CliError> {
     } else {
         String::new()
     };
-    text.push_str(&format!("groups (stage 1/stage 2){sampled}:\n"));
+    let stages = if spec.base_gearbox.stage2.is_some() {
+        "stage 1/stage 2"
+    } else {
+        "stage 1"
+    };
+    text.push_str(&format!("groups ({stages}){sampled}:\n"));
     for (g, n) in &e.groups {
         text.push_str(&format!("  {g}: {:.0}\n", e.scaled(*n)));
     }

@@ -36,6 +36,9 @@ pub(super) fn run(a: &RunArgs) -> Result<(), CliError> {
         }
     }
     let spec = Spec::load(&a.spec).map_err(|e| CliError::usage(e.to_string()))?;
+    for w in spec.warnings().iter().filter(|_| !a.quiet) {
+        eprintln!("gearsweep: warning: {w}");
+    }
     if a.out.exists() && !a.out.is_dir() {
         return Err(CliError::usage(format!(
             "--out {}: is a file, not a dataset directory",

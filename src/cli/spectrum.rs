@@ -16,6 +16,9 @@ pub(super) fn load_design(a: &GearboxArgs) -> Result<(Design, Source), CliError>
         (None, None) => return Err(CliError::usage("give --preset NAME or --gearbox FILE")),
     };
     let design = load(&source, &a.sets)?;
+    for w in crate::gearbox::design_warnings(&design) {
+        eprintln!("gearsweep: warning: {}: {w}", source.describe());
+    }
     match design.feasibility() {
         Ok(warnings) => {
             for w in warnings {

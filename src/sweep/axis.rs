@@ -100,6 +100,38 @@ impl Axis {
         }
     }
 
+    /// The warning of a range whose endpoints are equal (one line; `None` otherwise): its
+    /// levels are all the same value, so with several steps the sweep repeats its jobs, and a
+    /// continuous one samples a constant. `others` says whether the spec has other axes.
+    pub fn warning(&self, others: bool) -> Option<String> {
+        let Levels::Range {
+            from, to, steps, ..
+        } = &self.levels
+        else {
+            return None;
+        };
+        if from != to {
+            return None;
+        }
+        let v = self.number(*from);
+        match steps {
+            Some(n) if *n > 1 => Some(format!(
+                "axis {}: from = to = {v} with {n} steps gives {n} identical jobs{}",
+                self.param,
+                if others {
+                    " (for each combination of the other axes)"
+                } else {
+                    ""
+                }
+            )),
+            None => Some(format!(
+                "axis {}: from = to = {v}: every sampled job takes the same value",
+                self.param
+            )),
+            _ => None,
+        }
+    }
+
     /// The value at unit-cube coordinate `u` in `[0, 1)` (sampled designs).
     pub fn sample(&self, u: f64) -> ParamValue {
         match (&self.levels, self.len()) {

@@ -213,6 +213,24 @@ impl Spec {
         }
     }
 
+    /// What is suspicious about the spec without refusing it, one line each (`plan` and `run`
+    /// print them on stderr): the base design's warnings ([`gearbox::design_warnings`]: a mesh
+    /// frequency above 20 kHz, a preset's bodies on other gears) and every range axis whose
+    /// endpoints are equal ([`Axis::warning`]).
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if let Ok(d) = self.base_gearbox.validate() {
+            out.extend(
+                gearbox::design_warnings(&d)
+                    .into_iter()
+                    .map(|w| format!("base {}: {w}", self.base)),
+            );
+        }
+        let others = self.axes.len() > 1;
+        out.extend(self.axes.iter().filter_map(|a| a.warning(others)));
+        out
+    }
+
     /// Reads and checks a spec file.
     pub fn load(path: &Path) -> Result<Spec, SpecError> {
         let file = path.display().to_string();
