@@ -8,6 +8,8 @@
 //! Contents:
 //! - [`architecture`]: module and file dependencies point one way; names spelled once.
 //! - [`cli`]: the real binary's outputs, exit codes and one-line errors.
+//! - [`design`]: plausibility (centre distance, bodies from geometry, warnings), `classify` of
+//!   a gearbox stage, group B's wording, a one-stage gearbox through every command.
 //! - [`diff`]: `gearsweep diff` on equal runs and on every kind of difference.
 //! - [`docs`]: the dataset docs list the column table.
 //! - [`faults`]: local tooth faults against the time signal's FFT and closed forms.
@@ -30,6 +32,7 @@
 mod architecture;
 mod cli;
 mod common;
+mod design;
 mod diff;
 mod docs;
 mod faults;
