@@ -120,7 +120,8 @@ mod tests {
     /// - job 0, 21/150: group A; 171 / 3 = 57, mountable.
     /// - job 1, 22/152: group B (152 / 3 is not an integer); 174 / 3 = 58, mountable.
     /// - job 2, 21/152: 173 / 3 is not an integer, infeasible (assembly required by default).
-    /// - job 3, 21/153: group A; 174 / 3 = 58, mountable.
+    /// - job 3, 21/66/153: group A; 174 / 3 = 58, mountable (66 planet teeth fit the centre
+    ///   distance: 153 - 21 - 132 = 0; the others' 64 miss it by at most 3).
     ///
     /// Lines with equal spacing survive where `(k Zr + q) / 3` is an integer (the planet
     /// phasing cancels the others; stage 2's `l Zr2 psi` is a whole turn as 90 / 3 is an
@@ -131,6 +132,7 @@ mod tests {
             "name = \"est\"\nbase = \"feki2017-case1\"\nmodels = [{models}]\ndesign = \"zip\"\n\
              [[axis]]\nparam = \"stage1.sun_teeth\"\nvalues = [21, 22, 21, 21]\n\
              [[axis]]\nparam = \"stage1.ring_teeth\"\nvalues = [150, 152, 152, 153]\n\
+             [[axis]]\nparam = \"stage1.planet_teeth\"\nvalues = [64, 64, 64, 66]\n\
              [output]\nharmonics = 1\nsidebands = 2\nintermod = 0\n"
         );
         Spec::parse(Path::new("est.toml"), &text).unwrap()
