@@ -19,17 +19,20 @@ pub struct Cli {
 pub enum Command {
     /// The A/B/C/D group of a planetary set, and why.
     Classify(ClassifyArgs),
-    /// One design's spectral line table.
+    /// One design's spectral line table: the phenomenological model (amplitudes relative,
+    /// dimensionless) or the lumped model (harmonic balance by default; amplitudes in N).
     Spectrum(SpectrumArgs),
-    /// Every parameter path a gearbox file, `--set` or a sweep axis may use.
-    Params,
+    /// Every parameter path a gearbox file, `--set` or a sweep axis may use, with unit, type
+    /// and default; as a Markdown table, or as a complete gearbox file to start from.
+    Params(ParamsArgs),
     /// Run a sweep spec into a Parquet dataset directory.
     Run(RunArgs),
     /// Show what a sweep spec would run: jobs, groups, estimated rows and size.
     Plan(PlanArgs),
     /// Natural frequencies, multiplicities and mode families of the lumped model.
     Modes(ModesArgs),
-    /// Figures (SVG or PNG): a line spectrum, or a sweep map of a dataset.
+    /// Figures (SVG or PNG): `spectrum` (a design's or a job's lines), and of a dataset `map`
+    /// (a line over two parameters), `sensitivity` (Sobol' index bars), `dist` (box plots).
     Plot(PlotArgs),
     /// Done, failed and missing jobs of a dataset per shard; exit 1 while incomplete.
     Status(StatusArgs),
@@ -40,8 +43,24 @@ pub enum Command {
     Sensitivity(SensitivityArgs),
     /// Count, mean and percentiles of a line's amplitude per group and parameter value.
     Summary(SummaryArgs),
-    /// A design's sensor time signal and a tachometer channel (Parquet, WAV or CSV).
+    /// A design's sensor time signal and a tachometer channel (Parquet, WAV or CSV), of
+    /// either model, tooth faults included, with optional noise.
     Signal(SignalArgs),
+}
+
+/// `params` arguments.
+#[derive(Debug, Args)]
+pub struct ParamsArgs {
+    /// Print the table in Markdown (the table of docs/reference/parameters.md).
+    #[arg(long, conflicts_with = "toml")]
+    pub markdown: bool,
+    /// Print a complete gearbox file (every field of the preset, a comment line each) that
+    /// `--gearbox FILE` accepts as it is.
+    #[arg(long)]
+    pub toml: bool,
+    /// The preset --toml writes (default feki2017-case1).
+    #[arg(long, value_name = "NAME", requires = "toml")]
+    pub preset: Option<String>,
 }
 
 /// `signal` arguments.
@@ -63,8 +82,9 @@ pub struct SignalArgs {
     /// The job of --dataset.
     #[arg(long, value_name = "ID", requires = "dataset")]
     pub job: Option<u64>,
-    /// The model: the phenomenological signal, or the lumped model's steady state (harmonic
-    /// balance; not for a design with a tooth fault).
+    /// The model: the phenomenological signal, or the lumped model's steady state (the
+    /// harmonic balance's ring forces through the sensor window, in N; tooth faults
+    /// included).
     #[arg(long, value_enum, default_value_t = ModelArg::Phenomenological)]
     pub model: ModelArg,
     /// Sample rate, Hz (an integer for WAV).
@@ -98,7 +118,8 @@ pub struct LineArgs {
     /// The stage of the line.
     #[arg(long, default_value_t = 1)]
     pub stage: u8,
-    /// The model whose rows are read (default: the dataset's only model).
+    /// The model whose rows are read (default: the dataset's only model). Amplitudes of the
+    /// phenomenological model are relative (dimensionless), of the lumped model in N.
     #[arg(long, value_enum)]
     pub model: Option<ModelArg>,
 }
@@ -489,7 +510,8 @@ pub struct RangeArgs {
         allow_negative_numbers = true
     )]
     pub sidebands: u32,
-    /// Stage-2 mesh harmonics l = -L..L modulating stage 1.
+    /// Other-stage mesh orders l = -L..L: the stage-2 harmonics modulating stage 1 (and, in
+    /// the lumped model, the stage-1 orders the shaft carries onto stage 2).
     #[arg(
         long,
         default_value_t = 3,
@@ -533,9 +555,12 @@ pub struct ClassifyArgs {
 /// Which model computes a spectrum.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum ModelArg {
-    /// The analytic phenomenological model (paper section 3).
+    /// The analytic phenomenological model (paper section 3); amplitudes relative to the
+    /// mean mesh stiffness (dimensionless).
     Phenomenological,
-    /// The lumped-parameter model (paper section 2): Newmark integration, sensor transfer.
+    /// The lumped-parameter model (paper section 2): the steady state by `lumped.method`
+    /// (harmonic balance by default, or Newmark), the ring forces through the sensor window;
+    /// amplitudes in N.
     Lumped,
 }
 

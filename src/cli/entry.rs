@@ -11,7 +11,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Classify(a) => classify::run(&a),
         Command::Spectrum(a) => spectrum::run(&a),
-        Command::Params => params::run(),
+        Command::Params(a) => params::run(&a),
         Command::Run(a) => run::run(&a),
         Command::Plan(a) => plan::run(&a),
         Command::Modes(a) => modes::run(&a),

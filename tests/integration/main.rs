@@ -9,14 +9,16 @@
 //! - [`architecture`]: module and file dependencies point one way; names spelled once.
 //! - [`cli`]: the real binary's outputs, exit codes and one-line errors.
 //! - [`diff`]: `gearsweep diff` on equal runs and on every kind of difference.
-//! - [`docs`]: the dataset docs list the column table.
+//! - [`docs`]: the dataset and parameter docs list the code's tables; links resolve.
 //! - [`faults`]: local tooth faults against the time signal's FFT and closed forms.
 //! - [`gearbox`]: kinematics, presets, assembly, overrides and validation.
+//! - [`help`]: every `--help` against the code.
 //! - [`lumped`]: the lumped model's modes, the Newmark integrators, the selection rule.
 //! - [`lumped_harmonic`]: the harmonic balance against RK4, Newmark and the phasing.
 //! - [`lumped_modal_table`]: natural frequencies against a published table.
 //! - [`lumped_numerics`]: the lumped numbers depend on the gearbox only.
 //! - [`lumped_statics`]: statics and geometry against closed forms.
+//! - [`params`]: `gearsweep params --toml` reads back as its preset.
 //! - [`phenomenological`]: the analytic model against independent computations.
 //! - [`plot`]: every figure rendered by the binary, parsed and counted.
 //! - [`reliability`]: kills, write failures, concurrent processes, fuzzed specs.
@@ -34,11 +36,13 @@ mod diff;
 mod docs;
 mod faults;
 mod gearbox;
+mod help;
 mod lumped;
 mod lumped_harmonic;
 mod lumped_modal_table;
 mod lumped_numerics;
 mod lumped_statics;
+mod params;
 mod phenomenological;
 mod plot;
 mod reliability;

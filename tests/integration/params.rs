@@ -1,0 +1,113 @@
+//! `gearsweep params --toml`: a complete gearbox file of a preset that reads back as the same
+//! gearbox (its spectra equal the preset's), and holds every path `params` lists with a value.
+
+use crate::common::{fresh_path, gearsweep, stderr, stdout};
+
+/// `gearsweep params --toml [--preset NAME]` written to a fresh file.
+fn template(preset: Option<&str>) -> std::path::PathBuf {
+    let mut args = vec!["params", "--toml"];
+    if let Some(p) = preset {
+        args.extend(["--preset", p]);
+    }
+    let o = gearsweep(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let path = fresh_path("params", &format!("{}.toml", preset.unwrap_or("default")));
+    std::fs::write(&path, o.stdout).unwrap();
+    path
+}
+
+/// `spectrum` of a source with extra flags; must succeed.
+fn spectrum(source: &[&str], extra: &[&str]) -> String {
+    let mut args = vec!["spectrum"];
+    args.extend_from_slice(source);
+    args.extend_from_slice(extra);
+    let o = gearsweep(&args);
+    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    stdout(&o)
+}
+
+#[test]
+fn the_gearbox_template_reads_back_as_its_preset() {
+    for (preset, name) in [
+        (None, "feki2017-case1"),
+        (Some("feki2017-case2"), "feki2017-case2"),
+    ] {
+        let file = template(preset);
+        let f = file.to_str().unwrap();
+        for extra in [
+            &["--all", "--csv"][..],
+            &[
+                "--model",
+                "lumped",
+                "--harmonics",
+                "1",
+                "--sidebands",
+                "3",
+                "--intermod",
+                "1",
+            ],
+        ] {
+            assert_eq!(
+                spectrum(&["--gearbox", f], extra),
+                spectrum(&["--preset", name], extra),
+                "{name} {extra:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_gearbox_template_holds_every_parameter_with_a_value_and_a_comment() {
+    let text = std::fs::read_to_string(template(None)).unwrap();
+    let tree: toml::Table = text.parse().expect("the template is TOML");
+    // The concrete paths of the file's keys.
+    fn walk(prefix: &str, t: &toml::Table, out: &mut Vec<String>) {
+        for (k, v) in t {
+            let path = if prefix.is_empty() {
+                k.clone()
+            } else {
+                format!("{prefix}.{k}")
+            };
+            match v {
+                toml::Value::Table(sub) => walk(&path, sub, out),
+                _ => out.push(path),
+            }
+        }
+    }
+    let mut keys = Vec::new();
+    walk("", &tree, &mut keys);
+    // Every path of the plain table whose default is a value, not an "(absent)" note: the
+    // table's columns are path 36, unit 7, type 12 characters wide, then the default.
+    let plain = stdout(&gearsweep(&["params"]));
+    let expected: Vec<String> = plain
+        .lines()
+        .skip(1)
+        .filter(|l| !l.get(58..).unwrap_or("(").starts_with('('))
+        .filter_map(|l| l.split_whitespace().next().map(str::to_string))
+        .collect();
+    assert!(expected.len() > 100, "{}", expected.len());
+    keys.sort();
+    let missing: Vec<&String> = expected.iter().filter(|p| !keys.contains(p)).collect();
+    assert!(missing.is_empty(), "paths without a key: {missing:?}");
+    assert!(keys.len() > 100, "{}", keys.len());
+    // Each key has its comment line just above it.
+    let lines: Vec<&str> = text.lines().collect();
+    for (i, l) in lines.iter().enumerate() {
+        if !l.starts_with('#') && !l.starts_with('[') && l.contains(" = ") {
+            assert!(
+                i > 0 && lines[i - 1].starts_with("# "),
+                "no comment above {l}"
+            );
+        }
+    }
+}
+
+#[test]
+fn an_unknown_preset_is_refused_with_the_presets() {
+    let o = gearsweep(&["params", "--toml", "--preset", "nosuch"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(e.contains("nosuch") && e.contains("feki2017-case1"), "{e}");
+    assert!(o.stdout.is_empty());
+}
