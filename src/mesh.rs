@@ -1,4 +1,5 @@
-//! The time-varying mesh stiffness of a helical mesh (physics.md section 4.3).
+//! The time-varying mesh stiffness of a helical mesh (docs/models/phenomenological.md, the mesh
+//! stiffness waveform).
 //!
 //! The stiffness is proportional to the total length of the contact lines. With profile
 //! contact ratio `ea` and overlap ratio `eb`, one tooth pair is in contact for `ea` mesh

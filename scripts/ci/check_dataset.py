@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Checks that pandas, polars and DuckDB load a gearsweep dataset with the contract's dtypes
-(engine.md), and that the content is consistent. Prints 'N passed, M failed'."""
+(docs/dataset.md), and that the content is consistent. Prints 'N passed, M failed'."""
 import json
 import sys
 

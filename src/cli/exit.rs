@@ -1,4 +1,4 @@
-//! Exit codes (engine.md): 0 success, 1 the run failed, 2 bad usage or bad input.
+//! Exit codes (docs/reference/cli.md): 0 success, 1 the run failed, 2 bad usage or bad input.
 
 /// Success.
 pub const SUCCESS: i32 = 0;

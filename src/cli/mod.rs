@@ -1,5 +1,5 @@
 //! The command line: raw arguments (`args`) are turned into library calls; errors map to
-//! the exit codes of engine.md ([`exit`]).
+//! the exit codes of docs/reference/cli.md ([`exit`]).
 
 mod analysis;
 pub(crate) mod args;

@@ -1,4 +1,6 @@
-//! `gearsweep spectrum`: one design's line table.
+//! `gearsweep spectrum`: one design's line table. Amplitudes are single-sided: dimensionless
+//! for the phenomenological model (relative to the mean mesh stiffness), N for the lumped
+//! model (the dynamic ring force at the sensor; docs/models/conventions.md, amplitudes).
 
 use super::args::{GearboxArgs, ModelArg, RangeArgs, SpectrumArgs};
 use super::{emit, CliError};

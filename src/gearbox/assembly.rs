@@ -1,6 +1,6 @@
 //! Can the planets be mounted, and do they fit?
 //!
-//! - Mounting (physics.md section 1): planet `n` can be mounted only where
+//! - Mounting (docs/models/conventions.md, assembly): planet `n` can be mounted only where
 //!   `(Zs + Zr) psi_n / 360` is an integer (within [`Tolerances::phase_tol`]); equal spacing
 //!   needs `(Zs + Zr) / N` integer.
 //! - Fit: neighbouring planets must not touch. With standard addenda the planet tip diameter is
@@ -14,7 +14,7 @@ use super::design::StageDesign;
 use super::model::Tolerances;
 use crate::group::frac_distance;
 
-/// The mounting condition of one planet (physics.md section 1).
+/// The mounting condition of one planet (docs/models/conventions.md, assembly).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct PlanetMounting {
     /// Planet number, 1-based.

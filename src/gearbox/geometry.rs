@@ -1,5 +1,6 @@
 //! Gear geometry of a stage: radii and the overlap ratio from the normal module, the face
-//! width, the helix and pressure angles and the tooth counts (physics.md section 4.4a).
+//! width, the helix and pressure angles and the tooth counts (docs/guide/gearboxes.md, gear
+//! geometry).
 //!
 //! ## Conventions
 //! - `helix_deg` is the **reference** (pitch-circle) helix angle `beta`; `pressure_deg` is the
@@ -15,8 +16,8 @@
 //!   21/64/150 and 27/31/90 break the relation by one tooth) it is the one centre distance for
 //!   which the planet's two pitch points, on the sun's and on the ring's pitch circles, are at
 //!   the same distance `r_w = (r_r - r_s) / 2` from the planet centre, so that the carrier
-//!   speed of the model's rigid rotation is exactly `fc = fs Zs / (Zs + Zr)` (physics.md
-//!   section 1) and the planet transmits equal sun and ring forces. The planet then works on
+//!   speed of the model's rigid rotation is exactly `fc = fs Zs / (Zs + Zr)`
+//!   (docs/models/conventions.md, kinematics) and the planet transmits equal sun and ring forces. The planet then works on
 //!   the radius `r_w` instead of its reference radius `r_p = Zp m_t / 2` (the profile shift
 //!   takes up the difference: 1/128 and 1/62 for the paper's sets); the lines of action keep
 //!   `alpha_t`.

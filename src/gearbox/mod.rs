@@ -2,10 +2,11 @@
 //! a [`Design`], and the assembly check.
 //!
 //! A gearbox comes from a preset (`feki2017-case1`, `feki2017-case2`) or a TOML file whose
-//! keys are the parameter paths of engine.md; `--set PATH=VALUE` overrides apply on top
-//! ([`overrides`]). Every parameter path has one entry in [`registry`], from which `params`,
-//! validation, sweep axes, setters and column types are derived. [`Gearbox::validate`] turns it into a [`Design`] with SI units and the
-//! kinematics of physics.md section 1: `fc = fs Zs / (Zs + Zr)`, `fp = Zr fc`, `fs2 = fc1`, and
+//! keys are the parameter paths of docs/reference/parameters.md; `--set PATH=VALUE` overrides
+//! apply on top ([`overrides`]). Every parameter path has one entry in [`registry`], from which
+//! `params`, validation, sweep axes, setters and column types are derived.
+//! [`Gearbox::validate`] turns it into a [`Design`] with SI units and the kinematics of
+//! docs/models/conventions.md: `fc = fs Zs / (Zs + Zr)`, `fp = Zr fc`, `fs2 = fc1`, and
 //! the gear geometry of each stage ([`StageGeometry`]: radii, base helix angle and overlap
 //! ratio from `module_mm`, `face_width_mm`, the reference helix angle `helix_deg` and the
 //! transverse pressure angle `pressure_deg`).

@@ -1,6 +1,6 @@
 //! The serde description of a gearbox: what a gearbox TOML file holds.
 //!
-//! Field names are the parameter paths of `engine.md` (`stage1.ring_teeth`, ...). Numbers are
+//! Field names are the parameter paths of `docs/reference/parameters.md` (`stage1.ring_teeth`, ...). Numbers are
 //! kept in wide raw types (`i64`, `f64`) so that every value a user can write is read and then
 //! rejected by [`crate::gearbox::validate`] with the field and value named, never by a type
 //! error deep in the model.
@@ -268,7 +268,7 @@ crate::choice! {
     }
 }
 
-/// Settings of the lumped-parameter model (paper section 2, physics.md section 4). Each is
+/// Settings of the lumped-parameter model (paper section 2, docs/models/lumped.md). Each is
 /// physics or numerics of the model, never tied to the output range.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -294,8 +294,8 @@ pub struct LumpedSettings {
     /// Newmark time step, s; 0: automatic (6 steps per period of the highest stiffness
     /// harmonic kept, adjusted to divide the record into whole steps).
     pub dt_s: f64,
-    /// Transient discarded before the record, s; 0: automatic (ten decay times of the
-    /// lowest elastic mode).
+    /// Transient discarded before the record, s; 0: automatic (18 decay times `1 / (zeta w1)`
+    /// of the lowest elastic mode, `lumped::newmark::TRANSIENT_DECAY_TIMES`).
     pub transient_s: f64,
 }
 

@@ -8,7 +8,7 @@
 //! - An unknown path is refused with the nearest valid paths.
 //! - Changing `stageS.planets` without giving `stageS.spacing_deg` (or `stageS.load_share`)
 //!   in the same set of overrides resets that list to its default (equal spacing, equal loads),
-//!   as engine.md asks.
+//!   as docs/reference/parameters.md states.
 //! - A gearbox file may start from a preset with `extends = "feki2017-case1"`; its keys then
 //!   override the preset's, with the same planet-count rule. A spec's `[gearbox]` table does
 //!   the same on the sweep's base.

@@ -149,7 +149,7 @@ fn stage2() -> Stage {
 /// The preset of that name, if there is one.
 pub fn preset(name: &str) -> Option<Gearbox> {
     let (stage1, input_speed_hz) = match name {
-        // Paper case 1: group A / A; fs1 = 7.166 Hz gives fc1 = 0.88 Hz (physics.md 1).
+        // Paper case 1: group A / A; fs1 = 7.166 Hz gives fc1 = 0.88 Hz (docs/models/conventions.md).
         "feki2017-case1" => (stage1(21, 64, 150), 7.166),
         // Paper case 2, made assemblable (module docs): group B / A.
         "feki2017-case2" => (stage1(22, 65, 152), 132.5 / 152.0 * 174.0 / 22.0),

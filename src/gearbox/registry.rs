@@ -1065,7 +1065,7 @@ pub(crate) fn nearest_paths(path: &str) -> Vec<String> {
 
 /// Sets several parameters on a gearbox, then applies the planet-count rule: a stage whose
 /// `planets` is among them, without its `spacing_deg` (or `load_share`), gets that list reset
-/// to its default for the new planet count (equal spacing, equal loads), as engine.md asks.
+/// to its default for the new planet count (equal spacing, equal loads), as docs/reference/parameters.md states.
 /// This is the one place the rule lives: `--set`, `[gearbox]` tables, `extends` and sweep
 /// jobs all come here.
 pub fn apply<'a>(

@@ -520,7 +520,7 @@ impl Gearbox {
         Ok(&memo.as_ref().expect("set above").1)
     }
 
-    /// Validates every field and derives the kinematics (physics.md section 1).
+    /// Validates every field and derives the kinematics (docs/models/conventions.md).
     pub fn validate(&self) -> Result<Design, InvalidField> {
         let input = num!("input_speed_hz", self.input_speed_hz)?;
         let tol = self.classification;

@@ -1,5 +1,5 @@
 //! Mass, bearing and mesh matrices of the lumped-parameter model (paper eqs. 2-14,
-//! physics.md section 4).
+//! docs/models/lumped.md).
 //!
 //! ## Coordinates
 //! Per stage: carrier, ring, sun, then the planets (paper eq. 4), 6 DOF each,

@@ -1,4 +1,4 @@
-//! The lumped-parameter model (paper section 2, physics.md section 4).
+//! The lumped-parameter model (paper section 2, docs/models/lumped.md).
 //!
 //! - [`assembly`]: `M`, the bearing and coupling stiffness, the mesh contact points as rank-one
 //!   springs with their time-varying stiffness (no load).

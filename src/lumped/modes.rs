@@ -2,7 +2,7 @@
 //!
 //! The generalized problem `K phi = w^2 M phi` is solved as the symmetric problem
 //! `A v = w^2 v`, `A = M^-1/2 K M^-1/2` (`M` is diagonal). Families are told by eigenvector
-//! structure (physics.md section 5), with the kinetic-energy fractions of `v`:
+//! structure (docs/models/lumped.md, modal structure), with the kinetic-energy fractions of `v`:
 //! - `rigid`: a motion that deflects no spring (the drivetrain's free rotation);
 //! - `planet`: the central members (carrier, ring, sun of every stage) do not move;
 //! - `rotational-axial`: central members only turn and move axially (`w`, `rho_z`);

@@ -1,4 +1,4 @@
-//! The phenomenological model (paper section 3, physics.md section 3).
+//! The phenomenological model (paper section 3, docs/models/phenomenological.md).
 //!
 //! The sensor on the ring sees, for planet `i` of stage `j` with `tau_i = psi_i Tc / 2 pi`,
 //!

@@ -79,7 +79,7 @@ mod tests {
                 );
             }
         }
-        // The closed-form special values of physics.md for rho = 1/N.
+        // The closed-form special values for rho = 1/N (docs/models/phenomenological.md).
         for n in 2..=7_i64 {
             let w = HannWindow {
                 rho: 1.0 / n as f64,

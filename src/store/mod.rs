@@ -1,4 +1,4 @@
-//! The result dataset (engine.md, contract): a directory of Parquet parts that pandas, polars
+//! The result dataset (docs/dataset.md): a directory of Parquet parts that pandas, polars
 //! and DuckDB read as two tables, `jobs` and `sidebands`.
 //!
 //! - [`schema`]: the tables' columns and the column buffers workers fill.

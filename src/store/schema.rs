@@ -1,4 +1,4 @@
-//! The two tables of the dataset (engine.md, contract) and the `jobs` column buffers (the
+//! The two tables of the dataset (docs/dataset.md) and the `jobs` column buffers (the
 //! `sidebands` buffers are in [`super::sidebands`]).
 //!
 //! `sidebands`: `job_id uint64, model dict<string>, stage uint8, group dict<string>,

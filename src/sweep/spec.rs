@@ -1,4 +1,4 @@
-//! Sweep specs: the TOML file of engine.md, parsed, checked and normalised.
+//! Sweep specs: the TOML file of docs/reference/spec.md, parsed, checked and normalised.
 //!
 //! ```toml
 //! name = "ring-teeth-vs-spacing"

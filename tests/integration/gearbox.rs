@@ -17,7 +17,8 @@ fn load_err(preset: &str, sets: &[&str]) -> String {
 
 #[test]
 fn kinematics_of_the_paper_case_1() {
-    // physics.md section 1: fs1 = 7.166 Hz gives fc1 = 0.88, fc2 = 0.203, fp2 = 18.3 Hz.
+    // docs/models/conventions.md, kinematics: fs1 = 7.166 Hz gives fc1 = 0.88, fc2 = 0.203,
+    // fp2 = 18.3 Hz.
     let d = design("feki2017-case1", &[]);
     let (s1, s2) = (&d.stages[0], &d.stages[1]);
     assert!((s1.carrier_hz - 7.166 * 21.0 / 171.0).abs() < 1e-12);
@@ -333,7 +334,8 @@ fn mesh_stiffness_series_matches_the_contact_length() {
             );
         }
     }
-    // Trapezoid (physics.md 4.3): f = 0.6, g = 0.3: the eb-window average of a 1/2-teeth
+    // Trapezoid (docs/models/phenomenological.md, the mesh stiffness waveform): f = 0.6,
+    // g = 0.3: the eb-window average of a 1/2-teeth
     // square wave is (ea + g ceil(ea)) / eb at best and (ea + g floor(ea)) / eb at worst
     // (relative to the mean ea), held for f - g = 0.3 and 1 - f - g = 0.1 of a period.
     let m = HelicalMesh {

@@ -1,4 +1,4 @@
-//! The lumped-parameter model: modal structure (physics.md section 5), the Newmark
+//! The lumped-parameter model: modal structure (docs/models/lumped.md), the Newmark
 //! integrators against closed forms and each other, the paper's selection rule on the dynamic
 //! response, and Parker's mesh-phasing rule.
 
@@ -286,7 +286,7 @@ fn fast_newmark_equals_the_plain_one_for_a_numerically_damped_scheme() {
     assert!(worst < 1e-9, "{worst}");
 }
 
-/// physics.md 5 / paper Figs. 4 and 6: the lumped ring-sensor spectrum keeps the
+/// docs/models/lumped.md / paper Figs. 4 and 6: the lumped ring-sensor spectrum keeps the
 /// phenomenological selection rule: lines the rule removes are at least 40 dB below the
 /// strongest line of their harmonic (Newmark, stage-1 lines and stage-2 lines with `l = 0`).
 #[test]

@@ -1,6 +1,6 @@
 //! The lumped model's numbers depend on the gearbox only: not on the output range, hardly on
 //! the time step, and the planet phasing cancels in the dynamic model what it cancels in the
-//! phenomenological one (physics.md section 4.4a).
+//! phenomenological one (docs/models/lumped.md: numerical settings never change the physics).
 
 use crate::common;
 
