@@ -93,8 +93,8 @@ pub struct SignalArgs {
     /// Length, s.
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub seconds: f64,
-    /// Add white Gaussian noise at this signal-to-noise ratio, dB (signal power over the
-    /// written samples).
+    /// Add white Gaussian noise at this signal-to-noise ratio, dB, relative to the mean power
+    /// of the noise-free written samples (every line's power, not the fault lines' alone).
     #[arg(long, value_name = "DB", allow_negative_numbers = true)]
     pub noise_snr_db: Option<f64>,
     /// Seed of the noise.

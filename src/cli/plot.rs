@@ -1,4 +1,4 @@
-//! `gearsweep plot spectrum` and `gearsweep plot map`.
+//! `gearsweep plot`: `spectrum` and `map` here; `sensitivity` and `dist` in `cli::analysis`.
 
 use super::args::parse_line;
 use super::args::{
