@@ -2,7 +2,7 @@
 """The peer of scripts/bench/sweep.sh (issue 14): what a user would write instead of gearsweep.
 
 A vectorised numpy implementation of the phenomenological line table of the paper's case 1
-(README "Phenomenological model": line (k, q, l) of a stage has the complex amplitude
+(docs/models/phenomenological.md, the lines: line (k, q, l) of a stage has the complex amplitude
 alpha_q e^{-j q theta1} beta_k g_l S with the planet phasing sum
 S = sum_i W_i e^{-j [(k Zr + q) psi_i + l Zr2 psi_i2]}), for a grid spec over
 stage1.ring_teeth, stage1.spacing_deg and the mesh stiffnesses (which the model does not read),

@@ -37,7 +37,7 @@ pub mod writer;
 /// - 1: the first contract.
 /// - 2: `sidebands` gains `r int32` after `l`, the order of the stage's tooth-fault frequency
 ///   (0 for fault-free lines). `status`, `diff` and the figures read version-1 parts as
-///   `r = 0`; a version-1 dataset is not resumed (README, "Migration").
+///   `r = 0`; a version-1 dataset is not resumed (CHANGELOG.md, format version 2).
 pub const FORMAT_VERSION: u32 = 2;
 
 pub use error::StoreError;
