@@ -7,12 +7,15 @@
 //! The TOML file writes every field the preset has, each under a comment line with the
 //! registry's meaning and unit, in one table per path prefix (`[stage1]`, `[stage1.carrier]`);
 //! a field the preset leaves absent (an optional list whose absence means something, such as
-//! `spacing_deg` or `mesh_amplitudes`) is a comment saying what its absence means, so the file
-//! reads back as the same gearbox (`spectrum --gearbox FILE` equals `spectrum --preset NAME`).
+//! `spacing_deg` or `mesh_amplitudes`) is a comment saying what its absence means (for the
+//! spacing and load shares, the value commented out: absent, they follow the planet count, so
+//! a file whose `planets` is edited stays valid), so the file reads back as the same gearbox
+//! (`spectrum --gearbox FILE` equals `spectrum --preset NAME`).
 
 use super::args::ParamsArgs;
 use super::{emit, CliError};
-use crate::gearbox::{registry, source_gearbox, Source};
+use crate::gearbox::{registry, source_gearbox, to_tree, Source};
+use crate::param::ParamKind;
 
 /// The reference preset of the tables' defaults and of `--toml` without `--preset`.
 const REFERENCE: &str = "feki2017-case1";
@@ -71,9 +74,25 @@ fn markdown() -> String {
     text
 }
 
+/// Whether the gearbox tree holds the value at `path` (`stage1.spacing_deg`): the preset
+/// gives it rather than leaving it to its default.
+fn in_tree(tree: &toml::Table, path: &str) -> bool {
+    let mut t = tree;
+    let mut keys = path.split('.').peekable();
+    while let Some(k) = keys.next() {
+        match (t.get(k), keys.peek()) {
+            (Some(toml::Value::Table(sub)), Some(_)) => t = sub,
+            (Some(_), None) => return true,
+            _ => return false,
+        }
+    }
+    false
+}
+
 /// A complete gearbox file of preset `name` (`gearsweep params --toml --preset NAME`).
 fn gearbox_toml(name: &str) -> Result<String, CliError> {
     let gb = source_gearbox(&Source::Preset(name.to_string()))?;
+    let tree = to_tree(&gb);
     // (table prefix, key, comment, value or None when absent), in registry (path) order.
     let mut groups: Vec<(String, Vec<String>)> = Vec::new();
     for p in registry::all() {
@@ -88,6 +107,13 @@ fn gearbox_toml(name: &str) -> Result<String, CliError> {
             format!(" [{}]", info.unit)
         };
         let entry = match p.get(&gb) {
+            // A list the preset leaves absent follows its planet count (equal spacing, equal
+            // loads): shown with its value but commented out, so that a changed `planets`
+            // in the file takes its default along.
+            Some(v) if !in_tree(&tree, p.path()) && v.kind() == ParamKind::FloatList => format!(
+                "# {}{unit}\n# {key} = {v}   (absent: follows the planet count)\n",
+                info.meaning()
+            ),
             Some(v) => format!("# {}{unit}\n{key} = {v}\n", info.meaning()),
             None if !info.absent.is_empty() => format!(
                 "# {}{unit}\n# {key}: absent = {}\n",

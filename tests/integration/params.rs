@@ -3,15 +3,18 @@
 
 use crate::common::{fresh_path, gearsweep, stderr, stdout};
 
-/// `gearsweep params --toml [--preset NAME]` written to a fresh file.
-fn template(preset: Option<&str>) -> std::path::PathBuf {
+/// `gearsweep params --toml [--preset NAME]` written to a fresh file named by the test.
+fn template(preset: Option<&str>, test: &str) -> std::path::PathBuf {
     let mut args = vec!["params", "--toml"];
     if let Some(p) = preset {
         args.extend(["--preset", p]);
     }
     let o = gearsweep(&args);
     assert!(o.status.success(), "{}", stderr(&o));
-    let path = fresh_path("params", &format!("{}.toml", preset.unwrap_or("default")));
+    let path = fresh_path(
+        "params",
+        &format!("{test}-{}.toml", preset.unwrap_or("default")),
+    );
     std::fs::write(&path, o.stdout).unwrap();
     path
 }
@@ -32,7 +35,7 @@ fn the_gearbox_template_reads_back_as_its_preset() {
         (None, "feki2017-case1"),
         (Some("feki2017-case2"), "feki2017-case2"),
     ] {
-        let file = template(preset);
+        let file = template(preset, "reads-back");
         let f = file.to_str().unwrap();
         for extra in [
             &["--all", "--csv"][..],
@@ -58,7 +61,7 @@ fn the_gearbox_template_reads_back_as_its_preset() {
 
 #[test]
 fn the_gearbox_template_holds_every_parameter_with_a_value_and_a_comment() {
-    let text = std::fs::read_to_string(template(None)).unwrap();
+    let text = std::fs::read_to_string(template(None, "complete")).unwrap();
     let tree: toml::Table = text.parse().expect("the template is TOML");
     // The concrete paths of the file's keys.
     fn walk(prefix: &str, t: &toml::Table, out: &mut Vec<String>) {
@@ -87,8 +90,27 @@ fn the_gearbox_template_holds_every_parameter_with_a_value_and_a_comment() {
         .collect();
     assert!(expected.len() > 100, "{}", expected.len());
     keys.sort();
-    let missing: Vec<&String> = expected.iter().filter(|p| !keys.contains(p)).collect();
+    // A list the preset leaves to its planet count is a commented-out assignment of its table.
+    let mut table = String::new();
+    let mut commented = Vec::new();
+    for l in text.lines() {
+        if let Some(t) = l.strip_prefix('[').and_then(|l| l.strip_suffix(']')) {
+            table = t.to_string();
+        } else if let Some((k, _)) = l.strip_prefix("# ").and_then(|l| l.split_once(" = ")) {
+            if !k.contains(' ') {
+                commented.push(format!("{table}.{k}"));
+            }
+        }
+    }
+    let missing: Vec<&String> = expected
+        .iter()
+        .filter(|p| !keys.contains(p) && !commented.contains(p))
+        .collect();
     assert!(missing.is_empty(), "paths without a key: {missing:?}");
+    assert!(
+        commented.contains(&"stage1.spacing_deg".to_string()),
+        "{commented:?}"
+    );
     assert!(keys.len() > 100, "{}", keys.len());
     // Each key has its comment line just above it.
     let lines: Vec<&str> = text.lines().collect();
@@ -110,4 +132,40 @@ fn an_unknown_preset_is_refused_with_the_presets() {
     assert_eq!(e.lines().count(), 1, "{e}");
     assert!(e.contains("nosuch") && e.contains("feki2017-case1"), "{e}");
     assert!(o.stdout.is_empty());
+}
+
+#[test]
+fn a_template_whose_planet_count_is_edited_spaces_the_planets_equally() {
+    let text = std::fs::read_to_string(template(None, "planets")).unwrap();
+    // Four planets on stage 1 that mount and clear each other: 60/44/148, (Zs + Zr) / 4 = 52,
+    // (Zs + Zp) sin(45 deg) = 73.5 > Zp + 2.
+    let mut stage1 = false;
+    let edited: String = text
+        .lines()
+        .map(|l| {
+            if l.starts_with('[') {
+                stage1 = l == "[stage1]";
+            }
+            match l {
+                "planets = 3" if stage1 => "planets = 4".to_string(),
+                "ring_teeth = 150" if stage1 => "ring_teeth = 148".to_string(),
+                "sun_teeth = 21" if stage1 => "sun_teeth = 60".to_string(),
+                "planet_teeth = 64" if stage1 => "planet_teeth = 44".to_string(),
+                _ => l.to_string(),
+            }
+        })
+        .map(|l| l + "\n")
+        .collect();
+    assert_ne!(edited, text);
+    let file = fresh_path("params", "four-planets.toml");
+    std::fs::write(&file, edited).unwrap();
+    let out = spectrum(
+        &["--gearbox", file.to_str().unwrap()],
+        &["--harmonics", "1"],
+    );
+    let header = out.lines().find(|l| l.starts_with("# stage 1:")).unwrap();
+    assert!(
+        header.contains("N = 4, spacing [0.000, 90.000, 180.000, 270.000]"),
+        "{header}"
+    );
 }
