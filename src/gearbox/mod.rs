@@ -171,21 +171,98 @@ pub fn source_gearbox(source: &Source) -> Result<Gearbox, GearboxError> {
     }
 }
 
-/// Types a gearbox tree; errors name the field path.
+/// Types a gearbox tree; errors name the field path. A tree that lacks several required
+/// fields is refused with all of them in one line (serde stops at the first), and the
+/// command that prints a complete file to start from.
 pub fn from_tree(tree: Table, origin: &str) -> Result<Gearbox, GearboxError> {
-    serde_path_to_error::deserialize::<_, Gearbox>(Value::Table(tree)).map_err(|e| {
+    serde_path_to_error::deserialize::<_, Gearbox>(Value::Table(tree.clone())).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();
         let msg = inner.message().trim().to_string();
+        let missing = missing_fields(&tree);
+        let message = if missing.len() > 1 {
+            format!(
+                "missing {} required fields: {} (`gearsweep params --toml` prints a complete \
+                 gearbox file to start from, or begin with `extends = \"{}\"`)",
+                missing.len(),
+                missing.join(", "),
+                TEMPLATE_PRESET
+            )
+        } else if path == "." || path.is_empty() {
+            msg
+        } else {
+            format!("{path}: {msg}")
+        };
         GearboxError::Parse {
             origin: origin.to_string(),
-            message: if path == "." || path.is_empty() {
-                msg
-            } else {
-                format!("{path}: {msg}")
-            },
+            message,
         }
     })
+}
+
+/// The preset whose tree fills the fields a gearbox file lacks while they are being listed.
+const TEMPLATE_PRESET: &str = "feki2017-case1";
+
+/// Every required field a gearbox tree lacks, as dotted paths in serde's order: each one
+/// serde reports is filled from a complete preset's tree and the tree typed again, until it
+/// types or fails for another reason (a missing table counts as one field).
+fn missing_fields(tree: &Table) -> Vec<String> {
+    let Some(full) = preset(TEMPLATE_PRESET) else {
+        return Vec::new();
+    };
+    let template = to_tree(&full);
+    let mut t = tree.clone();
+    let mut missing = Vec::new();
+    // Bounded by the number of fields of a gearbox (a few hundred at most).
+    for _ in 0..1000 {
+        let Err(e) = serde_path_to_error::deserialize::<_, Gearbox>(Value::Table(t.clone())) else {
+            break;
+        };
+        let path = e.path().to_string();
+        let msg = e.into_inner().message().to_string();
+        let Some(field) = msg
+            .strip_prefix("missing field `")
+            .and_then(|m| m.split('`').next())
+        else {
+            break;
+        };
+        let parent: Vec<&str> = if path == "." || path.is_empty() {
+            Vec::new()
+        } else {
+            path.split('.').collect()
+        };
+        let Some(value) = table_at(&template, &parent)
+            .and_then(|p| p.get(field))
+            .cloned()
+        else {
+            break;
+        };
+        let Some(at) = table_at_mut(&mut t, &parent) else {
+            break;
+        };
+        if at.insert(field.to_string(), value).is_some() {
+            break;
+        }
+        missing.push(
+            parent
+                .iter()
+                .copied()
+                .chain(std::iter::once(field))
+                .collect::<Vec<_>>()
+                .join("."),
+        );
+    }
+    missing
+}
+
+fn table_at<'a>(t: &'a Table, path: &[&str]) -> Option<&'a Table> {
+    path.iter()
+        .try_fold(t, |t, key| t.get(*key).and_then(Value::as_table))
+}
+
+fn table_at_mut<'a>(t: &'a mut Table, path: &[&str]) -> Option<&'a mut Table> {
+    path.iter()
+        .try_fold(t, |t, key| t.get_mut(*key).and_then(Value::as_table_mut))
 }
 
 /// A gearbox as a TOML tree (what a gearbox file of it would hold).

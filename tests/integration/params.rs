@@ -169,3 +169,80 @@ fn a_template_whose_planet_count_is_edited_spaces_the_planets_equally() {
         "{header}"
     );
 }
+
+/// A gearbox file that lacks many required fields is refused with all of them in one line,
+/// and the list is exact: filling in just the listed fields (values from the template) makes
+/// the file load, and dropping any one of them again is refused naming that field alone.
+#[test]
+fn a_gearbox_file_lacking_fields_lists_them_all_at_once() {
+    let full: toml::Table = std::fs::read_to_string(template(None, "missing"))
+        .unwrap()
+        .parse()
+        .unwrap();
+    let partial = fresh_path("params", "missing-partial.toml");
+    std::fs::write(&partial, "[stage1]\nsun_teeth = 21\n").unwrap();
+    let o = gearsweep(&["spectrum", "--gearbox", partial.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("params --toml"), "{err}");
+    let listed: Vec<String> = err
+        .split("required fields: ")
+        .nth(1)
+        .and_then(|s| s.split(" (").next())
+        .unwrap_or_else(|| panic!("no field list: {err}"))
+        .split(", ")
+        .map(str::to_string)
+        .collect();
+    assert!(listed.len() > 5, "{listed:?}");
+    // The partial file plus exactly the listed paths, each from the complete template.
+    let mut filled = toml::Table::new();
+    let mut s1 = toml::Table::new();
+    s1.insert("sun_teeth".into(), toml::Value::Integer(21));
+    filled.insert("stage1".into(), toml::Value::Table(s1));
+    let put = |t: &mut toml::Table, path: &str| {
+        let keys: Vec<&str> = path.split('.').collect();
+        let mut src = &full;
+        let mut dst = t;
+        for k in &keys[..keys.len() - 1] {
+            src = src[*k].as_table().unwrap();
+            dst = dst
+                .entry(k.to_string())
+                .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+                .as_table_mut()
+                .unwrap();
+        }
+        let last = keys[keys.len() - 1];
+        dst.insert(last.to_string(), src[last].clone());
+    };
+    for p in &listed {
+        put(&mut filled, p);
+    }
+    let ok = fresh_path("params", "missing-filled.toml");
+    std::fs::write(&ok, toml::to_string(&filled).unwrap()).unwrap();
+    let o = gearsweep(&["spectrum", "--gearbox", ok.to_str().unwrap()]);
+    assert!(
+        o.status.success(),
+        "the listed fields were not all: {}",
+        stderr(&o)
+    );
+    for (i, p) in listed.iter().enumerate() {
+        let mut one = toml::Table::new();
+        let mut s1 = toml::Table::new();
+        s1.insert("sun_teeth".into(), toml::Value::Integer(21));
+        one.insert("stage1".into(), toml::Value::Table(s1));
+        for q in listed.iter().filter(|q| *q != p) {
+            put(&mut one, q);
+        }
+        let f = fresh_path("params", &format!("missing-one-{i}.toml"));
+        std::fs::write(&f, toml::to_string(&one).unwrap()).unwrap();
+        let o = gearsweep(&["spectrum", "--gearbox", f.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{p} is not required");
+        let err = stderr(&o);
+        let field = p.rsplit('.').next().unwrap();
+        assert!(
+            err.contains(&format!("`{field}`")) && !err.contains("required fields"),
+            "{p}: {err}"
+        );
+    }
+}
