@@ -3,8 +3,9 @@
 use crate::models::ModelKind;
 use crate::store::columns::jobs;
 use crate::store::dataset::{read_manifest, Manifest};
-use crate::store::lines::{line_per_job, LineKey};
+use crate::store::lines::{check_line, line_per_job, LineKey};
 use crate::store::read::{committed_parts, read_part, Value};
+use crate::store::schema::Status;
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -23,12 +24,19 @@ pub struct LineQuery {
     pub line: (i32, i32, i32),
 }
 
+/// A line whose amplitude is at most this fraction of the job's strongest line of the model
+/// is cancelled to rounding and reads as 0 (the lumped model writes every line of the range,
+/// its cancelled ones with a rounding residue about 1e-15 of the strongest; so do
+/// phenomenological rows kept with `keep_cancelled`).
+pub const ROUNDING: f64 = 1e-12;
+
 /// A job's status and its value of the line.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JobLine {
     /// `ok`, `failed` or `infeasible`.
     pub status: String,
-    /// The line's amplitude (0 where the job has no row of it: a cancelled line).
+    /// The line's amplitude (0 where the job has no row of it or its row is at most
+    /// [`ROUNDING`] of the job's strongest line: a cancelled line).
     pub amplitude: f64,
     /// Its level in dB re the job's strongest line of the model ([`DB_FLOOR`] at zero).
     pub level_db: f64,
@@ -43,6 +51,29 @@ pub struct LineData {
     pub model: String,
     /// Per job id.
     pub jobs: HashMap<u64, JobLine>,
+    /// `ok` jobs with a row of the line (cancelled to rounding or not).
+    pub rows: usize,
+}
+
+impl LineData {
+    /// Why the line carries no information over the `ok` jobs, when it does not: it has no
+    /// row in any of them, or its amplitude is zero (to rounding, [`ROUNDING`]) in all of
+    /// them. `None` when it is non-zero in some job.
+    pub fn cancelled_everywhere(&self) -> Option<String> {
+        let ok = self
+            .jobs
+            .values()
+            .filter(|j| j.status == Status::Ok.as_str());
+        if ok.clone().count() == 0 || ok.clone().any(|j| j.amplitude > 0.0) {
+            return None;
+        }
+        Some(if self.rows == 0 {
+            "the line has no row in any ok job: it is cancelled by the planet phasing in every job"
+                .into()
+        } else {
+            "the line's amplitude is zero (to rounding) in every ok job: it is cancelled by the planet phasing in every job".into()
+        })
+    }
 }
 
 /// Why a line could not be read.
@@ -88,15 +119,9 @@ pub fn line_data(dir: &Path, q: &LineQuery) -> Result<LineData, DataError> {
             )))
         }
     };
-    let stages = manifest.spec_resolved["base_gearbox"]
-        .get("stage2")
-        .map_or(1, |_| 2);
-    if q.stage == 0 || q.stage > stages {
-        return Err(DataError(format!(
-            "--stage {}: the dataset's gearbox has {stages} stage(s)",
-            q.stage
-        )));
-    }
+    let kind = ModelKind::from_name(&model)
+        .ok_or_else(|| DataError(format!("the dataset names an unknown model '{model}'")))?;
+    check_line(&manifest, dir, kind, q.stage, q.line).map_err(DataError)?;
     let mut jobs: HashMap<u64, JobLine> = HashMap::new();
     for part in committed_parts(dir, "jobs").map_err(err)? {
         read_part(&part, &[jobs::JOB_ID.name, jobs::STATUS.name], |row| {
@@ -114,8 +139,6 @@ pub fn line_data(dir: &Path, q: &LineQuery) -> Result<LineData, DataError> {
         .map_err(err)?;
     }
     // The fault-free line `(k, q, l)`, `r = 0` (a format-1 part reads as all zeros).
-    let kind = ModelKind::from_name(&model)
-        .ok_or_else(|| DataError(format!("the dataset names an unknown model '{model}'")))?;
     let (k, qq, l) = q.line;
     let key = LineKey {
         model: kind,
@@ -126,12 +149,15 @@ pub fn line_data(dir: &Path, q: &LineQuery) -> Result<LineData, DataError> {
         r: 0,
     };
     let found = line_per_job(dir, &key).map_err(err)?;
+    let top = found.strongest;
+    let mut rows = 0;
     for (id, a) in &found.amplitude {
         if let Some(j) = jobs.get_mut(id) {
-            j.amplitude = *a;
+            rows += usize::from(j.status == Status::Ok.as_str());
+            let t = top.get(id).copied().unwrap_or(0.0);
+            j.amplitude = if *a > ROUNDING * t { *a } else { 0.0 };
         }
     }
-    let top = found.strongest;
     for (id, j) in jobs.iter_mut() {
         let t = top.get(id).copied().unwrap_or(0.0);
         j.level_db = if j.amplitude > 0.0 && t > 0.0 {
@@ -144,5 +170,6 @@ pub fn line_data(dir: &Path, q: &LineQuery) -> Result<LineData, DataError> {
         manifest,
         model,
         jobs,
+        rows,
     })
 }

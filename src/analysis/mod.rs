@@ -74,8 +74,11 @@ pub struct Sensitivity {
     pub left_out: BTreeMap<String, u64>,
     /// Replicates per design point averaged into its output (1 without tolerances).
     pub replicates: u64,
-    /// Indices per axis, in axis order.
+    /// Indices per axis, in axis order (NaN, `null` in JSON, where undefined).
     pub parameters: Vec<ParamIndices>,
+    /// Why the indices are undefined, when every one is (the line is cancelled in every job,
+    /// or its value is constant over the sample: variance 0); `None` otherwise.
+    pub undefined: Option<String>,
 }
 
 fn resolved_u64(m: &crate::store::dataset::Manifest, key: &str) -> Option<u64> {
@@ -83,7 +86,8 @@ fn resolved_u64(m: &crate::store::dataset::Manifest, key: &str) -> Option<u64> {
 }
 
 /// Sobol' indices of a line over a `saltelli` dataset ([`sobol::indices`]). A job without
-/// the line's row counts as amplitude 0 (cancelled). A base row with a job that is not `ok`
+/// the line's row counts as amplitude 0 (cancelled); a line cancelled in every job, or with
+/// a constant value, has undefined indices ([`Sensitivity::undefined`]), not zero. A base row with a job that is not `ok`
 /// (or not in the dataset) is left out whole; with tolerances, a design point's output is the
 /// mean of its replicates.
 pub fn sensitivity(dir: &Path, q: &LineQuery, metric: Metric) -> Result<Sensitivity, DataError> {
@@ -147,6 +151,19 @@ pub fn sensitivity(dir: &Path, q: &LineQuery, metric: Metric) -> Result<Sensitiv
     }
     let seed = resolved_u64(m, "seed").unwrap_or(0);
     let got = sobol::indices(&y, d, sobol::RESAMPLES, seed).expect("whole base rows");
+    let undefined = if sobol::is_constant(&y) {
+        Some(data.cancelled_everywhere().unwrap_or_else(|| {
+            format!(
+                "the line's {} is constant over the sample (variance 0)",
+                match metric {
+                    Metric::Amplitude => "amplitude",
+                    Metric::Db => "level",
+                }
+            )
+        }))
+    } else {
+        None
+    };
     let (k, qq, l) = q.line;
     Ok(Sensitivity {
         line: LineLabel {
@@ -172,6 +189,7 @@ pub fn sensitivity(dir: &Path, q: &LineQuery, metric: Metric) -> Result<Sensitiv
                 st_conf: i.st_conf,
             })
             .collect(),
+        undefined,
     })
 }
 
@@ -253,6 +271,9 @@ pub struct Summary {
     pub other_jobs: usize,
     /// Per group, then per value of every `--by` column.
     pub rows: Vec<SummaryRow>,
+    /// Why the statistics say nothing of the line, when the line is cancelled in every `ok`
+    /// job (amplitudes 0, levels at the [`DB_FLOOR`]); `None` otherwise.
+    pub note: Option<String>,
 }
 
 /// Count, mean, p5, p50 and p95 of a line's amplitude and level per group of the line's stage
@@ -330,6 +351,7 @@ pub fn summary(dir: &Path, q: &LineQuery, by: &[String]) -> Result<Summary, Data
                 level_db: Stats::of(&db),
             })
             .collect(),
+        note: data.cancelled_everywhere(),
     })
 }
 

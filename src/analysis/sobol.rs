@@ -6,8 +6,15 @@
 //! - `y` is standardised first, `(y - mean) / std` (population moments over every output);
 //! - `S1_j = mean(B (AB_j - A)) / var([A; B])` (Saltelli et al. 2010),
 //!   `ST_j = mean((A - AB_j)^2) / 2 / var([A; B])` (Jansen), `var` the population variance
-//!   of `A` and `B` together; an index is 0 where `[A; B]` is constant (its range at most the
-//!   machine epsilon) or its variance is;
+//!   of `A` and `B` together;
+//! - an index is undefined (NaN; `null` in JSON, `undefined` in tables) where the output is
+//!   constant ([`is_constant`]: its range at most `1e-12` of its largest magnitude, which
+//!   also catches rounding residue on a constant) or `[A; B]` is (its standardised range or
+//!   variance at most the machine epsilon). SALib divides by the zero variance there and
+//!   gives NaN (with a runtime warning) or, after its standardisation, indices of rounding
+//!   noise; gearsweep keeps the NaN and never reports 0, which would read as "no influence";
+//!   a bootstrap draw whose `[A; B]` is constant is left out of the interval (NaN when fewer
+//!   than two draws remain);
 //! - confidence intervals are bootstrap: `resamples` draws of `N` base rows with replacement,
 //!   the indices of each, and `Z` times their standard deviation (`ddof = 1`), `Z = 1.96` for
 //!   95%. The draws are gearsweep's own (seeded), not numpy's, so the intervals agree with
@@ -50,10 +57,20 @@ fn var_range(a: &[f64], b: &[f64]) -> (f64, f64) {
     (v, hi - lo)
 }
 
+/// Whether `y` is constant to rounding: its range at most `1e-12` of its largest magnitude
+/// (every value 0 included). Its Sobol' indices are undefined.
+pub fn is_constant(y: &[f64]) -> bool {
+    let (lo, hi, big) = y.iter().fold(
+        (f64::INFINITY, f64::NEG_INFINITY, 0.0_f64),
+        |(l, h, m), &x| (l.min(x), h.max(x), m.max(x.abs())),
+    );
+    hi - lo <= 1e-12 * big
+}
+
 fn first_order(a: &[f64], ab: &[f64], b: &[f64]) -> f64 {
     let (v, range) = var_range(a, b);
     if range <= f64::EPSILON || v <= f64::EPSILON {
-        return 0.0;
+        return f64::NAN;
     }
     mean((0..a.len()).map(|i| b[i] * (ab[i] - a[i]))) / v
 }
@@ -61,15 +78,17 @@ fn first_order(a: &[f64], ab: &[f64], b: &[f64]) -> f64 {
 fn total_order(a: &[f64], ab: &[f64], b: &[f64]) -> f64 {
     let (v, range) = var_range(a, b);
     if range <= f64::EPSILON || v <= f64::EPSILON {
-        return 0.0;
+        return f64::NAN;
     }
     0.5 * mean((0..a.len()).map(|i| (a[i] - ab[i]) * (a[i] - ab[i]))) / v
 }
 
-/// Sample standard deviation (`ddof = 1`).
+/// Sample standard deviation (`ddof = 1`) of the finite values of `x` (NaN with fewer
+/// than two).
 fn std1(x: &[f64]) -> f64 {
+    let x: Vec<f64> = x.iter().copied().filter(|v| v.is_finite()).collect();
     if x.len() < 2 {
-        return 0.0;
+        return f64::NAN;
     }
     let m = x.iter().sum::<f64>() / x.len() as f64;
     (x.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / (x.len() - 1) as f64).sqrt()
@@ -77,22 +96,28 @@ fn std1(x: &[f64]) -> f64 {
 
 /// The indices of the `d` parameters from Saltelli-ordered outputs `y` (`N (d + 2)` values),
 /// with `resamples` bootstrap draws seeded by `seed`. `None` when `y` is not a whole number of
-/// base rows or has none.
+/// base rows or has none. Every index is NaN when `y` [`is_constant`].
 pub fn indices(y: &[f64], d: usize, resamples: usize, seed: u64) -> Option<Vec<Indices>> {
     let step = d + 2;
     if d == 0 || y.is_empty() || !y.len().is_multiple_of(step) {
         return None;
     }
     let n = y.len() / step;
-    // Standardise as SALib does (a constant output gives NaN there and zero indices; here
-    // zero directly).
+    if is_constant(y) {
+        return Some(vec![
+            Indices {
+                s1: f64::NAN,
+                s1_conf: f64::NAN,
+                st: f64::NAN,
+                st_conf: f64::NAN,
+            };
+            d
+        ]);
+    }
+    // Standardise as SALib does.
     let m = y.iter().sum::<f64>() / y.len() as f64;
     let sd = (y.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / y.len() as f64).sqrt();
-    let z: Vec<f64> = if sd > 0.0 {
-        y.iter().map(|v| (v - m) / sd).collect()
-    } else {
-        vec![0.0; y.len()]
-    };
+    let z: Vec<f64> = y.iter().map(|v| (v - m) / sd).collect();
     let a: Vec<f64> = (0..n).map(|i| z[i * step]).collect();
     let b: Vec<f64> = (0..n).map(|i| z[i * step + d + 1]).collect();
     let ab = |j: usize| -> Vec<f64> { (0..n).map(|i| z[i * step + 1 + j]).collect() };
@@ -107,7 +132,6 @@ pub fn indices(y: &[f64], d: usize, resamples: usize, seed: u64) -> Option<Vec<I
     let pick = |x: &[f64], r: &[usize]| -> Vec<f64> { r.iter().map(|&i| x[i]).collect() };
     let resampled: Vec<(Vec<f64>, Vec<f64>)> =
         draws.iter().map(|r| (pick(&a, r), pick(&b, r))).collect();
-    let constant = resampled.iter().all(|(ra, rb)| var_range(ra, rb).1 == 0.0);
     let mut out = Vec::with_capacity(d);
     for j in 0..d {
         let abj = ab(j);
@@ -117,7 +141,7 @@ pub fn indices(y: &[f64], d: usize, resamples: usize, seed: u64) -> Option<Vec<I
             s1s.push(first_order(ra, &rab, rb));
             sts.push(total_order(ra, &rab, rb));
         }
-        let conf = |v: &[f64]| if constant { 0.0 } else { Z95 * std1(v) };
+        let conf = |v: &[f64]| Z95 * std1(v);
         out.push(Indices {
             s1: first_order(&a, &abj, &b),
             s1_conf: conf(&s1s),
@@ -187,11 +211,21 @@ mod tests {
     }
 
     #[test]
-    fn a_constant_output_has_zero_indices_and_a_ragged_one_none() {
+    fn a_constant_output_has_undefined_indices_and_a_ragged_one_none() {
+        let undefined = |i: &Indices| {
+            i.s1.is_nan() && i.st.is_nan() && i.s1_conf.is_nan() && i.st_conf.is_nan()
+        };
         let got = indices(&[2.0; 5 * 4], 2, 10, 0).unwrap();
-        assert!(got
+        assert!(got.iter().all(undefined), "{got:?}");
+        assert!(indices(&[0.0; 5 * 4], 2, 10, 0)
+            .unwrap()
             .iter()
-            .all(|i| i.s1 == 0.0 && i.st == 0.0 && i.s1_conf == 0.0));
+            .all(undefined));
+        // rounding residue on a constant is constant too
+        let noisy: Vec<f64> = (0..20).map(|i| 1.0 + 1e-15 * f64::from(i % 3)).collect();
+        assert!(indices(&noisy, 2, 10, 0).unwrap().iter().all(undefined));
+        let tiny: Vec<f64> = (0..20).map(|i| 1e-13 * f64::from(i % 3)).collect();
+        assert!(!indices(&tiny, 2, 10, 0).unwrap().iter().any(undefined));
         assert!(indices(&[1.0; 7], 2, 10, 0).is_none());
         assert!(indices(&[], 2, 10, 0).is_none());
     }

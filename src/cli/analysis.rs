@@ -33,6 +33,15 @@ fn label(l: &analysis::LineLabel) -> String {
     )
 }
 
+/// An index or half-width as the table prints it: 4 decimals, `undefined` for NaN.
+fn index(v: f64) -> String {
+    if v.is_nan() {
+        "undefined".into()
+    } else {
+        format!("{v:.4}")
+    }
+}
+
 fn metric(m: MetricArg) -> Metric {
     match m {
         MetricArg::Amplitude => Metric::Amplitude,
@@ -52,6 +61,12 @@ pub(super) fn plot_sensitivity(a: &PlotSensitivityArgs) -> Result<(), CliError> 
     let q = query(&a.line)?;
     let m = metric(a.metric);
     let s = analysis::sensitivity(&a.dataset, &q, m).map_err(|e| CliError::usage(e.0))?;
+    if let Some(why) = &s.undefined {
+        return Err(CliError::usage(format!(
+            "no figure: the Sobol' indices of the {} are undefined: {why}",
+            label(&s.line)
+        )));
+    }
     let fig = SensitivityFigure {
         title: format!("Sobol' indices: {}", label(&s.line)),
         subtitle: format!(
@@ -118,6 +133,9 @@ pub(super) fn sensitivity(a: &SensitivityArgs) -> Result<(), CliError> {
     let metric = metric(a.metric);
     let s = analysis::sensitivity(&a.dir, &q, metric).map_err(|e| CliError::usage(e.0))?;
     if a.json {
+        if let Some(why) = &s.undefined {
+            eprintln!("gearsweep: undefined indices: {why}");
+        }
         return emit_json(&s);
     }
     let mut t = format!(
@@ -155,21 +173,37 @@ pub(super) fn sensitivity(a: &SensitivityArgs) -> Result<(), CliError> {
         .unwrap_or(5)
         .max(9);
     t.push_str(&format!(
-        "{:<w$}  {:>8} {:>8}  {:>8} {:>8}\n",
+        "{:<w$}  {:>9} {:>9}  {:>9} {:>9}\n",
         "parameter", "S1", "+-95%", "ST", "+-95%"
     ));
     for p in &s.parameters {
         t.push_str(&format!(
-            "{:<w$}  {:>8.4} {:>8.4}  {:>8.4} {:>8.4}\n",
-            p.param, p.s1, p.s1_conf, p.st, p.st_conf
+            "{:<w$}  {:>9} {:>9}  {:>9} {:>9}\n",
+            p.param,
+            index(p.s1),
+            index(p.s1_conf),
+            index(p.st),
+            index(p.st_conf)
         ));
     }
-    emit(&t)
+    emit(&t)?;
+    if s.parameters.iter().any(|p| p.s1.is_nan() || p.st.is_nan()) {
+        eprintln!(
+            "gearsweep: undefined indices: {}",
+            s.undefined.as_deref().unwrap_or(
+                "the outputs of the A and B samples are constant for that parameter (variance 0)"
+            )
+        );
+    }
+    Ok(())
 }
 
 pub(super) fn summary(a: &SummaryArgs) -> Result<(), CliError> {
     let q = query(&a.line)?;
     let s = analysis::summary(&a.dir, &q, &a.by).map_err(|e| CliError::usage(e.0))?;
+    if let Some(why) = &s.note {
+        eprintln!("gearsweep: note: {why} (amplitudes 0, levels at the -300 dB floor)");
+    }
     if a.json {
         return emit_json(&s);
     }

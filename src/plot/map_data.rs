@@ -158,6 +158,7 @@ pub fn map_data(dir: &Path, q: &MapQuery) -> Result<MapData, MapError> {
     };
     let xc = column("--x", &q.x)?;
     let yc = column("--y", &q.y)?;
+    check_line(&manifest, dir, &q.model, q.stage, q.line)?;
     let group_col = format!("stage{}_group", q.stage);
     if !names.contains(&group_col) {
         return Err(MapError::Query(format!(
@@ -189,7 +190,6 @@ pub fn map_data(dir: &Path, q: &MapQuery) -> Result<MapData, MapError> {
             q.filters.join(", ")
         )));
     }
-    check_line(&manifest, dir, &q.model, q.line)?;
     let (k, l_q, l) = q.line;
     let model = ModelKind::from_name(&q.model)
         .ok_or_else(|| MapError::Query(format!("--model {}: no such model", q.model)))?;
@@ -293,13 +293,14 @@ pub(crate) fn to_db(values: &mut [Option<f64>], floor: f64) {
 }
 
 /// Refuses a line or model the sweep never computed (its rows would all be missing and the
-/// map a uniform zero): the orders against the spec's output range, the model against its
-/// models.
+/// map a uniform zero): the orders against the spec's output range for the model and stage
+/// ([`crate::store::lines::check_line`]), the model against its models.
 fn check_line(
     m: &Manifest,
     dir: &Path,
     model: &str,
-    (k, q, l): (i32, i32, i32),
+    stage: u8,
+    line: (i32, i32, i32),
 ) -> Result<(), MapError> {
     let r = &m.spec_resolved;
     if let Some(models) = r.get("models").and_then(|v| v.as_array()) {
@@ -315,16 +316,8 @@ fn check_line(
             )));
         }
     }
-    let out = r.get("output");
-    let get = |key: &str| out.and_then(|o| o.get(key)).and_then(|v| v.as_i64());
-    if let (Some(h), Some(sb), Some(im)) = (get("harmonics"), get("sidebands"), get("intermod")) {
-        let (k, q, l) = (k as i64, q as i64, l as i64);
-        if k < 1 || k > h || q.abs() > sb || l.abs() > im {
-            return Err(MapError::Query(format!(
-                "--line {k},{q},{l}: outside the output range of {} (k = 1..{h}, q = -{sb}..{sb}, l = -{im}..{im})",
-                dir.display()
-            )));
-        }
+    if let Some(kind) = ModelKind::from_name(model) {
+        crate::store::lines::check_line(m, dir, kind, stage, line).map_err(MapError::Query)?;
     }
     Ok(())
 }

@@ -188,6 +188,11 @@ impl Draw for SensitivityFigure {
         for (i, b) in self.bars.iter().enumerate() {
             let x = i as f64;
             for (x0, v, colour) in [(x + 0.14, b.s1, S1_COLOUR), (x + 0.52, b.st, ST_COLOUR)] {
+                // An undefined index (NaN) draws no bar; an undefined interval no whisker.
+                if v.0.is_nan() {
+                    continue;
+                }
+                let v = (v.0, if v.1.is_nan() { 0.0 } else { v.1 });
                 chart
                     .draw_series(std::iter::once(Rectangle::new(
                         [(x0, 0.0), (x0 + 0.34, v.0)],

@@ -168,3 +168,118 @@ pub fn line_per_job(dir: &Path, key: &LineKey) -> Result<LinePerJob, StoreError>
         None => Ok(out),
     }
 }
+
+/// The orders a dataset holds for one model and stage, from its manifest's output range
+/// (`[output]` of the resolved spec): `k = 1..=harmonics`, `q = -sidebands..=sidebands`,
+/// `l = -intermod..=intermod` where the stage has other-stage orders (stage 1 of two; stage 2
+/// of two in the lumped model, which carries the stage-1 orders through the shaft) and `l = 0`
+/// elsewhere, and `r = -faults..=faults` on a stage with a tooth fault.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StoredRange {
+    /// Stages of the dataset's gearbox.
+    pub stages: u8,
+    /// Largest `k`.
+    pub harmonics: i64,
+    /// Largest `|q|`.
+    pub sidebands: i64,
+    /// Largest `|l|` of the stage and model (0: the stage has no other-stage orders).
+    pub intermod: i64,
+    /// Largest `|r|` of a faulty stage (`None` in a dataset that does not record it).
+    pub faults: Option<i64>,
+}
+
+impl StoredRange {
+    /// The range of `model`'s stage-`stage` lines in the dataset of `m`; `Err` names a stage
+    /// the gearbox does not have (`--stage S: ...`). `Ok(None)` when the manifest records no
+    /// output range (the orders cannot be checked).
+    pub fn of(
+        m: &super::dataset::Manifest,
+        dir: &Path,
+        model: ModelKind,
+        stage: u8,
+    ) -> Result<Option<StoredRange>, String> {
+        let r = &m.spec_resolved;
+        let stages: u8 = if r["base_gearbox"].get("stage2").is_some() {
+            2
+        } else {
+            1
+        };
+        if stage == 0 || stage > stages {
+            return Err(format!(
+                "--stage {stage}: the gearbox of {} has {stages} stage(s) (--stage 1..{stages})",
+                dir.display()
+            ));
+        }
+        let out = &r["output"];
+        let get = |key: &str| out.get(key).and_then(|v| v.as_i64());
+        let (Some(harmonics), Some(sidebands), Some(intermod)) =
+            (get("harmonics"), get("sidebands"), get("intermod"))
+        else {
+            return Ok(None);
+        };
+        let has_l = stages == 2 && (stage == 1 || model == ModelKind::Lumped);
+        Ok(Some(StoredRange {
+            stages,
+            harmonics,
+            sidebands,
+            intermod: if has_l { intermod } else { 0 },
+            faults: get("faults"),
+        }))
+    }
+
+    /// Whether the fault-free line `(k, q, l)` is within the range.
+    pub fn holds(&self, (k, q, l): (i32, i32, i32)) -> bool {
+        let (k, q, l) = (i64::from(k), i64::from(q), i64::from(l));
+        (1..=self.harmonics).contains(&k) && q.abs() <= self.sidebands && l.abs() <= self.intermod
+    }
+
+    /// The range as a message shows it: `k = 1..3, q = -6..6, l = -3..3, r = -6..6`.
+    pub fn describe(&self) -> String {
+        let sym = |n: i64| {
+            if n == 0 {
+                "0".to_string()
+            } else {
+                format!("-{n}..{n}")
+            }
+        };
+        let mut s = format!(
+            "k = 1..{}, q = {}, l = {}",
+            self.harmonics,
+            sym(self.sidebands),
+            sym(self.intermod)
+        );
+        if let Some(f) = self.faults {
+            s.push_str(&format!(
+                ", r = {} on a stage with a tooth fault (--line reads r = 0)",
+                sym(f)
+            ));
+        }
+        s
+    }
+}
+
+/// Refuses a `--line` the dataset in `dir` cannot hold: a stage its gearbox does not have, or
+/// orders outside its output range for the model and stage ([`StoredRange`]). Such a line has
+/// no row in any job, and reading it as cancelled everywhere would answer with zeros. The
+/// message is one line naming the flag, the dataset and the range.
+pub fn check_line(
+    m: &super::dataset::Manifest,
+    dir: &Path,
+    model: ModelKind,
+    stage: u8,
+    line: (i32, i32, i32),
+) -> Result<(), String> {
+    let Some(range) = StoredRange::of(m, dir, model, stage)? else {
+        return Ok(());
+    };
+    if range.holds(line) {
+        return Ok(());
+    }
+    let (k, q, l) = line;
+    Err(format!(
+        "--line {k},{q},{l}: outside the output range of {}: stage {stage} (of {}) of the {model} model holds {}",
+        dir.display(),
+        range.stages,
+        range.describe()
+    ))
+}

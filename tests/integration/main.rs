@@ -6,6 +6,8 @@
 //! `tests/data/` writes it back with `GEARSWEEP_BLESS=1`.
 //!
 //! Contents:
+//! - [`analysis`]: line queries against the output range, undefined indices, printed tables
+//!   (`--model both`, `--threshold-db`, units), `plot spectrum --stage`, `--where`.
 //! - [`architecture`]: module and file dependencies point one way; names spelled once.
 //! - [`cli`]: the real binary's outputs, exit codes and one-line errors.
 //! - [`diff`]: `gearsweep diff` on equal runs and on every kind of difference.
@@ -27,6 +29,7 @@
 //! - [`sweep`]: plans, specs, runs, resume, refusals end to end.
 //! - [`common`]: shared helpers (the binary, scratch directories, test designs).
 
+mod analysis;
 mod architecture;
 mod cli;
 mod common;
