@@ -258,7 +258,7 @@ pub enum PlotModel {
     Phenomenological,
     /// The lumped-parameter model.
     Lumped,
-    /// Both: phenomenological stems, lumped circles.
+    /// Both (in a figure: phenomenological stems, lumped circles).
     Both,
 }
 
@@ -554,15 +554,20 @@ pub struct SpectrumArgs {
     /// The gearbox.
     #[command(flatten)]
     pub gearbox: GearboxArgs,
-    /// The model.
-    #[arg(long, value_enum, default_value_t = ModelArg::Phenomenological)]
-    pub model: ModelArg,
+    /// The model; `both` prints a section per model (CSV: both models' rows, told apart by
+    /// the `model` column).
+    #[arg(long, value_enum, default_value_t = PlotModel::Phenomenological)]
+    pub model: PlotModel,
     /// The output range.
     #[command(flatten)]
     pub range: RangeArgs,
     /// Print CSV (the sidebands columns) instead of a table.
     #[arg(long)]
     pub csv: bool,
+    /// Omit the rows more than DB dB below the strongest line of the same model and stage
+    /// (60 and -60 both mean 60 dB below; table and CSV).
+    #[arg(long, value_name = "DB", allow_negative_numbers = true)]
+    pub threshold_db: Option<f64>,
     /// Also print lines cancelled by the planet phasing (phasing factor zero to rounding).
     #[arg(long)]
     pub all: bool,

@@ -7,11 +7,11 @@ use super::args::{
 use super::error::plot_error;
 use super::spectrum::{load_design, output_range};
 use super::CliError;
-use crate::gearbox::Design;
+use crate::gearbox::{Design, FaultMember};
 use crate::models::ModelKind;
 use crate::phenomenological::Model;
 use crate::plot::map_data::{map_data, Aggregate as Agg, MapQuery};
-use crate::plot::spectrum::{Marker, Scale, Series, SpectrumFigure};
+use crate::plot::spectrum::{own_line, Marker, Scale, Series, SpectrumFigure};
 use crate::plot::Format;
 use crate::spectrum::Line;
 use crate::store::columns::jobs;
@@ -71,7 +71,12 @@ fn spectrum(a: &PlotSpectrumArgs) -> Result<(), CliError> {
     } else {
         Scale::Linear
     };
-    let (title, subtitle, series) = match (&a.dataset, a.job) {
+    let Drawn {
+        title,
+        subtitle,
+        series,
+        own_fault,
+    } = match (&a.dataset, a.job) {
         (Some(dir), Some(job)) => dataset_series(dir, job, a.model)?,
         _ => {
             let g = GearboxArgs {
@@ -107,18 +112,26 @@ fn spectrum(a: &PlotSpectrumArgs) -> Result<(), CliError> {
             } else {
                 design.name.clone()
             };
-            (
-                format!("{name}: ring-sensor spectrum"),
-                format!(
+            let mut own_fault = [false; 2];
+            for (o, st) in own_fault.iter_mut().zip(&design.stages) {
+                *o = st
+                    .fault
+                    .as_ref()
+                    .is_some_and(|f| f.member != FaultMember::Ring);
+            }
+            Drawn {
+                title: format!("{name}: ring-sensor spectrum"),
+                subtitle: format!(
                     "{}; input {:.4} Hz",
                     describe(&design),
                     design.input_speed_hz
                 ),
                 series,
-            )
+                own_fault,
+            }
         }
     };
-    let (series, window, note) = zoom(a, series)?;
+    let (series, window, note) = zoom(a, series, own_fault)?;
     let fig = SpectrumFigure {
         title,
         subtitle: if note.is_empty() {
@@ -141,8 +154,13 @@ fn spectrum(a: &PlotSpectrumArgs) -> Result<(), CliError> {
 type Zoomed = (Vec<Series>, Option<(f64, f64)>, String);
 
 /// `--stage`, `--harmonic`, `--around` and `--span`: the lines kept and the frequency window
-/// (with a note for the subtitle).
-fn zoom(a: &PlotSpectrumArgs, mut series: Vec<Series>) -> Result<Zoomed, CliError> {
+/// (with a note for the subtitle). `--stage S` alone keeps the stage's own lines of mesh
+/// harmonic `--harmonic` ([`own_line`]) and windows on them.
+fn zoom(
+    a: &PlotSpectrumArgs,
+    mut series: Vec<Series>,
+    own_fault: [bool; 2],
+) -> Result<Zoomed, CliError> {
     if let Some(st) = a.stage {
         if !(1..=2).contains(&st) {
             return Err(CliError::usage(format!("--stage {st}: give 1 or 2")));
@@ -172,8 +190,9 @@ fn zoom(a: &PlotSpectrumArgs, mut series: Vec<Series>) -> Result<Zoomed, CliErro
         return Ok((series, None, String::new()));
     };
     let k = a.harmonic;
+    let own = own_fault[usize::from(st) - 1];
     for s in &mut series {
-        s.lines.retain(|l| l.k == k);
+        s.lines.retain(|l| own_line(l, st, k, own));
     }
     let freqs: Vec<f64> = series
         .iter()
@@ -192,7 +211,16 @@ fn zoom(a: &PlotSpectrumArgs, mut series: Vec<Series>) -> Result<Zoomed, CliErro
     Ok((
         series,
         Some(((lo - pad).max(0.0), hi + pad)),
-        format!("stage {st}, mesh harmonic k = {k} and its sidebands"),
+        format!(
+            "stage {st}, mesh harmonic k = {k} and its sidebands{}, {:.2} to {:.2} Hz",
+            if st == 2 {
+                " (without the stage-1 orders the lumped stage 2 carries)"
+            } else {
+                ""
+            },
+            (lo - pad).max(0.0),
+            hi + pad
+        ),
     ))
 }
 
@@ -201,19 +229,20 @@ fn as_i32(v: &Value) -> i32 {
 }
 
 /// The series of one job of a dataset.
-fn dataset_series(
-    dir: &Path,
-    job: u64,
-    model: PlotModel,
-) -> Result<(String, String, Vec<Series>), CliError> {
+fn dataset_series(dir: &Path, job: u64, model: PlotModel) -> Result<Drawn, CliError> {
     let manifest = require_dataset(dir).map_err(store_error)?;
     let names = column_names(dir, "jobs").map_err(store_error)?;
     let groups: Vec<String> = (1..=2)
         .map(|s| jobs::STAGE_GROUP.for_stage(s))
         .filter(|c| names.contains(c))
         .collect();
+    let faults: Vec<String> = (1..=2)
+        .map(|s| jobs::STAGE_FAULT.for_stage(s))
+        .filter(|c| names.contains(c))
+        .collect();
     let mut cols = vec![jobs::JOB_ID.name, jobs::STATUS.name, jobs::ERROR.name];
     cols.extend(groups.iter().map(|s| s.as_str()));
+    cols.extend(faults.iter().map(|s| s.as_str()));
     let jobs =
         read_table(dir, "jobs", &cols, |r| r[0].as_u64() == Some(job)).map_err(store_error)?;
     let Some(row) = jobs.rows.first() else {
@@ -276,6 +305,12 @@ fn dataset_series(
             }
         )));
     }
+    let mut own_fault = [false; 2];
+    for (c, v) in faults.iter().zip(&row[3 + groups.len()..]) {
+        let stage = if c.starts_with("stage2") { 1 } else { 0 };
+        own_fault[stage] = matches!(v, Value::Str(f)
+            if f == FaultMember::Sun.as_str() || f.starts_with(FaultMember::Planet.as_str()));
+    }
     let groups_text = groups
         .iter()
         .zip(&row[3..])
@@ -283,11 +318,22 @@ fn dataset_series(
         .map(|(c, v)| format!("{} group {}", c.trim_end_matches("_group"), v.display()))
         .collect::<Vec<_>>()
         .join(", ");
-    Ok((
-        format!("{}: job {job}", manifest.name),
-        format!("{groups_text} ({})", dir.display()),
+    Ok(Drawn {
+        title: format!("{}: job {job}", manifest.name),
+        subtitle: format!("{groups_text} ({})", dir.display()),
         series,
-    ))
+        own_fault,
+    })
+}
+
+/// What a spectrum figure draws, before a zoom.
+struct Drawn {
+    title: String,
+    subtitle: String,
+    series: Vec<Series>,
+    /// Per stage: it has a sun or planet tooth fault of its own (its lines `r != 0` are its
+    /// own fault orders, not stage 1's carried through the shaft).
+    own_fault: [bool; 2],
 }
 
 fn map(a: &PlotMapArgs) -> Result<(), CliError> {

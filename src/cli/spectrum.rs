@@ -1,11 +1,12 @@
 //! `gearsweep spectrum`: one design's line table.
 
-use super::args::{GearboxArgs, ModelArg, RangeArgs, SpectrumArgs};
+use super::args::{GearboxArgs, RangeArgs, SpectrumArgs};
 use super::{emit, CliError};
 use crate::gearbox::{load, Design, FaultMember, Source};
 use crate::models::ModelKind;
 use crate::phenomenological::Model;
 use crate::spectrum::{Line, OutputRange};
+use crate::store::columns::amplitude_unit;
 
 /// Loads and validates the gearbox named by the arguments; infeasible designs are refused
 /// under the `require` policy, warnings go to stderr.
@@ -91,48 +92,103 @@ fn header(d: &Design) -> String {
     s
 }
 
+/// One model's lines as `spectrum` prints them, with the comment lines of its section.
+struct Section {
+    model: ModelKind,
+    lines: Vec<Line>,
+    note: String,
+}
+
+/// `--threshold-db`: the lines within `db` dB of the strongest line of the same stage (the
+/// lines are one model's), and how many were left out. A stage whose lines are all zero keeps
+/// them.
+fn threshold(lines: Vec<Line>, db: f64) -> (Vec<Line>, usize) {
+    let factor = 10f64.powf(-db.abs() / 20.0);
+    let mut top = [0.0_f64; 2];
+    for l in &lines {
+        let t = &mut top[usize::from(l.stage.clamp(1, 2)) - 1];
+        *t = t.max(l.amplitude);
+    }
+    let before = lines.len();
+    let kept: Vec<Line> = lines
+        .into_iter()
+        .filter(|l| l.amplitude >= factor * top[usize::from(l.stage.clamp(1, 2)) - 1])
+        .collect();
+    let left = before - kept.len();
+    (kept, left)
+}
+
+/// `gearsweep spectrum`: the line table of one or both models. A table has the design's
+/// header, then a section per model: a comment naming the model and its amplitude unit
+/// ([`amplitude_unit`]), the lumped solver's summary, the column header, the rows and their
+/// count. CSV has one header and the rows of every model asked for (the `model` column tells
+/// them apart), no comments.
 pub(super) fn run(a: &SpectrumArgs) -> Result<(), CliError> {
+    if let Some(db) = a.threshold_db {
+        if !db.is_finite() {
+            return Err(CliError::usage(format!(
+                "--threshold-db {db}: give a level in dB, e.g. 60 (rows more than 60 dB below the strongest line of their model and stage are omitted)"
+            )));
+        }
+    }
     let (design, _) = load_design(&a.gearbox)?;
     let range = output_range(&a.range)?;
-    let (model_name, lines, note) = match a.model {
-        ModelArg::Phenomenological => (
-            ModelKind::Phenomenological.as_str(),
-            Model::new(&design, &range).spectrum(a.all),
-            String::new(),
-        ),
-        ModelArg::Lumped => {
-            let o = crate::lumped::solve(&design, &range)
-                .map_err(|e| CliError::failure(e.to_string()))?;
-            let note = format!(
-                "# lumped by {}; every line written (phasing is the geometric factor)
-",
+    let mut sections = Vec::new();
+    if a.model.includes(ModelKind::Phenomenological) {
+        sections.push(Section {
+            model: ModelKind::Phenomenological,
+            lines: Model::new(&design, &range).spectrum(a.all),
+            note: String::new(),
+        });
+    }
+    if a.model.includes(ModelKind::Lumped) {
+        let o =
+            crate::lumped::solve(&design, &range).map_err(|e| CliError::failure(e.to_string()))?;
+        sections.push(Section {
+            model: ModelKind::Lumped,
+            lines: o.lines,
+            note: format!(
+                "# lumped by {}; every line written (phasing is the geometric factor)\n",
                 o.summary
-            );
-            (ModelKind::Lumped.as_str(), o.lines, note)
-        }
-    };
+            ),
+        });
+    }
     let group = |l: &Line| design.stages[l.stage as usize - 1].classification.group;
     let mut text = String::new();
     if a.csv {
         text.push_str("model,stage,group,k,q,l,r,freq_hz,amplitude,phase_rad,phasing\n");
-        for l in &lines {
-            text.push_str(&format!(
-                "{model_name},{},{},{},{},{},{},{},{},{},{}\n",
-                l.stage,
-                group(l),
-                l.k,
-                l.q,
-                l.l,
-                l.r,
-                l.freq_hz,
-                l.amplitude,
-                l.phase_rad,
-                l.phasing
-            ));
-        }
     } else {
         text.push_str(&header(&design));
-        text.push_str(&note);
+    }
+    for sec in sections {
+        let model_name = sec.model.as_str();
+        let (lines, left) = match a.threshold_db {
+            Some(db) => threshold(sec.lines, db),
+            None => (sec.lines, 0),
+        };
+        if a.csv {
+            for l in &lines {
+                text.push_str(&format!(
+                    "{model_name},{},{},{},{},{},{},{},{},{},{}\n",
+                    l.stage,
+                    group(l),
+                    l.k,
+                    l.q,
+                    l.l,
+                    l.r,
+                    l.freq_hz,
+                    l.amplitude,
+                    l.phase_rad,
+                    l.phasing
+                ));
+            }
+            continue;
+        }
+        let (unit, meaning) = amplitude_unit(sec.model);
+        text.push_str(&format!(
+            "# model {model_name}: amplitude in {unit} ({meaning})\n"
+        ));
+        text.push_str(&sec.note);
         {
             use crate::store::columns::sidebands::*;
             text.push_str(&format!(
@@ -164,7 +220,14 @@ pub(super) fn run(a: &SpectrumArgs) -> Result<(), CliError> {
                 l.phasing
             ));
         }
-        text.push_str(&format!("# {} lines\n", lines.len()));
+        match a.threshold_db {
+            Some(db) => text.push_str(&format!(
+                "# {} lines ({left} more than {} dB below the strongest {model_name} line of their stage omitted)\n",
+                lines.len(),
+                db.abs()
+            )),
+            None => text.push_str(&format!("# {} lines\n", lines.len())),
+        }
     }
     emit(&text)
 }

@@ -287,3 +287,17 @@ impl SpectrumFigure {
         Ok(())
     }
 }
+
+/// Whether `line` is one of stage `stage`'s own lines of mesh harmonic `k`, as
+/// `gearsweep plot spectrum --stage S` draws them: the stage's lines `(k, q, l, r)` of that
+/// harmonic, i.e. `k fm_S + q fc_S` and, on stage 1 of two, its stage-2 modulation
+/// sidebands `l` and its own fault orders `r`. Stage 2 of the lumped model also carries
+/// stage 1's mesh orders (`l != 0`) and, when stage 2 has no sun or planet fault of its own
+/// (`own_fault` false), stage 1's fault orders (`r != 0`) through the shaft
+/// ([`crate::spectrum::LineList::lumped`]); those sit near stage 1's lines, not in stage 2's
+/// cluster, and are left out.
+pub fn own_line(line: &Line, stage: u8, k: i32, own_fault: bool) -> bool {
+    line.stage == stage
+        && line.k == k
+        && (stage == 1 || (line.l == 0 && (line.r == 0 || own_fault)))
+}

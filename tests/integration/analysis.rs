@@ -231,3 +231,302 @@ fn a_line_cancelled_in_every_job_has_undefined_indices_not_zero() {
     assert!(o.status.success());
     assert!(stderr(&o).contains("cancelled"), "{}", stderr(&o));
 }
+
+/// The small output range of the spectrum tests (quick for the lumped model).
+const RANGE: [&str; 6] = ["--harmonics", "2", "--sidebands", "3", "--intermod", "1"];
+
+/// `gearsweep spectrum --preset feki2017-case1` with the small range and `extra`: stdout.
+fn spectrum(extra: &[&str]) -> String {
+    let mut args = vec!["spectrum", "--preset", "feki2017-case1"];
+    args.extend_from_slice(&RANGE);
+    args.extend_from_slice(extra);
+    let o = gearsweep(&args);
+    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    stdout(&o)
+}
+
+/// A table's sections: per `# model NAME: ...` comment, the model, that comment and the
+/// data rows after it (lines not starting with `#` and not the column header).
+fn sections(table: &str) -> Vec<(String, String, Vec<String>)> {
+    let mut out: Vec<(String, String, Vec<String>)> = Vec::new();
+    for line in table.lines() {
+        if let Some(rest) = line.strip_prefix("# model ") {
+            let name = rest.split(':').next().unwrap().to_string();
+            out.push((name, line.to_string(), Vec::new()));
+        } else if !line.starts_with('#') && !line.trim_start().starts_with("stage") {
+            out.last_mut()
+                .expect("rows after a model comment")
+                .2
+                .push(line.to_string());
+        }
+    }
+    out
+}
+
+#[test]
+fn spectrum_model_both_prints_each_model_s_rows_under_its_unit() {
+    let both = spectrum(&["--model", "both"]);
+    let got = sections(&both);
+    assert_eq!(
+        got.iter().map(|s| s.0.as_str()).collect::<Vec<_>>(),
+        ["phenomenological", "lumped"],
+        "{both}"
+    );
+    for (model, comment, rows) in &got {
+        let single = spectrum(&["--model", model]);
+        let one = sections(&single);
+        assert_eq!(one.len(), 1, "{single}");
+        assert_eq!(&one[0].2, rows, "{model}: the rows of --model {model}");
+        assert!(!rows.is_empty());
+        // The unit of each model's amplitude, in its section's header.
+        let unit = if model == "lumped" { "N" } else { "1" };
+        assert!(
+            comment.contains(&format!("amplitude in {unit} (")),
+            "{comment}"
+        );
+        assert_eq!(&one[0].1, comment);
+    }
+    assert!(got[0].1.contains("dimensionless"), "{}", got[0].1);
+    assert!(got[1].1.contains("newtons"), "{}", got[1].1);
+    // CSV: one header, the rows of both single-model CSVs.
+    let csv = spectrum(&["--model", "both", "--csv"]);
+    let mut want: Vec<String> = Vec::new();
+    for model in ["phenomenological", "lumped"] {
+        let one = spectrum(&["--model", model, "--csv"]);
+        want.extend(one.lines().skip(1).map(str::to_string));
+    }
+    let rows: Vec<String> = csv.lines().skip(1).map(str::to_string).collect();
+    assert!(csv.starts_with("model,"), "{csv}");
+    assert_eq!(rows, want);
+    assert!(rows.iter().all(|r| !r.starts_with('#')));
+}
+
+/// `(model, stage, amplitude, row)` of every CSV row.
+fn csv_rows(csv: &str) -> Vec<(String, String, f64, String)> {
+    csv.lines()
+        .skip(1)
+        .map(|r| {
+            let c: Vec<&str> = r.split(',').collect();
+            (
+                c[0].into(),
+                c[1].into(),
+                c[8].parse().unwrap(),
+                r.to_string(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn threshold_db_omits_exactly_the_rows_below_the_strongest_line_of_their_model_and_stage() {
+    let full = csv_rows(&spectrum(&["--model", "both", "--csv", "--all"]));
+    for db in [20.0, 47.5, 120.0] {
+        // Recomputed from the full table: the strongest line per (model, stage).
+        let mut top: std::collections::HashMap<(String, String), f64> = Default::default();
+        for (m, s, a, _) in &full {
+            let t = top.entry((m.clone(), s.clone())).or_insert(0.0);
+            *t = t.max(*a);
+        }
+        let want: Vec<&String> = full
+            .iter()
+            .filter(|(m, s, a, _)| {
+                let t = top[&(m.clone(), s.clone())];
+                20.0 * (a / t).log10() >= -db
+            })
+            .map(|r| &r.3)
+            .collect();
+        assert!(want.len() < full.len() && !want.is_empty(), "{db} dB");
+        for arg in [format!("{db}"), format!("-{db}")] {
+            let got = spectrum(&["--model", "both", "--csv", "--all", "--threshold-db", &arg]);
+            let got: Vec<String> = csv_rows(&got).into_iter().map(|r| r.3).collect();
+            assert_eq!(got.iter().collect::<Vec<_>>(), want, "--threshold-db {arg}");
+        }
+        // The table keeps the same rows and says how many it left out per model.
+        let table = spectrum(&[
+            "--model",
+            "both",
+            "--all",
+            "--threshold-db",
+            &db.to_string(),
+        ]);
+        let secs = sections(&table);
+        for (model, _, rows) in &secs {
+            let n = want
+                .iter()
+                .filter(|r| r.starts_with(&format!("{model},")))
+                .count();
+            assert_eq!(rows.len(), n, "{model} at {db} dB");
+            let all = full.iter().filter(|r| &r.0 == model).count();
+            assert!(
+                table.contains(&format!("# {n} lines ({} more than {db} dB below", all - n)),
+                "{table}"
+            );
+        }
+    }
+    let o = gearsweep(&[
+        "spectrum",
+        "--preset",
+        "feki2017-case1",
+        "--threshold-db",
+        "nan",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--threshold-db"), "{}", stderr(&o));
+    assert!(stdout(&o).is_empty());
+}
+
+/// Stem x positions (polylines) and circle centres, in pixels, of `colour` in an SVG figure,
+/// and its texts.
+fn marks(svg: &Path, colour: &str) -> (Vec<f64>, Vec<f64>, Vec<String>) {
+    let text = std::fs::read_to_string(svg).unwrap();
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let coloured = |n: &roxmltree::Node| {
+        n.attribute("stroke")
+            .is_some_and(|s| s.eq_ignore_ascii_case(colour))
+    };
+    let stems = doc
+        .descendants()
+        .filter(|n| n.tag_name().name() == "polyline" && coloured(n))
+        .map(|n| {
+            let p = n.attribute("points").unwrap();
+            p.split([' ', ',']).next().unwrap().parse::<f64>().unwrap()
+        })
+        .collect();
+    let circles = doc
+        .descendants()
+        .filter(|n| n.tag_name().name() == "circle" && coloured(n))
+        .map(|n| n.attribute("cx").unwrap().parse::<f64>().unwrap())
+        .collect();
+    let texts = doc
+        .descendants()
+        .filter(|n| n.tag_name().name() == "text")
+        .map(|n| n.text().unwrap_or("").trim().to_string())
+        .collect();
+    (stems, circles, texts)
+}
+
+#[test]
+fn plot_spectrum_stage_2_of_both_models_zooms_on_stage_2_s_cluster() {
+    let d = fresh_dir("analysis", "zoom");
+    let out = d.join("s2.svg");
+    let o = gearsweep(&[
+        "plot",
+        "spectrum",
+        "--preset",
+        "feki2017-case1",
+        "--model",
+        "both",
+        "--stage",
+        "2",
+        "--db",
+        "--harmonics",
+        "2",
+        "--sidebands",
+        "3",
+        "--intermod",
+        "1",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // Stage 2's cluster: k = 1, fm2 + q fc2 for q = -3..3, from the printed spectrum.
+    let csv = spectrum(&["--model", "both", "--csv", "--all"]);
+    let own: Vec<(String, f64, f64)> = csv
+        .lines()
+        .skip(1)
+        .map(|r| r.split(',').collect::<Vec<_>>())
+        .filter(|c| c[1] == "2" && c[3] == "1" && c[5] == "0" && c[6] == "0")
+        .map(|c| {
+            (
+                c[0].to_string(),
+                c[7].parse().unwrap(),
+                c[8].parse().unwrap(),
+            )
+        })
+        .collect();
+    let lo = own.iter().map(|l| l.1).fold(f64::INFINITY, f64::min);
+    let hi = own.iter().map(|l| l.1).fold(0.0, f64::max);
+    assert!(hi - lo > 1.0 && hi < 20.0, "{lo}..{hi}");
+    // The x axis's tick labels (positive numbers; the dB axis is at or below 8) lie within
+    // the cluster, padded by at most 10% of its width.
+    let (stems, circles, texts) = marks(&out, "#D62728");
+    let ticks: Vec<f64> = texts
+        .iter()
+        .filter_map(|t| t.parse::<f64>().ok())
+        .filter(|&v| v > 8.0)
+        .collect();
+    assert!(ticks.len() >= 3, "{texts:?}");
+    let pad = 0.1 * (hi - lo);
+    for t in &ticks {
+        assert!(
+            *t >= lo - pad && *t <= hi + pad,
+            "tick {t} outside {lo}..{hi}: {texts:?}"
+        );
+    }
+    // One mark per drawn line of the cluster (at or above -80 dB of its model's strongest
+    // stage-2 line, k = 1), at as many distinct x positions as distinct frequencies: the
+    // sidebands do not collapse into one stem.
+    let visible = |model: &str| {
+        let top = csv
+            .lines()
+            .skip(1)
+            .map(|r| r.split(',').collect::<Vec<_>>())
+            .filter(|c| c[0] == model && c[1] == "2")
+            .map(|c| c[8].parse::<f64>().unwrap())
+            .fold(0.0, f64::max);
+        own.iter()
+            .filter(|l| l.0 == model && l.2 >= 1e-4 * top)
+            .count()
+    };
+    assert_eq!(stems.len(), visible("phenomenological"));
+    assert_eq!(circles.len() - 1, visible("lumped"), "one legend circle");
+    let mut xs: Vec<f64> = stems.clone();
+    xs.sort_by(f64::total_cmp);
+    xs.dedup_by(|a, b| (*a - *b).abs() < 2.0);
+    assert_eq!(xs.len(), stems.len(), "distinct stems: {stems:?}");
+    assert!(
+        xs[xs.len() - 1] - xs[0] > 300.0,
+        "the cluster is spread: {xs:?}"
+    );
+}
+
+#[test]
+fn the_amplitude_field_carries_each_model_s_unit_as_spectrum_prints_it() {
+    use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+    let d = fresh_dir("analysis", "units");
+    let ds = common::dataset(
+        &d,
+        "both",
+        "base = \"feki2017-case1\"\nmodels = [\"phenomenological\", \"lumped\"]\n\
+         [[axis]]\nparam = \"input_speed_hz\"\nvalues = [7.0]\n\
+         [output]\nharmonics = 2\nsidebands = 3\nintermod = 1\n",
+        &[],
+    );
+    let parts = common::parquet::parts(&ds.join("sidebands"));
+    assert!(!parts.is_empty());
+    let table = spectrum(&["--model", "both"]);
+    for part in parts {
+        let b =
+            ParquetRecordBatchReaderBuilder::try_new(std::fs::File::open(&part).unwrap()).unwrap();
+        let schema = b.schema();
+        let meta = schema.field_with_name("amplitude").unwrap().metadata();
+        assert_eq!(
+            meta.get("unit").map(String::as_str),
+            Some("1 (phenomenological); N (lumped)"),
+            "{meta:?}"
+        );
+        for (model, unit) in [("phenomenological", "1"), ("lumped", "N")] {
+            assert_eq!(
+                meta.get(&format!("unit.{model}")).map(String::as_str),
+                Some(unit),
+                "{meta:?}"
+            );
+            assert!(
+                table.contains(&format!("# model {model}: amplitude in {unit} (")),
+                "{table}"
+            );
+        }
+        let f = schema.field_with_name("freq_hz").unwrap().metadata();
+        assert_eq!(f.get("unit").map(String::as_str), Some("Hz"));
+    }
+}
