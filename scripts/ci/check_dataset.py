@@ -82,13 +82,17 @@ def main(dataset: str, expect_jobs: int) -> None:
     check("footer format version", meta.get(b"gearsweep.format_version") == b"2")
     # Units in the Arrow field metadata (docs/dataset.md), as pyarrow reads them back.
     import pathlib
-    units = {}
+    units, metas = {}, {}
     for table in ("sidebands", "jobs"):
         schema = pq.read_schema(next(pathlib.Path(dataset, table).glob("*.parquet")))
         units.update({f.name: (f.metadata or {}).get(b"unit", b"").decode() for f in schema})
+        metas.update({f.name: {k.decode(): v.decode() for k, v in (f.metadata or {}).items()} for f in schema})
     check("field units", units["freq_hz"] == "Hz" and units["phase_rad"] == "rad"
           and units["elapsed_s"] == "s" and units["stage1_mesh_hz"] == "Hz"
-          and units["amplitude"] == "" and units["k"] == "", str(units))
+          and units["amplitude"] == "1 (phenomenological); N (lumped)" and units["k"] == "", str(units))
+    # The amplitude's unit depends on the row's model: one key per model.
+    check("amplitude unit per model", metas["amplitude"].get("unit.phenomenological") == "1"
+          and metas["amplitude"].get("unit.lumped") == "N", str(metas["amplitude"]))
 
     # Physics spot check: group A stage-1 lines obey the selection rule (k Zr + q + l Zr2) mod N = 0.
     # (Fault-free lines only; a planet fault breaks the planet symmetry by design.)

@@ -8,6 +8,7 @@
 //! parameter and per toleranced parameter, named after the parameter (the registry owns
 //! those names and kinds).
 
+use crate::models::ModelKind;
 use arrow_schema::{DataType, Field};
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -79,12 +80,47 @@ pub struct Column {
     pub nullable: bool,
     /// Its unit (empty: none), written to the Parquet field metadata as `unit`.
     pub unit: &'static str,
+    /// Per model, where the unit depends on the row's model (the `amplitude`): written to
+    /// the field metadata as `unit.MODEL` ([`model_unit_key`]) next to `unit`, which then
+    /// names them all (`1 (phenomenological); N (lumped)`). Empty for other columns.
+    pub model_units: &'static [(ModelKind, &'static str)],
     /// What it holds, one line.
     pub doc: &'static str,
 }
 
 /// The Parquet (Arrow) field metadata key of a column's unit.
 pub const UNIT_KEY: &str = "unit";
+
+/// The field metadata key of a column's unit for the rows of model `m`: `unit.lumped`.
+pub fn model_unit_key(m: ModelKind) -> String {
+    format!("{UNIT_KEY}.{}", m.as_str())
+}
+
+/// The `amplitude` column's unit per model ([`amplitude_unit`]).
+const AMPLITUDE_UNITS: &[(ModelKind, &str)] =
+    &[(ModelKind::Phenomenological, "1"), (ModelKind::Lumped, "N")];
+
+/// The unit of a line's amplitude in model `m`'s rows, and what the amplitude is:
+/// phenomenological `1` (dimensionless: the load-share weighted relative mesh-stiffness
+/// fluctuation through the transmission window, relative to the mean mesh stiffness), lumped
+/// `N` (the dynamic ring-mesh forces of the stage's planets through the transmission window).
+/// The `amplitude` column's [`Column::model_units`] are these units.
+pub fn amplitude_unit(m: ModelKind) -> (&'static str, &'static str) {
+    let unit = AMPLITUDE_UNITS
+        .iter()
+        .find(|(k, _)| *k == m)
+        .map_or("", |(_, u)| u);
+    match m {
+        ModelKind::Phenomenological => (
+            unit,
+            "dimensionless, relative: the load-share weighted relative mesh-stiffness fluctuation seen through the transmission window",
+        ),
+        ModelKind::Lumped => (
+            unit,
+            "newtons: the dynamic ring-mesh forces of the stage's planets seen through the transmission window",
+        ),
+    }
+}
 
 impl Column {
     const fn new(
@@ -99,7 +135,16 @@ impl Column {
             ty,
             nullable,
             unit,
+            model_units: &[],
             doc,
+        }
+    }
+
+    /// The column with units per model ([`Column::model_units`]).
+    const fn with_model_units(self, model_units: &'static [(ModelKind, &'static str)]) -> Column {
+        Column {
+            model_units,
+            ..self
         }
     }
 
@@ -120,13 +165,13 @@ impl Column {
     pub fn field_named(&self, name: impl Into<String>) -> Field {
         let f = Field::new(name, self.ty.data_type(), self.nullable);
         if self.unit.is_empty() {
-            f
-        } else {
-            f.with_metadata(HashMap::from([(
-                UNIT_KEY.to_string(),
-                self.unit.to_string(),
-            )]))
+            return f;
         }
+        let mut meta = HashMap::from([(UNIT_KEY.to_string(), self.unit.to_string())]);
+        for (m, u) in self.model_units {
+            meta.insert(model_unit_key(*m), u.to_string());
+        }
+        f.with_metadata(meta)
     }
 
     /// The Arrow field of a column that is not per stage.
@@ -210,9 +255,10 @@ pub mod sidebands {
         "amplitude",
         Float64,
         false,
-        "",
-        "single-sided amplitude at the sensor (phenomenological: relative; lumped: N)",
-    );
+        "1 (phenomenological); N (lumped)",
+        "single-sided amplitude at the sensor, in the row's model's unit (field metadata `unit.phenomenological` = `1`: dimensionless, relative to the mean mesh stiffness; `unit.lumped` = `N`: ring-mesh force)",
+    )
+    .with_model_units(super::AMPLITUDE_UNITS);
     /// `phase_rad`.
     pub const PHASE_RAD: Column = Column::new(
         "phase_rad",
