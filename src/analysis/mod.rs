@@ -3,6 +3,7 @@
 //! ([`summary`], e.g. over the replicates of a tolerance study).
 
 pub mod data;
+pub mod filter;
 pub mod sobol;
 
 use crate::store::columns::{jobs, sidebands};
@@ -277,8 +278,14 @@ pub struct Summary {
 }
 
 /// Count, mean, p5, p50 and p95 of a line's amplitude and level per group of the line's stage
-/// (`stageS_group`) and per value of each column of `by` (a jobs column or parameter path).
-pub fn summary(dir: &Path, q: &LineQuery, by: &[String]) -> Result<Summary, DataError> {
+/// (`stageS_group`) and per value of each column of `by` (a jobs column or parameter path),
+/// over the jobs that match every `--where COLUMN=VALUE` of `filters` ([`filter`]).
+pub fn summary(
+    dir: &Path,
+    q: &LineQuery,
+    by: &[String],
+    filters: &[String],
+) -> Result<Summary, DataError> {
     let data = line_data(dir, q)?;
     let group_col = jobs::STAGE_GROUP.for_stage(usize::from(q.stage));
     let mut cols: Vec<String> = vec![jobs::JOB_ID.name.into(), group_col.clone()];
@@ -289,42 +296,60 @@ pub fn summary(dir: &Path, q: &LineQuery, by: &[String]) -> Result<Summary, Data
         }
         None => Vec::new(),
     };
-    for b in by {
+    let column = |flag: &str, b: &str| {
         let c = b.replace('.', "_");
-        if !names.contains(&c) {
-            return Err(DataError(format!(
-                "--by {b}: not a jobs column of {} (columns: {})",
+        if names.contains(&c) {
+            Ok(c)
+        } else {
+            Err(DataError(format!(
+                "{flag} {b}: not a jobs column of {} (columns: {})",
                 dir.display(),
                 names.join(", ")
-            )));
+            )))
         }
-        cols.push(c);
+    };
+    for b in by {
+        cols.push(column("--by", b)?);
     }
+    let at = cols.len();
+    let mut wheres = Vec::new();
+    for f in filters {
+        let (c, v) = filter::split(f).map_err(DataError)?;
+        wheres.push(filter::Filter {
+            column: column("--where", c)?,
+            value: v.to_string(),
+            given: f.trim().to_string(),
+        });
+    }
+    cols.extend(wheres.iter().map(|f| f.column.clone()));
     let refs: Vec<&str> = cols.iter().map(String::as_str).collect();
+    let mut rows = Vec::new();
+    for part in &parts {
+        read_part(part, &refs, |row| rows.push(row.to_vec()))
+            .map_err(|e| DataError(e.to_string()))?;
+    }
+    let rows = filter::apply(rows, &wheres, at, &dir.display().to_string()).map_err(DataError)?;
     // (by index, value) -> the jobs' amplitudes and levels.
     let mut groups: BTreeMap<(usize, String), (Vec<f64>, Vec<f64>)> = BTreeMap::new();
     let (mut ok, mut other) = (0, 0);
-    for part in &parts {
-        read_part(part, &refs, |row| {
-            let Some(j) = row[0].as_u64().and_then(|id| data.jobs.get(&id)) else {
-                return;
+    for row in &rows {
+        let Some(j) = row[0].as_u64().and_then(|id| data.jobs.get(&id)) else {
+            continue;
+        };
+        if j.status != Status::Ok.as_str() {
+            other += 1;
+            continue;
+        }
+        ok += 1;
+        for (i, v) in row[1..at].iter().enumerate() {
+            let key = match v {
+                Value::Null => "null".to_string(),
+                v => v.display(),
             };
-            if j.status != Status::Ok.as_str() {
-                other += 1;
-                return;
-            }
-            ok += 1;
-            for (i, v) in row[1..].iter().enumerate() {
-                let key = match v {
-                    Value::Null => "null".to_string(),
-                    v => v.display(),
-                };
-                let e = groups.entry((i, key)).or_default();
-                e.0.push(j.amplitude);
-                e.1.push(j.level_db);
-            }
-        })
-        .map_err(|e| DataError(e.to_string()))?;
+            let e = groups.entry((i, key)).or_default();
+            e.0.push(j.amplitude);
+            e.1.push(j.level_db);
+        }
     }
     let (k, qq, l) = q.line;
     Ok(Summary {

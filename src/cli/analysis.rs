@@ -95,7 +95,8 @@ pub(super) fn plot_sensitivity(a: &PlotSensitivityArgs) -> Result<(), CliError> 
 pub(super) fn plot_dist(a: &PlotDistArgs) -> Result<(), CliError> {
     Format::of(&a.out).map_err(plot_error)?;
     let q = query(&a.line)?;
-    let s = analysis::summary(&a.dataset, &q, &a.by).map_err(|e| CliError::usage(e.0))?;
+    let s =
+        analysis::summary(&a.dataset, &q, &a.by, &a.filters).map_err(|e| CliError::usage(e.0))?;
     let fig = DistFigure {
         title: format!("Distribution: {}", label(&s.line)),
         subtitle: format!(
@@ -200,7 +201,7 @@ pub(super) fn sensitivity(a: &SensitivityArgs) -> Result<(), CliError> {
 
 pub(super) fn summary(a: &SummaryArgs) -> Result<(), CliError> {
     let q = query(&a.line)?;
-    let s = analysis::summary(&a.dir, &q, &a.by).map_err(|e| CliError::usage(e.0))?;
+    let s = analysis::summary(&a.dir, &q, &a.by, &a.filters).map_err(|e| CliError::usage(e.0))?;
     if let Some(why) = &s.note {
         eprintln!("gearsweep: note: {why} (amplitudes 0, levels at the -300 dB floor)");
     }
@@ -208,10 +209,15 @@ pub(super) fn summary(a: &SummaryArgs) -> Result<(), CliError> {
         return emit_json(&s);
     }
     let mut t = format!(
-        "{}: {} ok jobs ({} others left out)\n",
+        "{}: {} ok jobs ({} others left out){}\n",
         label(&s.line),
         s.ok_jobs,
-        s.other_jobs
+        s.other_jobs,
+        if a.filters.is_empty() {
+            String::new()
+        } else {
+            format!("; where {}", a.filters.join(", "))
+        }
     );
     let w = s
         .rows

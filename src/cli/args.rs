@@ -141,6 +141,10 @@ pub struct SummaryArgs {
     /// Also per value of this jobs column or parameter path (repeatable).
     #[arg(long, value_name = "PARAM")]
     pub by: Vec<String>,
+    /// Keep only jobs with COLUMN=VALUE (repeatable; numbers within 1e-9 relative), e.g.
+    /// --where stage1.ring_mesh_stiffness=1.2e9.
+    #[arg(long = "where", value_name = "COLUMN=VALUE")]
+    pub filters: Vec<String>,
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -240,6 +244,9 @@ pub struct PlotDistArgs {
     /// Also per value of this jobs column or parameter path (repeatable).
     #[arg(long, value_name = "PARAM")]
     pub by: Vec<String>,
+    /// Keep only jobs with COLUMN=VALUE (repeatable; numbers within 1e-9 relative).
+    #[arg(long = "where", value_name = "COLUMN=VALUE")]
+    pub filters: Vec<String>,
     /// The level in dB re each job's strongest line instead of the amplitude.
     #[arg(long)]
     pub db: bool,
@@ -397,7 +404,8 @@ pub struct PlotMapArgs {
     /// How the jobs of a cell (other parameters swept too) are combined.
     #[arg(long, value_enum, default_value_t = Aggregate::Mean)]
     pub agg: Aggregate,
-    /// Keep only jobs with COLUMN=VALUE (repeatable), e.g. --where stage1_ring_mesh_stiffness=1e8.
+    /// Keep only jobs with COLUMN=VALUE (repeatable; numbers within 1e-9 relative), e.g.
+    /// --where stage1_ring_mesh_stiffness=1e8.
     #[arg(long = "where", value_name = "COLUMN=VALUE")]
     pub filters: Vec<String>,
     /// Figure size in pixels.

@@ -296,6 +296,54 @@ macro_rules! with_backend {
 }
 pub(crate) use with_backend;
 
+/// Round tick values within `[lo, hi]`: the multiples of a 1-2-5 step (`1, 2, 5 x 10^n`),
+/// the smallest such step at least a fifth of the range (so two to six ticks, at least two),
+/// with the step. `lo < hi`, both finite; otherwise no tick.
+pub(crate) fn round_ticks(lo: f64, hi: f64) -> (Vec<f64>, f64) {
+    if !(lo.is_finite() && hi.is_finite() && hi > lo) {
+        return (Vec::new(), 0.0);
+    }
+    let raw = (hi - lo) / 5.0;
+    let mut e = raw.log10().floor();
+    let step = loop {
+        let p = 10f64.powf(e);
+        if let Some(m) = [1.0, 2.0, 5.0]
+            .into_iter()
+            .find(|m| m * p >= raw * (1.0 - 1e-12))
+        {
+            break m * p;
+        }
+        e += 1.0;
+    };
+    let first = (lo / step - 1e-9).ceil() as i64;
+    let last = (hi / step + 1e-9).floor() as i64;
+    ((first..=last).map(|i| i as f64 * step).collect(), step)
+}
+
+/// A tick label of `v`, a multiple of `step`, with the digits the step needs and no more
+/// (`0.25`, `1500`, `1.25e-5`, `-40`).
+pub(crate) fn tick_label(v: f64, step: f64) -> String {
+    let v = if v.abs() < step * 1e-6 { 0.0 } else { v };
+    if v == 0.0 {
+        return "0".into();
+    }
+    let se = step.abs().log10().floor();
+    let a = v.abs();
+    if (1e-3..1e5).contains(&a) {
+        let decimals = (-se).max(0.0) as usize;
+        return format!("{v:.decimals$}");
+    }
+    let ve = a.log10().floor();
+    let digits = (ve - se).max(0.0) as usize;
+    let s = format!("{v:.digits$e}");
+    match s.split_once('e') {
+        Some((m, e)) if m.contains('.') => {
+            format!("{}e{e}", m.trim_end_matches('0').trim_end_matches('.'))
+        }
+        _ => s,
+    }
+}
+
 /// A compact number for labels (`1.5e8`, `152`, `0.25`).
 pub(crate) fn short_number(x: f64) -> String {
     if x == 0.0 {
@@ -336,4 +384,32 @@ pub(crate) fn title_block<DB: plotters::prelude::DrawingBackend>(
         centre(14),
     ))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_are_multiples_of_a_1_2_5_step_within_the_range() {
+        assert_eq!(
+            round_ticks(0.0, 1.0),
+            (vec![0.0, 0.2, 0.4, 0.6000000000000001, 0.8, 1.0], 0.2)
+        );
+        let (t, s) = round_ticks(0.0137, 0.0391);
+        assert_eq!(s, 0.01);
+        assert_eq!(t.len(), 2);
+        let (t, s) = round_ticks(-80.0, 0.0);
+        assert_eq!((t.first(), t.last(), s), (Some(&-80.0), Some(&0.0), 20.0));
+        let (t, s) = round_ticks(1.21e8, 4.93e8);
+        assert_eq!(s, 1e8);
+        assert_eq!(t, [2e8, 3e8, 4e8]);
+        assert!(round_ticks(1.0, 1.0).0.is_empty());
+        assert_eq!(tick_label(0.6000000000000001, 0.2), "0.6");
+        assert_eq!(tick_label(3e8, 1e8), "3e8");
+        assert_eq!(tick_label(1.25e-5, 5e-8), "1.25e-5");
+        assert_eq!(tick_label(1.255e-5, 5e-8), "1.255e-5");
+        assert_eq!(tick_label(-40.0, 20.0), "-40");
+        assert_eq!(tick_label(1e-17, 0.2), "0");
+    }
 }

@@ -3,7 +3,7 @@
 //! differ in group (cells without jobs draw no boundary), and the group letter in every cell
 //! large enough to hold it. Cells without data (no job, or only failed jobs) are grey.
 
-use super::canvas::{render_to, short_number, title_block, viridis, Draw, PlotError};
+use super::canvas::{render_to, round_ticks, tick_label, title_block, viridis, Draw, PlotError};
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 
@@ -243,11 +243,12 @@ impl Draw for MapFigure {
             root.draw(&Rectangle::new([(bx0, y0), (bx1, y1)], c.filled()))
                 .map_err(e)?;
         }
-        for s in 0..=4 {
-            let v = lo + (hi - lo) * s as f64 / 4.0;
-            let y = fy1 - (s as f64 * (fy1 - top) as f64 / 4.0).round() as i32;
+        // Ticks at round values (1-2-5 steps) within the bar's range.
+        let (ticks, step) = round_ticks(lo, hi);
+        for v in ticks {
+            let y = fy1 - (t(v) * (fy1 - top) as f64).round() as i32;
             root.draw(&Text::new(
-                short_number(v),
+                tick_label(v, step),
                 (bx1 + 5, y),
                 tick.clone().pos(Pos::new(HPos::Left, VPos::Center)),
             ))

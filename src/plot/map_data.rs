@@ -12,14 +12,16 @@
 //!   its smallest and largest value.
 //! - A cell's value is the [`Aggregate`] of its jobs' amplitudes; its group is the sorted,
 //!   comma-joined distinct groups of its jobs.
-//! - `--where COLUMN=VALUE` filters keep the jobs whose column equals the value (numbers to
-//!   1e-9 relative, lists and text by their display, spaces ignored).
+//! - `--where COLUMN=VALUE` filters keep the jobs whose column equals the value
+//!   ([`crate::analysis::filter`]: numbers to 1e-9 relative, lists and text by their
+//!   display, spaces ignored; nothing matching lists the values present).
 //!
 //! [`map_data`] reads and aggregates; [`MapData::figure`] turns the result into a
 //! [`MapFigure`]. Error messages name the `gearsweep plot map` flag they concern.
 
 use super::canvas::short_number;
 use super::map::MapFigure;
+use crate::analysis::filter::{apply, split, Filter};
 use crate::models::ModelKind;
 use crate::store::columns::jobs as jc;
 use crate::store::dataset::Manifest;
@@ -170,26 +172,17 @@ pub fn map_data(dir: &Path, q: &MapQuery) -> Result<MapData, MapError> {
     }
     let mut filters = Vec::new();
     for f in &q.filters {
-        let (c, v) = f
-            .split_once('=')
-            .ok_or_else(|| MapError::Query(format!("--where '{f}': give COLUMN=VALUE")))?;
-        filters.push((column("--where", c.trim())?, v.trim().to_string()));
+        let (c, v) = split(f).map_err(MapError::Query)?;
+        filters.push(Filter {
+            column: column("--where", c)?,
+            value: v.to_string(),
+            given: f.trim().to_string(),
+        });
     }
     let mut cols: Vec<&str> = vec![jc::JOB_ID.name, jc::STATUS.name, &xc, &yc, &group_col];
-    cols.extend(filters.iter().map(|(c, _)| c.as_str()));
-    let jobs = read_table(dir, "jobs", &cols, |r| {
-        filters
-            .iter()
-            .enumerate()
-            .all(|(i, (_, want))| matches(&r[5 + i], want))
-    })?;
-    if jobs.rows.is_empty() {
-        return Err(MapError::Query(format!(
-            "--where: no job of {} matches {}",
-            dir.display(),
-            q.filters.join(", ")
-        )));
-    }
+    cols.extend(filters.iter().map(|f| f.column.as_str()));
+    let all = read_table(dir, "jobs", &cols, |_| true)?;
+    let rows = apply(all.rows, &filters, 5, &dir.display().to_string()).map_err(MapError::Query)?;
     let (k, l_q, l) = q.line;
     let model = ModelKind::from_name(&q.model)
         .ok_or_else(|| MapError::Query(format!("--model {}: no such model", q.model)))?;
@@ -203,8 +196,7 @@ pub fn map_data(dir: &Path, q: &MapQuery) -> Result<MapData, MapError> {
         r: 0,
     };
     let amplitude = line_per_job(dir, &key)?.amplitude;
-    let points: Vec<JobPoint> = jobs
-        .rows
+    let points: Vec<JobPoint> = rows
         .into_iter()
         .map(|r| {
             let mut r = r.into_iter();
@@ -403,14 +395,6 @@ fn cmp_values(a: &Value, b: &Value) -> Ordering {
     }
 }
 
-/// Equality of a value with a `--where` value (numbers to 1e-9 relative).
-fn matches(v: &Value, want: &str) -> bool {
-    match (v.as_f64(), want.trim().parse::<f64>()) {
-        (Some(x), Ok(y)) => (x - y).abs() <= 1e-9 * x.abs().max(y.abs()),
-        _ => v.display() == want.trim() || v.display().replace(' ', "") == want.replace(' ', ""),
-    }
-}
-
 /// At most this many distinct values make a categorical axis; more are binned.
 pub(crate) const MAX_CATEGORIES: usize = 60;
 
@@ -576,18 +560,6 @@ mod tests {
             .map(|i| job(i, true, Value::Int(i as i64), Value::Int(1), "A"))
             .collect();
         assert_eq!(cells(&few, &amplitude, Aggregate::Mean).x_ticks.len(), 60);
-    }
-
-    #[test]
-    fn where_values_match_numbers_relatively_and_lists_by_text() {
-        assert!(matches(&Value::Float(1e8), "1e8"));
-        assert!(matches(&Value::Float(1e8 * (1.0 + 1e-12)), "100000000"));
-        assert!(!matches(&Value::Float(1.0001e8), "1e8"));
-        assert!(matches(&Value::Int(150), " 150 "));
-        let l = Value::List(vec![0.0, 118.0, 242.0]);
-        assert!(matches(&l, &l.display()));
-        assert!(matches(&l, &l.display().replace(' ', "")));
-        assert!(!matches(&l, "[0,120,240]"));
     }
 
     #[test]

@@ -530,3 +530,215 @@ fn the_amplitude_field_carries_each_model_s_unit_as_spectrum_prints_it() {
         assert_eq!(f.get("unit").map(String::as_str), Some("Hz"));
     }
 }
+
+/// A 3 x 3 grid of case 1 over the stage-1 ring teeth 150..152 and a log range of the ring
+/// mesh stiffness 1e8..5e8 (its middle value sqrt(5) 1e8 = 223606797.749979 is not round).
+fn grid(d: &Path) -> PathBuf {
+    common::dataset(
+        d,
+        "grid",
+        "base = \"feki2017-case1\"\n[gearbox]\nassembly = \"warn\"\n\
+         [[axis]]\nparam = \"stage1.ring_teeth\"\nvalues = [150, 151, 152]\n\
+         [[axis]]\nparam = \"stage1.ring_mesh_stiffness\"\n\
+         range = { from = 1.0e8, to = 5.0e8, steps = 3, scale = \"log\" }\n",
+        &[],
+    )
+}
+
+/// `summary DS --line 1,0,0 --json` with `extra`: its `ok_jobs`, or the error.
+fn summary_jobs(ds: &Path, extra: &[&str]) -> Result<u64, String> {
+    let mut args = vec!["summary", ds.to_str().unwrap(), "--line", "1,0,0", "--json"];
+    args.extend_from_slice(extra);
+    let o = gearsweep(&args);
+    if !o.status.success() {
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert!(stdout(&o).is_empty());
+        return Err(stderr(&o));
+    }
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    Ok(v["ok_jobs"].as_u64().unwrap())
+}
+
+#[test]
+fn where_matches_floats_within_a_relative_tolerance_and_lists_the_values_otherwise() {
+    let d = fresh_dir("analysis", "where");
+    let ds = grid(&d);
+    let middle = 5f64.sqrt() * 1e8;
+    // Written otherwise than stored: each is within 1e-9 relative of a stored value.
+    for (given, jobs) in [
+        ("stage1.ring_mesh_stiffness=1e8", 3),
+        ("stage1.ring_mesh_stiffness=100000000.00000001", 3),
+        ("stage1_ring_mesh_stiffness=5.0000000001e8", 3),
+        (
+            &*format!("stage1.ring_mesh_stiffness={:e}", middle * (1.0 + 5e-10)),
+            3,
+        ),
+        ("stage1.ring_teeth=151.0", 3),
+    ] {
+        assert_eq!(summary_jobs(&ds, &["--where", given]), Ok(jobs), "{given}");
+    }
+    assert_eq!(
+        summary_jobs(
+            &ds,
+            &[
+                "--where",
+                "stage1.ring_teeth=150",
+                "--where",
+                &format!("stage1.ring_mesh_stiffness={middle:.12e}")
+            ]
+        ),
+        Ok(1)
+    );
+    // Beyond the tolerance nothing matches: the error lists the values present, as they
+    // can be typed back.
+    let e = summary_jobs(&ds, &["--where", "stage1.ring_mesh_stiffness=2.236068e8"]).unwrap_err();
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(
+        e.contains("--where stage1.ring_mesh_stiffness=2.236068e8"),
+        "{e}"
+    );
+    let listed: Vec<f64> = e
+        .rsplit("values: ")
+        .next()
+        .unwrap()
+        .trim()
+        .split(", ")
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert_eq!(listed, [1e8, middle, 5e8], "{e}");
+    // The values listed are those the earlier filters left.
+    let e = summary_jobs(
+        &ds,
+        &[
+            "--where",
+            "stage1.ring_teeth=150",
+            "--where",
+            "stage1.ring_teeth=151",
+        ],
+    )
+    .unwrap_err();
+    assert!(
+        e.ends_with("values: 150\n") || e.trim_end().ends_with("values: 150"),
+        "{e}"
+    );
+    // plot map filters the same way, and refuses the same way with nothing written.
+    let fig = d.join("map.svg");
+    let map = |w: &str| {
+        gearsweep(&[
+            "plot",
+            "map",
+            "--dataset",
+            ds.to_str().unwrap(),
+            "--x",
+            "stage1.ring_teeth",
+            "--y",
+            "stage1.ring_mesh_stiffness",
+            "--line",
+            "1,0,0",
+            "--where",
+            w,
+            "-o",
+            fig.to_str().unwrap(),
+        ])
+    };
+    let o = map("stage1.ring_mesh_stiffness=2.236068e8");
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(e.contains("--where stage1.ring_mesh_stiffness=2.236068e8"), "{e}");
+    assert!(e.contains("values: 100000000, 223606797.749979, 500000000"), "{e}");
+    assert!(!fig.exists());
+    let o = map(&format!("stage1.ring_mesh_stiffness={middle:.10e}"));
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn the_map_colour_bar_is_labelled_at_round_values() {
+    let d = fresh_dir("analysis", "colourbar");
+    let ds = grid(&d);
+    for db in [false, true] {
+        let fig = d.join(format!("map{db}.svg"));
+        let mut args = vec![
+            "plot",
+            "map",
+            "--dataset",
+            ds.to_str().unwrap(),
+            "--x",
+            "stage1.ring_teeth",
+            "--y",
+            "stage1.ring_mesh_stiffness",
+            "--line",
+            "1,-1,0",
+            "-o",
+            fig.to_str().unwrap(),
+        ];
+        if db {
+            args.extend(["--db", "--floor-db", "-73"]);
+        }
+        let o = gearsweep(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        // The colour bar's labels: the numeric texts furthest right.
+        let text = std::fs::read_to_string(&fig).unwrap();
+        let doc = roxmltree::Document::parse(&text).unwrap();
+        let numbers: Vec<(f64, f64)> = doc
+            .descendants()
+            .filter(|n| n.tag_name().name() == "text")
+            .filter_map(|n| {
+                let v = n.text()?.trim().parse::<f64>().ok()?;
+                Some((n.attribute("x")?.parse::<f64>().ok()?, v))
+            })
+            .collect();
+        let right = numbers.iter().map(|n| n.0).fold(0.0, f64::max);
+        let ticks: Vec<f64> = numbers
+            .iter()
+            .filter(|n| n.0 == right)
+            .map(|n| n.1)
+            .collect();
+        assert!(ticks.len() >= 2, "{ticks:?}");
+        let step = ticks[1] - ticks[0];
+        let decade = 10f64.powf(step.abs().log10().floor());
+        let mantissa = step.abs() / decade;
+        assert!(
+            [1.0, 2.0, 5.0].iter().any(|m| (mantissa - m).abs() < 1e-9),
+            "a 1-2-5 step: {ticks:?}"
+        );
+        for (i, t) in ticks.iter().enumerate() {
+            assert!(
+                ((t / step) - (t / step).round()).abs() < 1e-6,
+                "{t} is a multiple of {step}"
+            );
+            assert!((t - ticks[0] - i as f64 * step).abs() < 1e-9 * step.abs().max(1.0) * 10.0);
+        }
+        // Within the cells' range: the line's amplitudes over the jobs (one job a cell), from
+        // `summary`; in dB, from the floor to 0 dB.
+        let (lo, hi) = if db {
+            (-73.0, 0.0)
+        } else {
+            let o = gearsweep(&[
+                "summary",
+                ds.to_str().unwrap(),
+                "--line",
+                "1,-1,0",
+                "--json",
+            ]);
+            let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+            let rows = v["rows"].as_array().unwrap();
+            let f = |k: &str| -> Vec<f64> {
+                rows.iter()
+                    .map(|r| r["amplitude"][k].as_f64().unwrap())
+                    .collect()
+            };
+            (
+                f("min").into_iter().fold(f64::INFINITY, f64::min),
+                f("max").into_iter().fold(0.0, f64::max),
+            )
+        };
+        assert!(hi > lo);
+        for t in &ticks {
+            assert!(
+                *t >= lo - 1e-12 && *t <= hi + 1e-12,
+                "{t} in {lo}..{hi}: {ticks:?}"
+            );
+        }
+        assert!(ticks.len() <= 6 && (ticks[ticks.len() - 1] - ticks[0]) >= 0.4 * (hi - lo));
+    }
+}
