@@ -3,7 +3,6 @@
 //! ([`summary`], e.g. over the replicates of a tolerance study).
 
 pub mod data;
-pub mod filter;
 pub mod sobol;
 
 use crate::store::columns::{jobs, sidebands};
@@ -157,7 +156,7 @@ pub fn sensitivity(dir: &Path, q: &LineQuery, metric: Metric) -> Result<Sensitiv
             format!(
                 "the line's {} is constant over the sample (variance 0)",
                 match metric {
-                    Metric::Amplitude => "amplitude",
+                    Metric::Amplitude => sidebands::AMPLITUDE.name,
                     Metric::Db => "level",
                 }
             )
@@ -279,7 +278,8 @@ pub struct Summary {
 
 /// Count, mean, p5, p50 and p95 of a line's amplitude and level per group of the line's stage
 /// (`stageS_group`) and per value of each column of `by` (a jobs column or parameter path),
-/// over the jobs that match every `--where COLUMN=VALUE` of `filters` ([`filter`]).
+/// over the jobs that match every `--where COLUMN=VALUE` of `filters`
+/// ([`crate::store::filter`]).
 pub fn summary(
     dir: &Path,
     q: &LineQuery,
@@ -314,8 +314,8 @@ pub fn summary(
     let at = cols.len();
     let mut wheres = Vec::new();
     for f in filters {
-        let (c, v) = filter::split(f).map_err(DataError)?;
-        wheres.push(filter::Filter {
+        let (c, v) = crate::store::filter::split(f).map_err(DataError)?;
+        wheres.push(crate::store::filter::Filter {
             column: column("--where", c)?,
             value: v.to_string(),
             given: f.trim().to_string(),
@@ -328,7 +328,8 @@ pub fn summary(
         read_part(part, &refs, |row| rows.push(row.to_vec()))
             .map_err(|e| DataError(e.to_string()))?;
     }
-    let rows = filter::apply(rows, &wheres, at, &dir.display().to_string()).map_err(DataError)?;
+    let rows = crate::store::filter::apply(rows, &wheres, at, &dir.display().to_string())
+        .map_err(DataError)?;
     // (by index, value) -> the jobs' amplitudes and levels.
     let mut groups: BTreeMap<(usize, String), (Vec<f64>, Vec<f64>)> = BTreeMap::new();
     let (mut ok, mut other) = (0, 0);

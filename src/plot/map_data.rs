@@ -13,7 +13,7 @@
 //! - A cell's value is the [`Aggregate`] of its jobs' amplitudes; its group is the sorted,
 //!   comma-joined distinct groups of its jobs.
 //! - `--where COLUMN=VALUE` filters keep the jobs whose column equals the value
-//!   ([`crate::analysis::filter`]: numbers to 1e-9 relative, lists and text by their
+//!   ([`crate::store::filter`]: numbers to 1e-9 relative, lists and text by their
 //!   display, spaces ignored; nothing matching lists the values present).
 //!
 //! [`map_data`] reads and aggregates; [`MapData::figure`] turns the result into a
@@ -21,10 +21,10 @@
 
 use super::canvas::short_number;
 use super::map::MapFigure;
-use crate::analysis::filter::{apply, split, Filter};
 use crate::models::ModelKind;
 use crate::store::columns::jobs as jc;
 use crate::store::dataset::Manifest;
+use crate::store::filter::{apply, split, Filter};
 use crate::store::lines::{line_per_job, LineKey};
 use crate::store::read::{column_names, read_table, require_dataset, Value};
 use crate::store::schema::Status;

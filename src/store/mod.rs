@@ -21,6 +21,7 @@ pub mod dataset;
 pub mod diff;
 pub mod encode;
 pub mod error;
+pub mod filter;
 pub mod labels;
 pub mod lines;
 pub mod part;

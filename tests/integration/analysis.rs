@@ -644,8 +644,14 @@ fn where_matches_floats_within_a_relative_tolerance_and_lists_the_values_otherwi
     let o = map("stage1.ring_mesh_stiffness=2.236068e8");
     assert_eq!(o.status.code(), Some(2));
     let e = stderr(&o);
-    assert!(e.contains("--where stage1.ring_mesh_stiffness=2.236068e8"), "{e}");
-    assert!(e.contains("values: 100000000, 223606797.749979, 500000000"), "{e}");
+    assert!(
+        e.contains("--where stage1.ring_mesh_stiffness=2.236068e8"),
+        "{e}"
+    );
+    assert!(
+        e.contains("values: 100000000, 223606797.749979, 500000000"),
+        "{e}"
+    );
     assert!(!fig.exists());
     let o = map(&format!("stage1.ring_mesh_stiffness={middle:.10e}"));
     assert!(o.status.success(), "{}", stderr(&o));
