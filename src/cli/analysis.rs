@@ -10,6 +10,7 @@ use crate::analysis::{self, LineQuery, Metric};
 use crate::models::ModelKind;
 use crate::plot::stats::{DistBox, DistFigure, IndexBars, SensitivityFigure};
 use crate::plot::Format;
+use crate::store::columns;
 use crate::store::columns::sidebands::AMPLITUDE;
 
 fn query(a: &LineArgs) -> Result<LineQuery, CliError> {
@@ -39,6 +40,14 @@ fn index(v: f64) -> String {
         "undefined".into()
     } else {
         format!("{v:.4}")
+    }
+}
+
+/// The amplitude with the model's unit ([`columns::amplitude_label`]).
+fn amplitude_label(model: &str) -> String {
+    match ModelKind::from_name(model) {
+        Some(m) => columns::amplitude_label(m),
+        None => AMPLITUDE.name.into(),
     }
 }
 
@@ -107,7 +116,7 @@ pub(super) fn plot_dist(a: &PlotDistArgs) -> Result<(), CliError> {
         value_label: if a.db {
             "level, dB re the job's strongest line".into()
         } else {
-            AMPLITUDE.name.into()
+            amplitude_label(&s.line.model)
         },
         boxes: s
             .rows
@@ -209,10 +218,11 @@ pub(super) fn summary(a: &SummaryArgs) -> Result<(), CliError> {
         return emit_json(&s);
     }
     let mut t = format!(
-        "{}: {} ok jobs ({} others left out){}\n",
+        "{}: {} ok jobs ({} others left out); {}{}\n",
         label(&s.line),
         s.ok_jobs,
         s.other_jobs,
+        amplitude_label(&s.line.model),
         if a.filters.is_empty() {
             String::new()
         } else {

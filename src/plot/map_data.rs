@@ -264,7 +264,10 @@ impl MapData {
             value_label: if db_floor.is_some() {
                 "amplitude, dB re strongest cell".into()
             } else {
-                crate::store::columns::sidebands::AMPLITUDE.name.into()
+                match ModelKind::from_name(&q.model) {
+                    Some(m) => crate::store::columns::amplitude_label(m),
+                    None => crate::store::columns::sidebands::AMPLITUDE.name.into(),
+                }
             },
             size,
         }

@@ -96,6 +96,15 @@ pub fn model_unit_key(m: ModelKind) -> String {
     format!("{UNIT_KEY}.{}", m.as_str())
 }
 
+/// The amplitude's name with model `m`'s unit, as tables and axes show it: `amplitude, N`,
+/// or `amplitude (dimensionless, relative)` for the unit `1`.
+pub fn amplitude_label(m: ModelKind) -> String {
+    match amplitude_unit(m).0 {
+        "1" => format!("{} (dimensionless, relative)", sidebands::AMPLITUDE.name),
+        u => format!("{}, {u}", sidebands::AMPLITUDE.name),
+    }
+}
+
 /// The `amplitude` column's unit per model ([`amplitude_unit`]).
 const AMPLITUDE_UNITS: &[(ModelKind, &str)] =
     &[(ModelKind::Phenomenological, "1"), (ModelKind::Lumped, "N")];

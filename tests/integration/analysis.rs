@@ -529,6 +529,23 @@ fn the_amplitude_field_carries_each_model_s_unit_as_spectrum_prints_it() {
         let f = schema.field_with_name("freq_hz").unwrap().metadata();
         assert_eq!(f.get("unit").map(String::as_str), Some("Hz"));
     }
+    // summary names the unit of the amplitudes it summarises.
+    for (model, unit) in [
+        ("lumped", "amplitude, N"),
+        ("phenomenological", "amplitude (dimensionless"),
+    ] {
+        let o = gearsweep(&[
+            "summary",
+            ds.to_str().unwrap(),
+            "--line",
+            "1,0,0",
+            "--model",
+            model,
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let head = stdout(&o).lines().next().unwrap().to_string();
+        assert!(head.contains(unit), "{model}: {head}");
+    }
 }
 
 /// A 3 x 3 grid of case 1 over the stage-1 ring teeth 150..152 and a log range of the ring
