@@ -25,10 +25,11 @@ pub struct LineQuery {
 }
 
 /// A line whose amplitude is at most this fraction of the job's strongest line of the model
-/// is cancelled to rounding and reads as 0 (the lumped model writes every line of the range,
-/// its cancelled ones with a rounding residue about 1e-15 of the strongest; so do
-/// phenomenological rows kept with `keep_cancelled`).
-pub const ROUNDING: f64 = 1e-12;
+/// (-180 dB) is cancelled to rounding and reads as 0. The lumped model writes every line of
+/// the range, its cancelled ones with a residue of the solver's tolerance (1e-15 to 1e-12 of
+/// the strongest line); so do phenomenological rows kept with `keep_cancelled` (about
+/// 1e-16). The bound is the phasing's own zero ([`crate::spectrum::ZERO_PHASING`]).
+pub const ROUNDING: f64 = crate::spectrum::ZERO_PHASING;
 
 /// A job's status and its value of the line.
 #[derive(Debug, Clone, PartialEq)]

@@ -765,3 +765,49 @@ fn the_map_colour_bar_is_labelled_at_round_values() {
         assert!(ticks.len() <= 6 && (ticks[ticks.len() - 1] - ticks[0]) >= 0.4 * (hi - lo));
     }
 }
+
+#[test]
+fn a_lumped_line_cancelled_to_rounding_in_every_job_has_undefined_indices() {
+    let d = fresh_dir("analysis", "lumped");
+    // Group A throughout (Zr = 150, three equal planets): (1, 1, 0) is cancelled by the
+    // phasing; the lumped model writes its row with the solver's residue.
+    let ds = common::dataset(
+        &d,
+        "lumped",
+        "base = \"feki2017-case1\"\nmodels = [\"lumped\"]\ndesign = \"saltelli\"\nsamples = 4\n\
+         [[axis]]\nparam = \"input_speed_hz\"\nrange = { from = 6.0, to = 8.0 }\n\
+         [[axis]]\nparam = \"stage1.ring_mesh_stiffness\"\nrange = { from = 2.0e8, to = 6.0e8 }\n\
+         [output]\nharmonics = 1\nsidebands = 2\nintermod = 0\n",
+        &[],
+    );
+    let rows = common::parquet::read_batches(&ds.join("sidebands"));
+    assert!(rows.iter().map(|b| b.num_rows()).sum::<usize>() > 0);
+    let o = gearsweep(&[
+        "sensitivity",
+        ds.to_str().unwrap(),
+        "--line",
+        "1,1,0",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["parameters"][0]["ST"].is_null(), "{v}");
+    assert!(
+        v["undefined"]
+            .as_str()
+            .unwrap()
+            .contains("zero (to rounding)"),
+        "{v}"
+    );
+    // The mesh line is not: the speed moves the lumped response.
+    let o = gearsweep(&[
+        "sensitivity",
+        ds.to_str().unwrap(),
+        "--line",
+        "1,0,0",
+        "--json",
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["undefined"].is_null(), "{v}");
+    assert!(v["parameters"][0]["ST"].as_f64().unwrap() > 0.0, "{v}");
+}
