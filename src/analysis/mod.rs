@@ -74,8 +74,11 @@ pub struct Sensitivity {
     pub left_out: BTreeMap<String, u64>,
     /// Replicates per design point averaged into its output (1 without tolerances).
     pub replicates: u64,
-    /// Indices per axis, in axis order.
+    /// Indices per axis, in axis order (NaN, `null` in JSON, where undefined).
     pub parameters: Vec<ParamIndices>,
+    /// Why the indices are undefined, when every one is (the line is cancelled in every job,
+    /// or its value is constant over the sample: variance 0); `None` otherwise.
+    pub undefined: Option<String>,
 }
 
 fn resolved_u64(m: &crate::store::dataset::Manifest, key: &str) -> Option<u64> {
@@ -83,7 +86,8 @@ fn resolved_u64(m: &crate::store::dataset::Manifest, key: &str) -> Option<u64> {
 }
 
 /// Sobol' indices of a line over a `saltelli` dataset ([`sobol::indices`]). A job without
-/// the line's row counts as amplitude 0 (cancelled). A base row with a job that is not `ok`
+/// the line's row counts as amplitude 0 (cancelled); a line cancelled in every job, or with
+/// a constant value, has undefined indices ([`Sensitivity::undefined`]), not zero. A base row with a job that is not `ok`
 /// (or not in the dataset) is left out whole; with tolerances, a design point's output is the
 /// mean of its replicates.
 pub fn sensitivity(dir: &Path, q: &LineQuery, metric: Metric) -> Result<Sensitivity, DataError> {
@@ -147,6 +151,19 @@ pub fn sensitivity(dir: &Path, q: &LineQuery, metric: Metric) -> Result<Sensitiv
     }
     let seed = resolved_u64(m, "seed").unwrap_or(0);
     let got = sobol::indices(&y, d, sobol::RESAMPLES, seed).expect("whole base rows");
+    let undefined = if sobol::is_constant(&y) {
+        Some(data.cancelled_everywhere().unwrap_or_else(|| {
+            format!(
+                "the line's {} is constant over the sample (variance 0)",
+                match metric {
+                    Metric::Amplitude => sidebands::AMPLITUDE.name,
+                    Metric::Db => "level",
+                }
+            )
+        }))
+    } else {
+        None
+    };
     let (k, qq, l) = q.line;
     Ok(Sensitivity {
         line: LineLabel {
@@ -172,6 +189,7 @@ pub fn sensitivity(dir: &Path, q: &LineQuery, metric: Metric) -> Result<Sensitiv
                 st_conf: i.st_conf,
             })
             .collect(),
+        undefined,
     })
 }
 
@@ -253,11 +271,21 @@ pub struct Summary {
     pub other_jobs: usize,
     /// Per group, then per value of every `--by` column.
     pub rows: Vec<SummaryRow>,
+    /// Why the statistics say nothing of the line, when the line is cancelled in every `ok`
+    /// job (amplitudes 0, levels at the [`DB_FLOOR`]); `None` otherwise.
+    pub note: Option<String>,
 }
 
 /// Count, mean, p5, p50 and p95 of a line's amplitude and level per group of the line's stage
-/// (`stageS_group`) and per value of each column of `by` (a jobs column or parameter path).
-pub fn summary(dir: &Path, q: &LineQuery, by: &[String]) -> Result<Summary, DataError> {
+/// (`stageS_group`) and per value of each column of `by` (a jobs column or parameter path),
+/// over the jobs that match every `--where COLUMN=VALUE` of `filters`
+/// ([`crate::store::filter`]).
+pub fn summary(
+    dir: &Path,
+    q: &LineQuery,
+    by: &[String],
+    filters: &[String],
+) -> Result<Summary, DataError> {
     let data = line_data(dir, q)?;
     let group_col = jobs::STAGE_GROUP.for_stage(usize::from(q.stage));
     let mut cols: Vec<String> = vec![jobs::JOB_ID.name.into(), group_col.clone()];
@@ -268,42 +296,61 @@ pub fn summary(dir: &Path, q: &LineQuery, by: &[String]) -> Result<Summary, Data
         }
         None => Vec::new(),
     };
-    for b in by {
+    let column = |flag: &str, b: &str| {
         let c = b.replace('.', "_");
-        if !names.contains(&c) {
-            return Err(DataError(format!(
-                "--by {b}: not a jobs column of {} (columns: {})",
+        if names.contains(&c) {
+            Ok(c)
+        } else {
+            Err(DataError(format!(
+                "{flag} {b}: not a jobs column of {} (columns: {})",
                 dir.display(),
                 names.join(", ")
-            )));
+            )))
         }
-        cols.push(c);
+    };
+    for b in by {
+        cols.push(column("--by", b)?);
     }
+    let at = cols.len();
+    let mut wheres = Vec::new();
+    for f in filters {
+        let (c, v) = crate::store::filter::split(f).map_err(DataError)?;
+        wheres.push(crate::store::filter::Filter {
+            column: column("--where", c)?,
+            value: v.to_string(),
+            given: f.trim().to_string(),
+        });
+    }
+    cols.extend(wheres.iter().map(|f| f.column.clone()));
     let refs: Vec<&str> = cols.iter().map(String::as_str).collect();
+    let mut rows = Vec::new();
+    for part in &parts {
+        read_part(part, &refs, |row| rows.push(row.to_vec()))
+            .map_err(|e| DataError(e.to_string()))?;
+    }
+    let rows = crate::store::filter::apply(rows, &wheres, at, &dir.display().to_string())
+        .map_err(DataError)?;
     // (by index, value) -> the jobs' amplitudes and levels.
     let mut groups: BTreeMap<(usize, String), (Vec<f64>, Vec<f64>)> = BTreeMap::new();
     let (mut ok, mut other) = (0, 0);
-    for part in &parts {
-        read_part(part, &refs, |row| {
-            let Some(j) = row[0].as_u64().and_then(|id| data.jobs.get(&id)) else {
-                return;
+    for row in &rows {
+        let Some(j) = row[0].as_u64().and_then(|id| data.jobs.get(&id)) else {
+            continue;
+        };
+        if j.status != Status::Ok.as_str() {
+            other += 1;
+            continue;
+        }
+        ok += 1;
+        for (i, v) in row[1..at].iter().enumerate() {
+            let key = match v {
+                Value::Null => "null".to_string(),
+                v => v.display(),
             };
-            if j.status != Status::Ok.as_str() {
-                other += 1;
-                return;
-            }
-            ok += 1;
-            for (i, v) in row[1..].iter().enumerate() {
-                let key = match v {
-                    Value::Null => "null".to_string(),
-                    v => v.display(),
-                };
-                let e = groups.entry((i, key)).or_default();
-                e.0.push(j.amplitude);
-                e.1.push(j.level_db);
-            }
-        })
-        .map_err(|e| DataError(e.to_string()))?;
+            let e = groups.entry((i, key)).or_default();
+            e.0.push(j.amplitude);
+            e.1.push(j.level_db);
+        }
     }
     let (k, qq, l) = q.line;
     Ok(Summary {
@@ -330,6 +377,7 @@ pub fn summary(dir: &Path, q: &LineQuery, by: &[String]) -> Result<Summary, Data
                 level_db: Stats::of(&db),
             })
             .collect(),
+        note: data.cancelled_everywhere(),
     })
 }
 

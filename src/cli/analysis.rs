@@ -10,6 +10,7 @@ use crate::analysis::{self, LineQuery, Metric};
 use crate::models::ModelKind;
 use crate::plot::stats::{DistBox, DistFigure, IndexBars, SensitivityFigure};
 use crate::plot::Format;
+use crate::store::columns;
 use crate::store::columns::sidebands::AMPLITUDE;
 
 fn query(a: &LineArgs) -> Result<LineQuery, CliError> {
@@ -33,6 +34,23 @@ fn label(l: &analysis::LineLabel) -> String {
     )
 }
 
+/// An index or half-width as the table prints it: 4 decimals, `undefined` for NaN.
+fn index(v: f64) -> String {
+    if v.is_nan() {
+        "undefined".into()
+    } else {
+        format!("{v:.4}")
+    }
+}
+
+/// The amplitude with the model's unit ([`columns::amplitude_label`]).
+fn amplitude_label(model: &str) -> String {
+    match ModelKind::from_name(model) {
+        Some(m) => columns::amplitude_label(m),
+        None => AMPLITUDE.name.into(),
+    }
+}
+
 fn metric(m: MetricArg) -> Metric {
     match m {
         MetricArg::Amplitude => Metric::Amplitude,
@@ -52,6 +70,12 @@ pub(super) fn plot_sensitivity(a: &PlotSensitivityArgs) -> Result<(), CliError> 
     let q = query(&a.line)?;
     let m = metric(a.metric);
     let s = analysis::sensitivity(&a.dataset, &q, m).map_err(|e| CliError::usage(e.0))?;
+    if let Some(why) = &s.undefined {
+        return Err(CliError::usage(format!(
+            "no figure: the Sobol' indices of the {} are undefined: {why}",
+            label(&s.line)
+        )));
+    }
     let fig = SensitivityFigure {
         title: format!("Sobol' indices: {}", label(&s.line)),
         subtitle: format!(
@@ -80,7 +104,8 @@ pub(super) fn plot_sensitivity(a: &PlotSensitivityArgs) -> Result<(), CliError> 
 pub(super) fn plot_dist(a: &PlotDistArgs) -> Result<(), CliError> {
     Format::of(&a.out).map_err(plot_error)?;
     let q = query(&a.line)?;
-    let s = analysis::summary(&a.dataset, &q, &a.by).map_err(|e| CliError::usage(e.0))?;
+    let s =
+        analysis::summary(&a.dataset, &q, &a.by, &a.filters).map_err(|e| CliError::usage(e.0))?;
     let fig = DistFigure {
         title: format!("Distribution: {}", label(&s.line)),
         subtitle: format!(
@@ -91,7 +116,7 @@ pub(super) fn plot_dist(a: &PlotDistArgs) -> Result<(), CliError> {
         value_label: if a.db {
             "level, dB re the job's strongest line".into()
         } else {
-            AMPLITUDE.name.into()
+            amplitude_label(&s.line.model)
         },
         boxes: s
             .rows
@@ -118,6 +143,9 @@ pub(super) fn sensitivity(a: &SensitivityArgs) -> Result<(), CliError> {
     let metric = metric(a.metric);
     let s = analysis::sensitivity(&a.dir, &q, metric).map_err(|e| CliError::usage(e.0))?;
     if a.json {
+        if let Some(why) = &s.undefined {
+            eprintln!("gearsweep: undefined indices: {why}");
+        }
         return emit_json(&s);
     }
     let mut t = format!(
@@ -155,29 +183,51 @@ pub(super) fn sensitivity(a: &SensitivityArgs) -> Result<(), CliError> {
         .unwrap_or(5)
         .max(9);
     t.push_str(&format!(
-        "{:<w$}  {:>8} {:>8}  {:>8} {:>8}\n",
+        "{:<w$}  {:>9} {:>9}  {:>9} {:>9}\n",
         "parameter", "S1", "+-95%", "ST", "+-95%"
     ));
     for p in &s.parameters {
         t.push_str(&format!(
-            "{:<w$}  {:>8.4} {:>8.4}  {:>8.4} {:>8.4}\n",
-            p.param, p.s1, p.s1_conf, p.st, p.st_conf
+            "{:<w$}  {:>9} {:>9}  {:>9} {:>9}\n",
+            p.param,
+            index(p.s1),
+            index(p.s1_conf),
+            index(p.st),
+            index(p.st_conf)
         ));
     }
-    emit(&t)
+    emit(&t)?;
+    if s.parameters.iter().any(|p| p.s1.is_nan() || p.st.is_nan()) {
+        eprintln!(
+            "gearsweep: undefined indices: {}",
+            s.undefined.as_deref().unwrap_or(
+                "the outputs of the A and B samples are constant for that parameter (variance 0)"
+            )
+        );
+    }
+    Ok(())
 }
 
 pub(super) fn summary(a: &SummaryArgs) -> Result<(), CliError> {
     let q = query(&a.line)?;
-    let s = analysis::summary(&a.dir, &q, &a.by).map_err(|e| CliError::usage(e.0))?;
+    let s = analysis::summary(&a.dir, &q, &a.by, &a.filters).map_err(|e| CliError::usage(e.0))?;
+    if let Some(why) = &s.note {
+        eprintln!("gearsweep: note: {why} (amplitudes 0, levels at the -300 dB floor)");
+    }
     if a.json {
         return emit_json(&s);
     }
     let mut t = format!(
-        "{}: {} ok jobs ({} others left out)\n",
+        "{}: {} ok jobs ({} others left out); {}{}\n",
         label(&s.line),
         s.ok_jobs,
-        s.other_jobs
+        s.other_jobs,
+        amplitude_label(&s.line.model),
+        if a.filters.is_empty() {
+            String::new()
+        } else {
+            format!("; where {}", a.filters.join(", "))
+        }
     );
     let w = s
         .rows

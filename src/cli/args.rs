@@ -162,6 +162,10 @@ pub struct SummaryArgs {
     /// Also per value of this jobs column or parameter path (repeatable).
     #[arg(long, value_name = "PARAM")]
     pub by: Vec<String>,
+    /// Keep only jobs with COLUMN=VALUE (repeatable; numbers within 1e-9 relative), e.g.
+    /// --where stage1.ring_mesh_stiffness=1.2e9.
+    #[arg(long = "where", value_name = "COLUMN=VALUE")]
+    pub filters: Vec<String>,
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -261,6 +265,9 @@ pub struct PlotDistArgs {
     /// Also per value of this jobs column or parameter path (repeatable).
     #[arg(long, value_name = "PARAM")]
     pub by: Vec<String>,
+    /// Keep only jobs with COLUMN=VALUE (repeatable; numbers within 1e-9 relative).
+    #[arg(long = "where", value_name = "COLUMN=VALUE")]
+    pub filters: Vec<String>,
     /// The level in dB re each job's strongest line instead of the amplitude.
     #[arg(long)]
     pub db: bool,
@@ -279,7 +286,7 @@ pub enum PlotModel {
     Phenomenological,
     /// The lumped-parameter model.
     Lumped,
-    /// Both: phenomenological stems, lumped circles.
+    /// Both (in a figure: phenomenological stems, lumped circles).
     Both,
 }
 
@@ -418,7 +425,8 @@ pub struct PlotMapArgs {
     /// How the jobs of a cell (other parameters swept too) are combined.
     #[arg(long, value_enum, default_value_t = Aggregate::Mean)]
     pub agg: Aggregate,
-    /// Keep only jobs with COLUMN=VALUE (repeatable), e.g. --where stage1_ring_mesh_stiffness=1e8.
+    /// Keep only jobs with COLUMN=VALUE (repeatable; numbers within 1e-9 relative), e.g.
+    /// --where stage1_ring_mesh_stiffness=1e8.
     #[arg(long = "where", value_name = "COLUMN=VALUE")]
     pub filters: Vec<String>,
     /// Figure size in pixels.
@@ -656,15 +664,20 @@ pub struct SpectrumArgs {
     /// The gearbox.
     #[command(flatten)]
     pub gearbox: GearboxArgs,
-    /// The model.
-    #[arg(long, value_enum, default_value_t = ModelArg::Phenomenological)]
-    pub model: ModelArg,
+    /// The model; `both` prints a section per model (CSV: both models' rows, told apart by
+    /// the `model` column).
+    #[arg(long, value_enum, default_value_t = PlotModel::Phenomenological)]
+    pub model: PlotModel,
     /// The output range.
     #[command(flatten)]
     pub range: RangeArgs,
     /// Print CSV (the sidebands columns) instead of a table.
     #[arg(long)]
     pub csv: bool,
+    /// Omit the rows more than DB dB below the strongest line of the same model and stage
+    /// (60 and -60 both mean 60 dB below; table and CSV).
+    #[arg(long, value_name = "DB", allow_negative_numbers = true)]
+    pub threshold_db: Option<f64>,
     /// Also print lines cancelled by the planet phasing (phasing factor zero to rounding).
     #[arg(long)]
     pub all: bool,

@@ -12,8 +12,9 @@
 //!   its smallest and largest value.
 //! - A cell's value is the [`Aggregate`] of its jobs' amplitudes; its group is the sorted,
 //!   comma-joined distinct groups of its jobs.
-//! - `--where COLUMN=VALUE` filters keep the jobs whose column equals the value (numbers to
-//!   1e-9 relative, lists and text by their display, spaces ignored).
+//! - `--where COLUMN=VALUE` filters keep the jobs whose column equals the value
+//!   ([`crate::store::filter`]: numbers to 1e-9 relative, lists and text by their
+//!   display, spaces ignored; nothing matching lists the values present).
 //!
 //! [`map_data`] reads and aggregates; [`MapData::figure`] turns the result into a
 //! [`MapFigure`]. Error messages name the `gearsweep plot map` flag they concern.
@@ -23,6 +24,7 @@ use super::map::MapFigure;
 use crate::models::ModelKind;
 use crate::store::columns::jobs as jc;
 use crate::store::dataset::Manifest;
+use crate::store::filter::{apply, split, Filter};
 use crate::store::lines::{line_per_job, LineKey};
 use crate::store::read::{column_names, read_table, require_dataset, Value};
 use crate::store::schema::Status;
@@ -158,6 +160,7 @@ pub fn map_data(dir: &Path, q: &MapQuery) -> Result<MapData, MapError> {
     };
     let xc = column("--x", &q.x)?;
     let yc = column("--y", &q.y)?;
+    check_line(&manifest, dir, &q.model, q.stage, q.line)?;
     let group_col = format!("stage{}_group", q.stage);
     if !names.contains(&group_col) {
         return Err(MapError::Query(format!(
@@ -169,27 +172,17 @@ pub fn map_data(dir: &Path, q: &MapQuery) -> Result<MapData, MapError> {
     }
     let mut filters = Vec::new();
     for f in &q.filters {
-        let (c, v) = f
-            .split_once('=')
-            .ok_or_else(|| MapError::Query(format!("--where '{f}': give COLUMN=VALUE")))?;
-        filters.push((column("--where", c.trim())?, v.trim().to_string()));
+        let (c, v) = split(f).map_err(MapError::Query)?;
+        filters.push(Filter {
+            column: column("--where", c)?,
+            value: v.to_string(),
+            given: f.trim().to_string(),
+        });
     }
     let mut cols: Vec<&str> = vec![jc::JOB_ID.name, jc::STATUS.name, &xc, &yc, &group_col];
-    cols.extend(filters.iter().map(|(c, _)| c.as_str()));
-    let jobs = read_table(dir, "jobs", &cols, |r| {
-        filters
-            .iter()
-            .enumerate()
-            .all(|(i, (_, want))| matches(&r[5 + i], want))
-    })?;
-    if jobs.rows.is_empty() {
-        return Err(MapError::Query(format!(
-            "--where: no job of {} matches {}",
-            dir.display(),
-            q.filters.join(", ")
-        )));
-    }
-    check_line(&manifest, dir, &q.model, q.line)?;
+    cols.extend(filters.iter().map(|f| f.column.as_str()));
+    let all = read_table(dir, "jobs", &cols, |_| true)?;
+    let rows = apply(all.rows, &filters, 5, &dir.display().to_string()).map_err(MapError::Query)?;
     let (k, l_q, l) = q.line;
     let model = ModelKind::from_name(&q.model)
         .ok_or_else(|| MapError::Query(format!("--model {}: no such model", q.model)))?;
@@ -203,8 +196,7 @@ pub fn map_data(dir: &Path, q: &MapQuery) -> Result<MapData, MapError> {
         r: 0,
     };
     let amplitude = line_per_job(dir, &key)?.amplitude;
-    let points: Vec<JobPoint> = jobs
-        .rows
+    let points: Vec<JobPoint> = rows
         .into_iter()
         .map(|r| {
             let mut r = r.into_iter();
@@ -272,7 +264,10 @@ impl MapData {
             value_label: if db_floor.is_some() {
                 "amplitude, dB re strongest cell".into()
             } else {
-                crate::store::columns::sidebands::AMPLITUDE.name.into()
+                match ModelKind::from_name(&q.model) {
+                    Some(m) => crate::store::columns::amplitude_label(m),
+                    None => crate::store::columns::sidebands::AMPLITUDE.name.into(),
+                }
             },
             size,
         }
@@ -293,13 +288,14 @@ pub(crate) fn to_db(values: &mut [Option<f64>], floor: f64) {
 }
 
 /// Refuses a line or model the sweep never computed (its rows would all be missing and the
-/// map a uniform zero): the orders against the spec's output range, the model against its
-/// models.
+/// map a uniform zero): the orders against the spec's output range for the model and stage
+/// ([`crate::store::lines::check_line`]), the model against its models.
 fn check_line(
     m: &Manifest,
     dir: &Path,
     model: &str,
-    (k, q, l): (i32, i32, i32),
+    stage: u8,
+    line: (i32, i32, i32),
 ) -> Result<(), MapError> {
     let r = &m.spec_resolved;
     if let Some(models) = r.get("models").and_then(|v| v.as_array()) {
@@ -315,16 +311,8 @@ fn check_line(
             )));
         }
     }
-    let out = r.get("output");
-    let get = |key: &str| out.and_then(|o| o.get(key)).and_then(|v| v.as_i64());
-    if let (Some(h), Some(sb), Some(im)) = (get("harmonics"), get("sidebands"), get("intermod")) {
-        let (k, q, l) = (k as i64, q as i64, l as i64);
-        if k < 1 || k > h || q.abs() > sb || l.abs() > im {
-            return Err(MapError::Query(format!(
-                "--line {k},{q},{l}: outside the output range of {} (k = 1..{h}, q = -{sb}..{sb}, l = -{im}..{im})",
-                dir.display()
-            )));
-        }
+    if let Some(kind) = ModelKind::from_name(model) {
+        crate::store::lines::check_line(m, dir, kind, stage, line).map_err(MapError::Query)?;
     }
     Ok(())
 }
@@ -407,14 +395,6 @@ fn cmp_values(a: &Value, b: &Value) -> Ordering {
             }
             _ => a.display().cmp(&b.display()),
         },
-    }
-}
-
-/// Equality of a value with a `--where` value (numbers to 1e-9 relative).
-fn matches(v: &Value, want: &str) -> bool {
-    match (v.as_f64(), want.trim().parse::<f64>()) {
-        (Some(x), Ok(y)) => (x - y).abs() <= 1e-9 * x.abs().max(y.abs()),
-        _ => v.display() == want.trim() || v.display().replace(' ', "") == want.replace(' ', ""),
     }
 }
 
@@ -583,18 +563,6 @@ mod tests {
             .map(|i| job(i, true, Value::Int(i as i64), Value::Int(1), "A"))
             .collect();
         assert_eq!(cells(&few, &amplitude, Aggregate::Mean).x_ticks.len(), 60);
-    }
-
-    #[test]
-    fn where_values_match_numbers_relatively_and_lists_by_text() {
-        assert!(matches(&Value::Float(1e8), "1e8"));
-        assert!(matches(&Value::Float(1e8 * (1.0 + 1e-12)), "100000000"));
-        assert!(!matches(&Value::Float(1.0001e8), "1e8"));
-        assert!(matches(&Value::Int(150), " 150 "));
-        let l = Value::List(vec![0.0, 118.0, 242.0]);
-        assert!(matches(&l, &l.display()));
-        assert!(matches(&l, &l.display().replace(' ', "")));
-        assert!(!matches(&l, "[0,120,240]"));
     }
 
     #[test]
