@@ -64,6 +64,10 @@ pub fn main() -> i32 {
     };
     match std::panic::catch_unwind(|| run(cli)) {
         Ok(Ok(())) => exit::SUCCESS,
+        Ok(Err(e)) if e.is_interrupt() => {
+            eprintln!("gearsweep: {}", e.message);
+            e.code
+        }
         Ok(Err(e)) => {
             eprintln!("gearsweep: error: {}", e.message);
             e.code

@@ -22,6 +22,20 @@ impl CliError {
         }
     }
 
+    /// A run stopped by a signal (exit code 130 or 143): the message is printed as it is, not
+    /// as an error.
+    pub fn interrupted(code: i32, message: impl Into<String>) -> Self {
+        CliError {
+            code,
+            message: message.into(),
+        }
+    }
+
+    /// Whether this is a run stopped by a signal ([`CliError::interrupted`]).
+    pub fn is_interrupt(&self) -> bool {
+        self.code > 128
+    }
+
     /// The run failed: exit code 1.
     pub fn failure(message: impl Into<String>) -> Self {
         CliError {

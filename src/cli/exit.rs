@@ -1,4 +1,5 @@
-//! Exit codes (engine.md): 0 success, 1 the run failed, 2 bad usage or bad input.
+//! Exit codes (engine.md): 0 success, 1 the run failed, 2 bad usage or bad input; a run
+//! stopped by SIGINT exits 130 (SIGTERM: 143) after committing its finished jobs.
 
 /// Success.
 pub const SUCCESS: i32 = 0;

@@ -11,6 +11,31 @@ pub(super) fn mib(b: u64) -> f64 {
     b as f64 / (1024.0 * 1024.0)
 }
 
+/// A word for a shell command line: as it is when it has only safe characters, else in
+/// single quotes (so a printed command can be pasted).
+pub(super) fn shell_word(s: &str) -> String {
+    let safe = |c: char| c.is_ascii_alphanumeric() || "-_./=:,+@%".contains(c);
+    if !s.is_empty() && s.chars().all(safe) {
+        s.to_string()
+    } else {
+        format!("'{}'", s.replace('\'', "'\\''"))
+    }
+}
+
+/// The command that resumes a run: `gearsweep run SPEC --out DIR --resume`, with the
+/// `--shard K/N` of a sharded run.
+pub(super) fn resume_command(spec: &str, out: &str, shard: Option<crate::sweep::Shard>) -> String {
+    let shard = match shard {
+        Some(s) if s.count > 1 => format!(" --shard {s}"),
+        _ => String::new(),
+    };
+    format!(
+        "gearsweep run {} --out {} --resume{shard}",
+        shell_word(spec),
+        shell_word(out)
+    )
+}
+
 /// The library's refusal with the flag that would change the answer.
 fn refusal_with_hint(r: &Refusal) -> String {
     let hint = match r {
@@ -42,6 +67,25 @@ pub(super) fn run(a: &RunArgs) -> Result<(), CliError> {
             a.out.display()
         )));
     }
+    // A missing parent is created with the dataset directory: said, in case of a typo.
+    if !a.out.exists() {
+        let mut missing = None;
+        let mut p = a.out.parent();
+        while let Some(d) = p.filter(|d| !d.as_os_str().is_empty() && !d.exists()) {
+            missing = Some(d);
+            p = d.parent();
+        }
+        if let Some(d) = missing {
+            eprintln!(
+                "gearsweep: creating {} (missing parent of --out {})",
+                d.display(),
+                a.out.display()
+            );
+        }
+    }
+    // SIGINT/SIGTERM: finish what runs, commit it, say how to resume (exit 130/143).
+    sweep::interrupt::install()
+        .map_err(|e| CliError::failure(format!("cannot install the signal handlers: {e}")))?;
     let opts = RunOptions {
         threads: a.threads,
         mode: if a.resume {
@@ -75,6 +119,21 @@ pub(super) fn run(a: &RunArgs) -> Result<(), CliError> {
     })?;
     let w = summary.written;
     let [ok, failed, infeasible] = w.statuses;
+    if summary.interrupted {
+        return Err(CliError::interrupted(
+            sweep::interrupt::exit_code(),
+            format!(
+                "interrupted: {} of {} jobs kept; resume with {}",
+                summary.already_done + w.jobs,
+                summary.shard_jobs,
+                resume_command(
+                    &a.spec.display().to_string(),
+                    &a.out.display().to_string(),
+                    a.shard
+                )
+            ),
+        ));
+    }
     if !a.quiet {
         let done = summary.already_done + w.jobs;
         eprintln!(

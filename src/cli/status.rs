@@ -87,12 +87,29 @@ fn table(s: &Survey, dir: &str) -> String {
         .map(|sh| sh.shard)
         .collect();
     if !todo.is_empty() {
-        t.push_str(&format!(
-            "to finish: re-run shard(s) {} with `gearsweep run {} --out {dir} --shard K/{n} --resume`, on Slurm `sbatch --array={} ... scripts/deploy/slurm/sweep.sbatch` (SHARDS={n})\n",
-            array_list(&todo),
-            if m.spec_file.is_empty() { "SPEC" } else { &m.spec_file },
-            array_list(&todo),
-        ));
+        let spec = if m.spec_file.is_empty() {
+            "SPEC"
+        } else {
+            &m.spec_file
+        };
+        let cmd = |k: u64| {
+            super::run::resume_command(spec, dir, Some(crate::sweep::Shard { index: k, count: n }))
+        };
+        if n == 1 {
+            t.push_str(&format!("to finish: `{}`\n", cmd(0)));
+        } else if let [k] = todo[..] {
+            t.push_str(&format!("to finish: re-run shard {k} with `{}`\n", cmd(k)));
+        } else {
+            // Pasteable as it is: a loop over the shards (or a Slurm array).
+            let ks: Vec<String> = todo.iter().map(u64::to_string).collect();
+            let one = cmd(0).replace(&format!("--shard 0/{n}"), &format!("--shard \"$K/{n}\""));
+            t.push_str(&format!(
+                "to finish: re-run shard(s) {} with `for K in {}; do {one}; done`, on Slurm `sbatch --array={} ... scripts/deploy/slurm/sweep.sbatch` (SHARDS={n})\n",
+                array_list(&todo),
+                ks.join(" "),
+                array_list(&todo),
+            ));
+        }
     }
     t
 }

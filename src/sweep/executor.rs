@@ -63,6 +63,9 @@ pub struct Summary {
     pub peak_rss_bytes: Option<u64>,
     /// Why this run's failed and infeasible jobs were so, by kind, most frequent first.
     pub reasons: Vec<super::job::ReasonCount>,
+    /// SIGINT or SIGTERM stopped the run before every job of the shard had a row
+    /// ([`super::interrupt`]): the finished jobs are committed, the others left for `--resume`.
+    pub interrupted: bool,
 }
 
 /// Why a run stopped.
@@ -374,7 +377,7 @@ pub fn run(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Summary, RunErr
         jobs_schema: layout.schema().clone(),
         spec_hash: manifest.spec_hash.clone(),
         part_rows: spec.output.part_rows,
-        part_age: Duration::from_secs_f64(spec.output.part_seconds),
+        part_age: Duration::from_secs_f64(spec.output.commit_every_s.min(1e9)),
         row_group_rows: spec.output.row_group_rows as usize,
         signals: spec.output.signals.map(|g| {
             (
@@ -441,7 +444,8 @@ pub fn run(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Summary, RunErr
                     permits.acquire();
                     let (seq, ids) = {
                         let mut w = work.lock().unwrap_or_else(|e| e.into_inner());
-                        let ids: Vec<u64> = if w.stop {
+                        // A signal stops the scheduling; units taken finish and are written.
+                        let ids: Vec<u64> = if w.stop || super::interrupt::requested() {
                             Vec::new()
                         } else {
                             w.pending.by_ref().take(unit_jobs).collect()
@@ -475,7 +479,9 @@ pub fn run(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Summary, RunErr
         return Err(e.into());
     }
     let stats = committer.writer.finish()?;
+    let interrupted = super::interrupt::requested() && already_done + stats.jobs < shard_jobs;
     Ok(Summary {
+        interrupted,
         shard_jobs,
         already_done,
         written: stats,

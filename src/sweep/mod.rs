@@ -9,6 +9,7 @@ mod commit;
 pub mod design;
 pub mod estimate;
 pub mod executor;
+pub mod interrupt;
 pub mod job;
 pub mod plan;
 pub mod progress;

@@ -65,8 +65,10 @@ pub struct OutputSpec {
     pub keep_cancelled: bool,
     /// A part file is committed once it holds this many sideband rows...
     pub part_rows: u64,
-    /// ... or has been open this long (seconds), whichever comes first.
-    pub part_seconds: f64,
+    /// ... or has been open this long (seconds, `[output] commit_every_s`, default 10;
+    /// `part_seconds` is its older name), whichever comes first: a kill loses at most about
+    /// this much finished work. Part boundaries then depend on timing, the rows do not.
+    pub commit_every_s: f64,
     /// Rows per Parquet row group.
     pub row_group_rows: u64,
     /// Each job's time signals in a `signals` table (`[output] signals`), if asked for.
@@ -154,7 +156,8 @@ struct RawOutput {
     faults: i64,
     keep_cancelled: bool,
     part_rows: i64,
-    part_seconds: f64,
+    #[serde(alias = "part_seconds")]
+    commit_every_s: f64,
     row_group_rows: i64,
     signals: Option<RawSignals>,
 }
@@ -179,12 +182,15 @@ impl Default for RawOutput {
             faults: i64::from(crate::spectrum::line::DEFAULT_FAULT_ORDERS),
             keep_cancelled: false,
             part_rows: 4_000_000,
-            part_seconds: 60.0,
+            commit_every_s: DEFAULT_COMMIT_EVERY_S,
             row_group_rows: 1_000_000,
             signals: None,
         }
     }
 }
+
+/// Default of `[output] commit_every_s`: parts commit at least this often (seconds).
+pub const DEFAULT_COMMIT_EVERY_S: f64 = 10.0;
 
 /// Most signal samples one job of a sweep writes (both channels, every model): 64 MB.
 pub const MAX_SWEEP_SIGNAL_VALUES: usize = 1 << 23;
@@ -430,11 +436,11 @@ impl Spec {
                 "must be from 1000 to 1e8",
             ));
         }
-        if !(o.part_seconds.is_finite() && o.part_seconds >= 0.1) {
+        if !(o.commit_every_s.is_finite() && o.commit_every_s > 0.0) {
             return Err(ctx.err(
-                "output.part_seconds",
-                Some(o.part_seconds.to_string()),
-                "must be at least 0.1 s",
+                "output.commit_every_s",
+                Some(o.commit_every_s.to_string()),
+                "must be a number of seconds above 0",
             ));
         }
         let signals = match o.signals {
@@ -519,7 +525,7 @@ impl Spec {
             range,
             keep_cancelled: o.keep_cancelled,
             part_rows: o.part_rows as u64,
-            part_seconds: o.part_seconds,
+            commit_every_s: o.commit_every_s,
             row_group_rows: o.row_group_rows as u64,
             signals,
         };

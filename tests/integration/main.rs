@@ -12,6 +12,7 @@
 //! - [`docs`]: the dataset docs list the column table.
 //! - [`faults`]: local tooth faults against the time signal's FFT and closed forms.
 //! - [`gearbox`]: kinematics, presets, assembly, overrides and validation.
+//! - [`interrupt`]: SIGINT, SIGTERM and SIGKILL during a run keep the finished jobs.
 //! - [`lumped`]: the lumped model's modes, the Newmark integrators, the selection rule.
 //! - [`lumped_harmonic`]: the harmonic balance against RK4, Newmark and the phasing.
 //! - [`lumped_modal_table`]: natural frequencies against a published table.
@@ -34,6 +35,7 @@ mod diff;
 mod docs;
 mod faults;
 mod gearbox;
+mod interrupt;
 mod lumped;
 mod lumped_harmonic;
 mod lumped_modal_table;

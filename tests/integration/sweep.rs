@@ -913,7 +913,8 @@ fn a_sweep_over_lumped_methods_records_each_and_they_agree() {
 /// the other columns' bytes with an earlier unit (`executor::run_unit`). The parts are byte
 /// for byte those of encoding every unit in full, here with a geometry change in the middle
 /// (units that span it or follow it have other lines), a failed job (its unit is not one
-/// block) and a shorter last unit, on one and two threads.
+/// block) and a shorter last unit, on one and two threads (the time trigger of part commits
+/// is off: `commit_every_s = 3600`, so part boundaries follow the rows alone).
 #[test]
 fn shared_sideband_columns_give_the_same_parts_as_encoding_every_unit() {
     use gearsweep::store::share::NO_SHARING_ENV;
@@ -925,7 +926,7 @@ fn shared_sideband_columns_give_the_same_parts_as_encoding_every_unit() {
         [[axis]]\nparam = \"stage1.ring_teeth\"\nvalues = [150, 156]\n\
         [[axis]]\nparam = \"stage1.ring_mesh_stiffness\"\n\
         range = { from = 1.0e8, to = 5.0e8, steps = 1100 }\n\
-        [output]\nrow_group_rows = 1000\n";
+        [output]\nrow_group_rows = 1000\ncommit_every_s = 3600\n";
     std::fs::write(&path, text).unwrap();
     let s = spec(text);
     let units = unit_jobs(&s, &Plan::new(&s));
