@@ -453,6 +453,10 @@ pub struct PlanArgs {
     /// Show only shard K of N.
     #[arg(long, value_name = "K/N")]
     pub shard: Option<crate::sweep::Shard>,
+    /// The dataset directory the run will write, for the free-space check (default: the
+    /// current directory).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
 }
 
 /// Where the gearbox comes from, and overrides.

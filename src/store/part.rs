@@ -268,3 +268,20 @@ impl Drop for PartWriter {
         }
     }
 }
+
+/// Bytes that `batch` takes in a part of its own, with the parts' writer properties, less the
+/// bytes of the same part without rows (headers, footer, schema): what its rows add to a
+/// dataset. `plan` calibrates its size estimate on it with rows of jobs run for real.
+pub fn encoded_row_bytes(batch: &RecordBatch) -> Result<u64, StoreError> {
+    let encode = |b: &RecordBatch| -> Result<u64, StoreError> {
+        let props = writer_properties(&b.schema(), b.num_rows().max(1), &[]);
+        let mut buf = Vec::new();
+        let mut w = ArrowWriter::try_new(&mut buf, b.schema(), Some(props))
+            .map_err(|e| StoreError::new(Path::new("(memory)"), e))?;
+        w.write(b)
+            .and_then(|_| w.close().map(|_| ()))
+            .map_err(|e| StoreError::new(Path::new("(memory)"), e))?;
+        Ok(buf.len() as u64)
+    };
+    Ok(encode(batch)?.saturating_sub(encode(&batch.slice(0, 0))?))
+}

@@ -242,6 +242,28 @@ impl Spec {
                 .unwrap_or_default();
             ctx.err(at, None, format!("invalid TOML: {}", e.message().trim()))
         })?;
+        // A gearbox file given where a sweep spec is expected: say what to do with it.
+        const GEARBOX_KEYS: [&str; 8] = [
+            "stage1",
+            "stage2",
+            "extends",
+            "input_speed_hz",
+            "coupling",
+            "lumped",
+            "phenomenological",
+            "classification",
+        ];
+        if !tree.contains_key("base") && GEARBOX_KEYS.iter().any(|k| tree.contains_key(*k)) {
+            return Err(ctx.err(
+                "",
+                None,
+                format!(
+                    "this is a gearbox file; use it as `base` in a sweep spec (base = \"{}\")",
+                    path.file_name()
+                        .map_or(file.clone(), |n| n.to_string_lossy().into_owned())
+                ),
+            ));
+        }
         let raw: RawSpec = serde_path_to_error::deserialize(Value::Table(tree)).map_err(|e| {
             let field = e.path().to_string();
             let msg = e.into_inner().message().trim().to_string();

@@ -3,7 +3,7 @@
 
 /// A spec error: file, field path, value and what is wrong.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{file}: {field}{}: {message}", value.as_ref().map(|v| format!(" = {v}")).unwrap_or_default())]
+#[error("{file}: {}{message}", field_part(field, value.as_deref()))]
 pub struct SpecError {
     /// The spec file.
     pub file: String,
@@ -13,6 +13,15 @@ pub struct SpecError {
     pub value: Option<String>,
     /// What is wrong, with a hint.
     pub message: String,
+}
+
+/// `field = value: ` (or `field: `), nothing for an error of the whole file (`cannot read`).
+fn field_part(field: &str, value: Option<&str>) -> String {
+    match (field.is_empty(), value) {
+        (true, _) => String::new(),
+        (false, Some(v)) => format!("{field} = {v}: "),
+        (false, None) => format!("{field}: "),
+    }
 }
 
 /// Most jobs a plan may have.

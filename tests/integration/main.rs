@@ -19,6 +19,7 @@
 //! - [`lumped_numerics`]: the lumped numbers depend on the gearbox only.
 //! - [`lumped_statics`]: statics and geometry against closed forms.
 //! - [`phenomenological`]: the analytic model against independent computations.
+//! - [`plan`]: `gearsweep plan` against real runs: rows, bytes, time, hints.
 //! - [`plot`]: every figure rendered by the binary, parsed and counted.
 //! - [`reliability`]: kills, write failures, concurrent processes, fuzzed specs.
 //! - [`shards`]: sharded sweeps in one shared directory.
@@ -42,6 +43,7 @@ mod lumped_modal_table;
 mod lumped_numerics;
 mod lumped_statics;
 mod phenomenological;
+mod plan;
 mod plot;
 mod reliability;
 mod shards;

@@ -465,7 +465,8 @@ fn bad_signal_settings_are_exit_2_and_write_nothing() {
 }
 
 /// `gearsweep plan` states the signals table's rows (one per feasible job and model) and its
-/// size before compression (two float64 channels of `rate x seconds` samples a row).
+/// size on disk, at most the size before compression (two float64 channels of
+/// `rate x seconds` samples a row; `tests/integration/plan.rs` compares it with a run).
 #[test]
 fn plan_states_the_signals_rows_and_size() {
     let dir = fresh_dir("signals-table", "plan");
@@ -476,12 +477,22 @@ fn plan_states_the_signals_rows_and_size() {
          [output]\nsignals = { rate = 10000, seconds = 3.2, noise_snr_db = 15.0 }\n",
     );
     let text = String::from_utf8(gearsweep(&["plan", spec.to_str().unwrap()]).stdout).unwrap();
-    // 8 rows of 32 000 samples: 8 x 32 000 x 2 x 8 bytes = 3.906 MiB.
-    let want = format!(
-        "signals rows: about 8 of 32000 samples (10000 Hz x 3.2 s, noise at 15 dB SNR), at most {:.1} MiB before compression",
-        8.0 * 32_000.0 * 16.0 / 1048576.0
-    );
-    assert!(text.contains(&want), "{text}");
+    let want = "signals rows: about 8 of 32000 samples (10000 Hz x 3.2 s, noise at 15 dB SNR)\n";
+    assert!(text.contains(want), "{text}");
+    // 8 rows of 32 000 samples: 8 x 32 000 x 2 x 8 bytes = 3.906 MiB before compression.
+    let disk = text.lines().find(|l| l.starts_with("on disk:")).unwrap();
+    let sig = disk
+        .split(", signals ")
+        .nth(1)
+        .unwrap_or_else(|| panic!("{disk}"));
+    let (x, unit) = sig.trim_end_matches(')').split_once(' ').unwrap();
+    let x: f64 = x.parse().unwrap();
+    let mib = match unit {
+        "MiB" => x,
+        "KiB" => x / 1024.0,
+        u => panic!("{u} in {disk}"),
+    };
+    assert!(mib > 0.5 && mib <= 3.91, "{disk}");
     // Without signals, no such line.
     let plain = write_spec(&dir, "base = \"feki2017-case1\"\n");
     let text = String::from_utf8(gearsweep(&["plan", plain.to_str().unwrap()]).stdout).unwrap();
