@@ -47,6 +47,25 @@ pub fn sample_count(rate_hz: f64, seconds: f64) -> Result<usize, String> {
     Ok(count as usize)
 }
 
+/// The highest frequency, Hz, of the lines a design's signal of `model` carries (the lines
+/// not cancelled by the planet phasing): a rate at or below twice it aliases them.
+pub fn highest_line_hz(d: &Design, range: &OutputRange, model: ModelKind) -> f64 {
+    match model {
+        ModelKind::Phenomenological => {
+            let mut lines = Vec::new();
+            Model::new(d, range).spectrum_into(false, &mut lines);
+            lines.iter().fold(0.0, |t, l| t.max(l.freq_hz))
+        }
+        ModelKind::Lumped => {
+            let list = crate::spectrum::LineList::lumped(d, range);
+            let f0 = list.grid().base_hz;
+            let mut top = 0.0f64;
+            list.for_each(false, |t| top = top.max(t.index.unsigned_abs() as f64 * f0));
+            top
+        }
+    }
+}
+
 /// The sensor signal of `model` at `t_n = n / rate_hz`, `n = 0..count` (module docs); an error
 /// says why the model has none (the lumped model's failure).
 pub fn sensor(

@@ -152,6 +152,18 @@ pub(super) fn run(a: &RunArgs) -> Result<(), CliError> {
             summary.shard_jobs
         );
     }
+    if summary.aliased > 0 {
+        if let Some(g) = &spec.output.signals {
+            eprintln!(
+                "gearsweep: warning: the signals of {} of {} jobs alias lines above the Nyquist frequency {} Hz (signals.rate {} Hz); see the warnings column of {}/jobs",
+                summary.aliased,
+                w.jobs,
+                g.rate_hz / 2.0,
+                g.rate_hz,
+                a.out.display()
+            );
+        }
+    }
     // The three most frequent kinds of reason, even with --quiet when no job is ok.
     let none_ok = w.jobs > 0 && ok == 0;
     if !a.quiet || none_ok {

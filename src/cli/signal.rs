@@ -80,6 +80,16 @@ pub(super) fn run(a: &SignalArgs) -> Result<(), CliError> {
         crate::signal::add_noise(&mut sensor, snr, a.seed, a.job.unwrap_or(0), model);
     }
     let tach = crate::signal::tach(&design, a.rate, count);
+    // A rate that does not resolve the lines: the file is written, with a warning.
+    let top = crate::signal::highest_line_hz(&design, &range, model);
+    if 2.0 * top > a.rate {
+        eprintln!(
+            "gearsweep: warning: --rate {} Hz aliases the lines above the Nyquist frequency {} Hz (the highest is at {top:.1} Hz); use --rate above {:.0} Hz",
+            a.rate,
+            a.rate / 2.0,
+            2.0 * top
+        );
+    }
     let time: Vec<f64> = (0..count).map(|n| n as f64 / a.rate).collect();
     let meta = metadata(a, &design);
     write_atomic(&a.out, |file| match format {

@@ -66,6 +66,9 @@ pub struct Summary {
     /// SIGINT or SIGTERM stopped the run before every job of the shard had a row
     /// ([`super::interrupt`]): the finished jobs are committed, the others left for `--resume`.
     pub interrupted: bool,
+    /// Jobs of this run whose signals alias a line they wrote (sweeps with `[output] signals`
+    /// whose rate is below twice the job's highest line; each such row has a warning).
+    pub aliased: u64,
 }
 
 /// Why a run stopped.
@@ -482,6 +485,7 @@ pub fn run(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Summary, RunErr
     let interrupted = super::interrupt::requested() && already_done + stats.jobs < shard_jobs;
     Ok(Summary {
         interrupted,
+        aliased: ctx.aliased.load(std::sync::atomic::Ordering::Relaxed),
         shard_jobs,
         already_done,
         written: stats,

@@ -6,6 +6,7 @@
 //! `tests/data/` writes it back with `GEARSWEEP_BLESS=1`.
 //!
 //! Contents:
+//! - [`aliasing`]: a signal rate below twice a line is said by signal, plan and run.
 //! - [`architecture`]: module and file dependencies point one way; names spelled once.
 //! - [`cli`]: the real binary's outputs, exit codes and one-line errors.
 //! - [`diff`]: `gearsweep diff` on equal runs and on every kind of difference.
@@ -29,6 +30,7 @@
 //! - [`sweep`]: plans, specs, runs, resume, refusals end to end.
 //! - [`common`]: shared helpers (the binary, scratch directories, test designs).
 
+mod aliasing;
 mod architecture;
 mod cli;
 mod common;

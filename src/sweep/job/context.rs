@@ -28,6 +28,8 @@ pub struct JobContext<'a> {
     pub tolerance_axes: Vec<Option<usize>>,
     /// Why jobs of this run failed or were infeasible, counted ([`Reasons`]).
     pub reasons: std::sync::Mutex<Reasons>,
+    /// Jobs of this run whose signals alias a line written (a line above half the rate).
+    pub aliased: std::sync::atomic::AtomicU64,
     /// Each ok job's time signals (`[output] signals`), if asked for.
     pub signals: Option<SignalSpec>,
     /// Fault injection for tests of the failure path: the job with this id writes a line
@@ -54,6 +56,7 @@ impl<'a> JobContext<'a> {
             tolerance_axes: tolerance_axes(spec),
             signals: spec.output.signals,
             reasons: Default::default(),
+            aliased: Default::default(),
             inject_panic: std::env::var(INJECT_PANIC_ENV)
                 .ok()
                 .and_then(|v| v.parse().ok()),

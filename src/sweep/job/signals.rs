@@ -43,6 +43,8 @@ pub fn push(
             sig.rate_hz / 2.0
         );
         row.add_warning(w);
+        ctx.aliased
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     }
     let steady = lumped.and_then(|o| o.steady.as_ref());
     // A faulty design's signal is its Newmark record's (as its lines are).
