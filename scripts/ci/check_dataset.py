@@ -195,6 +195,10 @@ def check_signals(dataset, jobs):
     check("signals carry the jobs' fault", (lab["stage1_fault"].astype(str) == lab["stage1_fault_job"].astype(str)).all())
     if "stage1_fault_depth_job" in lab.columns:
         check("signals carry the fault depth", np.allclose(lab["stage1_fault_depth"], lab["stage1_fault_depth_job"].where(lab["stage1_fault"].astype(str) != "none", 0.0)))
+    # The swept parameters' columns (gearsweep 0.1 datasets since issue 28): the jobs' values.
+    labels = {"job_id", "stage1_group", "stage1_fault", "stage1_fault_depth", "stage2_group", "stage2_fault", "stage2_fault_depth"}
+    for c in [c for c in sig.columns if c not in labels and f"{c}_job" in lab.columns]:
+        check(f"signals carry the swept {c}", (lab[c].astype(str) == lab[f"{c}_job"].astype(str)).all())
     check("tachometer: 0 or 1", all(set(np.unique(v)) <= {0.0, 1.0} for v in sig["tach"]))
     # A 5% duty over whole revolutions; a part revolution moves it by at most 1 / revolutions.
     for v in sig["tach"]:

@@ -174,7 +174,7 @@ impl JobRow {
 }
 
 /// The column type of a parameter kind.
-fn param_type(kind: ParamKind) -> DataType {
+pub(crate) fn param_type(kind: ParamKind) -> DataType {
     match kind {
         ParamKind::Integer => DataType::Int64,
         ParamKind::Float => DataType::Float64,
@@ -186,7 +186,7 @@ fn param_type(kind: ParamKind) -> DataType {
 }
 
 /// A parameter column of `kind` (`None`: null).
-fn param_column<'a>(
+pub(crate) fn param_column<'a>(
     kind: ParamKind,
     vals: impl Iterator<Item = Option<&'a ParamValue>>,
 ) -> ArrayRef {

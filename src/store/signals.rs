@@ -3,7 +3,9 @@
 //! ([`crate::sweep::spec::SignalSpec`], [`crate::signal`]).
 //!
 //! `job_id uint64, model dict<string>, rate_hz float64, samples uint64, noise_snr_db float64`
-//! (null without noise), per stage of the base gearbox `stageS_group dict<string>,
+//! (null without noise), the swept parameters' columns (the names and types of the `jobs`
+//! table's axis columns, e.g. `input_speed_hz float64`, `stage1_ring_teeth int64`; one whose
+//! name is a column of this table, `stageS_fault_depth`, is that column), per stage of the base gearbox `stageS_group dict<string>,
 //! stageS_fault string` (`none`, `sun`, `ring`, `planetN`, as in `jobs`) `,
 //! stageS_fault_depth float64` (0 without a fault), then `sensor list<float64>` and
 //! `tach list<float64>` (`samples` values each, at `t_n = n / rate_hz`). The labels repeat
@@ -20,15 +22,30 @@
 use super::columns::{self, Column};
 use super::schema::{dict, group_key, StageRow, GROUPS, MODELS};
 use crate::models::ModelKind;
+use crate::param::{ParamKind, ParamValue};
 use arrow_array::builder::{Float64Builder, ListBuilder};
 use arrow_array::{ArrayRef, Float64Array, Int32Array, RecordBatch, StringArray, UInt64Array};
 use arrow_schema::{ArrowError, Field, Schema, SchemaRef};
 use std::sync::Arc;
 
-/// The schema of the `signals` table for a base gearbox of `stages` stages.
-pub fn signals_schema(stages: usize) -> SchemaRef {
+/// Whether a swept parameter's column is written to the `signals` table: not when the table
+/// has a column of that name already (a swept `stageS.fault_depth`).
+fn param_written(name: &str, stages: usize) -> bool {
+    use columns::signals::{HEAD, STAGE, TAIL};
+    !(HEAD.iter().chain(&TAIL).any(|c| c.name == name)
+        || (1..=stages).any(|s| STAGE.iter().any(|c| c.for_stage(s) == name)))
+}
+
+/// The schema of the `signals` table for a base gearbox of `stages` stages and the swept
+/// parameters `params` (column name and kind, in axis order, as the `jobs` layout has them).
+pub fn signals_schema(stages: usize, params: &[(String, ParamKind)]) -> SchemaRef {
     use columns::signals::{HEAD, STAGE, TAIL};
     let mut fields: Vec<Field> = HEAD.iter().map(Column::field).collect();
+    for (name, kind) in params {
+        if param_written(name, stages) {
+            fields.push(Field::new(name, super::schema::param_type(*kind), true));
+        }
+    }
     for s in 1..=stages {
         fields.extend(STAGE.iter().map(|c| c.stage_field(s)));
     }
@@ -53,6 +70,7 @@ pub struct SignalColumns {
     rate_hz: Vec<f64>,
     samples: Vec<u64>,
     noise: Vec<Option<f64>>,
+    params: Vec<Vec<ParamValue>>,
     stages: Vec<Vec<Option<StageLabel>>>,
     sensor: Vec<Vec<f64>>,
     tach: Vec<Vec<f64>>,
@@ -82,10 +100,12 @@ impl SignalColumns {
         model: ModelKind,
         rate_hz: f64,
         noise_snr_db: Option<f64>,
+        params: Vec<ParamValue>,
         stages: Vec<Option<StageLabel>>,
         sensor: Vec<f64>,
         tach: Vec<f64>,
     ) {
+        self.params.push(params);
         self.job_id.push(job_id);
         self.model.push(model.key());
         self.rate_hz.push(rate_hz);
@@ -103,15 +123,29 @@ impl SignalColumns {
         self.rate_hz.truncate(len);
         self.samples.truncate(len);
         self.noise.truncate(len);
+        self.params.truncate(len);
         self.stages.truncate(len);
         self.sensor.truncate(len);
         self.tach.truncate(len);
     }
 
-    /// The rows as a batch of `schema` ([`signals_schema`]), leaving the buffers empty.
-    pub fn take_batch(&mut self, schema: &SchemaRef) -> Result<RecordBatch, ArrowError> {
+    /// The rows as a batch of `schema` ([`signals_schema`] of the same swept `params`),
+    /// leaving the buffers empty.
+    pub fn take_batch(
+        &mut self,
+        schema: &SchemaRef,
+        params: &[(String, ParamKind)],
+    ) -> Result<RecordBatch, ArrowError> {
         let c = std::mem::take(self);
-        let stages = (schema.fields().len() - 7) / 3;
+        let stages = (1..)
+            .take_while(|&s| {
+                let name = columns::signals::STAGE_GROUP.for_stage(s);
+                schema.field_with_name(&name).is_ok()
+            })
+            .count();
+        let written: Vec<usize> = (0..params.len())
+            .filter(|&a| param_written(&params[a].0, stages))
+            .collect();
         let mut cols: Vec<ArrayRef> = vec![
             Arc::new(UInt64Array::from(c.job_id)),
             dict(Int32Array::from(c.model), MODELS)?,
@@ -119,6 +153,12 @@ impl SignalColumns {
             Arc::new(UInt64Array::from(c.samples)),
             Arc::new(Float64Array::from(c.noise)),
         ];
+        for a in written {
+            cols.push(super::schema::param_column(
+                params[a].1,
+                c.params.iter().map(|p| p.get(a)),
+            ));
+        }
         for s in 0..stages {
             let at = |r: &Vec<Option<StageLabel>>| r.get(s).cloned().flatten();
             let labels: Vec<Option<StageLabel>> = c.stages.iter().map(at).collect();

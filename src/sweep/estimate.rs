@@ -297,9 +297,9 @@ pub fn time_jobs(spec: &Spec, plan: &Plan, shard: Shard, budget: Duration) -> Ve
             };
             let bytes_per_sample = weigh(
                 spec.output.signals.and_then(|_| {
-                    ws.signals
-                        .take_batch(&crate::store::signals::signals_schema(ctx.stages))
-                        .ok()
+                    let params = super::executor::jobs_layout(spec).params;
+                    let schema = crate::store::signals::signals_schema(ctx.stages, &params);
+                    ws.signals.take_batch(&schema, &params).ok()
                 }),
                 samples,
             );

@@ -337,7 +337,7 @@ fn run_chunk(
         signals: match ctx.signals {
             Some(_) => Some(
                 ws.signals
-                    .take_batch(&signals_schema(ctx.stages))
+                    .take_batch(&signals_schema(ctx.stages, &layout.params), &layout.params)
                     .map_err(batch_error)?,
             ),
             None => None,
@@ -384,7 +384,7 @@ pub fn run(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Summary, RunErr
         row_group_rows: spec.output.row_group_rows as usize,
         signals: spec.output.signals.map(|g| {
             (
-                signals_schema(layout.stages),
+                signals_schema(layout.stages, &layout.params),
                 signal_row_group_rows(g.samples),
             )
         }),

@@ -243,17 +243,18 @@ impl Spec {
             ctx.err(at, None, format!("invalid TOML: {}", e.message().trim()))
         })?;
         // A gearbox file given where a sweep spec is expected: say what to do with it.
-        const GEARBOX_KEYS: [&str; 8] = [
+        // (A gearbox file's sections: the models' own are named by the models.)
+        let gearbox_keys = [
             "stage1",
             "stage2",
             "extends",
             "input_speed_hz",
             "coupling",
-            "lumped",
-            "phenomenological",
             "classification",
+            ModelKind::Lumped.as_str(),
+            ModelKind::Phenomenological.as_str(),
         ];
-        if !tree.contains_key("base") && GEARBOX_KEYS.iter().any(|k| tree.contains_key(*k)) {
+        if !tree.contains_key("base") && gearbox_keys.iter().any(|k| tree.contains_key(*k)) {
             return Err(ctx.err(
                 "",
                 None,

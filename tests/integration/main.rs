@@ -25,6 +25,7 @@
 //! - [`reliability`]: kills, write failures, concurrent processes, fuzzed specs.
 //! - [`shards`]: sharded sweeps in one shared directory.
 //! - [`signal`]: `gearsweep signal` against the line table.
+//! - [`signals_columns`]: the signals table carries the swept parameters' columns.
 //! - [`signals_table`]: a sweep's `signals` table against its jobs' models.
 //! - [`statistics`]: tolerance draws, Sobol' specs and the commands' errors.
 //! - [`sweep`]: plans, specs, runs, resume, refusals end to end.
@@ -50,6 +51,7 @@ mod plot;
 mod reliability;
 mod shards;
 mod signal;
+mod signals_columns;
 mod signals_table;
 mod statistics;
 mod sweep;

@@ -67,6 +67,7 @@ pub fn push(
                     m,
                     sig.rate_hz,
                     sig.noise_snr_db,
+                    row.params.clone(),
                     labels.clone(),
                     x,
                     tach.clone(),
