@@ -470,7 +470,7 @@ pub mod signals {
         FloatList,
         false,
         "",
-        "the sensor signal, samples values (phenomenological: relative; lumped: N)",
+        "the sensor signal, samples values (phenomenological: relative; lumped: N); list<float32> with signals.dtype = \"float32\"",
     );
     /// `tach`.
     pub const TACH: Column = Column::new(
@@ -478,7 +478,7 @@ pub mod signals {
         FloatList,
         false,
         "",
-        "the tachometer signal (one pulse per input revolution), samples values",
+        "the tachometer signal (one pulse per input revolution), samples values; list<float32> with signals.dtype = \"float32\"",
     );
 
     /// The columns before the per-stage ones, in schema order.

@@ -38,7 +38,9 @@ fn param_written(name: &str, stages: usize) -> bool {
 
 /// The schema of the `signals` table for a base gearbox of `stages` stages and the swept
 /// parameters `params` (column name and kind, in axis order, as the `jobs` layout has them).
-pub fn signals_schema(stages: usize, params: &[(String, ParamKind)]) -> SchemaRef {
+///
+/// With `float32`, the `sensor` and `tach` lists hold Float32 values (`signals.dtype`).
+pub fn signals_schema(stages: usize, params: &[(String, ParamKind)], float32: bool) -> SchemaRef {
     use columns::signals::{HEAD, STAGE, TAIL};
     let mut fields: Vec<Field> = HEAD.iter().map(Column::field).collect();
     for (name, kind) in params {
@@ -49,7 +51,20 @@ pub fn signals_schema(stages: usize, params: &[(String, ParamKind)]) -> SchemaRe
     for s in 1..=stages {
         fields.extend(STAGE.iter().map(|c| c.stage_field(s)));
     }
-    fields.extend(TAIL.iter().map(Column::field));
+    fields.extend(TAIL.iter().map(|c| {
+        let f = c.field();
+        if float32 {
+            let item = Field::new("item", arrow_schema::DataType::Float32, true);
+            Field::new(
+                f.name(),
+                arrow_schema::DataType::List(Arc::new(item)),
+                f.is_nullable(),
+            )
+            .with_metadata(f.metadata().clone())
+        } else {
+            f
+        }
+    }));
     Arc::new(Schema::new(fields))
 }
 
@@ -184,8 +199,26 @@ impl SignalColumns {
                     .collect::<Vec<_>>(),
             )));
         }
+        let float32 = schema
+            .field_with_name(columns::signals::SENSOR.name)
+            .map(|f| matches!(f.data_type(), arrow_schema::DataType::List(i) if i.data_type() == &arrow_schema::DataType::Float32))
+            .unwrap_or(false);
         for channel in [c.sensor, c.tach] {
             let total = channel.iter().map(Vec::len).sum();
+            if float32 {
+                let mut b = ListBuilder::with_capacity(
+                    arrow_array::builder::Float32Builder::with_capacity(total),
+                    channel.len(),
+                );
+                for v in &channel {
+                    for x in v {
+                        b.values().append_value(*x as f32);
+                    }
+                    b.append(true);
+                }
+                cols.push(Arc::new(b.finish()));
+                continue;
+            }
             let mut b =
                 ListBuilder::with_capacity(Float64Builder::with_capacity(total), channel.len());
             for v in &channel {

@@ -296,9 +296,10 @@ pub fn time_jobs(spec: &Spec, plan: &Plan, shard: Shard, budget: Duration) -> Ve
                 None => 0.0,
             };
             let bytes_per_sample = weigh(
-                spec.output.signals.and_then(|_| {
+                spec.output.signals.and_then(|g| {
                     let params = super::executor::jobs_layout(spec).params;
-                    let schema = crate::store::signals::signals_schema(ctx.stages, &params);
+                    let schema =
+                        crate::store::signals::signals_schema(ctx.stages, &params, g.float32);
                     ws.signals.take_batch(&schema, &params).ok()
                 }),
                 samples,

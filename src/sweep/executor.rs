@@ -337,7 +337,14 @@ fn run_chunk(
         signals: match ctx.signals {
             Some(_) => Some(
                 ws.signals
-                    .take_batch(&signals_schema(ctx.stages, &layout.params), &layout.params)
+                    .take_batch(
+                        &signals_schema(
+                            ctx.stages,
+                            &layout.params,
+                            ctx.signals.is_some_and(|g| g.float32),
+                        ),
+                        &layout.params,
+                    )
                     .map_err(batch_error)?,
             ),
             None => None,
@@ -384,7 +391,7 @@ pub fn run(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Summary, RunErr
         row_group_rows: spec.output.row_group_rows as usize,
         signals: spec.output.signals.map(|g| {
             (
-                signals_schema(layout.stages, &layout.params),
+                signals_schema(layout.stages, &layout.params, g.float32),
                 signal_row_group_rows(g.samples),
             )
         }),

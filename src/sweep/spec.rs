@@ -90,6 +90,11 @@ pub struct SignalSpec {
     pub noise_snr_db: Option<f64>,
     /// Seed of the noise (default 0).
     pub seed: u64,
+    /// `dtype = "float32"`: the `sensor` and `tach` lists are Float32 (half the bytes; the
+    /// values are the float64 ones rounded). Default float64. Part of the spec hash only when
+    /// set, so that specs without it keep theirs.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub float32: bool,
 }
 
 /// A checked sweep spec.
@@ -171,6 +176,8 @@ struct RawSignals {
     noise_snr_db: Option<f64>,
     #[serde(default)]
     seed: Option<i64>,
+    #[serde(default)]
+    dtype: Option<String>,
 }
 
 impl Default for RawOutput {
@@ -511,12 +518,24 @@ impl Spec {
                         "must be a whole number from 0",
                     ));
                 }
+                let float32 = match g.dtype.as_deref() {
+                    None | Some("float64") => false,
+                    Some("float32") => true,
+                    Some(other) => {
+                        return Err(ctx.err(
+                            "output.signals.dtype",
+                            Some(format!("\"{other}\"")),
+                            "must be \"float64\" (the default) or \"float32\"",
+                        ))
+                    }
+                };
                 Some(SignalSpec {
                     rate_hz: g.rate,
                     seconds: g.seconds,
                     samples,
                     noise_snr_db: g.noise_snr_db,
                     seed: g.seed.unwrap_or(0) as u64,
+                    float32,
                 })
             }
         };
