@@ -1,4 +1,5 @@
-//! Exit codes (docs/reference/cli.md): 0 success, 1 the run failed, 2 bad usage or bad input.
+//! Exit codes (docs/reference/cli.md): 0 success, 1 the run failed, 2 bad usage or bad input;
+//! a run stopped by SIGINT or SIGTERM exits 130 after committing its finished jobs.
 
 /// Success.
 pub const SUCCESS: i32 = 0;

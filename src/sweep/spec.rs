@@ -65,8 +65,10 @@ pub struct OutputSpec {
     pub keep_cancelled: bool,
     /// A part file is committed once it holds this many sideband rows...
     pub part_rows: u64,
-    /// ... or has been open this long (seconds), whichever comes first.
-    pub part_seconds: f64,
+    /// ... or has been open this long (seconds, `[output] commit_every_s`, default 10;
+    /// `part_seconds` is its older name), whichever comes first: a kill loses at most about
+    /// this much finished work. Part boundaries then depend on timing, the rows do not.
+    pub commit_every_s: f64,
     /// Rows per Parquet row group.
     pub row_group_rows: u64,
     /// Each job's time signals in a `signals` table (`[output] signals`), if asked for.
@@ -88,6 +90,11 @@ pub struct SignalSpec {
     pub noise_snr_db: Option<f64>,
     /// Seed of the noise (default 0).
     pub seed: u64,
+    /// `dtype = "float32"`: the `sensor` and `tach` lists are Float32 (half the bytes; the
+    /// values are the float64 ones rounded). Default float64. Part of the spec hash only when
+    /// set, so that specs without it keep theirs.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub float32: bool,
 }
 
 /// A checked sweep spec.
@@ -154,7 +161,8 @@ struct RawOutput {
     faults: i64,
     keep_cancelled: bool,
     part_rows: i64,
-    part_seconds: f64,
+    #[serde(alias = "part_seconds")]
+    commit_every_s: f64,
     row_group_rows: i64,
     signals: Option<RawSignals>,
 }
@@ -168,6 +176,8 @@ struct RawSignals {
     noise_snr_db: Option<f64>,
     #[serde(default)]
     seed: Option<i64>,
+    #[serde(default)]
+    dtype: Option<String>,
 }
 
 impl Default for RawOutput {
@@ -179,12 +189,15 @@ impl Default for RawOutput {
             faults: i64::from(crate::spectrum::line::DEFAULT_FAULT_ORDERS),
             keep_cancelled: false,
             part_rows: 4_000_000,
-            part_seconds: 60.0,
+            commit_every_s: DEFAULT_COMMIT_EVERY_S,
             row_group_rows: 1_000_000,
             signals: None,
         }
     }
 }
+
+/// Default of `[output] commit_every_s`: parts commit at least this often (seconds).
+pub const DEFAULT_COMMIT_EVERY_S: f64 = 10.0;
 
 /// Most signal samples one job of a sweep writes (both channels, every model): 64 MB.
 pub const MAX_SWEEP_SIGNAL_VALUES: usize = 1 << 23;
@@ -254,6 +267,29 @@ impl Spec {
                 .unwrap_or_default();
             ctx.err(at, None, format!("invalid TOML: {}", e.message().trim()))
         })?;
+        // A gearbox file given where a sweep spec is expected: say what to do with it.
+        // (A gearbox file's sections: the models' own are named by the models.)
+        let gearbox_keys = [
+            "stage1",
+            "stage2",
+            "extends",
+            "input_speed_hz",
+            "coupling",
+            "classification",
+            ModelKind::Lumped.as_str(),
+            ModelKind::Phenomenological.as_str(),
+        ];
+        if !tree.contains_key("base") && gearbox_keys.iter().any(|k| tree.contains_key(*k)) {
+            return Err(ctx.err(
+                "",
+                None,
+                format!(
+                    "this is a gearbox file; use it as `base` in a sweep spec (base = \"{}\")",
+                    path.file_name()
+                        .map_or(file.clone(), |n| n.to_string_lossy().into_owned())
+                ),
+            ));
+        }
         let raw: RawSpec = serde_path_to_error::deserialize(Value::Table(tree)).map_err(|e| {
             let field = e.path().to_string();
             let msg = e.into_inner().message().trim().to_string();
@@ -448,11 +484,11 @@ impl Spec {
                 "must be from 1000 to 1e8",
             ));
         }
-        if !(o.part_seconds.is_finite() && o.part_seconds >= 0.1) {
+        if !(o.commit_every_s.is_finite() && o.commit_every_s > 0.0) {
             return Err(ctx.err(
-                "output.part_seconds",
-                Some(o.part_seconds.to_string()),
-                "must be at least 0.1 s",
+                "output.commit_every_s",
+                Some(o.commit_every_s.to_string()),
+                "must be a number of seconds above 0",
             ));
         }
         let signals = match o.signals {
@@ -500,12 +536,24 @@ impl Spec {
                         "must be a whole number from 0",
                     ));
                 }
+                let float32 = match g.dtype.as_deref() {
+                    None | Some("float64") => false,
+                    Some("float32") => true,
+                    Some(other) => {
+                        return Err(ctx.err(
+                            "output.signals.dtype",
+                            Some(format!("\"{other}\"")),
+                            "must be \"float64\" (the default) or \"float32\"",
+                        ))
+                    }
+                };
                 Some(SignalSpec {
                     rate_hz: g.rate,
                     seconds: g.seconds,
                     samples,
                     noise_snr_db: g.noise_snr_db,
                     seed: g.seed.unwrap_or(0) as u64,
+                    float32,
                 })
             }
         };
@@ -537,7 +585,7 @@ impl Spec {
             range,
             keep_cancelled: o.keep_cancelled,
             part_rows: o.part_rows as u64,
-            part_seconds: o.part_seconds,
+            commit_every_s: o.commit_every_s,
             row_group_rows: o.row_group_rows as u64,
             signals,
         };

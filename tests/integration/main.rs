@@ -6,6 +6,7 @@
 //! `tests/data/` writes it back with `GEARSWEEP_BLESS=1`.
 //!
 //! Contents:
+//! - [`aliasing`]: a signal rate below twice a line is said by signal, plan and run.
 //! - [`analysis`]: line queries against the output range, undefined indices, printed tables
 //!   (`--model both`, `--threshold-db`, units), `plot spectrum --stage`, `--where`.
 //! - [`architecture`]: module and file dependencies point one way; names spelled once.
@@ -17,6 +18,7 @@
 //! - [`faults`]: local tooth faults against the time signal's FFT and closed forms.
 //! - [`gearbox`]: kinematics, presets, assembly, overrides and validation.
 //! - [`help`]: every `--help` against the code.
+//! - [`interrupt`]: SIGINT, SIGTERM and SIGKILL during a run keep the finished jobs.
 //! - [`lumped`]: the lumped model's modes, the Newmark integrators, the selection rule.
 //! - [`lumped_harmonic`]: the harmonic balance against RK4, Newmark and the phasing.
 //! - [`lumped_modal_table`]: natural frequencies against a published table.
@@ -24,15 +26,18 @@
 //! - [`lumped_statics`]: statics and geometry against closed forms.
 //! - [`params`]: `gearsweep params --toml` reads back as its preset.
 //! - [`phenomenological`]: the analytic model against independent computations.
+//! - [`plan`]: `gearsweep plan` against real runs: rows, bytes, time, hints.
 //! - [`plot`]: every figure rendered by the binary, parsed and counted.
 //! - [`reliability`]: kills, write failures, concurrent processes, fuzzed specs.
 //! - [`shards`]: sharded sweeps in one shared directory.
 //! - [`signal`]: `gearsweep signal` against the line table.
+//! - [`signals_columns`]: the signals table carries the swept parameters' columns.
 //! - [`signals_table`]: a sweep's `signals` table against its jobs' models.
 //! - [`statistics`]: tolerance draws, Sobol' specs and the commands' errors.
 //! - [`sweep`]: plans, specs, runs, resume, refusals end to end.
 //! - [`common`]: shared helpers (the binary, scratch directories, test designs).
 
+mod aliasing;
 mod analysis;
 mod architecture;
 mod cli;
@@ -43,6 +48,7 @@ mod docs;
 mod faults;
 mod gearbox;
 mod help;
+mod interrupt;
 mod lumped;
 mod lumped_harmonic;
 mod lumped_modal_table;
@@ -50,10 +56,12 @@ mod lumped_numerics;
 mod lumped_statics;
 mod params;
 mod phenomenological;
+mod plan;
 mod plot;
 mod reliability;
 mod shards;
 mod signal;
+mod signals_columns;
 mod signals_table;
 mod statistics;
 mod sweep;
