@@ -279,14 +279,16 @@ pub struct PlotDistArgs {
     pub out: PathBuf,
 }
 
-/// Which models a spectrum figure shows.
+/// Which models a spectrum table or figure shows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum PlotModel {
-    /// The phenomenological model.
+    /// The analytic phenomenological model; amplitudes relative to the mean mesh stiffness
+    /// (dimensionless).
     Phenomenological,
-    /// The lumped-parameter model.
+    /// The lumped-parameter model: the steady state by `lumped.method` (harmonic balance by
+    /// default, or Newmark), the ring forces through the sensor window; amplitudes in N.
     Lumped,
-    /// Both (in a figure: phenomenological stems, lumped circles).
+    /// Both (a table: a section per model; a figure: phenomenological stems, lumped circles).
     Both,
 }
 

@@ -161,13 +161,47 @@ fn plan_gives_the_infeasibility_reasons_with_the_assembly_hint() {
     .unwrap();
     let p = gearsweep(&["plan", file.to_str().unwrap()]);
     let text = stdout(&p);
-    // (21 + Zr) / 3 is an integer for Zr = 141, 144, ..., 159: 7 of the 21 ring counts.
-    assert!(text.contains("  infeasible: 14\n"), "{text}");
-    let line = text
+    // Case 1's stage 1 (Zs = 21, Zp = 64, three equally spaced planets): a ring count is
+    // buildable when (21 + Zr) / 3 is an integer (mounting) and |Zr - 21 - 128| <= 2 (the
+    // centre distance); both rules from the gearbox docs, counted here.
+    let (mut infeasible, mut mount_only) = (0, 0);
+    for zr in 140i64..=160 {
+        let mounts = (21 + zr) % 3 == 0;
+        let fits = (zr - 21 - 2 * 64).abs() <= 2;
+        if !(mounts && fits) {
+            infeasible += 1;
+        }
+        if !mounts && fits {
+            mount_only += 1;
+        }
+    }
+    assert!(
+        text.contains(&format!("  infeasible: {infeasible}\n")),
+        "{infeasible}: {text}"
+    );
+    let reasons: Vec<&str> = text
         .lines()
-        .find(|l| l.trim_start().starts_with("14 infeasible: "))
-        .unwrap_or_else(|| panic!("{text}"));
-    assert!(line.contains("assembly = \"warn\""), "{line}");
+        .map(str::trim_start)
+        .filter(|l| l.contains(" infeasible: stage 1"))
+        .collect();
+    assert!(!reasons.is_empty(), "{text}");
+    for line in &reasons {
+        assert!(line.contains("assembly = \"warn\""), "{line}");
+    }
+    // The counts are of each kind of reason: together every infeasible job, and the
+    // mounting-only kind as many as the rings that fit but cannot be mounted.
+    let count = |l: &str| l.split(' ').next().unwrap().parse::<usize>().unwrap();
+    assert_eq!(
+        reasons.iter().map(|l| count(l)).sum::<usize>(),
+        infeasible,
+        "{text}"
+    );
+    assert!(
+        reasons.iter().any(|l| count(l) == mount_only
+            && l.contains("cannot be mounted")
+            && !l.contains("centre distance")),
+        "{mount_only}: {text}"
+    );
 }
 
 /// A gearbox file where a sweep spec belongs: one line saying to use it as `base`, from
