@@ -45,6 +45,9 @@ fn refusal_with_hint(r: &Refusal) -> String {
         Refusal::ShardCount { started, .. } => {
             format!(": run every shard with --shard K/{started}")
         }
+        Refusal::TableSchema { .. } => {
+            "; resume it with the gearsweep that started it, or run with --overwrite".into()
+        }
         Refusal::AlreadyHolds { .. } => {
             "; use --resume to continue or --overwrite to start again".into()
         }

@@ -16,6 +16,7 @@
 
 use super::error::StoreError;
 use super::part::sync_dir;
+use arrow_schema::{DataType, Field, Schema, SchemaRef};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use parquet::arrow::ProjectionMask;
 use serde::{Deserialize, Serialize};
@@ -105,6 +106,18 @@ pub enum Refusal {
         started: u64,
         /// Shards of this run.
         this: u64,
+    },
+    /// The dataset's committed parts of a table have another Arrow schema than this run
+    /// writes (columns added or retyped by a gearsweep of the same format version): parts of
+    /// both in one directory could not be read as one table.
+    #[error("{dir}: its {table} parts were written with another {table} schema ({difference})")]
+    TableSchema {
+        /// The directory.
+        dir: String,
+        /// The table (`jobs`, `sidebands`, `signals`).
+        table: String,
+        /// The first difference, in words.
+        difference: String,
     },
     /// A fresh run of a shard that already has committed parts.
     #[error("{dir} already holds results of this sweep (shard {k}/{n})")]
@@ -418,11 +431,19 @@ fn seq_of(path: &Path, prefix: &str) -> Option<u64> {
 /// `--overwrite` on a dataset of the same sharded sweep replaces this shard's results only
 /// (the other shards may be running or done); on any other dataset it removes the dataset's
 /// files, refusing while any shard of it is running.
+///
+/// `schemas` are the Arrow schemas this run writes, by table. A dataset continued (any mode
+/// but `--overwrite`: a resume, or another shard of a sharded sweep) is refused, before
+/// anything is written or removed, when the first committed part of one of those tables has
+/// another schema ([`Refusal::TableSchema`]; [`schema_difference`]): a gearsweep of the same
+/// format version that adds columns would otherwise leave parts of two schemas in one
+/// directory. One footer read per table.
 pub fn open(
     dir: &Path,
     manifest: &Manifest,
     k: u64,
     mode: OpenMode,
+    schemas: &[(&str, SchemaRef)],
 ) -> Result<Opened, DatasetError> {
     let n = manifest.shards;
     let shown = dir.display();
@@ -473,6 +494,21 @@ pub fn open(
             .into());
         }
         (Some(_), _) => {}
+    }
+    if existing.is_some() && mode != OpenMode::Overwrite {
+        for (table, schema) in schemas {
+            let Some(part) = first_committed_part(dir, table)? else {
+                continue;
+            };
+            if let Some(difference) = schema_difference(&part_schema(&part)?, schema) {
+                return Err(Refusal::TableSchema {
+                    dir: shown.to_string(),
+                    table: table.to_string(),
+                    difference,
+                }
+                .into());
+            }
+        }
     }
     // The manifest before anything else: a start killed after this point leaves a dataset
     // that every later run recognises.
@@ -588,6 +624,90 @@ pub fn open(
         next_seq,
         _lock: lock,
     })
+}
+
+/// The first committed part of `table` (of any shard), by name: any `jobs` part; a part of
+/// another table whose jobs twin exists (one without is a killed run's leftover, removed by
+/// its shard's next start).
+pub(crate) fn first_committed_part(dir: &Path, table: &str) -> Result<Option<PathBuf>, StoreError> {
+    let parts = files(&dir.join(table), "part-", ".parquet")?;
+    if table == "jobs" {
+        return Ok(parts.into_iter().next());
+    }
+    let jobs = dir.join("jobs");
+    Ok(parts
+        .into_iter()
+        .find(|p| p.file_name().is_some_and(|n| jobs.join(n).is_file())))
+}
+
+/// The Arrow schema of a part, from its footer (the schema its writer embedded).
+pub(crate) fn part_schema(path: &Path) -> Result<Schema, StoreError> {
+    let file = File::open(path).map_err(|e| io(path, "cannot open", e))?;
+    let builder =
+        ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| StoreError::new(path, e))?;
+    Ok(builder.schema().as_ref().clone())
+}
+
+/// The first difference between the schema of a dataset's part (`found`) and the one this
+/// run writes (`this`), in words; `None` when their fields have the same names, types
+/// (nested field names included) and nullability in the same order. Metadata is ignored.
+pub fn schema_difference(found: &Schema, this: &Schema) -> Option<String> {
+    for f in this.fields() {
+        let Ok(g) = found.field_with_name(f.name()) else {
+            return Some(format!("an older gearsweep: no column {}", f.name()));
+        };
+        if bare(g.data_type()) != bare(f.data_type()) {
+            return Some(format!(
+                "column {} is {} there, {} in this gearsweep",
+                f.name(),
+                g.data_type(),
+                f.data_type()
+            ));
+        }
+        if g.is_nullable() != f.is_nullable() {
+            let say = |n: bool| if n { "nullable" } else { "not nullable" };
+            return Some(format!(
+                "column {} is {} there, {} in this gearsweep",
+                f.name(),
+                say(g.is_nullable()),
+                say(f.is_nullable())
+            ));
+        }
+    }
+    if let Some(g) = found
+        .fields()
+        .iter()
+        .find(|g| this.field_with_name(g.name()).is_err())
+    {
+        return Some(format!(
+            "column {}, which this gearsweep does not write",
+            g.name()
+        ));
+    }
+    let names = |s: &Schema| {
+        s.fields()
+            .iter()
+            .map(|f| f.name().clone())
+            .collect::<Vec<_>>()
+    };
+    if names(found) != names(this) {
+        return Some("the same columns in another order".into());
+    }
+    None
+}
+
+/// A data type with the metadata of its nested fields removed.
+fn bare(t: &DataType) -> DataType {
+    let field = |f: &Field| Field::new(f.name(), bare(f.data_type()), f.is_nullable());
+    match t {
+        DataType::List(f) => DataType::List(field(f).into()),
+        DataType::LargeList(f) => DataType::LargeList(field(f).into()),
+        DataType::FixedSizeList(f, n) => DataType::FixedSizeList(field(f).into(), *n),
+        DataType::Struct(fs) => DataType::Struct(fs.iter().map(|f| field(f)).collect()),
+        DataType::Map(f, sorted) => DataType::Map(field(f).into(), *sorted),
+        DataType::Dictionary(k, v) => DataType::Dictionary(k.clone(), Box::new(bare(v))),
+        other => other.clone(),
+    }
 }
 
 /// The lock file of a shard that a process other than ours (`own`) holds, if any.

@@ -360,7 +360,22 @@ pub fn run(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Summary, RunErr
     let plan = Plan::new(spec);
     let shard = opts.shard;
     let manifest = manifest(spec, &plan, shard.count);
-    let opened = dataset::open(out, &manifest, shard.index, opts.mode)?;
+    let layout = jobs_layout(spec);
+    let signals = spec.output.signals.map(|g| {
+        (
+            signals_schema(layout.stages, &layout.params, g.float32),
+            signal_row_group_rows(g.samples),
+        )
+    });
+    // The schemas this run writes: a resumed dataset's parts must have them.
+    let mut schemas = vec![
+        ("jobs", layout.schema().clone()),
+        ("sidebands", crate::store::sidebands::sidebands_schema()),
+    ];
+    if let Some((s, _)) = &signals {
+        schemas.push(("signals", s.clone()));
+    }
+    let opened = dataset::open(out, &manifest, shard.index, opts.mode, &schemas)?;
     if spec.output.signals.is_some() {
         let dir = opened.dir.join("signals");
         std::fs::create_dir_all(&dir)
@@ -368,7 +383,6 @@ pub fn run(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Summary, RunErr
     }
     let shard_jobs = shard.len(plan.len());
     let already_done = opened.done.len();
-    let layout = jobs_layout(spec);
     let ctx = JobContext::new(spec, &plan);
 
     let threads = opts
@@ -389,12 +403,7 @@ pub fn run(spec: &Spec, out: &Path, opts: &RunOptions) -> Result<Summary, RunErr
         part_rows: spec.output.part_rows,
         part_age: Duration::from_secs_f64(spec.output.commit_every_s.min(1e9)),
         row_group_rows: spec.output.row_group_rows as usize,
-        signals: spec.output.signals.map(|g| {
-            (
-                signals_schema(layout.stages, &layout.params, g.float32),
-                signal_row_group_rows(g.samples),
-            )
-        }),
+        signals,
     });
     let pending_total = shard_jobs - already_done;
     let progress = Progress::new(opts.progress, pending_total);

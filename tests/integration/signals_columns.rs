@@ -153,3 +153,185 @@ fn float32_signals_are_the_float64_ones_rounded() {
     assert!(!bad.exists());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A sweep with `[output] signals` that commits a part per job (lumped jobs run one a chunk,
+/// and every chunk's part is old enough to commit): four jobs, four part triples.
+const PART_PER_JOB: &str = "base = \"feki2017-case1\"\n\
+     models = [\"phenomenological\", \"lumped\"]\n\
+     [gearbox]\nassembly = \"warn\"\n\
+     [[axis]]\nparam = \"input_speed_hz\"\nvalues = [7.166, 7.5]\n\
+     [[axis]]\nparam = \"stage1.ring_teeth\"\nvalues = [150, 153]\n\
+     [output]\ncommit_every_s = 1e-6\nsignals = { rate = 2000, seconds = 0.1 }\n";
+
+/// Runs [`PART_PER_JOB`] into `dir/out`; returns (spec file, dataset directory).
+fn part_per_job_dataset(dir: &std::path::Path) -> (String, std::path::PathBuf) {
+    let file = dir.join("s.toml");
+    std::fs::write(&file, PART_PER_JOB).unwrap();
+    let out = dir.join("out");
+    let o = run_sweep(file.to_str().unwrap(), &out, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let parts = crate::common::parquet::parts(&out.join("jobs"));
+    assert!(parts.len() >= 2, "a part per job: {parts:?}");
+    (file.to_str().unwrap().to_string(), out)
+}
+
+/// Rewrites a part without column `drop` (as a gearsweep that did not write it would have),
+/// keeping its footer's key-value metadata.
+fn rewrite_without(part: &std::path::Path, drop: &str) {
+    use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+    use parquet::arrow::ArrowWriter;
+    use parquet::file::properties::WriterProperties;
+    let builder =
+        ParquetRecordBatchReaderBuilder::try_new(std::fs::File::open(part).unwrap()).unwrap();
+    let kv = builder
+        .metadata()
+        .file_metadata()
+        .key_value_metadata()
+        .cloned()
+        .unwrap_or_default()
+        .into_iter()
+        .filter(|kv| kv.key != "ARROW:schema")
+        .collect();
+    let at = builder.schema().index_of(drop).unwrap();
+    let batches: Vec<RecordBatch> = builder
+        .build()
+        .unwrap()
+        .map(|b| {
+            let mut b = b.unwrap();
+            b.remove_column(at);
+            b
+        })
+        .collect();
+    let props = WriterProperties::builder()
+        .set_key_value_metadata(Some(kv))
+        .build();
+    let mut w = ArrowWriter::try_new(
+        std::fs::File::create(part).unwrap(),
+        batches[0].schema(),
+        Some(props),
+    )
+    .unwrap();
+    for b in &batches {
+        w.write(b).unwrap();
+    }
+    w.close().unwrap();
+    let back = ParquetRecordBatchReaderBuilder::try_new(std::fs::File::open(part).unwrap())
+        .unwrap()
+        .schema()
+        .clone();
+    assert!(back.index_of(drop).is_err(), "{drop} dropped");
+}
+
+/// Every file under a directory with its bytes.
+fn snapshot(dir: &std::path::Path) -> BTreeMap<std::path::PathBuf, Vec<u8>> {
+    let mut out = BTreeMap::new();
+    let mut todo = vec![dir.to_path_buf()];
+    while let Some(d) = todo.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                todo.push(p.clone());
+                out.insert(p, Vec::new());
+            } else {
+                let bytes = std::fs::read(&p).unwrap();
+                out.insert(p, bytes);
+            }
+        }
+    }
+    out
+}
+
+/// A dataset whose signals parts lack a column this gearsweep writes (as one started by a
+/// gearsweep from before the parameter columns) is not resumed into parts of two schemas:
+/// exit 2, one line naming the directory, the table and the missing column, and not a byte
+/// of the directory changed (not even the orphan parts a resume would remove). `--overwrite`
+/// then starts it again with one schema.
+#[test]
+fn resume_refuses_signals_parts_of_another_schema_and_changes_nothing() {
+    let dir = fresh_dir("signals-columns", "resume-schema");
+    let (spec, out) = part_per_job_dataset(&dir);
+    let signals = crate::common::parquet::parts(&out.join("signals"));
+    rewrite_without(&signals[0], "stage1_ring_teeth");
+    // Work to do: the last job's commit record lost (its sidebands and signals parts are
+    // orphans that a resume would remove).
+    let jobs = crate::common::parquet::parts(&out.join("jobs"));
+    std::fs::remove_file(jobs.last().unwrap()).unwrap();
+    let before = snapshot(&out);
+    let o = run_sweep(&spec, &out, &["--resume"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains(&format!(
+            "{}: its signals parts were written with another signals schema \
+             (an older gearsweep: no column stage1_ring_teeth); resume it with the gearsweep \
+             that started it, or run with --overwrite",
+            out.display()
+        )),
+        "{err}"
+    );
+    assert!(
+        snapshot(&out) == before,
+        "the refused resume changed the directory"
+    );
+    // Without --quiet too (the progress line must not start before the refusal).
+    let o = crate::common::gearsweep(&["run", &spec, "--out", out.to_str().unwrap(), "--resume"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(snapshot(&out) == before);
+    // --overwrite starts again: every signals row has the column.
+    let o = run_sweep(&spec, &out, &["--overwrite"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows = values(&read_batches(&out.join("signals")));
+    assert_eq!(rows.len(), 8, "two models of four jobs");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The check is one for every table: a jobs part without a column is refused the same way,
+/// naming the jobs table.
+#[test]
+fn resume_refuses_jobs_parts_of_another_schema() {
+    let dir = fresh_dir("signals-columns", "resume-jobs-schema");
+    let (spec, out) = part_per_job_dataset(&dir);
+    let jobs = crate::common::parquet::parts(&out.join("jobs"));
+    rewrite_without(&jobs[0], "stage1_ring_teeth");
+    std::fs::remove_file(jobs.last().unwrap()).unwrap();
+    let before = snapshot(&out);
+    let o = run_sweep(&spec, &out, &["--resume"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("its jobs parts were written with another jobs schema")
+            && err.contains("no column stage1_ring_teeth")
+            && err.contains("--overwrite"),
+        "{err}"
+    );
+    assert!(snapshot(&out) == before);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// An ordinary resume of a dataset this gearsweep wrote passes the schema check on every
+/// table and runs the missing job: each (job, model) row once, the parameter columns right.
+#[test]
+fn resume_of_an_untouched_signals_dataset_runs_the_missing_job() {
+    let dir = fresh_dir("signals-columns", "resume-untouched");
+    let (spec, out) = part_per_job_dataset(&dir);
+    let jobs = crate::common::parquet::parts(&out.join("jobs"));
+    std::fs::remove_file(jobs.last().unwrap()).unwrap();
+    let o = run_sweep(&spec, &out, &["--resume"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let grid: BTreeMap<u64, (f64, i64)> = values(&read_batches(&out.join("jobs")))
+        .into_iter()
+        .map(|(id, s, t)| (id, (s, t)))
+        .collect();
+    assert_eq!(grid.len(), 4);
+    let mut rows = values(&read_batches(&out.join("signals")));
+    rows.sort_by_key(|r| r.0);
+    assert_eq!(rows.len(), 8, "two models of four jobs, each once");
+    for (id, s, t) in rows {
+        assert_eq!(grid[&id], (s, t), "job {id}");
+    }
+    // Resuming the finished dataset again is fine too.
+    let o = run_sweep(&spec, &out, &["--resume"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::remove_dir_all(&dir).ok();
+}

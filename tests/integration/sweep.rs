@@ -636,7 +636,7 @@ fn cli_run_prints_a_summary_and_refuses_a_second_fresh_run() {
     let s = Spec::load(Path::new(spec)).unwrap();
     let plan = Plan::new(&s);
     let m = gearsweep::sweep::executor::manifest(&s, &plan, 1);
-    let held = gearsweep::store::dataset::open(&out, &m, 0, OpenMode::Resume).unwrap();
+    let held = gearsweep::store::dataset::open(&out, &m, 0, OpenMode::Resume, &[]).unwrap();
     let o = gearsweep(&["run", spec, "--out", out.to_str().unwrap(), "--resume"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(
