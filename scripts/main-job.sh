@@ -28,8 +28,24 @@ resume_or_redo() {
         echo --resume
     fi
 }
+
+# Runs a sweep into its dataset, resuming it; a dataset whose parts an older gearsweep wrote
+# with another schema (refused on resume, exit 2) is computed again from scratch.
+run_sweep() {
+    local spec=$1 dir=$2 log rc=0
+    log=$(mktemp)
+    target/release/gearsweep run "$spec" --out "$dir" "$(resume_or_redo "$dir" "$spec")" 2>"$log" || rc=$?
+    cat "$log" >&2
+    if [ "$rc" -eq 2 ] && grep -q "parts were written with another .* schema" "$log"; then
+        echo "$dir: parts of an older gearsweep's schema; computing it again" >&2
+        rc=0
+        target/release/gearsweep run "$spec" --out "$dir" --overwrite || rc=$?
+    fi
+    rm -f "$log"
+    return "$rc"
+}
 target/release/gearsweep plan sweeps/feki2017.toml
-target/release/gearsweep run sweeps/feki2017.toml --out out/feki2017 "$(resume_or_redo out/feki2017 sweeps/feki2017.toml)"
+run_sweep sweeps/feki2017.toml out/feki2017
 for case in feki2017-case1 feki2017-case2; do
     target/release/gearsweep spectrum --preset "$case" --harmonics 1 --sidebands 6 --intermod 0
 done
@@ -44,7 +60,7 @@ echo "figures: out/feki2017-job0.png (case 1), out/feki2017-job1.png (case 2)"
 # The exploration: which design choice drives the first carrier sideband of the stage-1 mesh
 # line, (k, q, l) = (1, 1, 0), which equal spacing cancels for Zr1 = 150 (group A)?
 gs=target/release/gearsweep
-$gs run sweeps/explore.toml --out out/explore "$(resume_or_redo out/explore sweeps/explore.toml)"
+run_sweep sweeps/explore.toml out/explore
 $gs plot map --dataset out/explore --x stage1.ring_teeth --y stage1.spacing_deg \
     --line 1,1,0 --db -o out/explore-map.png
 for model in phenomenological lumped; do
@@ -58,7 +74,7 @@ done
 
 # The tolerance study: case 1 and an unequally spaced variant with planet position, load
 # share and stiffness errors.
-$gs run sweeps/tolerance-case1.toml --out out/tolerance-case1 "$(resume_or_redo out/tolerance-case1 sweeps/tolerance-case1.toml)"
+run_sweep sweeps/tolerance-case1.toml out/tolerance-case1
 for model in phenomenological lumped; do
     $gs summary out/tolerance-case1 --line 1,1,0 --model "$model" --by stage1_nominal_group \
         | tee "out/tolerance-case1-summary-$model.txt"
@@ -70,7 +86,7 @@ echo "tolerances: out/tolerance-case1 (spread out/tolerance-case1-summary-*.txt,
 
 # Tooth faults: a labelled dataset (fault member x depth x a group A and a group B design),
 # a healthy and a sun-faulty spectrum of case 1's stage-1 mesh line, and the faulty signal.
-$gs run sweeps/faults.toml --out out/faults "$(resume_or_redo out/faults sweeps/faults.toml)"
+run_sweep sweeps/faults.toml out/faults
 $gs plot spectrum --preset feki2017-case1 --stage 1 --harmonic 1 --db -o out/case1-healthy-stage1.png
 $gs plot spectrum --preset feki2017-case1 --set 'stage1.fault_member="sun"' \
     --set stage1.fault_depth=0.5 --faults 3 --stage 1 --harmonic 1 --db \

@@ -193,7 +193,7 @@ pub(super) fn run(a: &PlanArgs) -> Result<(), CliError> {
     text.push_str(&free_space_line(a.out.as_deref(), bytes));
     for ax in ignored_axes(&spec, &plan, shard) {
         text.push_str(&format!(
-            "note: axis {ax} changes no phenomenological line (that model does not read it; only the lumped model does)\n"
+            "note: axis {ax} changes no phenomenological line (up to three other values tried on a sampled job; only the lumped model responds to it)\n"
         ));
     }
     emit(&text)
