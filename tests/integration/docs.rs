@@ -4,7 +4,7 @@
 //! (`GEARSWEEP_BLESS=1` rewrites both). Every relative link of the README and docs/ points
 //! at a file that exists, and nothing cites the design pages outside the repository.
 
-use crate::common::{gearsweep, stdout};
+use crate::common::{gearsweep, help_commands, help_text, stdout};
 use gearsweep::store::columns::{self, jobs, markdown, sidebands, signals, Column};
 use std::path::{Path, PathBuf};
 
@@ -223,27 +223,6 @@ fn the_dataset_docs_list_every_column_of_the_column_table() {
     // Every per-stage template names stage columns the way the writers do.
     assert_eq!(jobs::STAGE_GROUP.for_stage(2), "stage2_group");
     assert_eq!(columns::JOB_ID.for_stage(1), "job_id");
-}
-
-/// The subcommands a help text lists under `Commands:` (without `help`).
-fn help_commands(help: &str) -> Vec<String> {
-    help.lines()
-        .skip_while(|l| !l.starts_with("Commands:"))
-        .skip(1)
-        .take_while(|l| l.starts_with("  "))
-        .filter_map(|l| l.split_whitespace().next())
-        .filter(|c| *c != "help")
-        .map(str::to_string)
-        .collect()
-}
-
-/// `gearsweep ARGS --help`.
-fn help_text(args: &[&str]) -> String {
-    let mut a = args.to_vec();
-    a.push("--help");
-    let o = gearsweep(&a);
-    assert!(o.status.success(), "{a:?}");
-    stdout(&o)
 }
 
 /// The CLI reference: every command's (and figure's) `--help`, one section each, after the

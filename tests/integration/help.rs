@@ -3,28 +3,7 @@
 //! description names every figure the binary has. The lists of commands and figures come
 //! from the binary's own `Commands:` sections, not from a copy of the code.
 
-use crate::common::{gearsweep, stderr, stdout};
-
-/// The subcommands a help text lists under `Commands:` (without `help`).
-fn commands(help: &str) -> Vec<String> {
-    help.lines()
-        .skip_while(|l| !l.starts_with("Commands:"))
-        .skip(1)
-        .take_while(|l| l.starts_with("  "))
-        .filter_map(|l| l.split_whitespace().next())
-        .filter(|c| *c != "help")
-        .map(str::to_string)
-        .collect()
-}
-
-/// `gearsweep ARGS --help`, which must succeed.
-fn help(args: &[&str]) -> String {
-    let mut a = args.to_vec();
-    a.push("--help");
-    let o = gearsweep(&a);
-    assert!(o.status.success(), "{a:?}: {}", stderr(&o));
-    stdout(&o)
-}
+use crate::common::{help_commands as commands, help_text as help};
 
 /// Every help text: the top level, each command, each figure.
 fn every_help() -> Vec<(String, String)> {

@@ -157,3 +157,24 @@ pub fn worst_and_peak(x: &[f64], y: &[f64]) -> (f64, f64) {
         .fold(0.0, f64::max);
     (worst, peak)
 }
+
+/// The subcommands a help text lists under `Commands:` (without `help`).
+pub fn help_commands(help: &str) -> Vec<String> {
+    help.lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        .filter_map(|l| l.split_whitespace().next())
+        .filter(|c| *c != "help")
+        .map(str::to_string)
+        .collect()
+}
+
+/// `gearsweep ARGS --help`, which must succeed.
+pub fn help_text(args: &[&str]) -> String {
+    let mut a = args.to_vec();
+    a.push("--help");
+    let o = gearsweep(&a);
+    assert!(o.status.success(), "{a:?}: {}", stderr(&o));
+    stdout(&o)
+}
