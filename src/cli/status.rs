@@ -98,7 +98,10 @@ fn table(s: &Survey, dir: &str) -> String {
         if n == 1 {
             t.push_str(&format!("to finish: `{}`\n", cmd(0)));
         } else if let [k] = todo[..] {
-            t.push_str(&format!("to finish: re-run shard {k} with `{}`\n", cmd(k)));
+            t.push_str(&format!(
+                "to finish: re-run shard {k} with `{}`, on Slurm `sbatch --array={k} ... scripts/deploy/slurm/sweep.sbatch` (SHARDS={n})\n",
+                cmd(k)
+            ));
         } else {
             // Pasteable as it is: a loop over the shards (or a Slurm array).
             let ks: Vec<String> = todo.iter().map(u64::to_string).collect();

@@ -109,6 +109,13 @@ fn status_counts_each_shard_until_the_sweep_is_complete() {
         assert!(run_shard(&spec, &out, &format!("{k}/4"), &[])
             .status
             .success());
+        if k == 1 {
+            // One shard left: its command to paste, and the Slurm array of that one task.
+            let o = gearsweep(&["status", out.to_str().unwrap()]);
+            let text = String::from_utf8_lossy(&o.stdout);
+            assert!(text.contains("--resume --shard 3/4`"), "{text}");
+            assert!(text.contains("--array=3 "), "{text}");
+        }
     }
     let (code, v) = status_json(&out);
     assert_eq!(code, 0);
