@@ -76,6 +76,7 @@ fn spectrum(a: &PlotSpectrumArgs) -> Result<(), CliError> {
         subtitle,
         series,
         own_fault,
+        stages,
     } = match (&a.dataset, a.job) {
         (Some(dir), Some(job)) => dataset_series(dir, job, a.model)?,
         _ => {
@@ -128,10 +129,11 @@ fn spectrum(a: &PlotSpectrumArgs) -> Result<(), CliError> {
                 ),
                 series,
                 own_fault,
+                stages: design.stages.len(),
             }
         }
     };
-    let (series, window, note) = zoom(a, series, own_fault)?;
+    let (series, window, note) = zoom(a, series, own_fault, stages)?;
     let fig = SpectrumFigure {
         title,
         subtitle: if note.is_empty() {
@@ -160,8 +162,14 @@ fn zoom(
     a: &PlotSpectrumArgs,
     mut series: Vec<Series>,
     own_fault: [bool; 2],
+    stages: usize,
 ) -> Result<Zoomed, CliError> {
     if let Some(st) = a.stage {
+        if stages == 1 && st != 1 {
+            return Err(CliError::usage(format!(
+                "--stage {st}: the design has one stage (--stage 1)"
+            )));
+        }
         if !(1..=2).contains(&st) {
             return Err(CliError::usage(format!("--stage {st}: give 1 or 2")));
         }
@@ -323,6 +331,7 @@ fn dataset_series(dir: &Path, job: u64, model: PlotModel) -> Result<Drawn, CliEr
         subtitle: format!("{groups_text} ({})", dir.display()),
         series,
         own_fault,
+        stages: groups.len(),
     })
 }
 
@@ -334,6 +343,8 @@ struct Drawn {
     /// Per stage: it has a sun or planet tooth fault of its own (its lines `r != 0` are its
     /// own fault orders, not stage 1's carried through the shaft).
     own_fault: [bool; 2],
+    /// The design's stage count (1 or 2).
+    stages: usize,
 }
 
 fn map(a: &PlotMapArgs) -> Result<(), CliError> {

@@ -715,6 +715,15 @@ fn a_one_stage_gearbox_works_through_every_command() {
     assert!(e.contains("no stage 2"), "{e}");
     let e = usage(&["classify", "--gearbox", g, "--stage", "2"]);
     assert!(e.contains("1 stage(s)"), "{e}");
+    for source in [["--gearbox", g, "", ""], ["--dataset", d, "--job", "0"]] {
+        let mut args = vec!["plot", "spectrum"];
+        args.extend(source.iter().filter(|a| !a.is_empty()));
+        let out = p("stage2.svg");
+        args.extend(["--stage", "2", "--out", &out]);
+        let e = usage(&args);
+        assert!(e.contains("one stage"), "{e}");
+        assert!(!dir.join("stage2.svg").exists());
+    }
     std::fs::remove_dir_all(dir).ok();
 }
 
