@@ -127,7 +127,7 @@ pub(super) fn run(a: &RunArgs) -> Result<(), CliError> {
     let [ok, failed, infeasible] = w.statuses;
     if summary.interrupted {
         return Err(CliError::interrupted(
-            sweep::interrupt::exit_code(),
+            sweep::interrupt::EXIT,
             format!(
                 "interrupted: {} of {} jobs kept; resume with {}",
                 summary.already_done + w.jobs,

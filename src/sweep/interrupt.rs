@@ -5,35 +5,22 @@
 //! are written as `.tmp` files and renamed into place once whole, and the next run of the
 //! shard removes the `.tmp` files an immediate exit leaves.
 //!
-//! The handlers only set atomic flags ([`signal_hook::flag`]), which the executor polls
+//! The handlers only set an atomic flag ([`signal_hook::flag`]), which the executor polls
 //! between units; nothing else runs in the signal handler.
 
 use signal_hook::consts::{SIGINT, SIGTERM};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, OnceLock};
 
-/// Exit code after SIGINT (128 + 2), as shells report it.
-pub const SIGINT_EXIT: i32 = 130;
+/// Exit code of a run stopped by SIGINT or SIGTERM (128 + 2, as shells report SIGINT): one
+/// code, not the shell's 143 for SIGTERM, so that 130 means "stopped by a signal, finished
+/// jobs kept, resumable" whichever signal a user, a service manager or Slurm sent.
+pub const EXIT: i32 = 130;
 
-/// Exit code after SIGTERM: 130 as for SIGINT (not the shell's 143), so that one code means
-/// "stopped by a signal, finished jobs kept, resumable" whichever signal a user, a service
-/// manager or Slurm sent.
-pub const SIGTERM_EXIT: i32 = 130;
-
-/// The flags: either signal came (the executor stops), SIGINT came, SIGTERM came.
-struct Flags {
-    stop: Arc<AtomicBool>,
-    int: Arc<AtomicBool>,
-    term: Arc<AtomicBool>,
-}
-
-fn flags() -> &'static Flags {
-    static FLAGS: OnceLock<Flags> = OnceLock::new();
-    FLAGS.get_or_init(|| Flags {
-        stop: Arc::new(AtomicBool::new(false)),
-        int: Arc::new(AtomicBool::new(false)),
-        term: Arc::new(AtomicBool::new(false)),
-    })
+/// Set by either signal: the executor stops; a second signal exits at once.
+fn flag() -> &'static Arc<AtomicBool> {
+    static STOP: OnceLock<Arc<AtomicBool>> = OnceLock::new();
+    STOP.get_or_init(|| Arc::new(AtomicBool::new(false)))
 }
 
 /// Installs the handlers of SIGINT and SIGTERM (once; later calls do nothing). Without it
@@ -41,16 +28,12 @@ fn flags() -> &'static Flags {
 pub fn install() -> std::io::Result<()> {
     static DONE: OnceLock<std::io::Result<()>> = OnceLock::new();
     let r = DONE.get_or_init(|| {
-        let f = flags();
-        for (sig, code, which) in [
-            (SIGINT, SIGINT_EXIT, &f.int),
-            (SIGTERM, SIGTERM_EXIT, &f.term),
-        ] {
+        let stop = flag();
+        for sig in [SIGINT, SIGTERM] {
             // Registered first, so it sees the flag as the previous signal left it: the
-            // second signal exits at once, the first only sets the flags.
-            signal_hook::flag::register_conditional_shutdown(sig, code, f.stop.clone())?;
-            signal_hook::flag::register(sig, f.stop.clone())?;
-            signal_hook::flag::register(sig, which.clone())?;
+            // second signal exits at once, the first only sets the flag.
+            signal_hook::flag::register_conditional_shutdown(sig, EXIT, stop.clone())?;
+            signal_hook::flag::register(sig, stop.clone())?;
         }
         Ok(())
     });
@@ -62,16 +45,5 @@ pub fn install() -> std::io::Result<()> {
 
 /// Whether SIGINT or SIGTERM asked the run to stop.
 pub fn requested() -> bool {
-    flags().stop.load(Ordering::Relaxed)
-}
-
-/// The exit code of an interrupted run: [`SIGTERM_EXIT`] if only SIGTERM came, else
-/// [`SIGINT_EXIT`].
-pub fn exit_code() -> i32 {
-    let f = flags();
-    if f.term.load(Ordering::Relaxed) && !f.int.load(Ordering::Relaxed) {
-        SIGTERM_EXIT
-    } else {
-        SIGINT_EXIT
-    }
+    flag().load(Ordering::Relaxed)
 }
