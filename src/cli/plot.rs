@@ -274,17 +274,21 @@ fn dataset_series(dir: &Path, job: u64, model: PlotModel) -> Result<Drawn, CliEr
     .map_err(store_error)?;
     let mut by_model: BTreeMap<String, Vec<Line>> = BTreeMap::new();
     for r in &t.rows {
-        by_model.entry(r[1].display()).or_default().push(Line {
-            stage: as_i32(&r[2]) as u8,
-            k: as_i32(&r[3]),
-            q: as_i32(&r[4]),
-            l: as_i32(&r[5]),
-            r: as_i32(&r[6]),
-            freq_hz: r[7].as_f64().unwrap_or(f64::NAN),
-            amplitude: r[8].as_f64().unwrap_or(0.0),
-            phase_rad: r[9].as_f64().unwrap_or(0.0),
-            phasing: r[10].as_f64().unwrap_or(0.0),
-        });
+        by_model.entry(r[1].display()).or_default().push(
+            Line {
+                stage: as_i32(&r[2]) as u8,
+                k: as_i32(&r[3]),
+                q: as_i32(&r[4]),
+                l: as_i32(&r[5]),
+                r: as_i32(&r[6]),
+                freq_hz: r[7].as_f64().unwrap_or(f64::NAN),
+                amplitude: r[8].as_f64().unwrap_or(0.0),
+                phase_rad: r[9].as_f64().unwrap_or(0.0),
+                phasing: r[10].as_f64().unwrap_or(0.0),
+                ..Default::default()
+            }
+            .alone(),
+        );
     }
     let mut series = Vec::new();
     for m in ModelKind::all() {

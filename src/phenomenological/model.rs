@@ -348,7 +348,9 @@ impl Model {
             amplitude: 2.0 * c.norm(),
             phase_rad,
             phasing: self.phasing(stage, k, q, l, r),
+            ..Default::default()
         }
+        .alone()
     }
 
     /// Planet phasing factor `P` of term `(k, q, l, r)` of a stage.
@@ -450,12 +452,14 @@ impl Model {
                 amplitude: c.re,
                 phase_rad: c.im,
                 phasing: t.phasing,
+                ..Default::default()
             });
         });
         for l in &mut out[start..] {
             let (re, im) = (l.amplitude, l.phase_rad);
             l.amplitude = 2.0 * (re * re + im * im).sqrt();
             l.phase_rad = phase_of(Complex64::new(re, im));
+            *l = l.alone();
         }
     }
 

@@ -119,8 +119,12 @@ impl OutputRange {
 /// planet phasing and are not written by default.
 pub const ZERO_PHASING: f64 = 1e-9;
 
-/// One spectral line.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// One spectral line: its origin's own contribution (`amplitude`, `phase_rad`) and what its
+/// sensor reads at its frequency (`sensor_amplitude`, `sensor_phase_rad`: every term of the
+/// model at that frequency, both stages and every label; `shared` rows of the table meet
+/// there). A line made alone reads its own contribution ([`Line::alone`]) until the model
+/// fills the sensor reading ([`super::reading`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Line {
     /// 1 or 2: the stage whose mesh the line belongs to.
     pub stage: u8,
@@ -142,6 +146,25 @@ pub struct Line {
     pub phase_rad: f64,
     /// Planet phasing factor `P = |sum W_i e^{-j phase_i}| / sum W_i` in `[0, 1]`.
     pub phasing: f64,
+    /// The sensor's index (0 with one sensor).
+    pub sensor: u8,
+    /// What the sensor reads at the line's frequency: single-sided amplitude.
+    pub sensor_amplitude: f64,
+    /// ... and its phase, rad, in `(-pi, pi]`.
+    pub sensor_phase_rad: f64,
+    /// How many rows of the table (this line's job, model and sensor) share the frequency
+    /// (1 for a line alone).
+    pub shared: u16,
+}
+
+impl Line {
+    /// The line read alone: the sensor reads its own contribution (`shared = 1`).
+    pub fn alone(mut self) -> Line {
+        self.sensor_amplitude = self.amplitude;
+        self.sensor_phase_rad = self.phase_rad;
+        self.shared = 1;
+        self
+    }
 }
 
 #[cfg(test)]

@@ -256,7 +256,9 @@ impl LineTerm {
             amplitude: 2.0 * c.norm(),
             phase_rad,
             phasing: self.phasing,
+            ..Default::default()
         }
+        .alone()
     }
 }
 

@@ -346,7 +346,9 @@ mod tests {
                         amplitude: x.sin().abs(),
                         phase_rad: x.cos(),
                         phasing: 1.0,
-                    };
+                        ..Default::default()
+                    }
+                    .alone();
                     sb.push(id, ModelKind::Phenomenological, Group::D, &line);
                 }
             }

@@ -152,7 +152,9 @@ mod tests {
                     amplitude: 1.0 / k as f64,
                     phase_rad: 0.1,
                     phasing: 1.0,
-                };
+                    ..Default::default()
+                }
+                .alone();
                 sb.push(id, model, group, &line);
             }
         }

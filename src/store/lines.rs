@@ -118,7 +118,9 @@ pub fn for_each_line(
                         amplitude: floats[1].value(r),
                         phase_rad: floats[2].value(r),
                         phasing: floats[3].value(r),
-                    },
+                        ..Default::default()
+                    }
+                    .alone(),
                 });
             }
         }

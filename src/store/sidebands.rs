@@ -345,7 +345,9 @@ mod tests {
                 amplitude: 0.5 * k as f64,
                 phase_rad: 0.1 * k as f64,
                 phasing: 1.0,
-            };
+                ..Default::default()
+            }
+            .alone();
             b.push(if k % 2 == 0 { Group::A } else { Group::C }, &l);
         }
         b
@@ -398,7 +400,9 @@ mod tests {
                     amplitude: 1.0,
                     phase_rad: 0.0,
                     phasing: 1.0,
-                };
+                    ..Default::default()
+                }
+                .alone();
                 lazy.push(7, ModelKind::Lumped, Group::B, &line);
                 full.push(7, ModelKind::Lumped, Group::B, &line);
             }

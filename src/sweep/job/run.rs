@@ -125,7 +125,9 @@ fn injected_panic(id: u64, out: &mut SidebandColumns) {
         amplitude: 1.0,
         phase_rad: 0.0,
         phasing: 1.0,
-    };
+        ..Default::default()
+    }
+    .alone();
     out.push(id, ModelKind::Phenomenological, Group::A, &l);
     panic!("injected failure in job {id}");
 }

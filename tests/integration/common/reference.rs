@@ -89,6 +89,7 @@ pub fn load(name: &str) -> NewmarkReference {
             phasing: num(6),
             amplitude: 0.0,
             phase_rad: 0.0,
+            ..Default::default()
         };
         half.push(Line {
             amplitude: num(7),
