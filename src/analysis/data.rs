@@ -3,7 +3,7 @@
 use crate::models::ModelKind;
 use crate::store::columns::jobs;
 use crate::store::dataset::{read_manifest, Manifest};
-use crate::store::lines::{check_line, line_per_job, LineKey};
+use crate::store::lines::{check_line, line_per_job, LineKey, LineValue};
 use crate::store::read::{committed_parts, read_part, Value};
 use crate::store::schema::Status;
 use std::collections::HashMap;
@@ -22,6 +22,11 @@ pub struct LineQuery {
     pub stage: u8,
     /// Orders `(k, q, l)`.
     pub line: (i32, i32, i32),
+    /// The sensor whose rows are read (0 with one).
+    pub sensor: u8,
+    /// Which value of the rows is read: the sensor's reading (the default) or the line's
+    /// own contribution.
+    pub value: LineValue,
 }
 
 /// A line whose amplitude is at most this fraction of the job's strongest line of the model
@@ -143,6 +148,8 @@ pub fn line_data(dir: &Path, q: &LineQuery) -> Result<LineData, DataError> {
     let (k, qq, l) = q.line;
     let key = LineKey {
         model: kind,
+        sensor: q.sensor,
+        value: q.value,
         stage: q.stage,
         k,
         q: qq,

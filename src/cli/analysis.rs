@@ -18,6 +18,8 @@ fn query(a: &LineArgs) -> Result<LineQuery, CliError> {
         model: a.model.map(|m| ModelKind::from(m).as_str().to_string()),
         stage: a.stage,
         line: parse_line(&a.line)?,
+        sensor: a.value.sensor,
+        value: a.value.value.into(),
     })
 }
 

@@ -122,6 +122,39 @@ pub struct LineArgs {
     /// phenomenological model are relative (dimensionless), of the lumped model in N.
     #[arg(long, value_enum)]
     pub model: Option<ModelArg>,
+    /// Which value of the line is read.
+    #[command(flatten)]
+    pub value: ValueArgs,
+}
+
+/// Which value of a line's rows a dataset command reads, and of which sensor.
+#[derive(Debug, Args)]
+pub struct ValueArgs {
+    /// `sensor`: what the sensor reads at the line's frequency (every row there summed,
+    /// both stages and every label); `contribution`: the line's own.
+    #[arg(long = "value", value_enum, default_value_t = ValueArg::Sensor)]
+    pub value: ValueArg,
+    /// The sensor whose rows are read (its index in sensor.angles_deg).
+    #[arg(long, default_value_t = 0)]
+    pub sensor: u8,
+}
+
+/// Which value of a line's row is read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ValueArg {
+    /// The sensor's reading at the line's frequency (`sensor_amplitude`).
+    Sensor,
+    /// The line's own contribution (`amplitude`).
+    Contribution,
+}
+
+impl From<ValueArg> for crate::store::lines::LineValue {
+    fn from(v: ValueArg) -> Self {
+        match v {
+            ValueArg::Sensor => crate::store::lines::LineValue::Sensor,
+            ValueArg::Contribution => crate::store::lines::LineValue::Contribution,
+        }
+    }
 }
 
 /// What `sensitivity` analyses of the line.
@@ -424,6 +457,9 @@ pub struct PlotMapArgs {
     /// The amplitude scale.
     #[command(flatten)]
     pub level: LevelArgs,
+    /// Which value of the line is read.
+    #[command(flatten)]
+    pub value: ValueArgs,
     /// How the jobs of a cell (other parameters swept too) are combined.
     #[arg(long, value_enum, default_value_t = Aggregate::Mean)]
     pub agg: Aggregate,

@@ -367,6 +367,8 @@ fn map(a: &PlotMapArgs) -> Result<(), CliError> {
             Aggregate::Min => Agg::Min,
         },
         filters: a.filters.clone(),
+        sensor: a.value.sensor,
+        value: a.value.value.into(),
     };
     let data = map_data(&a.dataset, &q).map_err(|e| CliError::usage(e.to_string()))?;
     let floor = a.level.db.then_some(a.level.floor_db);

@@ -161,7 +161,15 @@ pub(super) fn run(a: &SpectrumArgs) -> Result<(), CliError> {
     let group = |l: &Line| design.stages[l.stage as usize - 1].classification.group;
     let mut text = String::new();
     if a.csv {
-        text.push_str("model,stage,group,k,q,l,r,freq_hz,amplitude,phase_rad,phasing\n");
+        text.push_str("model,stage,group,k,q,l,r,freq_hz,amplitude,phase_rad,phasing");
+        {
+            use crate::store::columns::sidebands::*;
+            for c in [SENSOR, SENSOR_AMPLITUDE, SENSOR_PHASE_RAD, SHARED] {
+                text.push(',');
+                text.push_str(c.name);
+            }
+        }
+        text.push('\n');
     } else {
         text.push_str(&header(&design));
     }
@@ -174,7 +182,7 @@ pub(super) fn run(a: &SpectrumArgs) -> Result<(), CliError> {
         if a.csv {
             for l in &lines {
                 text.push_str(&format!(
-                    "{model_name},{},{},{},{},{},{},{},{},{},{}\n",
+                    "{model_name},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
                     l.stage,
                     group(l),
                     l.k,
@@ -184,7 +192,11 @@ pub(super) fn run(a: &SpectrumArgs) -> Result<(), CliError> {
                     l.freq_hz,
                     l.amplitude,
                     l.phase_rad,
-                    l.phasing
+                    l.phasing,
+                    l.sensor,
+                    l.sensor_amplitude,
+                    l.sensor_phase_rad,
+                    l.shared
                 ));
             }
             continue;
@@ -197,7 +209,7 @@ pub(super) fn run(a: &SpectrumArgs) -> Result<(), CliError> {
         {
             use crate::store::columns::sidebands::*;
             text.push_str(&format!(
-                "{:>5} {:>5} {:>4} {:>5} {:>4} {:>4} {:>14} {:>13} {:>10} {:>8}\n",
+                "{:>5} {:>5} {:>4} {:>5} {:>4} {:>4} {:>14} {:>13} {:>10} {:>8} {:>6} {:>16} {:>6}\n",
                 STAGE.name,
                 GROUP.name,
                 K.name,
@@ -207,12 +219,15 @@ pub(super) fn run(a: &SpectrumArgs) -> Result<(), CliError> {
                 FREQ_HZ.name,
                 AMPLITUDE.name,
                 PHASE_RAD.name,
-                PHASING.name
+                PHASING.name,
+                SENSOR.name,
+                SENSOR_AMPLITUDE.name,
+                SHARED.name
             ));
         }
         for l in &lines {
             text.push_str(&format!(
-                "{:>5} {:>5} {:>4} {:>5} {:>4} {:>4} {:>14.6} {:>13.6e} {:>10.6} {:>8.6}\n",
+                "{:>5} {:>5} {:>4} {:>5} {:>4} {:>4} {:>14.6} {:>13.6e} {:>10.6} {:>8.6} {:>6} {:>16.6e} {:>6}\n",
                 l.stage,
                 group(l).as_str(),
                 l.k,
@@ -222,7 +237,10 @@ pub(super) fn run(a: &SpectrumArgs) -> Result<(), CliError> {
                 l.freq_hz,
                 l.amplitude,
                 l.phase_rad,
-                l.phasing
+                l.phasing,
+                l.sensor,
+                l.sensor_amplitude,
+                l.shared
             ));
         }
         match a.threshold_db {

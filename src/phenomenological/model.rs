@@ -23,6 +23,10 @@ struct StageModel {
     g: Vec<Complex64>,
     /// `alpha_q e^{-j q theta_1}`, `[q + Q]`.
     alpha_q: Vec<Complex64>,
+    /// Per mesh harmonic `k = -K..=K` (`[k + K]`): `sin` and `cos` of `pi rho k Zr` (the
+    /// Hann lobe's `rho`; zeros for other paths) and `beta_k e^{j k Zr theta_1}`, for
+    /// [`StageModel::window_sum`].
+    kz_trig: Vec<(f64, f64, Complex64)>,
 }
 
 /// A ring tooth fault seen through the transmission window. Every planet passes the faulty
@@ -160,7 +164,49 @@ impl StageModel {
         let a = self.alpha(q) * Complex64::from_polar(1.0, -(q as f64) * self.theta1);
         a * self.beta(k) * self.g(l) * fault_amp * phasing_sum
     }
+
+    /// `sum_k alpha_(n - k Zr) e^{-j (n - k Zr) theta1} beta_k` over the mesh harmonics
+    /// `k = +-1..=+-K`: every term of carrier-frame order `n` but for its phasing and
+    /// modulation. The plain Hann lobe takes its coefficients from the closed form with the
+    /// sines of `pi rho (n - k Zr)` by angle addition (one sine per `n`, not per `k`): the
+    /// sensor reading asks this for every row.
+    fn window_sum(&self, n: i64, zr: i64, k_max: i64) -> Complex64 {
+        let mut sum = Complex64::new(0.0, 0.0);
+        match (&self.path, &self.ring_fault) {
+            (Path::Hann(w), None) => {
+                use std::f64::consts::PI;
+                let rho = w.rho;
+                let (sn, cn) = (PI * rho * n as f64).sin_cos();
+                let en = Complex64::from_polar(1.0, -(n as f64) * self.theta1);
+                for k in (-k_max..=k_max).filter(|&k| k != 0) {
+                    let q = n - k * zr;
+                    let x = q as f64 * rho;
+                    let (sk, ck, ek) = self.kz_trig[(k + k_max) as usize];
+                    let a = if x.abs() < 1.5 || (x - x.round()).abs() <= 1e-9 * x.abs() {
+                        w.alpha(q)
+                    } else {
+                        let sin_x = sn * ck - cn * sk;
+                        0.5 * rho * sin_x / (PI * x) / (1.0 - x * x)
+                    };
+                    sum += a * (en * ek);
+                }
+            }
+            _ => {
+                for k in (-k_max..=k_max).filter(|&k| k != 0) {
+                    let q = n - k * zr;
+                    sum += self.alpha(q)
+                        * Complex64::from_polar(1.0, -(q as f64) * self.theta1)
+                        * self.beta(k);
+                }
+            }
+        }
+        sum
+    }
 }
+
+/// A class of terms of one carrier-frame order with its value: `(index, stage, n, l, r,
+/// value)` ([`Model::coefficient_with`]).
+type KnownClass = (i64, u8, i64, i64, i64, Complex64);
 
 fn gcd(a: i64, b: i64) -> i64 {
     if b == 0 {
@@ -281,14 +327,35 @@ impl Model {
                         a * Complex64::from_polar(1.0, -(q as f64) * theta1)
                     })
                     .collect();
+                let beta = mesh_coefficients(s, k_max);
+                let zr = i64::from(s.ring_teeth);
+                let rho = match path {
+                    Path::Hann(w) => w.rho,
+                };
+                let kz_trig = (-(k_max as i64)..=k_max as i64)
+                    .map(|k| {
+                        let b = match k {
+                            0 => Complex64::new(0.0, 0.0),
+                            k if k > 0 => beta[k as usize - 1],
+                            k => beta[(-k) as usize - 1].conj(),
+                        };
+                        let (sk, ck) = (std::f64::consts::PI * rho * (k * zr) as f64).sin_cos();
+                        (
+                            sk,
+                            ck,
+                            b * Complex64::from_polar(1.0, (k * zr) as f64 * theta1),
+                        )
+                    })
+                    .collect();
                 StageModel {
                     group: s.classification.group,
                     path,
                     ring_fault,
                     theta1,
-                    beta: mesh_coefficients(s, k_max),
+                    beta,
                     g,
                     alpha_q,
+                    kz_trig,
                 }
             })
             .collect();
@@ -384,6 +451,13 @@ impl Model {
     /// With a sun or planet fault the fault orders `|r| <= FAULT_SUM` are summed too (the
     /// product of the window's and the dip's coefficients falls as `|r|^-6`).
     pub fn coefficient_at(&self, index: i64) -> Complex64 {
+        self.coefficient_with(index, &[])
+    }
+
+    /// [`Model::coefficient_at`], taking the value of every class of terms listed in `known`
+    /// (sorted by index: `(index, stage, n, l, r, value)`, `value` the class's sum at
+    /// `+index`) instead of computing it: the rows of a spectrum know their class's phasing.
+    fn coefficient_with(&self, index: i64, known: &[KnownClass]) -> Complex64 {
         /// Fault orders summed by [`Model::coefficient_at`].
         const FAULT_SUM: i64 = 4000;
         let mut total = Complex64::new(0.0, 0.0);
@@ -397,23 +471,49 @@ impl Model {
             // Only the orders `r` with `r fu = rem (mod cu)` land on a carrier sideband: one
             // in every `cu / gcd(fu, cu)`.
             let step = if fu == 0 { 1 } else { cu / gcd(fu, cu) };
-            for k in (-k_max..=k_max).filter(|&k| k != 0) {
-                for l in -lm..=lm {
-                    let rem = index - l * geo.mod_zr * r2;
-                    let Some(r0) = (0..step).find(|r| (rem - r * fu) % cu == 0) else {
-                        continue;
-                    };
-                    let first = r0 - (rm + r0).div_euclid(step) * step;
-                    let mut r = first;
-                    while r <= rm {
-                        let q = (rem - r * fu) / cu - k * geo.zr;
-                        total += self.term(stage, k, q, l, r);
-                        r += step;
+            for l in -lm..=lm {
+                let rem = index - l * geo.mod_zr * r2;
+                let Some(r0) = (0..step).find(|r| (rem - r * fu) % cu == 0) else {
+                    continue;
+                };
+                let first = r0 - (rm + r0).div_euclid(step) * step;
+                let mut r = first;
+                while r <= rm {
+                    // Every term here has the carrier-frame order `n = k Zr + q`: one phasing
+                    // sum and one fault factor for all mesh harmonics `k`.
+                    let n = (rem - r * fu) / cu;
+                    let amp = self.lines.fault_amp(stage, r);
+                    let at = known.partition_point(|c| c.0 < index);
+                    let hit = known[at..]
+                        .iter()
+                        .take_while(|c| c.0 == index)
+                        .find(|c| (c.1, c.2, c.3, c.4) == (stage, n, l, r));
+                    if let Some(c) = hit {
+                        total += c.5;
+                    } else if amp != 0.0 {
+                        let common = s.g(l) * amp * self.lines.phasing_sum(stage, 0, n, l, r);
+                        total += common * s.window_sum(n, geo.zr, k_max);
                     }
+                    r += step;
                 }
             }
         }
         total
+    }
+
+    /// Fills the sensor reading of `lines` (this model's rows, [`crate::spectrum::reading`]):
+    /// every term of the model at each row's frequency, [`Model::coefficient_at`].
+    pub fn read_sensor(&self, lines: &mut [Line]) {
+        self.read_sensor_with(lines, &mut Vec::new());
+    }
+
+    /// [`Model::read_sensor`] with the classes of the rows already known (`known`, any order;
+    /// sorted here).
+    fn read_sensor_with(&self, lines: &mut [Line], known: &mut [KnownClass]) {
+        known.sort_unstable_by_key(|c| c.0);
+        crate::spectrum::read_sensor(lines, self.grid().base_hz, |_, index| {
+            self.coefficient_with(index, known)
+        });
     }
 
     /// Appends every line of the output range to `out` (the [`LineList`]'s, in its order),
@@ -426,6 +526,7 @@ impl Model {
         let f0 = self.grid().base_hz;
         let q_max = self.range().sidebands as i64;
         let start = out.len();
+        let mut known: Vec<KnownClass> = Vec::new();
         // Two passes: the lines with their complex coefficient (folded: conjugated at a
         // negative frequency) held in `amplitude` and `phase_rad`, then every amplitude and
         // phase in one loop of independent iterations (one phase after another in the first
@@ -440,7 +541,17 @@ impl Model {
                 return; // a fault order the dip's spectrum zeroes exactly
             }
             let aqb = alpha * s.beta[t.k as usize - 1];
-            let c = aqb * s.g(t.l) * (t.fault_amp * t.phasing_sum);
+            let common = s.g(t.l) * (t.fault_amp * t.phasing_sum);
+            let c = aqb * common;
+            // The row's class: every term of its carrier-frame order `n` (the sensor reads
+            // them all), on the positive-frequency side (conjugated with its orders negated).
+            let n = t.k * self.lines.stage(t.stage).zr + t.q;
+            let v = common * s.window_sum(n, self.lines.stage(t.stage).zr, s.beta.len() as i64);
+            known.push(if t.index < 0 {
+                (-t.index, t.stage, -n, -t.l, -t.r, v.conj())
+            } else {
+                (t.index, t.stage, n, t.l, t.r, v)
+            });
             let (freq, c) = fold_term(t.index, c, f0);
             out.push(Line {
                 stage: t.stage,
@@ -459,8 +570,8 @@ impl Model {
             let (re, im) = (l.amplitude, l.phase_rad);
             l.amplitude = 2.0 * (re * re + im * im).sqrt();
             l.phase_rad = phase_of(Complex64::new(re, im));
-            *l = l.alone();
         }
+        self.read_sensor_with(&mut out[start..], &mut known);
     }
 
     /// Every line of the output range (see [`Model::spectrum_into`]).

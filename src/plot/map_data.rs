@@ -25,7 +25,7 @@ use crate::models::ModelKind;
 use crate::store::columns::jobs as jc;
 use crate::store::dataset::Manifest;
 use crate::store::filter::{apply, split, Filter};
-use crate::store::lines::{line_per_job, LineKey};
+use crate::store::lines::{line_per_job, LineKey, LineValue};
 use crate::store::read::{column_names, read_table, require_dataset, Value};
 use crate::store::schema::Status;
 use crate::store::StoreError;
@@ -85,6 +85,10 @@ pub struct MapQuery {
     pub agg: Aggregate,
     /// `COLUMN=VALUE` filters, as given; only matching jobs are mapped.
     pub filters: Vec<String>,
+    /// The sensor whose rows are read (0 with one).
+    pub sensor: u8,
+    /// Which value of the rows is read (the sensor's reading by default).
+    pub value: LineValue,
 }
 
 /// Why a map cannot be made.
@@ -189,6 +193,8 @@ pub fn map_data(dir: &Path, q: &MapQuery) -> Result<MapData, MapError> {
     // The fault-free line, `r = 0` (format-1 parts read as zeros).
     let key = LineKey {
         model,
+        sensor: q.sensor,
+        value: q.value,
         stage: q.stage,
         k,
         q: l_q,

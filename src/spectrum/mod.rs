@@ -12,12 +12,16 @@
 //! - [`lines`]: the [`LineList`]: which lines a design has for an output range, their
 //!   frequency index and planet phasing factor. The phenomenological model gives each its
 //!   analytic amplitude; the lumped model reads each from the FFT of its simulated signal.
+//! - [`reading`]: the sensor reading of a job's lines ([`read_sensor`]): what the sensor
+//!   measures at each line's frequency, every term there summed.
 
 pub mod arg;
 pub mod grid;
 pub mod line;
 pub mod lines;
+pub mod reading;
 
 pub use grid::{fold_line, fold_term, phase_of, FrequencyGrid};
 pub use line::{Line, OutputRange, RangeError, MAX_ORDER, ZERO_PHASING};
 pub use lines::{LineList, LineTerm};
+pub use reading::{read_sensor, sum_rows};

@@ -20,6 +20,8 @@ pub enum ColumnType {
     UInt64,
     /// `uint8`.
     UInt8,
+    /// `uint16`.
+    UInt16,
     /// `int32`.
     Int32,
     /// `int64`.
@@ -41,6 +43,7 @@ impl ColumnType {
         match self {
             ColumnType::UInt64 => DataType::UInt64,
             ColumnType::UInt8 => DataType::UInt8,
+            ColumnType::UInt16 => DataType::UInt16,
             ColumnType::Int32 => DataType::Int32,
             ColumnType::Int64 => DataType::Int64,
             ColumnType::Float64 => DataType::Float64,
@@ -59,6 +62,7 @@ impl ColumnType {
         match self {
             ColumnType::UInt64 => "uint64",
             ColumnType::UInt8 => "uint8",
+            ColumnType::UInt16 => "uint16",
             ColumnType::Int32 => "int32",
             ColumnType::Int64 => "int64",
             ColumnType::Float64 => "float64",
@@ -194,7 +198,7 @@ impl Column {
     }
 }
 
-use ColumnType::{Float64, FloatList, Int32, Int64, Label, UInt64, UInt8, Utf8};
+use ColumnType::{Float64, FloatList, Int32, Int64, Label, UInt16, UInt64, UInt8, Utf8};
 
 /// `job_id`: in all three tables.
 pub const JOB_ID: Column = Column::new("job_id", UInt64, false, "", "the job's index in the plan");
@@ -285,16 +289,106 @@ pub mod sidebands {
         "planet phasing factor |sum W_i e^(-j phase_i)| / sum W_i, 0 to 1",
     );
 
+    /// `sensor`.
+    pub const SENSOR: Column = Column::new(
+        "sensor",
+        UInt8,
+        false,
+        "",
+        "the sensor's index in sensor.angles_deg (0 with one sensor; absent before format 3, read as 0)",
+    );
+    /// `sensor_amplitude`.
+    pub const SENSOR_AMPLITUDE: Column = Column::new(
+        "sensor_amplitude",
+        Float64,
+        false,
+        "1 (phenomenological); N (lumped)",
+        "what the sensor reads at the row's frequency: the complex sum of every term of the job's model there, both stages and every label (absent before format 3, read as amplitude)",
+    )
+    .with_model_units(super::AMPLITUDE_UNITS);
+    /// `sensor_phase_rad`.
+    pub const SENSOR_PHASE_RAD: Column = Column::new(
+        "sensor_phase_rad",
+        Float64,
+        false,
+        "rad",
+        "phase of that sum (absent before format 3, read as phase_rad)",
+    );
+    /// `shared`.
+    pub const SHARED: Column = Column::new(
+        "shared",
+        UInt16,
+        false,
+        "",
+        "how many rows of the job, model and sensor are at the row's frequency (1: the line is alone; absent before format 3, read as 1)",
+    );
+
     /// Every column, in schema order.
-    pub const ALL: [Column; 12] = [
-        JOB_ID, MODEL, STAGE, GROUP, K, Q, L, R, FREQ_HZ, AMPLITUDE, PHASE_RAD, PHASING,
+    pub const ALL: [Column; 16] = [
+        JOB_ID,
+        MODEL,
+        STAGE,
+        GROUP,
+        K,
+        Q,
+        L,
+        R,
+        FREQ_HZ,
+        AMPLITUDE,
+        PHASE_RAD,
+        PHASING,
+        SENSOR,
+        SENSOR_AMPLITUDE,
+        SENSOR_PHASE_RAD,
+        SHARED,
     ];
     /// The columns that describe a line (every column but `group`), in schema order.
-    pub const LINE: [Column; 11] = [
-        JOB_ID, MODEL, STAGE, K, Q, L, R, FREQ_HZ, AMPLITUDE, PHASE_RAD, PHASING,
+    pub const LINE: [Column; 15] = [
+        JOB_ID,
+        MODEL,
+        STAGE,
+        K,
+        Q,
+        L,
+        R,
+        FREQ_HZ,
+        AMPLITUDE,
+        PHASE_RAD,
+        PHASING,
+        SENSOR,
+        SENSOR_AMPLITUDE,
+        SENSOR_PHASE_RAD,
+        SHARED,
     ];
-    /// Columns a part may lack, read as zeros: `r`, new in format version 2.
-    pub const OPTIONAL_ZERO: [Column; 1] = [R];
+    /// Columns a part of an older format may lack, with what they read as: `r` (new in
+    /// format version 2: an older part's lines are fault-free), the sensor columns (new in
+    /// format 3: an older part has one sensor and reads each row as its own).
+    pub const OPTIONAL: [(Column, Fallback); 5] = [
+        (R, Fallback::Zero),
+        (SENSOR, Fallback::Zero),
+        (SENSOR_AMPLITUDE, Fallback::Copy(AMPLITUDE)),
+        (SENSOR_PHASE_RAD, Fallback::Copy(PHASE_RAD)),
+        (SHARED, Fallback::One),
+    ];
+
+    /// What a missing optional column reads as (`None`: the column is not optional).
+    pub fn fallback(name: &str) -> Option<Fallback> {
+        OPTIONAL
+            .iter()
+            .find(|(c, _)| c.name == name)
+            .map(|&(_, f)| f)
+    }
+
+    /// What a column of [`OPTIONAL`] reads as in a part that lacks it.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub enum Fallback {
+        /// Zeros.
+        Zero,
+        /// Ones.
+        One,
+        /// The values of another column of the part.
+        Copy(Column),
+    }
 }
 
 /// The `jobs` table: one row per job. Between `elapsed_s` and the per-stage columns come one

@@ -135,8 +135,10 @@ impl DiffReport {
 /// A line, compact.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Row {
-    key: (u64, u8, u8, i32, i32, i32, i32),
-    v: [f64; 4],
+    /// Job, model, sensor, stage, k, q, l, r.
+    key: (u64, u8, u8, u8, i32, i32, i32, i32),
+    /// `freq_hz`, `amplitude`, `phase_rad`, `phasing`, `sensor_amplitude`.
+    v: [f64; 5],
 }
 
 fn rows_of(dir: &Path, table: &str) -> Result<u64, StoreError> {
@@ -159,13 +161,20 @@ fn lines(dir: &Path, (lo, hi): (u64, u64)) -> Result<Vec<Row>, StoreError> {
             key: (
                 row.job_id,
                 row.model.key() as u8,
+                l.sensor,
                 l.stage,
                 l.k,
                 l.q,
                 l.l,
                 l.r,
             ),
-            v: [l.freq_hz, l.amplitude, l.phase_rad, l.phasing],
+            v: [
+                l.freq_hz,
+                l.amplitude,
+                l.phase_rad,
+                l.phasing,
+                l.sensor_amplitude,
+            ],
         });
     })?;
     out.sort_unstable_by_key(|r| r.key);
@@ -203,6 +212,8 @@ fn same_value(a: &Value, b: &Value, rtol: f64) -> bool {
 pub fn diff(a: &Path, b: &Path, opt: &DiffOptions) -> Result<DiffReport, StoreError> {
     let ma = require_dataset(a)?;
     let mb = require_dataset(b)?;
+    // Datasets before format 3 have no sensor reading (it reads as each row's own).
+    let sensor_both = ma.format_version >= 3 && mb.format_version >= 3;
     let mut rep = DiffReport {
         spec_hash: (ma.spec_hash.clone(), mb.spec_hash.clone()),
         ..DiffReport::default()
@@ -312,7 +323,7 @@ pub fn diff(a: &Path, b: &Path, opt: &DiffOptions) -> Result<DiffReport, StoreEr
                     rep.lines_compared += 1;
                     let pk = peak[&(x.key.0, x.key.1)];
                     let mut changed = false;
-                    let (id, m, st, k, q, l, r) = x.key;
+                    let (id, m, sensor, st, k, q, l, r) = x.key;
                     let orders = if r == 0 {
                         format!("k,q,l {k},{q},{l}")
                     } else {
@@ -322,8 +333,13 @@ pub fn diff(a: &Path, b: &Path, opt: &DiffOptions) -> Result<DiffReport, StoreEr
                         changed = true;
                         rep.note(Difference {
                             place: format!(
-                                "job {id} {} stage {st} {orders} {name}",
-                                MODELS.get(m as usize).unwrap_or(&"?")
+                                "job {id} {}{} stage {st} {orders} {name}",
+                                MODELS.get(m as usize).unwrap_or(&"?"),
+                                if sensor > 0 {
+                                    format!(" sensor {sensor}")
+                                } else {
+                                    String::new()
+                                }
                             ),
                             a: format!("{p:e}"),
                             b: format!("{q2:e}"),
@@ -352,6 +368,15 @@ pub fn diff(a: &Path, b: &Path, opt: &DiffOptions) -> Result<DiffReport, StoreEr
                     }
                     if !close(x.v[3], y.v[3], opt.rtol, 1e-12) {
                         flag(sb::PHASING.name, x.v[3], y.v[3], rel(x.v[3], y.v[3], 0.0));
+                    }
+                    // The sensor's reading, where both datasets record it (format 3 on).
+                    if sensor_both && !close(x.v[4], y.v[4], opt.rtol, opt.floor * pk) {
+                        flag(
+                            sb::SENSOR_AMPLITUDE.name,
+                            x.v[4],
+                            y.v[4],
+                            rel(x.v[4], y.v[4], opt.floor * pk),
+                        );
                     }
                     rep.lines_changed += u64::from(changed);
                     i += 1;

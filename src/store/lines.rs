@@ -9,12 +9,12 @@
 
 use super::columns::sidebands as sb;
 use super::error::StoreError;
-use super::read::{committed_parts, projected_reader, LINE_COLUMNS};
+use super::read::{committed_parts, projected_reader, Source, LINE_COLUMNS};
 use crate::models::ModelKind;
 use crate::spectrum::Line;
 use arrow_array::cast::AsArray;
-use arrow_array::types::{Float64Type, Int32Type, UInt64Type, UInt8Type};
-use arrow_array::{Array, ArrayRef, Int32Array, RecordBatch};
+use arrow_array::types::{Float64Type, Int32Type, UInt16Type, UInt64Type, UInt8Type};
+use arrow_array::{Array, ArrayRef, Int32Array, RecordBatch, UInt16Array, UInt8Array};
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Arc;
@@ -35,6 +35,10 @@ pub struct LineRow {
 pub struct LineKey {
     /// The model.
     pub model: ModelKind,
+    /// The sensor (0 with one).
+    pub sensor: u8,
+    /// Which value of the row is read.
+    pub value: LineValue,
     /// The stage, 1 or 2.
     pub stage: u8,
     /// Mesh harmonic `k`.
@@ -52,7 +56,29 @@ impl LineKey {
     pub fn matches(&self, row: &LineRow) -> bool {
         let l = &row.line;
         row.model == self.model
+            && l.sensor == self.sensor
             && (l.stage, l.k, l.q, l.l, l.r) == (self.stage, self.k, self.q, self.l, self.r)
+    }
+}
+
+crate::choice! {
+    /// Which value of a line's row a dataset command reads.
+    pub enum LineValue {
+        /// What the sensor reads at the line's frequency (`sensor_amplitude`): every term
+        /// there summed, both stages and every label.
+        Sensor = "sensor",
+        /// The line's own contribution (`amplitude`): its origin alone.
+        Contribution = "contribution",
+    }
+}
+
+impl LineValue {
+    /// The value of `line`.
+    pub fn of(self, line: &Line) -> f64 {
+        match self {
+            LineValue::Sensor => line.sensor_amplitude,
+            LineValue::Contribution => line.amplitude,
+        }
     }
 }
 
@@ -69,9 +95,29 @@ pub fn for_each_line(
         let bad = |c: &str| StoreError::new(&path, format!("column '{c}' has an unexpected type"));
         for batch in reader {
             let batch: RecordBatch = batch.map_err(|e| StoreError::new(&path, e))?;
-            // A format-1 part has no `r`: its lines are fault-free.
-            let zeros: ArrayRef = Arc::new(Int32Array::from(vec![0; batch.num_rows()]));
-            let col = |i: usize| at[i].map_or(&zeros, |a| batch.column(a));
+            // An older part lacks the optional columns (`r` before format 2: fault-free
+            // lines; the sensor columns before format 3: one sensor, each row alone).
+            let rows = batch.num_rows();
+            let constants: Vec<ArrayRef> = at
+                .iter()
+                .zip(LINE_COLUMNS)
+                .map(|(s, name)| -> ArrayRef {
+                    let v = match s {
+                        Source::Constant(v) => *v,
+                        Source::Column(_) => 0,
+                    };
+                    match name {
+                        n if n == sb::SENSOR.name => {
+                            Arc::new(UInt8Array::from(vec![v as u8; rows]))
+                        }
+                        n if n == sb::SHARED.name => {
+                            Arc::new(UInt16Array::from(vec![v as u16; rows]))
+                        }
+                        _ => Arc::new(Int32Array::from(vec![v as i32; rows])),
+                    }
+                })
+                .collect();
+            let col = |i: usize| at[i].index().map_or(&constants[i], |a| batch.column(a));
             let job = col(0)
                 .as_primitive_opt::<UInt64Type>()
                 .ok_or_else(|| bad(sb::JOB_ID.name))?;
@@ -94,9 +140,16 @@ pub fn for_each_line(
                 .collect::<Option<_>>()
                 .ok_or_else(|| bad("k, q, l, r"))?;
             let floats: Vec<_> = (7..11)
+                .chain(12..14)
                 .map(|i| col(i).as_primitive_opt::<Float64Type>())
                 .collect::<Option<_>>()
-                .ok_or_else(|| bad("freq_hz, amplitude, phase_rad, phasing"))?;
+                .ok_or_else(|| bad("freq_hz, amplitude, phase_rad, phasing, sensor_amplitude, sensor_phase_rad"))?;
+            let sensor = col(11)
+                .as_primitive_opt::<UInt8Type>()
+                .ok_or_else(|| bad(sb::SENSOR.name))?;
+            let shared = col(14)
+                .as_primitive_opt::<UInt16Type>()
+                .ok_or_else(|| bad(sb::SHARED.name))?;
             for r in 0..batch.num_rows() {
                 let id = job.value(r);
                 if id < lo || id >= hi {
@@ -118,9 +171,11 @@ pub fn for_each_line(
                         amplitude: floats[1].value(r),
                         phase_rad: floats[2].value(r),
                         phasing: floats[3].value(r),
-                        ..Default::default()
-                    }
-                    .alone(),
+                        sensor: sensor.value(r),
+                        sensor_amplitude: floats[4].value(r),
+                        sensor_phase_rad: floats[5].value(r),
+                        shared: shared.value(r),
+                    },
                 });
             }
         }
@@ -144,18 +199,13 @@ pub fn line_per_job(dir: &Path, key: &LineKey) -> Result<LinePerJob, StoreError>
     let mut out = LinePerJob::default();
     let mut twice = None;
     for_each_line(dir, None, |row| {
-        if row.model != key.model {
+        if row.model != key.model || row.line.sensor != key.sensor {
             return;
         }
+        let v = key.value.of(&row.line);
         let top = out.strongest.entry(row.job_id).or_insert(0.0);
-        *top = top.max(row.line.amplitude);
-        if key.matches(row)
-            && out
-                .amplitude
-                .insert(row.job_id, row.line.amplitude)
-                .is_some()
-            && twice.is_none()
-        {
+        *top = top.max(v);
+        if key.matches(row) && out.amplitude.insert(row.job_id, v).is_some() && twice.is_none() {
             twice = Some(row.job_id);
         }
     })?;

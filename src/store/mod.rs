@@ -39,6 +39,11 @@ pub mod writer;
 /// - 2: `sidebands` gains `r int32` after `l`, the order of the stage's tooth-fault frequency
 ///   (0 for fault-free lines). `status`, `diff` and the figures read version-1 parts as
 ///   `r = 0`; a version-1 dataset is not resumed (CHANGELOG.md, format version 2).
-pub const FORMAT_VERSION: u32 = 2;
+/// - 3: `sidebands` gains the sensor reading after `phasing`: `sensor uint8`,
+///   `sensor_amplitude float64`, `sensor_phase_rad float64`, `shared uint16`. `status`,
+///   `diff` and the figures read older parts with one sensor whose rows are alone
+///   (`sensor = 0`, `shared = 1`, the sensor columns copying `amplitude` and `phase_rad`);
+///   an older dataset is not resumed (CHANGELOG.md, format version 3).
+pub const FORMAT_VERSION: u32 = 3;
 
 pub use error::StoreError;

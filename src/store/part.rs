@@ -54,7 +54,15 @@ pub(crate) fn writer_properties(
         if f.data_type() == &arrow_schema::DataType::Float64 {
             // Measured floats: a dictionary only costs.
             b = b.set_column_dictionary_enabled(c.clone(), false);
-            if is(name, &[sb::AMPLITUDE, sb::PHASE_RAD]) {
+            if is(
+                name,
+                &[
+                    sb::AMPLITUDE,
+                    sb::PHASE_RAD,
+                    sb::SENSOR_AMPLITUDE,
+                    sb::SENSOR_PHASE_RAD,
+                ],
+            ) {
                 // Random low bytes: ZSTD gains by entropy coding, not matches (-4 stops it).
                 b = b.set_column_compression(
                     c,
@@ -70,7 +78,18 @@ pub(crate) fn writer_properties(
                 .set_column_dictionary_enabled(c.clone(), false)
                 .set_column_data_page_row_count_limit(c.clone(), usize::MAX)
                 .set_column_encoding(c, Encoding::DELTA_BINARY_PACKED);
-        } else if is(name, &[sb::STAGE, sb::K, sb::Q, sb::L, sb::R]) {
+        } else if is(
+            name,
+            &[
+                sb::STAGE,
+                sb::K,
+                sb::Q,
+                sb::L,
+                sb::R,
+                sb::SENSOR,
+                sb::SHARED,
+            ],
+        ) {
             // Small orders: plain values compress as well as a dictionary, without hashing.
             b = b
                 .set_column_dictionary_enabled(c.clone(), false)

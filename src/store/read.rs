@@ -21,7 +21,7 @@ use std::fs::File;
 use std::path::{Path, PathBuf};
 
 /// The columns of a sidebands row that describe a line, in schema order (without `group`).
-pub(crate) const LINE_COLUMNS: [&str; 11] = columns::names(&columns::sidebands::LINE);
+pub(crate) const LINE_COLUMNS: [&str; 15] = columns::names(&columns::sidebands::LINE);
 
 /// One cell.
 #[derive(Debug, Clone, PartialEq)]
@@ -194,20 +194,36 @@ pub(crate) fn row_groups_for_ids(
         .collect()
 }
 
-/// Columns a part may lack, read as zeros: `r`, new in format version 2 (a version-1 part
-/// has only fault-free lines).
-pub(crate) const OPTIONAL_ZERO_COLUMNS: [&str; 1] =
-    columns::names(&columns::sidebands::OPTIONAL_ZERO);
+/// Where a column of a projection comes from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Source {
+    /// The batch's column at this index.
+    Column(usize),
+    /// A constant: an optional column the part lacks
+    /// ([`columns::sidebands::OPTIONAL`]: zeros or ones).
+    Constant(i64),
+}
+
+impl Source {
+    /// The batch's column index, if the column is read.
+    pub(crate) fn index(self) -> Option<usize> {
+        match self {
+            Source::Column(i) => Some(i),
+            Source::Constant(_) => None,
+        }
+    }
+}
 
 /// A reader of `columns` of one part file, limited to the row groups whose `job_id`
-/// statistics overlap `ids = [lo, hi)` when given, and the index of each of `columns` in its
-/// batches (the projection keeps the file's column order; `None` for a column of
-/// [`OPTIONAL_ZERO_COLUMNS`] the part lacks).
+/// statistics overlap `ids = [lo, hi)` when given, and where each of `columns` is in its
+/// batches (the projection keeps the file's column order). A column of
+/// [`columns::sidebands::OPTIONAL`] the part lacks (an older format) reads as its fallback:
+/// a constant, or the column it copies.
 pub(crate) fn projected_reader(
     path: &Path,
     columns: &[&str],
     ids: Option<(u64, u64)>,
-) -> Result<(ParquetRecordBatchReader, Vec<Option<usize>>), StoreError> {
+) -> Result<(ParquetRecordBatchReader, Vec<Source>), StoreError> {
     let file = File::open(path).map_err(|e| StoreError::new(path, e))?;
     let mut builder =
         ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| StoreError::new(path, e))?;
@@ -216,12 +232,18 @@ pub(crate) fn projected_reader(
         builder = builder.with_row_groups(groups);
     }
     let schema = builder.schema().clone();
+    use columns::sidebands::{fallback, Fallback};
     let mut order = Vec::with_capacity(columns.len());
+    let missing = |c: &str| StoreError::new(path, format!("has no column '{c}'"));
     for c in columns {
-        order.push(match schema.index_of(c) {
-            Ok(i) => Some(i),
-            Err(_) if OPTIONAL_ZERO_COLUMNS.contains(c) => None,
-            Err(_) => return Err(StoreError::new(path, format!("has no column '{c}'"))),
+        order.push(match (schema.index_of(c), fallback(c)) {
+            (Ok(i), _) => Ok(i),
+            (Err(_), Some(Fallback::Zero)) => Err(0),
+            (Err(_), Some(Fallback::One)) => Err(1),
+            (Err(_), Some(Fallback::Copy(other))) => {
+                Ok(schema.index_of(other.name).map_err(|_| missing(c))?)
+            }
+            (Err(_), None) => return Err(missing(c)),
         });
     }
     let mut sorted: Vec<usize> = order.iter().flatten().copied().collect();
@@ -234,7 +256,10 @@ pub(crate) fn projected_reader(
         .map_err(|e| StoreError::new(path, e))?;
     let at = order
         .iter()
-        .map(|i| i.map(|i| sorted.binary_search(&i).expect("projected")))
+        .map(|i| match i {
+            Ok(i) => Source::Column(sorted.binary_search(i).expect("projected")),
+            Err(v) => Source::Constant(*v),
+        })
         .collect();
     Ok((reader, at))
 }
@@ -251,10 +276,16 @@ pub(crate) fn read_part_ids(
     let mut row = Vec::with_capacity(columns.len());
     for batch in reader {
         let batch: RecordBatch = batch.map_err(|e| StoreError::new(path, e))?;
-        let cols: Vec<Option<&ArrayRef>> = at.iter().map(|i| i.map(|i| batch.column(i))).collect();
+        let cols: Vec<Result<&ArrayRef, i64>> = at
+            .iter()
+            .map(|s| match s {
+                Source::Column(i) => Ok(batch.column(*i)),
+                Source::Constant(v) => Err(*v),
+            })
+            .collect();
         for r in 0..batch.num_rows() {
             if let Some((lo, hi)) = ids {
-                let Some(first) = cols[0] else { break };
+                let Ok(first) = cols[0] else { break };
                 let id = value(first, r)
                     .map_err(|e| StoreError::new(path, e))?
                     .as_u64()
@@ -266,8 +297,8 @@ pub(crate) fn read_part_ids(
             row.clear();
             for c in &cols {
                 row.push(match c {
-                    Some(c) => value(c, r).map_err(|e| StoreError::new(path, e))?,
-                    None => Value::Int(0),
+                    Ok(c) => value(c, r).map_err(|e| StoreError::new(path, e))?,
+                    Err(v) => Value::Int(*v),
                 });
             }
             each(&row);

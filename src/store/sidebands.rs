@@ -8,7 +8,7 @@ use super::schema::{dict, group_key, GROUPS, MODELS};
 use crate::group::Group;
 use crate::models::ModelKind;
 use crate::spectrum::Line;
-use arrow_array::{Float64Array, Int32Array, RecordBatch, UInt64Array, UInt8Array};
+use arrow_array::{Float64Array, Int32Array, RecordBatch, UInt16Array, UInt64Array, UInt8Array};
 use arrow_schema::{ArrowError, Schema, SchemaRef};
 use std::sync::Arc;
 
@@ -200,6 +200,10 @@ impl SidebandColumns {
                 Arc::new(Float64Array::from(l.amplitude)),
                 Arc::new(Float64Array::from(l.phase_rad)),
                 Arc::new(Float64Array::from(l.phasing)),
+                Arc::new(UInt8Array::from(l.sensor)),
+                Arc::new(Float64Array::from(l.sensor_amplitude)),
+                Arc::new(Float64Array::from(l.sensor_phase_rad)),
+                Arc::new(UInt16Array::from(l.shared)),
             ],
         )
     }
@@ -220,6 +224,10 @@ pub struct LineBlock {
     amplitude: Vec<f64>,
     phase_rad: Vec<f64>,
     phasing: Vec<f64>,
+    sensor: Vec<u8>,
+    sensor_amplitude: Vec<f64>,
+    sensor_phase_rad: Vec<f64>,
+    shared: Vec<u16>,
 }
 
 impl LineBlock {
@@ -236,6 +244,10 @@ impl LineBlock {
             amplitude: Vec::with_capacity(rows),
             phase_rad: Vec::with_capacity(rows),
             phasing: Vec::with_capacity(rows),
+            sensor: Vec::with_capacity(rows),
+            sensor_amplitude: Vec::with_capacity(rows),
+            sensor_phase_rad: Vec::with_capacity(rows),
+            shared: Vec::with_capacity(rows),
         }
     }
 
@@ -251,6 +263,10 @@ impl LineBlock {
         self.amplitude.reserve(rows);
         self.phase_rad.reserve(rows);
         self.phasing.reserve(rows);
+        self.sensor.reserve(rows);
+        self.sensor_amplitude.reserve(rows);
+        self.sensor_phase_rad.reserve(rows);
+        self.shared.reserve(rows);
     }
 
     /// Empties the block (keeping its buffers).
@@ -270,6 +286,10 @@ impl LineBlock {
         self.amplitude.truncate(len);
         self.phase_rad.truncate(len);
         self.phasing.truncate(len);
+        self.sensor.truncate(len);
+        self.sensor_amplitude.truncate(len);
+        self.sensor_phase_rad.truncate(len);
+        self.shared.truncate(len);
     }
 
     /// Appends a line of a stage whose group is `group`.
@@ -284,6 +304,10 @@ impl LineBlock {
         self.amplitude.push(line.amplitude);
         self.phase_rad.push(line.phase_rad);
         self.phasing.push(line.phasing);
+        self.sensor.push(line.sensor);
+        self.sensor_amplitude.push(line.sensor_amplitude);
+        self.sensor_phase_rad.push(line.sensor_phase_rad);
+        self.shared.push(line.shared);
     }
 
     /// Appends `lines`, each of a stage whose group is `group_of(stage)` (the same rows as
@@ -301,6 +325,12 @@ impl LineBlock {
         self.amplitude.extend(lines.iter().map(|l| l.amplitude));
         self.phase_rad.extend(lines.iter().map(|l| l.phase_rad));
         self.phasing.extend(lines.iter().map(|l| l.phasing));
+        self.sensor.extend(lines.iter().map(|l| l.sensor));
+        self.sensor_amplitude
+            .extend(lines.iter().map(|l| l.sensor_amplitude));
+        self.sensor_phase_rad
+            .extend(lines.iter().map(|l| l.sensor_phase_rad));
+        self.shared.extend(lines.iter().map(|l| l.shared));
     }
 
     /// Appends every line of `other`.
@@ -315,6 +345,12 @@ impl LineBlock {
         self.amplitude.extend_from_slice(&other.amplitude);
         self.phase_rad.extend_from_slice(&other.phase_rad);
         self.phasing.extend_from_slice(&other.phasing);
+        self.sensor.extend_from_slice(&other.sensor);
+        self.sensor_amplitude
+            .extend_from_slice(&other.sensor_amplitude);
+        self.sensor_phase_rad
+            .extend_from_slice(&other.sensor_phase_rad);
+        self.shared.extend_from_slice(&other.shared);
     }
 
     /// Lines held.

@@ -110,10 +110,16 @@ fn a_line_outside_the_output_range_is_refused_by_every_command_that_takes_it() {
         for (args, fig) in line_commands(&ds, &d, line, stage) {
             let o = run(&args);
             let e = stderr(&o);
-            // The stage-2 line depends on neither swept parameter: its indices are undefined,
-            // and `plot sensitivity` draws no figure of them.
+            // The stage-2 line's own contribution depends on neither swept parameter: its
+            // indices are undefined, and `plot sensitivity` draws no figure of them (the
+            // sensor's reading there, the default, takes in stage 1's terms and varies).
             if stage == "2" && args[..2] == ["plot", "sensitivity"] {
-                assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
+                assert!(o.status.success(), "{args:?}: {e}");
+                let mut own = args.clone();
+                own.extend(["--value".to_string(), "contribution".to_string()]);
+                let o = run(&own);
+                let e = stderr(&o);
+                assert_eq!(o.status.code(), Some(2), "{own:?}: {e}");
                 assert!(e.contains("constant over the sample (variance 0)"), "{e}");
                 continue;
             }

@@ -25,12 +25,15 @@ fn spectrum_csv_has_the_sidebands_columns_and_parses() {
     let mut rows = out.lines();
     assert_eq!(
         rows.next().unwrap(),
-        "model,stage,group,k,q,l,r,freq_hz,amplitude,phase_rad,phasing"
+        "model,stage,group,k,q,l,r,freq_hz,amplitude,phase_rad,phasing,sensor,sensor_amplitude,sensor_phase_rad,shared"
     );
     let mut n = 0;
     for r in rows {
         let f: Vec<&str> = r.split(',').collect();
-        assert_eq!(f.len(), 11);
+        assert_eq!(f.len(), 15);
+        assert_eq!(f[11], "0", "one sensor");
+        let shared: u16 = f[14].parse().unwrap();
+        assert!(shared >= 1);
         assert_eq!(f[0], "phenomenological");
         let stage: u8 = f[1].parse().unwrap();
         assert_eq!(f[2], if stage == 1 { "B" } else { "A" });

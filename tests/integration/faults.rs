@@ -255,7 +255,10 @@ fn a_ring_fault_keeps_the_planet_phasing_and_changes_the_amplitudes() {
             changed += 1;
         }
         if f.stage == 2 {
-            assert_eq!(h, f, "stage 2 is healthy");
+            // Its own contributions; the sensor's sums take in stage 1's faulty lines.
+            let own =
+                |l: &gearsweep::spectrum::Line| (l.freq_hz, l.amplitude, l.phase_rad, l.phasing);
+            assert_eq!(own(h), own(f), "stage 2 is healthy");
         }
     }
     assert!(changed > 50, "{changed} stage-1 lines changed");
@@ -396,7 +399,13 @@ fn summary_over_a_fault_dataset_reads_the_fault_free_line() {
                         &format!("stage1.fault_depth={depth}"),
                     ],
                 );
-                want.push(Model::new(&design, &range).line(1, 1, 0, 0, 0).amplitude);
+                // `summary` reads the sensor at the line's frequency by default, where the
+                // table has a row of the line (a line the phasing cancels has none: 0).
+                let lines = Model::new(&design, &range).spectrum(false);
+                let mesh = lines
+                    .iter()
+                    .find(|l| (l.stage, l.k, l.q, l.l, l.r) == (1, 1, 0, 0, 0));
+                want.push(mesh.map_or(0.0, |l| l.sensor_amplitude));
             }
         }
         let mean = want.iter().sum::<f64>() / want.len() as f64;

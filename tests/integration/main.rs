@@ -29,6 +29,7 @@
 //! - [`plan`]: `gearsweep plan` against real runs: rows, bytes, time, hints.
 //! - [`plot`]: every figure rendered by the binary, parsed and counted.
 //! - [`reliability`]: kills, write failures, concurrent processes, fuzzed specs.
+//! - [`sensor_reading`]: the sensor reading against the FFT of the written signal and Newmark.
 //! - [`shards`]: sharded sweeps in one shared directory.
 //! - [`signal`]: `gearsweep signal` against the line table.
 //! - [`signals_columns`]: the signals table carries the swept parameters' columns.
@@ -59,6 +60,7 @@ mod phenomenological;
 mod plan;
 mod plot;
 mod reliability;
+mod sensor_reading;
 mod shards;
 mod signal;
 mod signals_columns;

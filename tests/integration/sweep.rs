@@ -610,7 +610,7 @@ fn cli_run_prints_a_summary_and_refuses_a_second_fresh_run() {
     let manifest: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
     assert_eq!(manifest["job_count"], 2);
-    assert_eq!(manifest["format_version"], 2);
+    assert_eq!(manifest["format_version"], 3);
     let o = gearsweep(&["run", spec, "--out", out.to_str().unwrap(), "--quiet"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--resume"));

@@ -12,7 +12,7 @@ use super::gmres::gmres;
 use super::lattice::Lattice;
 use super::operator::Operator;
 use super::pool;
-use super::sensor::sensor_lines;
+use super::sensor::{read_sensor, sensor_lines};
 use super::stability::margin_of;
 use super::state::{ContactSolution, HbOutcome, Modal};
 use super::steady::SteadyState;
@@ -283,7 +283,8 @@ fn steady_state_with(
         }
         current = solve(shape, Some(&probe), 0.0)?;
     };
-    let (sol, _, lines) = current;
+    let (sol, _, mut lines) = current;
+    read_sensor(d, range, asm, &sol, ring, z, &mut lines);
     let outcome = HbOutcome {
         lines,
         k1: sol.lattice.k_max() / z[0] as usize,
@@ -329,10 +330,9 @@ pub fn lines_on(
         s,
         0.0,
     )?;
-    Ok((
-        sensor_lines(d, range, asm, &sol, &setup.ring, s.reading, setup.z),
-        sol.iterations,
-    ))
+    let mut lines = sensor_lines(d, range, asm, &sol, &setup.ring, s.reading, setup.z);
+    read_sensor(d, range, asm, &sol, &setup.ring, setup.z, &mut lines);
+    Ok((lines, sol.iterations))
 }
 
 /// What every harmonic-balance solve of a design starts from.

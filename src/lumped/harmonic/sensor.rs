@@ -96,9 +96,10 @@ fn label_lines(
 /// Sensor terms by frequency index modulo the carrier: (frequency index, contact, force).
 type Terms = HashMap<i64, Vec<(i64, usize, C64)>>;
 
-/// The sensor lines of the steady state `sol` (see the module docs). A lattice with an axis
-/// refined for a tooth fault (`z != [1, 1]`) is read by bin whatever `reading` says: the
-/// label reading has no refined axis, and the Newmark record's FFT reads bins too.
+/// The sensor lines of the steady state `sol` (see the module docs), each read alone (the
+/// sensor reading is [`read_sensor`]'s). A lattice with an axis refined for a tooth fault
+/// (`z != [1, 1]`) is read by bin whatever `reading` says: the label reading has no refined
+/// axis, and the Newmark record's FFT reads bins too.
 pub(super) fn sensor_lines(
     d: &Design,
     range: &OutputRange,
@@ -110,111 +111,162 @@ pub(super) fn sensor_lines(
 ) -> Vec<Line> {
     match reading {
         Reading::Label if z == [1, 1] => label_lines(d, range, asm, sol, ring),
-        _ => bin_lines(d, range, asm, sol, ring, z),
+        _ => {
+            let list = LineList::lumped(d, range);
+            let f0 = list.grid().base_hz;
+            let mut reader = BinReader::new(d, &list, asm, sol, ring, z);
+            let mut lines = Vec::with_capacity(range.lumped_line_count(d.stages.len()));
+            list.for_each(true, |t| {
+                lines.push(t.line(reader.stage_at(t.stage as usize - 1, t.index), f0));
+            });
+            lines
+        }
     }
 }
 
-/// The sensor lines by [`Reading::Bin`]: every ring-force term whose frequency lies a whole
-/// number of carrier orders from the line's is carried onto it by that window order. An
-/// axis refined for a tooth fault (`z > 1`) counts orders of `fm / z`, `Zr fc / z` in units
-/// of `f0` (a whole number: the grid is refined for the fault).
-fn bin_lines(
+/// Fills the sensor reading of `lines` (the steady state's, [`sensor_lines`]): every
+/// ring-force term of both stages at each line's frequency, by bin ([`BinReader`]), as the
+/// Newmark record's FFT reads it.
+pub(super) fn read_sensor(
     d: &Design,
     range: &OutputRange,
     asm: &Assembly,
     sol: &ContactSolution,
     ring: &[usize],
     z: [u32; 2],
-) -> Vec<Line> {
+    lines: &mut [Line],
+) {
     let list = LineList::lumped(d, range);
-    let grid = list.grid();
-    let f0 = grid.base_hz;
-    // Frequencies in units of f0: fm1 = Zr1 p, fm2 = Zr2 r, fc1 = p, fc2 = r.
-    let units_m = [
-        i64::from(d.stages[0].ring_teeth) * grid.p / i64::from(z[0].max(1)),
-        d.stages
-            .get(1)
-            .map_or(0, |s| i64::from(s.ring_teeth) * grid.r)
-            / i64::from(z[1].max(1)),
-    ];
-    let units_c = [grid.p, grid.r];
-    let paths = SensorPath::of(d);
-    // Terms per stage keyed by their frequency index modulo the stage's carrier frequency.
-    let mut terms: Vec<Terms> = vec![HashMap::new(); d.stages.len()];
-    let np = sol.lattice.points();
-    for &m in ring {
-        let st = asm.contacts[m].stage;
-        let uc = units_c[st];
-        if uc <= 0 {
-            continue;
-        }
-        for (k, l, p) in sol.lattice.iter() {
-            let f = sol.f[m * np + p];
-            if f != ZERO {
-                let idx = k * units_m[0] + l * units_m[1];
-                terms[st]
-                    .entry(idx.rem_euclid(uc))
-                    .or_default()
-                    .push((idx, m, f));
+    let f0 = list.grid().base_hz;
+    let mut reader = BinReader::new(d, &list, asm, sol, ring, z);
+    crate::spectrum::read_sensor(lines, f0, |_, index| {
+        (0..d.stages.len())
+            .map(|st| reader.stage_at(st, index))
+            .sum()
+    });
+}
+
+/// The sensor's reading by bin: every ring-force term whose frequency lies a whole number of
+/// carrier orders from a frequency is carried onto it by that window order. An axis refined
+/// for a tooth fault (`z > 1`) counts orders of `fm / z`, `Zr fc / z` in units of `f0` (a
+/// whole number: the grid is refined for the fault).
+struct BinReader<'d> {
+    paths: SensorPath<'d>,
+    /// Per stage: its carrier frequency in units of `f0`.
+    units_c: [i64; 2],
+    /// Per stage: its ring-force terms keyed by their frequency index modulo the carrier.
+    terms: Vec<Terms>,
+    /// Per stage: the window factors made so far.
+    tables: Vec<FactorTable>,
+    /// Per ring contact: its planet.
+    planet: Vec<usize>,
+}
+
+impl<'d> BinReader<'d> {
+    fn new(
+        d: &'d Design,
+        list: &LineList,
+        asm: &Assembly,
+        sol: &ContactSolution,
+        ring: &[usize],
+        z: [u32; 2],
+    ) -> Self {
+        let grid = list.grid();
+        // Frequencies in units of f0: fm1 = Zr1 p, fm2 = Zr2 r, fc1 = p, fc2 = r.
+        let units_m = [
+            i64::from(d.stages[0].ring_teeth) * grid.p / i64::from(z[0].max(1)),
+            d.stages
+                .get(1)
+                .map_or(0, |s| i64::from(s.ring_teeth) * grid.r)
+                / i64::from(z[1].max(1)),
+        ];
+        let units_c = [grid.p, grid.r];
+        let paths = SensorPath::of(d);
+        let mut terms: Vec<Terms> = vec![HashMap::new(); d.stages.len()];
+        let np = sol.lattice.points();
+        for &m in ring {
+            let st = asm.contacts[m].stage;
+            let uc = units_c[st];
+            if uc <= 0 {
+                continue;
             }
+            for (k, l, p) in sol.lattice.iter() {
+                let f = sol.f[m * np + p];
+                if f != ZERO {
+                    let idx = k * units_m[0] + l * units_m[1];
+                    terms[st]
+                        .entry(idx.rem_euclid(uc))
+                        .or_default()
+                        .push((idx, m, f));
+                }
+            }
+        }
+        // The factor `W_i alpha_q e^{-j 2 pi q theta_i}` of each planet and window order, the
+        // same for every line and term that meet at `q`: made once (on first use) instead of
+        // once per term (a refined axis puts thousands of terms in one residue class, and the
+        // window coefficient and the phasor were most of the solve's time). The table spans
+        // the orders that carry a term onto a listed line; others are made when asked.
+        let (mut lo, mut hi) = (vec![i64::MAX; terms.len()], vec![i64::MIN; terms.len()]);
+        list.for_each(true, |t| {
+            let st = t.stage as usize - 1;
+            lo[st] = lo[st].min(t.index.min(-t.index));
+            hi[st] = hi[st].max(t.index.max(-t.index));
+        });
+        let tables = terms
+            .iter()
+            .enumerate()
+            .map(|(st, by_class)| {
+                let uc = units_c[st].max(1);
+                let ats = by_class.values().flatten().map(|&(at, _, _)| at);
+                let (amin, amax) = ats.fold((i64::MAX, i64::MIN), |(a, b), x| (a.min(x), b.max(x)));
+                let (q0, q1) = if lo[st] > hi[st] || amin > amax {
+                    (0, -1)
+                } else {
+                    (
+                        (lo[st] - amax).div_euclid(uc),
+                        (hi[st] - amin).div_euclid(uc) + 1,
+                    )
+                };
+                let planets = paths.stages[st].planets();
+                FactorTable {
+                    q0,
+                    len: (q1 - q0 + 1).max(0) as usize,
+                    values: vec![None; planets * (q1 - q0 + 1).max(0) as usize],
+                }
+            })
+            .collect();
+        BinReader {
+            paths,
+            units_c,
+            terms,
+            tables,
+            planet: asm.contacts.iter().map(|c| c.planet).collect(),
         }
     }
-    // The factor `W_i alpha_q e^{-j 2 pi q theta_i}` of each planet and window order, the
-    // same for every line and term that meet at `q`: made once (on first use) instead of once
-    // per term (a refined axis puts thousands of terms in one residue class, and the window
-    // coefficient and the phasor were most of the solve's time). The same arithmetic in the
-    // same order, so the lines are the same numbers.
-    let (mut lo, mut hi) = (vec![i64::MAX; terms.len()], vec![i64::MIN; terms.len()]);
-    list.for_each(true, |t| {
-        let st = t.stage as usize - 1;
-        lo[st] = lo[st].min(t.index);
-        hi[st] = hi[st].max(t.index);
-    });
-    let mut tables: Vec<FactorTable> = terms
-        .iter()
-        .enumerate()
-        .map(|(st, by_class)| {
-            let uc = units_c[st].max(1);
-            let ats = by_class.values().flatten().map(|&(at, _, _)| at);
-            let (amin, amax) = ats.fold((i64::MAX, i64::MIN), |(a, b), x| (a.min(x), b.max(x)));
-            let (q0, q1) = if lo[st] > hi[st] || amin > amax {
-                (0, -1)
-            } else {
-                (
-                    (lo[st] - amax).div_euclid(uc),
-                    (hi[st] - amin).div_euclid(uc) + 1,
-                )
-            };
-            let planets = paths.stages[st].planets();
-            FactorTable {
-                q0,
-                len: (q1 - q0 + 1).max(0) as usize,
-                values: vec![None; planets * (q1 - q0 + 1).max(0) as usize],
-            }
-        })
-        .collect();
-    let mut lines = Vec::with_capacity(range.lumped_line_count(d.stages.len()));
-    list.for_each(true, |t| {
-        let st = t.stage as usize - 1;
-        let path = &paths.stages[st];
-        let uc = units_c[st].max(1);
-        let table = &mut tables[st];
+
+    /// Stage `st`'s (0-based) sensor coefficient at frequency `index f0`.
+    fn stage_at(&mut self, st: usize, index: i64) -> C64 {
+        let path = &self.paths.stages[st];
+        let uc = self.units_c[st].max(1);
+        let table = &mut self.tables[st];
         let mut c = ZERO;
-        for &(at, m, f) in terms[st].get(&t.index.rem_euclid(uc)).into_iter().flatten() {
-            // The window order that carries the term onto the line.
-            let q = (t.index - at) / uc;
-            let planet = asm.contacts[m].planet;
-            let factor = table.get(planet, q, || path.factor(planet, q));
-            if let Some(v) = factor {
+        for &(at, m, f) in self.terms[st]
+            .get(&index.rem_euclid(uc))
+            .into_iter()
+            .flatten()
+        {
+            // The window order that carries the term onto the frequency.
+            let q = (index - at) / uc;
+            let planet = self.planet[m];
+            if let Some(v) = table.get(planet, q, || path.factor(planet, q)) {
                 c += v * f;
             }
         }
-        lines.push(t.line(c, f0));
-    });
-    lines
+        c
+    }
 }
 
-/// Per planet and window order `q` (from `q0`), the sensor factor of [`bin_lines`], made on
+/// Per planet and window order `q` (from `q0`), the sensor factor of [`BinReader`], made on
 /// first use (`Some(None)`: the window has no such order).
 struct FactorTable {
     q0: i64,

@@ -275,6 +275,13 @@ pub fn run(d: &Design, range: &OutputRange) -> Result<Outcome, LumpedError> {
         let c = bin * Complex64::from_polar(1.0, -TAU * idx as f64 * f0 * t_first);
         lines.push(t.line(c, f0));
     });
+    // The sensor reads both stages' signals at each line's frequency (the record's bin).
+    crate::spectrum::read_sensor(&mut lines, f0, |_, idx| {
+        let shift = Complex64::from_polar(1.0, -TAU * idx as f64 * f0 * t_first);
+        x.iter()
+            .map(|xs| xs[idx.rem_euclid(m as i64) as usize] / m as f64 * shift)
+            .sum()
+    });
     Ok(Outcome {
         lines,
         steps: nm.stats.steps,
