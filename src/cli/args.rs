@@ -508,7 +508,8 @@ pub struct GearboxArgs {
 /// Output range flags.
 #[derive(Debug, Args)]
 pub struct RangeArgs {
-    /// Mesh harmonics k = 1..K.
+    /// Mesh harmonics k = 1..K (and the cross-stage lines k = 0, l = 1..L, of a stage with
+    /// other-stage orders).
     #[arg(
         long,
         default_value_t = 3,

@@ -19,6 +19,11 @@ struct StageModel {
     theta1: f64,
     /// `beta_k`, `k = 1..=K`.
     beta: Vec<Complex64>,
+    /// `beta_0`, the mean of the stage's vibration signal `v` (the factor of its
+    /// cross-stage lines `(0, q, l)`): 0, since `v` is a zero-mean fluctuation (see
+    /// `notes/crossstage.md`). Kept so that a model with a non-zero mean (a fault acting on
+    /// the whole stiffness) writes its `k = 0` lines through the same code.
+    beta0: Complex64,
     /// `g_l`, `l = 1..=L` (empty: no intermodulation).
     g: Vec<Complex64>,
     /// `alpha_q e^{-j q theta_1}`, `[q + Q]`.
@@ -124,7 +129,7 @@ impl StageModel {
 
     fn beta(&self, k: i64) -> Complex64 {
         match k {
-            0 => Complex64::new(0.0, 0.0),
+            0 => self.beta0,
             k if k > 0 => self.beta.get(k as usize - 1).copied().unwrap_or_default(),
             k => self
                 .beta
@@ -287,6 +292,7 @@ impl Model {
                     ring_fault,
                     theta1,
                     beta: mesh_coefficients(s, k_max),
+                    beta0: Complex64::new(0.0, 0.0),
                     g,
                     alpha_q,
                 }
@@ -397,7 +403,10 @@ impl Model {
             // Only the orders `r` with `r fu = rem (mod cu)` land on a carrier sideband: one
             // in every `cu / gcd(fu, cu)`.
             let step = if fu == 0 { 1 } else { cu / gcd(fu, cu) };
-            for k in (-k_max..=k_max).filter(|&k| k != 0) {
+            // k = 0 too when the vibration has a mean (`beta_0 != 0`; its terms are zero
+            // otherwise): `beta_0` times the window and the modulation, every `l`.
+            let has_mean = s.beta0 != Complex64::new(0.0, 0.0);
+            for k in (-k_max..=k_max).filter(|&k| k != 0 || has_mean) {
                 for l in -lm..=lm {
                     let rem = index - l * geo.mod_zr * r2;
                     let Some(r0) = (0..step).find(|r| (rem - r * fu) % cu == 0) else {
@@ -420,8 +429,9 @@ impl Model {
     /// with its analytic amplitude and phase. Lines with phasing factor at or below
     /// [`crate::spectrum::ZERO_PHASING`] are skipped unless `keep_cancelled`, and so are the
     /// lines the window zeroes exactly (`alpha_q = 0` at `q = +-2N, +-3N, ...` for the Hann
-    /// lobe of width `Tc / N`): both are zero by construction, not by the design's numbers.
-    /// Allocates nothing beyond `out`'s growth.
+    /// lobe of width `Tc / N`), and the cross-stage lines `(0, q, l)` of stage 1 when its
+    /// vibration has no mean (`beta_0 = 0`, always so far): all are zero by construction, not
+    /// by the design's numbers. Allocates nothing beyond `out`'s growth.
     pub fn spectrum_into(&self, keep_cancelled: bool, out: &mut Vec<Line>) {
         let f0 = self.grid().base_hz;
         let q_max = self.range().sidebands as i64;
@@ -439,7 +449,16 @@ impl Model {
             if !keep_cancelled && t.fault_amp == 0.0 {
                 return; // a fault order the dip's spectrum zeroes exactly
             }
-            let aqb = alpha * s.beta[t.k as usize - 1];
+            let beta = if t.k == 0 {
+                // A cross-stage line (0, q, l): `beta_0 = 0` makes it zero by construction.
+                if !keep_cancelled && s.beta0.re == 0.0 && s.beta0.im == 0.0 {
+                    return;
+                }
+                s.beta0
+            } else {
+                s.beta[t.k as usize - 1]
+            };
+            let aqb = alpha * beta;
             let c = aqb * s.g(t.l) * (t.fault_amp * t.phasing_sum);
             let (freq, c) = fold_term(t.index, c, f0);
             out.push(Line {

@@ -1,6 +1,7 @@
 //! The line type, the output range and the phasing threshold (conventions: [`super`]).
 
-/// Which lines to compute: mesh harmonics `k = 1..=harmonics`, carrier sidebands
+/// Which lines to compute: mesh harmonics `k = 1..=harmonics` (and `k = 0` for the
+/// cross-stage lines `l = 1..=intermod` of a stage with other-stage orders), carrier sidebands
 /// `q = -sidebands..=sidebands`, stage-2 mesh harmonics `l = -intermod..=intermod` modulating
 /// stage 1, and for a stage with a sun or planet tooth fault the fault orders
 /// `r = -faults..=faults` ([`crate::gearbox::fault`]).
@@ -95,23 +96,33 @@ impl OutputRange {
         self.line_count(stages) * (2 * self.faults as usize + 1)
     }
 
-    /// Number of lines of a gearbox with `stages` stages (before filtering).
+    /// Number of lines of a gearbox with `stages` stages (before filtering), fault orders
+    /// aside: `H (2S + 1)` for one stage; for two, stage 1's `H (2S + 1) (2I + 1)` and its
+    /// cross-stage lines `(0, q, l > 0)`, `(2S + 1) I`, and stage 2's `H (2S + 1)` (`H`
+    /// harmonics, `S` sidebands, `I` intermodulation orders).
     pub fn line_count(&self, stages: usize) -> usize {
         let kq = self.harmonics as usize * (2 * self.sidebands as usize + 1);
         match stages {
             1 => kq,
-            _ => kq * (2 * self.intermod as usize + 1) + kq,
+            _ => kq * (2 * self.intermod as usize + 1) + self.cross_stage_count() + kq,
         }
     }
 
     /// Lines of the lumped model for `stages` stages: stage 2 of two also has the stage-1
-    /// orders `l` ([`super::LineList::lumped`]).
+    /// orders `l` and its own cross-stage lines ([`super::LineList::lumped`]), so both stages
+    /// have `H (2S + 1) (2I + 1) + (2S + 1) I`: `2 (2S + 1) (H (2I + 1) + I)` lines for two.
     pub fn lumped_line_count(&self, stages: usize) -> usize {
         let kq = self.harmonics as usize * (2 * self.sidebands as usize + 1);
         match stages {
             1 => kq,
-            _ => 2 * kq * (2 * self.intermod as usize + 1),
+            _ => 2 * (kq * (2 * self.intermod as usize + 1) + self.cross_stage_count()),
         }
+    }
+
+    /// Cross-stage lines `(0, q, l)`, `q = -S..=S`, `l = 1..=I`, of one stage with
+    /// other-stage orders, fault orders aside: `(2S + 1) I`.
+    pub fn cross_stage_count(&self) -> usize {
+        (2 * self.sidebands as usize + 1) * self.intermod as usize
     }
 }
 
@@ -128,7 +139,8 @@ pub const ZERO_PHASING: f64 = 1e-9;
 pub struct Line {
     /// 1 or 2: the stage whose mesh the line belongs to.
     pub stage: u8,
-    /// Mesh harmonic of that stage.
+    /// Mesh harmonic of that stage (0: a cross-stage line, the other stage's order `l > 0`
+    /// seen through this stage).
     pub k: i32,
     /// Carrier sideband order of that stage.
     pub q: i32,

@@ -18,6 +18,14 @@
 //! planet `i`, is planet `i`'s of stage 2 (`paired`) or 0 (`common`), after the design's
 //! `phenomenological.intermod_pairing` (`auto`: `paired` when both stages have as many
 //! planets).
+//!
+//! A stage with other-stage orders (stage 1 of two; stage 2 of two in the lumped list) also
+//! has the cross-stage lines `(0, q, l)` for `q = -Q..=Q, l = 1..=L`: the other stage's mesh
+//! order `l` seen through this stage's forces and window, at `index = q fc / f0 + l fm' / f0`.
+//! Only `l > 0` is listed: `(0, -q, -l)` is the complex conjugate of `(0, q, l)` at the
+//! opposite frequency, the same single-sided line. Their phasing is the formula above with
+//! `k = 0` (the stage's order `n = q` with the other stage's `l`). In each stage the `k = 0`
+//! lines come first, then `k = 1..=K` as before.
 
 use super::grid::FrequencyGrid;
 use super::line::{Line, OutputRange, ZERO_PHASING};
@@ -221,7 +229,7 @@ fn own_fault(s: &crate::gearbox::StageDesign) -> Option<&crate::gearbox::FaultDe
 pub struct LineTerm {
     /// 1 or 2: the stage whose mesh the line belongs to.
     pub stage: u8,
-    /// Mesh harmonic of that stage, `1..=K`.
+    /// Mesh harmonic of that stage, `0..=K` (`k = 0`: a cross-stage line, `l > 0`).
     pub k: i64,
     /// Carrier sideband order, `-Q..=Q`.
     pub q: i64,
@@ -474,9 +482,11 @@ impl LineList {
     }
 
     /// Calls `f` on every line of the output range, in the output order: stage 1 `(k, q, l,
-    /// r)` by `k`, then `q`, then `l`, then `r`, then stage 2 the same (`l = 0` only in the
-    /// phenomenological list, `r = 0` only without a sun or planet fault). Lines whose phasing factor is at or
-    /// below [`ZERO_PHASING`] are skipped unless `keep_cancelled`. Allocates nothing.
+    /// r)` by `k` (`0..=K`), then `q`, then `l`, then `r`, then stage 2 the same (`l = 0`
+    /// only in the phenomenological list, `r = 0` only without a sun or planet fault). The
+    /// cross-stage rows `k = 0` come first in each stage and have `l = 1..=L` only (a stage
+    /// without other-stage orders has none). Lines whose phasing factor is at or below
+    /// [`ZERO_PHASING`] are skipped unless `keep_cancelled`. Allocates nothing.
     #[inline]
     pub(crate) fn for_each(&self, keep_cancelled: bool, mut f: impl FnMut(&LineTerm)) {
         let q_max = self.range.sidebands as i64;
@@ -489,15 +499,23 @@ impl LineList {
             let inv_w = 1.0 / s.weight_sum;
             let zero2 = (ZERO_PHASING * s.weight_sum).powi(2);
             let (rm, fault_units) = s.fault.as_ref().map_or((0, 0), |f| (f.r_max, f.units));
-            for k in 1..=k_max {
+            for k in 0..=k_max {
+                // k = 0: the other stage's orders l seen through this stage's forces, l > 0
+                // only ((0, -q, -l, -r) is the conjugate of (0, q, l, r) at the opposite
+                // frequency, the same line); none without other-stage orders (lm = 0).
+                let l_lo = if k == 0 { 1 } else { -lm };
                 for (qi, q) in (-q_max..=q_max).enumerate() {
-                    for (li, l) in (-lm..=lm).enumerate() {
+                    for l in l_lo..=lm {
+                        let li = (l + lm) as usize;
                         for r in -rm..=rm {
                             let mut sum = Complex64::new(0.0, 0.0);
                             for i in 0..n {
-                                let mut term = s.weights[i]
-                                    * (s.tab_k[i * k_max + k - 1] * s.tab_q[i * nq + qi])
-                                    * s.tab_l[i * nl + li];
+                                let kq = if k == 0 {
+                                    s.tab_q[i * nq + qi]
+                                } else {
+                                    s.tab_k[i * k_max + k - 1] * s.tab_q[i * nq + qi]
+                                };
+                                let mut term = s.weights[i] * kq * s.tab_l[i * nl + li];
                                 if let Some(f) = &s.fault {
                                     term *= f.unit(i, r);
                                 }
@@ -571,6 +589,29 @@ mod tests {
                 }
             });
             assert_eq!(n, range.lumped_line_count(d.stages.len()), "{preset}");
+            // The cross-stage lines (0, q, l): l = 1..=L only, at q fc + l fm' of the other
+            // stage, with the phasing of order q and the other stage's l.
+            let (nq, l_max) = (2 * range.sidebands as usize + 1, range.intermod as i64);
+            for (which, list) in [("lumped", &lumped), ("phenomenological", &list)] {
+                let mut cross = [0usize; 2];
+                list.for_each(true, |t| {
+                    if t.k != 0 {
+                        return;
+                    }
+                    cross[t.stage as usize - 1] += 1;
+                    assert!(t.l >= 1 && t.l <= l_max, "{which} {t:?}");
+                    let s = &d.stages[t.stage as usize - 1];
+                    let o = &d.stages[2 - t.stage as usize];
+                    let f = t.q as f64 * s.carrier_hz + t.l as f64 * o.mesh_hz;
+                    let got = t.index as f64 * list.grid().base_hz;
+                    assert!((got - f).abs() <= 1e-12 * f.abs(), "{which} {t:?}: {f}");
+                    let direct = list.phasing_sum(t.stage, 0, t.q, t.l, 0);
+                    assert!((t.phasing_sum - direct).norm() <= 1e-12, "{which} {t:?}");
+                });
+                let want = nq * l_max as usize;
+                let stage2 = if which == "lumped" { want } else { 0 };
+                assert_eq!(cross, [want, stage2], "{preset} {which}");
+            }
         }
     }
 }

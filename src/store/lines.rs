@@ -174,8 +174,9 @@ pub fn line_per_job(dir: &Path, key: &LineKey) -> Result<LinePerJob, StoreError>
 /// The orders a dataset holds for one model and stage, from its manifest's output range
 /// (`[output]` of the resolved spec): `k = 1..=harmonics`, `q = -sidebands..=sidebands`,
 /// `l = -intermod..=intermod` where the stage has other-stage orders (stage 1 of two; stage 2
-/// of two in the lumped model, which carries the stage-1 orders through the shaft) and `l = 0`
-/// elsewhere, and `r = -faults..=faults` on a stage with a tooth fault.
+/// of two in the lumped model, which carries the stage-1 orders through the shaft), with the
+/// cross-stage lines `k = 0`, `l = 1..=intermod` there, and `l = 0` elsewhere, and
+/// `r = -faults..=faults` on a stage with a tooth fault.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct StoredRange {
     /// Stages of the dataset's gearbox.
@@ -229,13 +230,17 @@ impl StoredRange {
         }))
     }
 
-    /// Whether the fault-free line `(k, q, l)` is within the range.
+    /// Whether the fault-free line `(k, q, l)` is within the range (a cross-stage line
+    /// `(0, q, l)` with `l = 1..=intermod` included).
     pub fn holds(&self, (k, q, l): (i32, i32, i32)) -> bool {
         let (k, q, l) = (i64::from(k), i64::from(q), i64::from(l));
-        (1..=self.harmonics).contains(&k) && q.abs() <= self.sidebands && l.abs() <= self.intermod
+        let kl = (1..=self.harmonics).contains(&k) && l.abs() <= self.intermod
+            || k == 0 && (1..=self.intermod).contains(&l);
+        kl && q.abs() <= self.sidebands
     }
 
-    /// The range as a message shows it: `k = 1..3, q = -6..6, l = -3..3, r = -6..6`.
+    /// The range as a message shows it: `k = 1..3, q = -6..6, l = -3..3 (and k = 0 with l =
+    /// 1..3), r = -6..6`.
     pub fn describe(&self) -> String {
         let sym = |n: i64| {
             if n == 0 {
@@ -250,6 +255,9 @@ impl StoredRange {
             sym(self.sidebands),
             sym(self.intermod)
         );
+        if self.intermod > 0 {
+            s.push_str(&format!(" (and k = 0 with l = 1..{})", self.intermod));
+        }
         if let Some(f) = self.faults {
             s.push_str(&format!(
                 ", r = {} on a stage with a tooth fault (--line reads r = 0)",

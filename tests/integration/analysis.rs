@@ -72,7 +72,16 @@ fn a_line_outside_the_output_range_is_refused_by_every_command_that_takes_it() {
     // other-stage orders there).
     for (line, stage, range) in [
         ("3,0,0", "1", "k = 1..2, q = -4..4, l = -1..1"),
-        ("0,0,0", "1", "k = 1..2, q = -4..4, l = -1..1"),
+        (
+            "0,0,0",
+            "1",
+            "k = 1..2, q = -4..4, l = -1..1 (and k = 0 with l = 1..1)",
+        ),
+        (
+            "0,1,-1",
+            "1",
+            "k = 1..2, q = -4..4, l = -1..1 (and k = 0 with l = 1..1)",
+        ),
         ("1,-5,0", "1", "k = 1..2, q = -4..4, l = -1..1"),
         ("1,0,2", "1", "k = 1..2, q = -4..4, l = -1..1"),
         ("1,0,1", "2", "k = 1..2, q = -4..4, l = 0"),

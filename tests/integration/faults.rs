@@ -624,6 +624,10 @@ fn regenerate(name: &str, about: &str, d: &Design) {
         let quarter = newmark_at(d, 4.0);
         (half.join().unwrap(), quarter)
     });
+    let (half, quarter) = (
+        reference::mesh_lines(&half),
+        reference::mesh_lines(&quarter),
+    );
     reference::check_regenerated(name, about, &half, &quarter);
 }
 
@@ -677,6 +681,8 @@ fn hb_against(hb: &[Line], reference: &[Line], stage: u8) -> (f64, f64, f64) {
         .map(|l| l.amplitude)
         .fold(0.0, f64::max);
     let (mut w20, mut w60, mut wf) = (0.0f64, 0.0f64, 0.0f64);
+    // The references hold the mesh lines `k >= 1` ([`reference::mesh_lines`]).
+    let hb = reference::mesh_lines(hb);
     for (a, b) in hb.iter().zip(reference).filter(|(a, _)| a.stage == stage) {
         assert_eq!((a.stage, a.k, a.q, a.l, a.r), (b.stage, b.k, b.q, b.l, b.r));
         assert!((a.freq_hz - b.freq_hz).abs() <= 1e-9 * b.freq_hz.max(1.0));

@@ -305,8 +305,12 @@ fn harmonic_balance_matches_newmark_on_both_cases() {
     for preset in ["feki2017-case1", "feki2017-case2"] {
         let d = design(preset, &[]);
         let r = OutputRange::default();
-        let hb = harmonic::run(&d, &r).unwrap();
-        let bins = harmonic::run_with(&d, &r, &by_bin()).unwrap();
+        let mut hb = harmonic::run(&d, &r).unwrap();
+        let mut bins = harmonic::run_with(&d, &r, &by_bin()).unwrap();
+        // The reference holds the mesh lines; the cross-stage lines are checked in
+        // `crossstage`.
+        hb.lines = reference::mesh_lines(&hb.lines);
+        bins.lines = reference::mesh_lines(&bins.lines);
         let stored = reference::load(preset);
         let (half, quarter) = (stored.half, stored.quarter);
         assert_eq!(hb.lines.len(), quarter.len());
@@ -378,7 +382,8 @@ fn harmonic_balance_matches_newmark_on_groups_c_and_d_with_unequal_loads() {
         let preset = "feki2017-case1";
         let d = design(preset, sets);
         // Read as Newmark's FFT reads (see the test above).
-        let hb = harmonic::run_with(&d, &OutputRange::default(), &by_bin()).unwrap();
+        let mut hb = harmonic::run_with(&d, &OutputRange::default(), &by_bin()).unwrap();
+        hb.lines = reference::mesh_lines(&hb.lines);
         let stored = reference::load(&format!("group-{}-unequal", name.to_lowercase()));
         let (half, quarter) = (stored.half, stored.quarter);
         assert_eq!(hb.lines.len(), quarter.len());
@@ -518,8 +523,8 @@ fn a_single_stage_gearbox_matches_newmark() {
 /// against the file.
 fn regenerate(name: &str, about: &str, preset: &str, sets: &[&str]) {
     let d = design(preset, sets);
-    let half = newmark(&d, preset, sets, 2.0, 3.0);
-    let quarter = newmark(&d, preset, sets, 4.0, 3.0);
+    let half = reference::mesh_lines(&newmark(&d, preset, sets, 2.0, 3.0));
+    let quarter = reference::mesh_lines(&newmark(&d, preset, sets, 4.0, 3.0));
     reference::check_regenerated(name, about, &half, &quarter);
 }
 

@@ -35,6 +35,8 @@
 //! - [`signals_table`]: a sweep's `signals` table against its jobs' models.
 //! - [`statistics`]: tolerance draws, Sobol' specs and the commands' errors.
 //! - [`sweep`]: plans, specs, runs, resume, refusals end to end.
+//! - [`crossstage`]: the cross-stage lines `k = 0` against Newmark, the steady-state
+//!   signal's FFT, the kinematics and the closed-form counts.
 //! - [`common`]: shared helpers (the binary, scratch directories, test designs).
 
 mod aliasing;
@@ -42,6 +44,7 @@ mod analysis;
 mod architecture;
 mod cli;
 mod common;
+mod crossstage;
 mod design;
 mod diff;
 mod docs;

@@ -252,11 +252,19 @@ fn steady_state_with(
         }
         Ok((sol, op, lines))
     };
+    // The change is measured on the mesh lines `k >= 1`: the cross-stage lines `k = 0` read
+    // the same lattice terms through other window orders, and leaving them out keeps where
+    // the growth stops (so every `k >= 1` line) what it was before they were listed.
     let change_of = |new: &[Line], old: &[Line]| {
-        let top = new.iter().map(|l| l.amplitude).fold(0.0, f64::max);
+        let top = new
+            .iter()
+            .filter(|l| l.k != 0)
+            .map(|l| l.amplitude)
+            .fold(0.0, f64::max);
         let diff = new
             .iter()
             .zip(old)
+            .filter(|(a, _)| a.k != 0)
             .map(|(a, b)| (phasor(a) - phasor(b)).norm())
             .fold(0.0, f64::max);
         if top > 0.0 {

@@ -45,6 +45,14 @@ impl NewmarkReference {
     }
 }
 
+/// The lines a stored reference holds, but for `feki2017-case1-cross-stage`: the mesh lines
+/// `k >= 1` of a run, in its order. The references were stored before the cross-stage lines
+/// `k = 0` were listed; regenerating them keeps every stored line bit for bit (the `k = 0`
+/// lines are added rows only), and the `k = 0` lines of case 1 have a reference of their own.
+pub fn mesh_lines(lines: &[Line]) -> Vec<Line> {
+    lines.iter().filter(|l| l.k != 0).copied().collect()
+}
+
 /// A line's complex coefficient.
 pub fn phasor(l: &Line) -> Complex64 {
     Complex64::from_polar(l.amplitude, l.phase_rad)
