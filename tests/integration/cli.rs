@@ -48,7 +48,9 @@ fn spectrum_csv_has_the_sidebands_columns_and_parses() {
     }
     assert!(n > 50);
     let all = gearsweep(&["spectrum", "--preset", "feki2017-case2", "--csv", "--all"]);
-    assert_eq!(stdout(&all).lines().count() - 1, 312);
+    // 3 x 13 x 7 stage-1 lines, 3 x 13 stage-2 lines and stage 1's 13 x 3 cross-stage lines
+    // (k = 0, exact zeros in this model, written with --all only).
+    assert_eq!(stdout(&all).lines().count() - 1, 351);
 }
 
 #[test]

@@ -222,42 +222,54 @@ fn regenerate_newmark_reference_case1_cross_stage() {
 
 /// The harmonic balance's steady-state sensor signal of case 1 (both stages, every lattice
 /// term through each planet's window, sampled in time) over one exact period `1 / f0`: its
-/// FFT at each cross-stage line that no other row of the table shares a frequency with is
-/// the line (read by label, the default) to 1e-7 of the strongest line (measured 1.8e-8, on
-/// `(0, -3, 2)` of stage 2; the same for any sample count from 2^17 to 2^20, so not
-/// aliasing). That is the floor the mesh lines `k >= 1` with `l != 0` show in the same
-/// comparison (printed: 3.9e-8 on stage 2, 1.6e-6 on stage 1, where the other stage's
-/// terms through window orders beyond `Q` meet the line), while the stage-2 lines `l = 0`
-/// agree to 3e-10. The stage-2 lines `(0, 0, l)` sit on stage 1's mesh harmonics `l fm1`.
+/// FFT at each cross-stage line's frequency is the sum of every row of both stages at that
+/// frequency in a table wide enough to list every term that meets there (`l = -40..=40`), to
+/// 1e-9 of the strongest line. Where the default table lists the line alone, the line itself
+/// (read by label, the default) is within 1e-7 of the FFT: what it leaves out are the other
+/// stage's terms of high order (the grids meet: `fc1 = 13/3 fc2`, `fm1 = 650 fc2`,
+/// `fm2 = 90 fc2`), e.g. the stage-1 row `(2, 3, -29)` on stage 2's `(0, -3, 2)` at 263.40
+/// Hz, 1.8e-8 of the strongest line. The mesh lines `k >= 1` alone in the default table show
+/// the same (printed: stage 1 up to 1.6e-6, stage 2 `l != 0` 3.9e-8, `l = 0` 3e-10). The
+/// stage-2 lines `(0, 0, l)` sit on stage 1's mesh harmonics `l fm1`.
 #[test]
 fn the_steady_state_signal_s_fft_holds_the_cross_stage_lines() {
     let d = design("feki2017-case1", &[]);
     let r = OutputRange::default();
     let st = harmonic::steady_state(&d, &r).unwrap();
     let lines = &st.outcome.lines;
+    let wide = harmonic::run(&d, &OutputRange::new(3, 6, 40).unwrap()).unwrap();
     let f0 = Model::new(&d, &r).grid().base_hz;
     let top = lines.iter().map(|l| l.amplitude).fold(0.0, f64::max);
     let fmax = lines.iter().map(|l| l.freq_hz).fold(0.0, f64::max);
-    // Far above the lattice's highest order (K1 fm1), so the window's tail aliases below 1e-12.
+    // Far above the lattice's highest order (K1 fm1), so the window's tail aliases below 1e-12
+    // (2^17 to 2^20 samples give the same bins).
     let m = ((16.0 * fmax / f0) as usize).next_power_of_two();
     let x = st.sensor(&d, m as f64 * f0, m);
     let mut buf: Vec<Complex64> = x.iter().map(|&v| Complex64::new(v, 0.0)).collect();
     rustfft::FftPlanner::new()
         .plan_fft_forward(m)
         .process(&mut buf);
-    let alone = |l: &Line| {
-        lines
+    let at = |table: &[Line], f: f64| -> (Complex64, usize) {
+        let rows: Vec<&Line> = table
             .iter()
-            .filter(|o| (o.freq_hz - l.freq_hz).abs() <= 1e-9 * l.freq_hz)
-            .count()
-            == 1
+            .filter(|o| (o.freq_hz - f).abs() <= 1e-9 * f)
+            .collect();
+        (rows.iter().map(|o| phasor(o)).sum(), rows.len())
     };
-    // Worst |FFT - line| / top per kind: cross-stage, stage-1 mesh, stage-2 mesh l != 0,
-    // stage-2 mesh l = 0.
+    // Worst |FFT - line| / top per kind for lines alone in the default table: cross-stage,
+    // stage-1 mesh, stage-2 mesh l != 0, stage-2 mesh l = 0; and the cross-stage lines'
+    // frequencies against the wide table's sum.
     let mut worst = [0.0f64; 4];
-    let (mut n, mut shared) = (0, 0);
+    let (mut summed, mut n, mut shared) = (0.0f64, 0, 0);
     for l in lines {
-        if !alone(l) {
+        let bin = (l.freq_hz / f0).round() as usize;
+        let measured = 2.0 * buf[bin] / m as f64;
+        if l.k == 0 {
+            let (sum, rows) = at(&wide.lines, l.freq_hz);
+            assert!(rows >= 1);
+            summed = summed.max((measured - sum).norm() / top);
+        }
+        if at(lines, l.freq_hz).1 > 1 {
             shared += usize::from(l.k == 0);
             continue;
         }
@@ -267,17 +279,18 @@ fn the_steady_state_signal_s_fft_holds_the_cross_stage_lines() {
             (_, _, 0) => 3,
             _ => 2,
         };
-        let bin = (l.freq_hz / f0).round() as usize;
-        let measured = 2.0 * buf[bin] / m as f64;
         worst[kind] = worst[kind].max((measured - phasor(l)).norm() / top);
         n += usize::from(kind == 0);
     }
     println!(
-        "case 1 steady-state signal, {m} samples a period: {n} cross-stage lines alone at their \
-         frequency ({shared} share theirs): FFT against the line {:.1e} of the strongest line; \
-         the mesh lines alone: stage 1 {:.1e}, stage 2 l != 0 {:.1e}, stage 2 l = 0 {:.1e}",
+        "case 1 steady-state signal, {m} samples a period: at the 78 cross-stage lines' \
+         frequencies against the sum of the wide table's rows there {summed:.1e} of the \
+         strongest line; {n} cross-stage lines alone in the default table ({shared} share \
+         their frequency): against the line {:.1e}; the mesh lines alone: stage 1 {:.1e}, \
+         stage 2 l != 0 {:.1e}, stage 2 l = 0 {:.1e}",
         worst[0], worst[1], worst[2], worst[3]
     );
+    assert!(summed < 1e-9, "{summed:e}");
     assert!(n >= 60, "{n}");
     assert!(worst[0] < 1e-7, "{:e}", worst[0]);
 }

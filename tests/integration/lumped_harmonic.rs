@@ -423,10 +423,13 @@ fn cancelled_lines_vanish() {
         let mut cancelled = 0;
         let mut worst = 0.0_f64;
         for l in hb.lines.iter().filter(|l| l.phasing < 1e-9) {
+            // A cross-stage line (k = 0) against its stage's strongest line: its group's own
+            // strongest is a weak line (5 N on stage 1 of case 1 against 558 N), and its
+            // cancelled lines sit at the stage's rounding floor (3e-11 N there).
             let top = hb
                 .lines
                 .iter()
-                .filter(|m| m.stage == l.stage && m.k == l.k)
+                .filter(|m| m.stage == l.stage && (m.k == l.k || l.k == 0))
                 .map(|m| m.amplitude)
                 .fold(0.0, f64::max);
             worst = worst.max(l.amplitude / top);

@@ -119,7 +119,8 @@ fn plan_sizes_a_phenomenological_sweep() {
 
 /// The lumped model writes every line of the output range: 2 harmonics x 13 sidebands, on
 /// stage 1 with intermodulation orders -1..1 and on stage 2 with the stage-1 orders -1..1
-/// too: 2 x 26 x 3 = 156 rows a job, exactly.
+/// too, and on each stage the 13 cross-stage lines `(0, q, 1)`: 2 x (26 x 3 + 13) = 182 rows
+/// a job, exactly.
 #[test]
 fn plan_counts_the_lumped_rows_exactly() {
     let (text, out) = plan_and_run(
@@ -129,8 +130,8 @@ fn plan_counts_the_lumped_rows_exactly() {
          [output]\nharmonics = 2\nsidebands = 6\nintermod = 1\n",
     );
     check(&text, &out, 0.0);
-    assert_eq!(number_after(&text, "sidebands rows: "), (40 * 156) as f64);
-    assert!(text.contains("(lumped 6240 exact)"), "{text}");
+    assert_eq!(number_after(&text, "sidebands rows: "), (40 * 182) as f64);
+    assert!(text.contains("(lumped 7280 exact)"), "{text}");
 }
 
 #[test]

@@ -794,17 +794,19 @@ fn lumped_sweeps_write_every_line_and_their_step_counts() {
 }
 
 /// Chunks hold at most CHUNK_ROWS lines (memory ahead of the writer stays bounded for any
-/// output range): the default range keeps 256 jobs per chunk, a wide range gets fewer, lumped
-/// sweeps one.
+/// output range): the default range keeps 227 jobs per chunk (351 lines a job, stage 1's 39
+/// cross-stage lines counted: they are written with `keep_cancelled`), a wide range gets
+/// fewer, lumped sweeps one.
 #[test]
 fn chunks_shrink_with_the_lines_per_job() {
     use gearsweep::sweep::executor::{chunk_jobs, CHUNK_JOBS, CHUNK_ROWS};
     let default = spec("base = \"feki2017-case1\"\n");
-    assert_eq!(chunk_jobs(&default), CHUNK_JOBS);
+    assert_eq!(chunk_jobs(&default), (CHUNK_ROWS / 351).min(CHUNK_JOBS));
     let wide =
         spec("base = \"feki2017-case1\"\n[output]\nharmonics = 10\nsidebands = 20\nintermod = 5\n");
-    // two stages: K (2Q + 1) (2L + 1) + K (2Q + 1) lines
-    let lines = 10 * 41 * 11 + 10 * 41;
+    // two stages: K (2Q + 1) (2L + 1) + (2Q + 1) L + K (2Q + 1) lines (the middle term:
+    // stage 1's cross-stage lines k = 0)
+    let lines = 10 * 41 * 11 + 41 * 5 + 10 * 41;
     assert_eq!(chunk_jobs(&wide), CHUNK_ROWS / lines);
     assert!(chunk_jobs(&wide) * lines <= CHUNK_ROWS);
     let lumped = spec("base = \"feki2017-case1\"\nmodels = [\"lumped\"]\n");
