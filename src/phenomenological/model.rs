@@ -19,6 +19,11 @@ struct StageModel {
     theta1: f64,
     /// `beta_k`, `k = 1..=K`.
     beta: Vec<Complex64>,
+    /// `beta_0`, the mean of the stage's vibration signal `v` (the factor of its
+    /// cross-stage lines `(0, q, l)`): 0, since `v` is a zero-mean fluctuation (see
+    /// `notes/crossstage.md`). Kept so that a model with a non-zero mean (a fault acting on
+    /// the whole stiffness) writes its `k = 0` lines through the same code.
+    beta0: Complex64,
     /// `g_l`, `l = 1..=L` (empty: no intermodulation).
     g: Vec<Complex64>,
     /// `alpha_q e^{-j q theta_1}`, `[q + Q]`.
@@ -128,7 +133,7 @@ impl StageModel {
 
     fn beta(&self, k: i64) -> Complex64 {
         match k {
-            0 => Complex64::new(0.0, 0.0),
+            0 => self.beta0,
             k if k > 0 => self.beta.get(k as usize - 1).copied().unwrap_or_default(),
             k => self
                 .beta
@@ -171,7 +176,12 @@ impl StageModel {
     /// sines of `pi rho (n - k Zr)` by angle addition (one sine per `n`, not per `k`): the
     /// sensor reading asks this for every row.
     fn window_sum(&self, n: i64, zr: i64, k_max: i64) -> Complex64 {
-        let mut sum = Complex64::new(0.0, 0.0);
+        // The vibration's mean (`k = 0`, zero for a healthy zero-mean vibration).
+        let mut sum = if self.beta0 == Complex64::new(0.0, 0.0) {
+            Complex64::new(0.0, 0.0)
+        } else {
+            self.alpha(n) * Complex64::from_polar(1.0, -(n as f64) * self.theta1) * self.beta0
+        };
         match (&self.path, &self.ring_fault) {
             (Path::Hann(w), None) => {
                 use std::f64::consts::PI;
@@ -353,6 +363,7 @@ impl Model {
                     ring_fault,
                     theta1,
                     beta,
+                    beta0: Complex64::new(0.0, 0.0),
                     g,
                     alpha_q,
                     kz_trig,
@@ -520,8 +531,9 @@ impl Model {
     /// with its analytic amplitude and phase. Lines with phasing factor at or below
     /// [`crate::spectrum::ZERO_PHASING`] are skipped unless `keep_cancelled`, and so are the
     /// lines the window zeroes exactly (`alpha_q = 0` at `q = +-2N, +-3N, ...` for the Hann
-    /// lobe of width `Tc / N`): both are zero by construction, not by the design's numbers.
-    /// Allocates nothing beyond `out`'s growth.
+    /// lobe of width `Tc / N`), and the cross-stage lines `(0, q, l)` of stage 1 when its
+    /// vibration has no mean (`beta_0 = 0`, always so far): all are zero by construction, not
+    /// by the design's numbers. Allocates nothing beyond `out`'s growth.
     pub fn spectrum_into(&self, keep_cancelled: bool, out: &mut Vec<Line>) {
         let f0 = self.grid().base_hz;
         let q_max = self.range().sidebands as i64;
@@ -540,7 +552,16 @@ impl Model {
             if !keep_cancelled && t.fault_amp == 0.0 {
                 return; // a fault order the dip's spectrum zeroes exactly
             }
-            let aqb = alpha * s.beta[t.k as usize - 1];
+            let beta = if t.k == 0 {
+                // A cross-stage line (0, q, l): `beta_0 = 0` makes it zero by construction.
+                if !keep_cancelled && s.beta0.re == 0.0 && s.beta0.im == 0.0 {
+                    return;
+                }
+                s.beta0
+            } else {
+                s.beta[t.k as usize - 1]
+            };
+            let aqb = alpha * beta;
             let common = s.g(t.l) * (t.fault_amp * t.phasing_sum);
             let c = aqb * common;
             // The row's class: every term of its carrier-frame order `n` (the sensor reads
