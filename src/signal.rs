@@ -1,4 +1,5 @@
-//! A design's sensor time signal and its tachometer channel, for `gearsweep signal` and for a
+//! A design's sensor time signals (one channel per sensor of `sensor.angles_deg`) and its
+//! tachometer channel, for `gearsweep signal` and for a
 //! sweep's `signals` table (`[output] signals`).
 //!
 //! - The sensor channel of the phenomenological model is its time-domain signal
@@ -66,28 +67,40 @@ pub fn highest_line_hz(d: &Design, range: &OutputRange, model: ModelKind) -> f64
     }
 }
 
-/// The sensor signal of `model` at `t_n = n / rate_hz`, `n = 0..count` (module docs); an error
-/// says why the model has none (the lumped model's failure).
-pub fn sensor(
+/// The signals of the design's sensors (`sensor.angles_deg`, one channel per sensor in
+/// sensor order) of `model` at `t_n = n / rate_hz`, `n = 0..count` (module docs); an error
+/// says why the model has none (the lumped model's failure, a sensor path the model does not
+/// read).
+pub fn sensors(
     d: &Design,
     range: &OutputRange,
     model: ModelKind,
     rate_hz: f64,
     count: usize,
-) -> Result<Vec<f64>, String> {
+) -> Result<Vec<Vec<f64>>, String> {
+    if let Some(why) = crate::sensor::unsupported(d) {
+        return Err(why);
+    }
     match model {
-        ModelKind::Phenomenological => Ok(synth::sample(&Model::new(d, range), rate_hz, count)),
+        ModelKind::Phenomenological => {
+            let m = Model::new(d, range);
+            Ok((0..m.sensors())
+                .map(|j| synth::sample_sensor(&m, j, rate_hz, count))
+                .collect())
+        }
         ModelKind::Lumped => {
             let newmark = || {
                 crate::lumped::newmark::run(d, range)
-                    .map(|o| o.series.sample(rate_hz, count))
+                    .map(|o| o.series.iter().map(|s| s.sample(rate_hz, count)).collect())
                     .map_err(|e| e.to_string())
             };
             if crate::lumped::solve::newmark_is_cheaper(d).is_some() {
                 return newmark();
             }
             match crate::lumped::harmonic::steady_state(d, range) {
-                Ok(st) => Ok(st.sensor(d, rate_hz, count)),
+                Ok(st) => Ok((0..d.sensors())
+                    .map(|j| st.sensor_of(d, j, rate_hz, count))
+                    .collect()),
                 // A fault whose orders the lattice declines: the Newmark record.
                 Err(crate::lumped::harmonic::HbError::Fault { .. }) => newmark(),
                 Err(e) => Err(e.to_string()),
@@ -107,15 +120,18 @@ pub fn tach(d: &Design, rate_hz: f64, count: usize) -> Vec<f64> {
         .collect()
 }
 
-/// Adds white Gaussian noise at `snr_db` to `x` (module docs); a silent signal stays silent.
-pub fn add_noise(x: &mut [f64], snr_db: f64, seed: u64, job: u64, model: ModelKind) {
+/// Adds white Gaussian noise at `snr_db` to `x`, the signal of sensor `sensor` (module docs;
+/// each sensor draws its own noise, sensor 0 the single-sensor draw); a silent signal stays
+/// silent.
+pub fn add_noise(x: &mut [f64], snr_db: f64, seed: u64, job: u64, model: ModelKind, sensor: usize) {
     if x.is_empty() {
         return;
     }
     let power = x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64;
     let sd = (power / 10f64.powf(snr_db / 10.0)).sqrt();
     for (n, v) in x.iter_mut().enumerate() {
-        *v += sd * crate::random::normal(seed, job, model.key() as u64, u64::MAX, n as u64);
+        let stream = u64::MAX - sensor as u64;
+        *v += sd * crate::random::normal(seed, job, model.key() as u64, stream, n as u64);
     }
 }
 
@@ -138,7 +154,7 @@ mod tests {
     fn noise_has_the_asked_power_and_depends_on_job_and_model() {
         let clean: Vec<f64> = (0..200_000).map(|n| (n as f64 * 0.01).sin()).collect();
         let mut a = clean.clone();
-        add_noise(&mut a, 10.0, 7, 3, ModelKind::Phenomenological);
+        add_noise(&mut a, 10.0, 7, 3, ModelKind::Phenomenological, 0);
         let noise: f64 = a
             .iter()
             .zip(&clean)
@@ -148,13 +164,13 @@ mod tests {
         let snr = 10.0 * (signal / noise).log10();
         assert!((snr - 10.0).abs() < 0.05, "{snr} dB");
         let mut b = clean.clone();
-        add_noise(&mut b, 10.0, 7, 3, ModelKind::Phenomenological);
+        add_noise(&mut b, 10.0, 7, 3, ModelKind::Phenomenological, 0);
         assert_eq!(a, b);
         let mut c = clean.clone();
-        add_noise(&mut c, 10.0, 7, 4, ModelKind::Phenomenological);
+        add_noise(&mut c, 10.0, 7, 4, ModelKind::Phenomenological, 0);
         assert_ne!(a, c);
         let mut e = clean;
-        add_noise(&mut e, 10.0, 7, 3, ModelKind::Lumped);
+        add_noise(&mut e, 10.0, 7, 3, ModelKind::Lumped, 0);
         assert_ne!(a, e);
     }
 }

@@ -87,6 +87,9 @@ fn spectrum(a: &PlotSpectrumArgs) -> Result<(), CliError> {
             };
             let (design, source) = load_design(&g)?;
             let range = output_range(&a.range)?;
+            if let Some(why) = crate::sensor::unsupported(&design) {
+                return Err(CliError::usage(why));
+            }
             let mut series = Vec::new();
             if a.model.includes(ModelKind::Phenomenological) {
                 series.push(Series {

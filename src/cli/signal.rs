@@ -17,6 +17,10 @@
 //!   `gearsweep.signal.rate_hz`, `.seconds`, `.design`, `.groups`, `.fault`, `.noise_snr_db`,
 //!   `.seed`. WAV: 32-bit float PCM, two channels (sensor, tach), the rate an integer. CSV:
 //!   `time_s,sensor,tach` with shortest round-trip floats.
+//! - Several sensors (`sensor.angles_deg`): one channel per sensor, named `sensor0`,
+//!   `sensor1`, ... in sensor order in place of `sensor` (Parquet and CSV columns; WAV
+//!   channels in that order, the tachometer last); one sensor keeps the names above. Each
+//!   sensor's noise is drawn independently.
 //! - The file is written to a temporary name beside it and renamed: a failed run leaves any
 //!   old file as it was.
 //!
@@ -74,11 +78,14 @@ pub(super) fn run(a: &SignalArgs) -> Result<(), CliError> {
         ModelArg::Phenomenological => ModelKind::Phenomenological,
         ModelArg::Lumped => ModelKind::Lumped,
     };
-    let mut sensor = crate::signal::sensor(&design, &range, model, a.rate, count)
+    let mut sensors = crate::signal::sensors(&design, &range, model, a.rate, count)
         .map_err(|e| CliError::failure(format!("--model {}: {e}", model.as_str())))?;
     if let Some(snr) = a.noise_snr_db {
-        crate::signal::add_noise(&mut sensor, snr, a.seed, a.job.unwrap_or(0), model);
+        for (j, x) in sensors.iter_mut().enumerate() {
+            crate::signal::add_noise(x, snr, a.seed, a.job.unwrap_or(0), model, j);
+        }
     }
+    let names = channel_names(sensors.len());
     let tach = crate::signal::tach(&design, a.rate, count);
     // A rate that does not resolve the lines: the file is written, with a warning.
     let top = crate::signal::highest_line_hz(&design, &range, model);
@@ -93,9 +100,9 @@ pub(super) fn run(a: &SignalArgs) -> Result<(), CliError> {
     let time: Vec<f64> = (0..count).map(|n| n as f64 / a.rate).collect();
     let meta = metadata(a, &design);
     write_atomic(&a.out, |file| match format {
-        Format::Csv => write_csv(file, &time, &sensor, &tach),
-        Format::Wav => write_wav(file, a.rate as u32, &sensor, &tach),
-        Format::Parquet => write_parquet(file, &time, &sensor, &tach, &meta),
+        Format::Csv => write_csv(file, &time, &names, &sensors, &tach),
+        Format::Wav => write_wav(file, a.rate as u32, &sensors, &tach),
+        Format::Parquet => write_parquet(file, &time, &names, &sensors, &tach, &meta),
     })
     .map_err(|e| CliError::failure(format!("{}: {e}", a.out.display())))?;
     eprintln!(
@@ -190,6 +197,17 @@ fn metadata(a: &SignalArgs, d: &Design) -> Vec<(String, String)> {
     ]
 }
 
+/// The sensor channels' names: `sensor` with one sensor, `sensor0`, `sensor1`, ... with
+/// several (`sensor.angles_deg`).
+fn channel_names(sensors: usize) -> Vec<String> {
+    const SENSOR: &str = "sensor";
+    if sensors == 1 {
+        vec![SENSOR.to_string()]
+    } else {
+        (0..sensors).map(|j| format!("{SENSOR}{j}")).collect()
+    }
+}
+
 /// Writes `path` through a temporary file beside it, renamed once complete.
 fn write_atomic(
     path: &Path,
@@ -214,14 +232,19 @@ fn write_atomic(
 fn write_csv(
     file: std::fs::File,
     time: &[f64],
-    sensor: &[f64],
+    names: &[String],
+    sensors: &[Vec<f64>],
     tach: &[f64],
 ) -> Result<(), String> {
     let mut w = std::io::BufWriter::new(file);
     let io = |e: std::io::Error| e.to_string();
-    writeln!(w, "time_s,sensor,tach").map_err(io)?;
-    for ((t, x), p) in time.iter().zip(sensor).zip(tach) {
-        writeln!(w, "{t},{x},{p}").map_err(io)?;
+    writeln!(w, "time_s,{},tach", names.join(",")).map_err(io)?;
+    for (n, (t, p)) in time.iter().zip(tach).enumerate() {
+        write!(w, "{t}").map_err(io)?;
+        for x in sensors {
+            write!(w, ",{}", x[n]).map_err(io)?;
+        }
+        writeln!(w, ",{p}").map_err(io)?;
     }
     w.into_inner()
         .map_err(|e| e.to_string())?
@@ -229,10 +252,17 @@ fn write_csv(
         .map_err(io)
 }
 
-/// 32-bit IEEE float PCM (format tag 3), two interleaved channels.
-fn write_wav(file: std::fs::File, rate: u32, sensor: &[f64], tach: &[f64]) -> Result<(), String> {
+/// 32-bit IEEE float PCM (format tag 3), interleaved channels: the sensors in order, then
+/// the tachometer.
+fn write_wav(
+    file: std::fs::File,
+    rate: u32,
+    sensors: &[Vec<f64>],
+    tach: &[f64],
+) -> Result<(), String> {
     let io = |e: std::io::Error| e.to_string();
-    let channels: u16 = 2;
+    let channels = sensors.len() as u16 + 1;
+    let sensor = &sensors[0];
     let bytes_per_sample: u32 = 4;
     let data_len = sensor.len() as u64 * u64::from(channels) * u64::from(bytes_per_sample);
     if data_len + 50 > u64::from(u32::MAX) {
@@ -259,8 +289,10 @@ fn write_wav(file: std::fs::File, rate: u32, sensor: &[f64], tach: &[f64]) -> Re
     header.extend_from_slice(b"data");
     header.extend_from_slice(&data_len.to_le_bytes());
     w.write_all(&header).map_err(io)?;
-    for (x, p) in sensor.iter().zip(tach) {
-        w.write_all(&(*x as f32).to_le_bytes()).map_err(io)?;
+    for (n, p) in tach.iter().enumerate() {
+        for x in sensors {
+            w.write_all(&(x[n] as f32).to_le_bytes()).map_err(io)?;
+        }
         w.write_all(&(*p as f32).to_le_bytes()).map_err(io)?;
     }
     w.into_inner()
@@ -272,7 +304,8 @@ fn write_wav(file: std::fs::File, rate: u32, sensor: &[f64], tach: &[f64]) -> Re
 fn write_parquet(
     file: std::fs::File,
     time: &[f64],
-    sensor: &[f64],
+    names: &[String],
+    sensors: &[Vec<f64>],
     tach: &[f64],
     meta: &[(String, String)],
 ) -> Result<(), String> {
@@ -283,11 +316,17 @@ fn write_parquet(
     use parquet::file::metadata::KeyValue;
     use parquet::file::properties::WriterProperties;
     use std::sync::Arc;
-    let schema = Arc::new(Schema::new(vec![
-        Field::new("time_s", DataType::Float64, false),
-        Field::new("sensor", DataType::Float64, false),
-        Field::new("tach", DataType::Float64, false),
-    ]));
+    let mut fields = vec![Field::new("time_s", DataType::Float64, false)];
+    fields.extend(
+        names
+            .iter()
+            .map(|n| Field::new(n, DataType::Float64, false)),
+    );
+    fields.push(Field::new("tach", DataType::Float64, false));
+    let schema = Arc::new(Schema::new(fields));
+    let mut columns: Vec<&[f64]> = vec![time];
+    columns.extend(sensors.iter().map(Vec::as_slice));
+    columns.push(tach);
     let props = WriterProperties::builder()
         .set_compression(Compression::ZSTD(
             ZstdLevel::try_new(1).map_err(|e| e.to_string())?,
@@ -303,7 +342,7 @@ fn write_parquet(
     const BATCH: usize = 1 << 20;
     for start in (0..time.len()).step_by(BATCH) {
         let end = (start + BATCH).min(time.len());
-        let cols: Vec<ArrayRef> = [time, sensor, tach]
+        let cols: Vec<ArrayRef> = columns
             .iter()
             .map(|c| Arc::new(Float64Array::from(c[start..end].to_vec())) as ArrayRef)
             .collect();

@@ -138,6 +138,9 @@ pub(super) fn run(a: &SpectrumArgs) -> Result<(), CliError> {
     }
     let (design, _) = load_design(&a.gearbox)?;
     let range = output_range(&a.range)?;
+    if let Some(why) = crate::sensor::unsupported(&design) {
+        return Err(CliError::usage(why));
+    }
     let mut sections = Vec::new();
     if a.model.includes(ModelKind::Phenomenological) {
         sections.push(Section {

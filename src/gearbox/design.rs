@@ -4,7 +4,7 @@ use super::fault::FaultDesign;
 use super::geometry::StageGeometry;
 use super::model::{
     AssemblyPolicy, Body, BodySource, Coupling, LumpedSettings, PhenomenologicalSettings,
-    Tolerances,
+    SensorSettings, Tolerances,
 };
 use crate::group::Classification;
 
@@ -54,6 +54,8 @@ pub struct StageDesign {
     pub sensor_angle_rad: f64,
     /// Hann window width in units of `Tc / N`.
     pub window_factor: f64,
+    /// Gain of everything the stage contributes to the sensors.
+    pub sensor_gain: f64,
     /// The mesh vibration.
     pub mesh_vibration: MeshVibration,
     /// Where the bodies' masses and inertias came from (`stageS.bodies`).
@@ -114,6 +116,8 @@ pub struct Design {
     pub coupling: Coupling,
     /// Lumped-parameter-model settings.
     pub lumped: LumpedSettings,
+    /// The sensors: transfer path and angles.
+    pub sensor: SensorSettings,
     /// Assembly and geometry problems found (empty when the design can be built).
     pub problems: Vec<String>,
 }
@@ -127,6 +131,11 @@ pub struct Infeasible {
 }
 
 impl Design {
+    /// How many sensors the design has (`sensor.angles_deg`, at least 1).
+    pub fn sensors(&self) -> usize {
+        self.sensor.angles_deg.len().max(1)
+    }
+
     /// Whether a stage has a tooth fault in effect (the lumped model then runs by Newmark).
     pub fn has_fault(&self) -> bool {
         self.stages.iter().any(|s| s.fault.is_some())

@@ -38,5 +38,8 @@ impl InvalidField {
 pub const MAX_TEETH: i64 = 10_000;
 /// Most planets a stage may have.
 pub const MAX_PLANETS: i64 = 100;
+
+/// Most sensors a design can have (`sensor.angles_deg`).
+pub const MAX_SENSORS: usize = 64;
 /// Largest stiffness accepted, N/m.
 pub const MAX_STIFFNESS: f64 = 1e14;

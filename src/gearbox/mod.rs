@@ -29,10 +29,11 @@ pub(crate) use assembly::{mounting_problems, tip_overlap};
 pub use design::{Design, Infeasible, MeshVibration, StageDesign};
 pub use fault::{FaultDesign, FaultMember};
 pub use geometry::StageGeometry;
-pub use invalid::{InvalidField, MAX_PLANETS, MAX_STIFFNESS, MAX_TEETH};
+pub use invalid::{InvalidField, MAX_PLANETS, MAX_SENSORS, MAX_STIFFNESS, MAX_TEETH};
 pub use model::{
     AssemblyPolicy, Body, BodyName, BodySource, Coupling, DampingModel, Gearbox, IntermodPairing,
-    LumpedMethod, LumpedSettings, PhenomenologicalSettings, Stage, Tolerances,
+    LumpedMethod, LumpedSettings, PhenomenologicalSettings, SensorDirection, SensorPathKind,
+    SensorSettings, Stage, Tolerances,
 };
 pub use overrides::Override;
 pub use presets::{preset, PRESET_NAMES};

@@ -166,6 +166,9 @@ pub struct Stage {
     /// Width of the Hann transmission window in units of `Tc / N` (default 1: `Tc / N`).
     #[serde(default = "one")]
     pub window_factor: f64,
+    /// Gain of everything this stage contributes to the sensors (default 1).
+    #[serde(default = "one")]
+    pub sensor_gain: f64,
     /// Explicit single-sided amplitudes of the mesh vibration harmonics `k = 1, 2, ...`
     /// (harmonics beyond the list are zero). Absent: derived from the helical mesh stiffness
     /// waveform (relative stiffness fluctuation).
@@ -332,6 +335,78 @@ impl Default for LumpedSettings {
     }
 }
 
+crate::choice! {
+    /// How the sensor sees a stage's planets (`sensor.path`; [`crate::sensor::Path`]).
+    #[derive(Default)]
+    pub enum SensorPathKind {
+        /// The paper's transmission window: a Hann lobe of width `window_factor Tc / N` per
+        /// carrier revolution (the default).
+        #[default]
+        Window = "window",
+        /// Every planet seen all the time with gain `((1 + cos theta) / 2)^p`, `theta` its
+        /// angle from the sensor, `p = sensor.cosine_power`.
+        Cosine = "cosine",
+        /// No moving path: the ring's motion at the sensor in the fixed frame (lumped model).
+        Fixed = "fixed",
+        /// The window and the fixed path, the fixed part scaled by `sensor.fixed_gain`.
+        WindowFixed = "window+fixed",
+    }
+}
+
+impl SensorPathKind {
+    /// Whether the path has a part that moves with the planets (window or cosine).
+    pub fn has_moving(self) -> bool {
+        !matches!(self, SensorPathKind::Fixed)
+    }
+
+    /// Whether the path has a fixed part (through the bearings to the housing).
+    pub fn has_fixed(self) -> bool {
+        matches!(self, SensorPathKind::Fixed | SensorPathKind::WindowFixed)
+    }
+}
+
+crate::choice! {
+    /// Which component of the ring's motion the fixed path reads (`sensor.direction`).
+    #[derive(Default)]
+    pub enum SensorDirection {
+        /// Along the line from the gearbox axis to the sensor (the default).
+        #[default]
+        Radial = "radial",
+        /// Perpendicular to it, in the carrier's direction of rotation.
+        Tangential = "tangential",
+    }
+}
+
+/// What the sensors read and where they are (`[sensor]`; [`crate::sensor`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SensorSettings {
+    /// The transfer path from the planets to the sensor.
+    pub path: SensorPathKind,
+    /// Exponent `p > 0` of the cosine path's gain `((1 + cos theta) / 2)^p`.
+    pub cosine_power: f64,
+    /// The component of the ring's motion the fixed path reads.
+    pub direction: SensorDirection,
+    /// Gain of the fixed part of `"window+fixed"` (and of `"fixed"`).
+    pub fixed_gain: f64,
+    /// The sensors' angles, degrees, measured in the carrier's direction of rotation from
+    /// each stage's `sensor_angle_deg` (sensor `j` of stage `S` sits at
+    /// `sensor_angle_deg_S + angles_deg[j]`); one set of lines per sensor.
+    pub angles_deg: Vec<f64>,
+}
+
+impl Default for SensorSettings {
+    fn default() -> Self {
+        SensorSettings {
+            path: SensorPathKind::Window,
+            cosine_power: 2.0,
+            direction: SensorDirection::Radial,
+            fixed_gain: 1.0,
+            angles_deg: vec![0.0],
+        }
+    }
+}
+
 /// A full gearbox description: one or two stages and the operating point.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -356,6 +431,9 @@ pub struct Gearbox {
     /// Lumped-parameter-model settings.
     #[serde(default)]
     pub lumped: LumpedSettings,
+    /// The sensors: their transfer path and their angles.
+    #[serde(default)]
+    pub sensor: SensorSettings,
     /// The input stage.
     pub stage1: Stage,
     /// The output stage, driven by carrier 1 (`fs2 = fc1`). Absent: a single-stage gearbox.

@@ -102,6 +102,7 @@ fn stage(sun: i64, planet: i64, ring: i64, k_sp: f64, bodies: [Body; 4]) -> Stag
         sun_ring_phase: 0.0,
         sensor_angle_deg: 0.0,
         window_factor: 1.0,
+        sensor_gain: 1.0,
         mesh_amplitudes: None,
         mesh_phases_deg: None,
         fault_member: FaultMember::None,
@@ -164,6 +165,7 @@ pub fn preset(name: &str) -> Option<Gearbox> {
         phenomenological: PhenomenologicalSettings::default(),
         coupling: Coupling::default(),
         lumped: LumpedSettings::default(),
+        sensor: SensorSettings::default(),
         stage1,
         stage2: Some(stage2()),
     })

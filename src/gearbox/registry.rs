@@ -26,7 +26,7 @@ use super::fault::FaultMember;
 use super::invalid::{fmt_value, InvalidField, MAX_PLANETS, MAX_STIFFNESS};
 use super::model::{
     AssemblyPolicy, Body, BodyName, BodySource, DampingModel, Gearbox, IntermodPairing,
-    LumpedMethod, Stage,
+    LumpedMethod, SensorDirection, SensorPathKind, Stage,
 };
 use crate::choice::Choice;
 use crate::param::{ParamKind, ParamValue};
@@ -61,6 +61,8 @@ pub(crate) enum Rule {
     Choice(&'static [&'static str]),
     /// Empty, or two increasing positive finite frequencies.
     AnchorFrequencies,
+    /// Sensor angles: 1 to [`super::MAX_SENSORS`] finite numbers.
+    SensorAngles,
     /// Any string.
     Text,
 }
@@ -489,6 +491,64 @@ fn build() -> Vec<ParamInfo> {
             gearbox_float!(lumped.transient_s)
         ),
         entry!(
+            "sensor.path",
+            String,
+            "",
+            Rule::Choice(SensorPathKind::NAMES),
+            "transfer path from the planets to the sensors (moving window, cosine gain, fixed, or window and fixed)",
+            Access::Gearbox {
+                get: |g| named(g.sensor.path),
+                set: |g, v| {
+                    g.sensor.path = choice(v)?;
+                    Ok(())
+                },
+            }
+        ),
+        entry!(
+            "sensor.cosine_power",
+            Float,
+            "",
+            above(0.0, 1e3),
+            "exponent p of the cosine path's gain ((1 + cos theta) / 2)^p",
+            gearbox_float!(sensor.cosine_power)
+        ),
+        entry!(
+            "sensor.direction",
+            String,
+            "",
+            Rule::Choice(SensorDirection::NAMES),
+            "the component of the ring's motion the fixed path reads",
+            Access::Gearbox {
+                get: |g| named(g.sensor.direction),
+                set: |g, v| {
+                    g.sensor.direction = choice(v)?;
+                    Ok(())
+                },
+            }
+        ),
+        entry!(
+            "sensor.fixed_gain",
+            Float,
+            "",
+            Rule::Finite,
+            "gain of the fixed path's part",
+            gearbox_float!(sensor.fixed_gain)
+        ),
+        entry!(
+            "sensor.angles_deg",
+            FloatList,
+            "deg",
+            Rule::SensorAngles,
+            "the sensors' angles from each stage's sensor_angle_deg, in the carrier's direction of rotation (one set of lines per sensor)",
+            Access::Gearbox {
+                get: |g| Some(ParamValue::List(g.sensor.angles_deg.clone())),
+                set: |g, v| {
+                    g.sensor.angles_deg = list(v);
+                    Ok(())
+                },
+            }
+        ),
+        entry!(
             "stageS.sun_teeth",
             Integer,
             "teeth",
@@ -637,6 +697,14 @@ fn build() -> Vec<ParamInfo> {
             above(0.0, MAX_PLANETS as f64),
             "Hann window width in units of Tc/N",
             stage_float!(window_factor)
+        ),
+        entry!(
+            "stageS.sensor_gain",
+            Float,
+            "",
+            Rule::Finite,
+            "gain of everything the stage contributes to the sensors",
+            stage_float!(sensor_gain)
         ),
         ParamInfo {
             absent: "(waveform)",

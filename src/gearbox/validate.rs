@@ -6,9 +6,10 @@ use super::bodies;
 use super::design::{Design, MeshVibration, StageDesign};
 use super::fault::{FaultDesign, FaultMember};
 use super::geometry::{overlap_ratio, StageGeometry};
-use super::invalid::{fmt_value, InvalidField, MAX_PLANETS, MAX_TEETH};
+use super::invalid::{fmt_value, InvalidField, MAX_PLANETS, MAX_SENSORS, MAX_TEETH};
 use super::model::{
-    Body, BodyName, BodySource, DampingModel, Gearbox, IntermodPairing, LumpedSettings, Stage,
+    Body, BodyName, BodySource, DampingModel, Gearbox, IntermodPairing, LumpedSettings,
+    SensorSettings, Stage,
 };
 use super::registry::{self, Param, Rule};
 use crate::group::{classify, equal_spacing_deg, Tolerances};
@@ -84,7 +85,27 @@ pub fn check_value(param: &Param, v: &ParamValue) -> Result<(), InvalidField> {
         },
         Rule::Text => v.as_text().map(drop).ok_or_else(|| wrong("a string")),
         Rule::AnchorFrequencies => check_anchors(path, list()?),
+        Rule::SensorAngles => check_sensor_angles(path, list()?),
     }
+}
+
+/// Checks the sensors' angles: 1 to [`MAX_SENSORS`] finite numbers.
+fn check_sensor_angles(field: &str, a: &[f64]) -> Result<(), InvalidField> {
+    if a.is_empty() || a.len() > MAX_SENSORS || !a.iter().all(|x| x.is_finite()) {
+        return Err(bad(
+            field,
+            fmt_list(a),
+            format!("needs 1 to {MAX_SENSORS} finite angles in degrees (one per sensor)"),
+        ));
+    }
+    Ok(())
+}
+
+/// Checks the sensor settings.
+fn sensor(s: &SensorSettings) -> Result<(), InvalidField> {
+    num!("sensor.cosine_power", s.cosine_power)?;
+    num!("sensor.fixed_gain", s.fixed_gain)?;
+    check_sensor_angles("sensor.angles_deg", &s.angles_deg)
 }
 
 /// Checks Rayleigh anchor frequencies: none, or two increasing, positive, finite values.
@@ -434,6 +455,7 @@ fn stage_fields(
     num!("sun_ring_phase", s.sun_ring_phase)?;
     num!("sensor_angle_deg", s.sensor_angle_deg)?;
     let window_factor = num!("window_factor", s.window_factor)?;
+    let sensor_gain = num!("sensor_gain", s.sensor_gain)?;
     if window_factor > n as f64 {
         return Err(bad(
             "window_factor",
@@ -497,6 +519,7 @@ fn stage_fields(
         sun_ring_phase: s.sun_ring_phase.rem_euclid(1.0),
         sensor_angle_rad: s.sensor_angle_deg.to_radians(),
         window_factor,
+        sensor_gain,
         mesh_vibration,
         body_source: s.bodies,
         carrier,
@@ -552,6 +575,7 @@ impl Gearbox {
             self.coupling.torsional_stiffness,
         )?;
         lumped(&self.lumped)?;
+        sensor(&self.sensor)?;
 
         let s1 = stage(1, &self.stage1, input, self)?;
         let mut stages = vec![s1];
@@ -586,6 +610,7 @@ impl Gearbox {
             phenomenological: ph,
             coupling: self.coupling,
             lumped: self.lumped.clone(),
+            sensor: self.sensor.clone(),
             problems,
         })
     }

@@ -19,6 +19,10 @@ pub enum SolveError {
     /// The harmonic balance failed (no convergence, an instability, a truncation limit).
     #[error(transparent)]
     HarmonicBalance(#[from] HbError),
+    /// The design's sensor path is one the model does not read yet
+    /// ([`crate::sensor::unsupported`]).
+    #[error("{0}")]
+    Sensor(String),
 }
 
 /// What a lumped job produced, whichever the method.
@@ -44,8 +48,9 @@ pub struct Outcome {
     pub summary: String,
     /// Harmonic balance: the steady state itself, for its time signal (`None` by Newmark).
     pub steady: Option<harmonic::SteadyState>,
-    /// Newmark: the record, for its time signal (`None` by harmonic balance).
-    pub series: Option<SensorSeries>,
+    /// Newmark: the record, one per sensor, for its time signal (`None` by harmonic
+    /// balance).
+    pub series: Option<Vec<SensorSeries>>,
 }
 
 /// The least factor by which a tooth fault must lengthen the Newmark record (one period of
@@ -80,6 +85,9 @@ pub fn newmark_is_cheaper(d: &Design) -> Option<String> {
 /// orders ([`HbError::Fault`]: a lattice finer than
 /// [`harmonic::HbSettings::max_fault_points`]); the outcome's method and summary say so.
 pub fn solve(d: &Design, range: &OutputRange) -> Result<Outcome, SolveError> {
+    if let Some(why) = crate::sensor::unsupported(d) {
+        return Err(SolveError::Sensor(why));
+    }
     let newmark = |why: &str| -> Result<Outcome, SolveError> {
         let o = super::newmark::run(d, range)?;
         Ok(Outcome {

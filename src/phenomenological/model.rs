@@ -1,5 +1,6 @@
 //! The analytic line spectrum of the phenomenological model (see the module docs).
 
+use crate::gearbox::SensorSettings;
 use crate::gearbox::{Design, FaultDesign, FaultMember, MeshVibration, StageDesign};
 use crate::group::Group;
 use crate::mesh::HelicalMesh;
@@ -12,8 +13,11 @@ use rustfft::num_complex::Complex64;
 #[derive(Debug, Clone)]
 struct StageModel {
     group: Group,
-    /// The stage's transfer path to the sensor.
-    path: Path,
+    /// The stage's moving transfer path to the sensor (`None`: a fixed path only, whose
+    /// lines are all zero here).
+    path: Option<Path>,
+    /// The stage's sensor gain (`stageS.sensor_gain`).
+    gain: f64,
     /// A ring tooth fault: it shapes every planet's window alike.
     ring_fault: Option<RingFault>,
     theta1: f64,
@@ -25,14 +29,18 @@ struct StageModel {
     alpha_q: Vec<Complex64>,
 }
 
-/// A ring tooth fault seen through the transmission window. Every planet passes the faulty
+/// A ring tooth fault seen through the transfer path. Every planet passes the faulty
 /// tooth `u_f` carrier turns after the sensor (the same for all planets: the tooth is fixed
 /// like the sensor), so its signal is `a(u) (1 - d H(u - u_f))` with `H` the dip train in
 /// carrier turns (raised cosines of width `rho_d = w / Zr`, one per turn): the fault only
 /// reshapes the window, and the planet phasing of every line is the healthy one. The
 /// reshaped window's coefficients are exact: `alpha'_q = alpha_q - d J_q` with
 /// `J_q = int a(u) H(u - u_f) e^{-j 2 pi q u} du`, the product of two raised cosines
-/// integrated term by term over their overlap ([`RingFault::coefficient`]).
+/// integrated term by term over their overlap ([`RingFault::coefficient`]). Through the
+/// cosine path the same product is the path's finite exponential sum (integer power)
+/// against each dip image in closed form, or the product integrated numerically
+/// ([`crate::sensor::CosinePath::dip_coefficient`]): the tooth is seen wherever it is on the
+/// ring.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct RingFault {
     depth: f64,
@@ -43,13 +51,15 @@ struct RingFault {
 }
 
 impl RingFault {
-    fn of(s: &StageDesign) -> Option<RingFault> {
+    /// The ring fault of stage `s` seen by the sensor at `sensor_rad` (planet 1's sensor
+    /// angle at `t = 0`).
+    fn of(s: &StageDesign, sensor_rad: f64) -> Option<RingFault> {
         let f = s.fault.as_ref()?;
         if f.member != FaultMember::Ring {
             return None;
         }
         let zr = f64::from(s.ring_teeth);
-        let u = (f.centres[0][0] / zr - s.sensor_angle_rad / std::f64::consts::TAU).rem_euclid(1.0);
+        let u = (f.centres[0][0] / zr - sensor_rad / std::f64::consts::TAU).rem_euclid(1.0);
         Some(RingFault {
             depth: f.depth,
             rho_d: f.width / zr,
@@ -93,6 +103,10 @@ impl RingFault {
     fn alpha(&self, p: &Path, q: i64) -> Complex64 {
         match p {
             Path::Hann(w) => Complex64::new(w.alpha(q), 0.0) - self.depth * self.coefficient(w, q),
+            Path::Cosine(c) => {
+                Complex64::new(c.alpha(q), 0.0)
+                    - self.depth * c.dip_coefficient(self.rho_d, self.u_f, q)
+            }
         }
     }
 }
@@ -146,12 +160,10 @@ impl StageModel {
         }
     }
 
-    /// The (reshaped, with a ring fault) window coefficient `alpha_q`.
+    /// The (reshaped, with a ring fault) path coefficient `alpha_q`, times the stage's
+    /// sensor gain.
     fn alpha(&self, q: i64) -> Complex64 {
-        match &self.ring_fault {
-            Some(f) => f.alpha(&self.path, q),
-            None => Complex64::new(self.path.alpha(q), 0.0),
-        }
+        path_alpha(self.path.as_ref(), self.ring_fault.as_ref(), self.gain, q)
     }
 
     /// Two-sided complex coefficient of term `(k, q, l)` with fault factor `fault_amp` and
@@ -159,6 +171,23 @@ impl StageModel {
     fn term(&self, k: i64, q: i64, l: i64, fault_amp: f64, phasing_sum: Complex64) -> Complex64 {
         let a = self.alpha(q) * Complex64::from_polar(1.0, -(q as f64) * self.theta1);
         a * self.beta(k) * self.g(l) * fault_amp * phasing_sum
+    }
+}
+
+/// `alpha_q` of the moving path `path` (0 without one), reshaped by a ring fault, times the
+/// stage gain `gain` (multiplied only when it is not 1: the default is bit for bit the path's).
+fn path_alpha(path: Option<&Path>, fault: Option<&RingFault>, gain: f64, q: i64) -> Complex64 {
+    let Some(path) = path else {
+        return Complex64::new(0.0, 0.0);
+    };
+    let a = match fault {
+        Some(f) => f.alpha(path, q),
+        None => Complex64::new(path.alpha(q), 0.0),
+    };
+    if gain == 1.0 {
+        a
+    } else {
+        a * gain
     }
 }
 
@@ -181,6 +210,7 @@ pub struct ModelInputs {
     stages: Vec<StageInputs>,
     intermod_depth: f64,
     pairing: crate::gearbox::IntermodPairing,
+    sensor: SensorSettings,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -194,6 +224,7 @@ struct StageInputs {
     overlap_ratio: f64,
     mesh_vibration: MeshVibration,
     window_factor: f64,
+    sensor_gain: f64,
     sensor_angle_rad: f64,
     group: Group,
     carrier_hz: f64,
@@ -217,6 +248,7 @@ impl ModelInputs {
                     overlap_ratio: s.overlap_ratio,
                     mesh_vibration: s.mesh_vibration.clone(),
                     window_factor: s.window_factor,
+                    sensor_gain: s.sensor_gain,
                     sensor_angle_rad: s.sensor_angle_rad,
                     group: s.classification.group,
                     carrier_hz: s.carrier_hz,
@@ -225,6 +257,7 @@ impl ModelInputs {
                 .collect(),
             intermod_depth: design.phenomenological.intermod_depth,
             pairing: design.phenomenological.intermod_pairing,
+            sensor: design.sensor.clone(),
         }
     }
 }
@@ -232,7 +265,8 @@ impl ModelInputs {
 /// The phenomenological model of one design for one output range.
 #[derive(Debug, Clone)]
 pub struct Model {
-    stages: Vec<StageModel>,
+    /// Per sensor, per stage.
+    sensors: Vec<Vec<StageModel>>,
     lines: LineList,
     /// Per stage: its tooth fault (for the synthesis).
     faults: Vec<Option<FaultDesign>>,
@@ -255,45 +289,48 @@ impl Model {
         let two = design.stages.len() == 2;
         let l_max = if two { range.intermod as usize } else { 0 };
         let depth = design.phenomenological.intermod_depth;
-        let stages = design
-            .stages
-            .iter()
-            .enumerate()
-            .map(|(si, s)| {
-                let g = if si == 0 && two {
-                    mesh_coefficients(&design.stages[1], l_max)
-                        .into_iter()
-                        .map(|b| b * depth)
-                        .collect()
-                } else {
-                    Vec::new()
-                };
-                let sensor = StagePath::of(s);
-                let path = *sensor.path();
-                let ring_fault = RingFault::of(s);
-                let theta1 = sensor.sensor_rad();
-                let alpha_q = (-q_max..=q_max)
-                    .map(|q| {
-                        let a = match &ring_fault {
-                            Some(f) => f.alpha(&path, q),
-                            None => Complex64::new(path.alpha(q), 0.0),
+        let sensors = (0..design.sensors())
+            .map(|j| {
+                design
+                    .stages
+                    .iter()
+                    .enumerate()
+                    .map(|(si, s)| {
+                        let g = if si == 0 && two {
+                            mesh_coefficients(&design.stages[1], l_max)
+                                .into_iter()
+                                .map(|b| b * depth)
+                                .collect()
+                        } else {
+                            Vec::new()
                         };
-                        a * Complex64::from_polar(1.0, -(q as f64) * theta1)
+                        let sensor = StagePath::new(s, &design.sensor, j);
+                        let path = sensor.path().copied();
+                        let gain = sensor.stage_gain();
+                        let theta1 = sensor.sensor_rad();
+                        let ring_fault = RingFault::of(s, theta1);
+                        let alpha_q = (-q_max..=q_max)
+                            .map(|q| {
+                                let a = path_alpha(path.as_ref(), ring_fault.as_ref(), gain, q);
+                                a * Complex64::from_polar(1.0, -(q as f64) * theta1)
+                            })
+                            .collect();
+                        StageModel {
+                            group: s.classification.group,
+                            path,
+                            gain,
+                            ring_fault,
+                            theta1,
+                            beta: mesh_coefficients(s, k_max),
+                            g,
+                            alpha_q,
+                        }
                     })
-                    .collect();
-                StageModel {
-                    group: s.classification.group,
-                    path,
-                    ring_fault,
-                    theta1,
-                    beta: mesh_coefficients(s, k_max),
-                    g,
-                    alpha_q,
-                }
+                    .collect()
             })
             .collect();
         Model {
-            stages,
+            sensors,
             lines,
             faults: design.stages.iter().map(|s| s.fault.clone()).collect(),
         }
@@ -311,7 +348,12 @@ impl Model {
 
     /// The group of stage `stage` (1-based).
     pub fn group(&self, stage: u8) -> Group {
-        self.stages[stage as usize - 1].group
+        self.sensors[0][stage as usize - 1].group
+    }
+
+    /// How many sensors the model reads (`sensor.angles_deg`).
+    pub fn sensors(&self) -> usize {
+        self.sensors.len()
     }
 
     /// Frequency of term `(k, q, l, r)` of a stage in units of `f0` (may be negative).
@@ -319,11 +361,24 @@ impl Model {
         self.lines.freq_index(stage, k, q, l, r)
     }
 
-    /// Two-sided complex coefficient of term `(k, q, l, r)` of a stage, for any orders (`q`
-    /// and `r` outside the output range included; `k` and `l` beyond the mesh harmonics give
-    /// 0; `r != 0` gives 0 without a sun or planet fault).
+    /// Two-sided complex coefficient of term `(k, q, l, r)` of a stage at the first sensor,
+    /// for any orders (`q` and `r` outside the output range included; `k` and `l` beyond the
+    /// mesh harmonics give 0; `r != 0` gives 0 without a sun or planet fault).
     pub fn term(&self, stage: u8, k: i64, q: i64, l: i64, r: i64) -> Complex64 {
-        self.stages[stage as usize - 1].term(
+        self.term_at_sensor(0, stage, k, q, l, r)
+    }
+
+    /// [`Model::term`] at sensor `sensor`.
+    pub fn term_at_sensor(
+        &self,
+        sensor: usize,
+        stage: u8,
+        k: i64,
+        q: i64,
+        l: i64,
+        r: i64,
+    ) -> Complex64 {
+        self.sensors[sensor][stage as usize - 1].term(
             k,
             q,
             l,
@@ -384,11 +439,16 @@ impl Model {
     /// With a sun or planet fault the fault orders `|r| <= FAULT_SUM` are summed too (the
     /// product of the window's and the dip's coefficients falls as `|r|^-6`).
     pub fn coefficient_at(&self, index: i64) -> Complex64 {
+        self.coefficient_at_sensor(0, index)
+    }
+
+    /// [`Model::coefficient_at`] at sensor `sensor`.
+    pub fn coefficient_at_sensor(&self, sensor: usize, index: i64) -> Complex64 {
         /// Fault orders summed by [`Model::coefficient_at`].
         const FAULT_SUM: i64 = 4000;
         let mut total = Complex64::new(0.0, 0.0);
         let r2 = self.grid().r;
-        for (s, stage) in self.stages.iter().zip(1u8..) {
+        for (s, stage) in self.sensors[sensor].iter().zip(1u8..) {
             let geo = self.lines.stage(stage);
             let k_max = s.beta.len() as i64;
             let lm = s.l_max();
@@ -407,7 +467,7 @@ impl Model {
                     let mut r = first;
                     while r <= rm {
                         let q = (rem - r * fu) / cu - k * geo.zr;
-                        total += self.term(stage, k, q, l, r);
+                        total += self.term_at_sensor(sensor, stage, k, q, l, r);
                         r += step;
                     }
                 }
@@ -417,10 +477,12 @@ impl Model {
     }
 
     /// Appends every line of the output range to `out` (the [`LineList`]'s, in its order),
-    /// with its analytic amplitude and phase. Lines with phasing factor at or below
+    /// with its analytic amplitude and phase, once per sensor: every row of sensor 0, then
+    /// every row of sensor 1, ... (`Line::sensor`). Lines with phasing factor at or below
     /// [`crate::spectrum::ZERO_PHASING`] are skipped unless `keep_cancelled`, and so are the
     /// lines the window zeroes exactly (`alpha_q = 0` at `q = +-2N, +-3N, ...` for the Hann
-    /// lobe of width `Tc / N`): both are zero by construction, not by the design's numbers.
+    /// lobe of width `Tc / N`; beyond `|q| > p` for the cosine path of integer power `p`):
+    /// both are zero by construction, not by the design's numbers.
     /// Allocates nothing beyond `out`'s growth.
     pub fn spectrum_into(&self, keep_cancelled: bool, out: &mut Vec<Line>) {
         let f0 = self.grid().base_hz;
@@ -430,31 +492,34 @@ impl Model {
         // negative frequency) held in `amplitude` and `phase_rad`, then every amplitude and
         // phase in one loop of independent iterations (one phase after another in the first
         // loop, their latency was most of its time). The values are `fold_line`'s.
-        self.lines.for_each(keep_cancelled, |t| {
-            let s = &self.stages[t.stage as usize - 1];
-            let alpha = s.alpha_q[(t.q + q_max) as usize];
-            if !keep_cancelled && alpha.re == 0.0 && alpha.im == 0.0 {
-                return;
-            }
-            if !keep_cancelled && t.fault_amp == 0.0 {
-                return; // a fault order the dip's spectrum zeroes exactly
-            }
-            let aqb = alpha * s.beta[t.k as usize - 1];
-            let c = aqb * s.g(t.l) * (t.fault_amp * t.phasing_sum);
-            let (freq, c) = fold_term(t.index, c, f0);
-            out.push(Line {
-                stage: t.stage,
-                k: t.k as i32,
-                q: t.q as i32,
-                l: t.l as i32,
-                r: t.r as i32,
-                freq_hz: freq,
-                amplitude: c.re,
-                phase_rad: c.im,
-                phasing: t.phasing,
-                ..Default::default()
+        for (j, sensor) in self.sensors.iter().enumerate() {
+            self.lines.for_each(keep_cancelled, |t| {
+                let s = &sensor[t.stage as usize - 1];
+                let alpha = s.alpha_q[(t.q + q_max) as usize];
+                if !keep_cancelled && alpha.re == 0.0 && alpha.im == 0.0 {
+                    return;
+                }
+                if !keep_cancelled && t.fault_amp == 0.0 {
+                    return; // a fault order the dip's spectrum zeroes exactly
+                }
+                let aqb = alpha * s.beta[t.k as usize - 1];
+                let c = aqb * s.g(t.l) * (t.fault_amp * t.phasing_sum);
+                let (freq, c) = fold_term(t.index, c, f0);
+                out.push(Line {
+                    stage: t.stage,
+                    k: t.k as i32,
+                    q: t.q as i32,
+                    l: t.l as i32,
+                    r: t.r as i32,
+                    freq_hz: freq,
+                    amplitude: c.re,
+                    phase_rad: c.im,
+                    phasing: t.phasing,
+                    sensor: j as u8,
+                    ..Default::default()
+                });
             });
-        });
+        }
         for l in &mut out[start..] {
             let (re, im) = (l.amplitude, l.phase_rad);
             l.amplitude = 2.0 * (re * re + im * im).sqrt();
@@ -465,15 +530,16 @@ impl Model {
 
     /// Every line of the output range (see [`Model::spectrum_into`]).
     pub fn spectrum(&self, keep_cancelled: bool) -> Vec<Line> {
-        let mut out = Vec::with_capacity(self.range().line_count(self.stages.len()));
+        let mut out =
+            Vec::with_capacity(self.range().line_count(self.sensors[0].len()) * self.sensors.len());
         self.spectrum_into(keep_cancelled, &mut out);
         out
     }
 
     /// Per stage: `(fc / f0, Zr, spacing, weights, window, theta1, beta, mod, g)` for the
-    /// synthesis.
-    pub(crate) fn synthesis_view(&self) -> Vec<SynthStage<'_>> {
-        self.stages
+    /// synthesis of sensor `sensor`.
+    pub(crate) fn synthesis_view(&self, sensor: usize) -> Vec<SynthStage<'_>> {
+        self.sensors[sensor]
             .iter()
             .zip(1u8..)
             .map(|(s, stage)| {
@@ -484,6 +550,7 @@ impl Model {
                     spacing_deg: &geo.spacing_deg,
                     weights: &geo.weights,
                     path: s.path,
+                    gain: s.gain,
                     theta1: s.theta1,
                     beta: &s.beta,
                     mod_mesh_units: geo.mod_zr * self.grid().r,
@@ -503,7 +570,10 @@ pub(crate) struct SynthStage<'a> {
     pub zr: i64,
     pub spacing_deg: &'a [f64],
     pub weights: &'a [f64],
-    pub path: Path,
+    /// The moving path (`None`: nothing reaches the sensor here).
+    pub path: Option<Path>,
+    /// The stage's sensor gain.
+    pub gain: f64,
     pub theta1: f64,
     pub beta: &'a [Complex64],
     pub mod_mesh_units: i64,

@@ -50,9 +50,14 @@ fn frac(x: f64) -> f64 {
     x - x.floor()
 }
 
-/// Samples the sensor signal of `model` over one period `1 / f0`.
+/// Samples the signal of the first sensor of `model` over one period `1 / f0`.
 pub fn synthesize(model: &Model, settings: &SynthesisSettings) -> Synthesis {
-    let stages = model.synthesis_view();
+    synthesize_sensor(model, 0, settings)
+}
+
+/// Samples the signal of sensor `sensor` of `model` over one period `1 / f0`.
+pub fn synthesize_sensor(model: &Model, sensor: usize, settings: &SynthesisSettings) -> Synthesis {
+    let stages = model.synthesis_view(sensor);
     let k_max = model.range().harmonics as i64;
     let top = stages
         .iter()
@@ -97,11 +102,14 @@ struct Phase {
 /// The stage's signal at one sample: every planet's window, mesh vibration, intermodulation
 /// and fault factor (the time-domain definition both [`synthesize`] and [`sample`] use).
 fn stage_value(s: &SynthStage<'_>, p: &Phase) -> f64 {
+    let Some(path) = s.path else {
+        return 0.0;
+    };
     let theta_turns = s.theta1 / TAU;
     let mut x = 0.0;
     for i in 0..s.spacing_deg.len() {
         let psi = s.spacing_deg[i] / 360.0;
-        let a = s.path.value(p.carrier - theta_turns - psi);
+        let a = path.value(p.carrier - theta_turns - psi);
         if a == 0.0 {
             continue;
         }
@@ -122,7 +130,11 @@ fn stage_value(s: &SynthStage<'_>, p: &Phase) -> f64 {
             .map_or(1.0, |f| 1.0 - f.depth * f.dips_at(i, p.mesh_periods));
         x += s.weights[i] * a * v * u * fault;
     }
-    x
+    if s.gain == 1.0 {
+        x
+    } else {
+        x * s.gain
+    }
 }
 
 fn add_stage(s: &SynthStage<'_>, m: i64, out: &mut [f64]) {
@@ -148,7 +160,12 @@ fn add_stage(s: &SynthStage<'_>, m: i64, out: &mut [f64]) {
 /// are reduced from `n (f / rate)` in double precision: about `1e-16 n` turns of phase error,
 /// `1e-8` at 1e8 samples.
 pub fn sample(model: &Model, rate_hz: f64, count: usize) -> Vec<f64> {
-    let stages = model.synthesis_view();
+    sample_sensor(model, 0, rate_hz, count)
+}
+
+/// [`sample`] for sensor `sensor` of the model.
+pub fn sample_sensor(model: &Model, sensor: usize, rate_hz: f64, count: usize) -> Vec<f64> {
+    let stages = model.synthesis_view(sensor);
     let f0 = model.grid().base_hz;
     let mut out = vec![0.0; count];
     for s in &stages {

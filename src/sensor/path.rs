@@ -1,5 +1,6 @@
 //! Transfer paths: how a planet's ring force reaches the sensor as the carrier turns.
 
+use super::cosine::CosinePath;
 use super::hann::HannWindow;
 
 /// A transfer path from a planet's ring contact to the sensor: a gain that depends on the
@@ -13,23 +14,28 @@ pub trait TransferPath {
     fn alpha(&self, q: i64) -> f64;
 }
 
-/// The transfer paths a stage can have.
+/// The moving transfer paths a stage can have (the part of `sensor.path` that turns with
+/// the planets).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Path {
     /// The paper's transmission window: a Hann lobe per carrier revolution.
     Hann(HannWindow),
+    /// Every planet seen all the time with gain `((1 + cos theta) / 2)^p`.
+    Cosine(CosinePath),
 }
 
 impl TransferPath for Path {
     fn value(&self, turns: f64) -> f64 {
         match self {
             Path::Hann(w) => w.value(turns),
+            Path::Cosine(c) => c.value(turns),
         }
     }
 
     fn alpha(&self, q: i64) -> f64 {
         match self {
             Path::Hann(w) => w.alpha(q),
+            Path::Cosine(c) => c.alpha(q),
         }
     }
 }

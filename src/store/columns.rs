@@ -480,7 +480,7 @@ pub mod jobs {
     ];
 }
 
-/// The optional `signals` table: one row per ok job and model of sweeps with
+/// The optional `signals` table: one row per ok job, model and sensor of sweeps with
 /// `[output] signals`.
 pub mod signals {
     use super::*;
@@ -489,6 +489,14 @@ pub mod signals {
     pub const JOB_ID: Column = super::JOB_ID;
     /// `model`.
     pub const MODEL: Column = super::MODEL;
+    /// `sensor_index` (the signal column is `sensor`).
+    pub const SENSOR_INDEX: Column = Column::new(
+        "sensor_index",
+        UInt8,
+        false,
+        "",
+        "the sensor's index in sensor.angles_deg (0 with one sensor); one row per sensor",
+    );
     /// `rate_hz`.
     pub const RATE_HZ: Column = Column::new("rate_hz", Float64, false, "Hz", "sampling rate");
     /// `samples`.
@@ -537,7 +545,7 @@ pub mod signals {
     );
 
     /// The columns before the per-stage ones, in schema order.
-    pub const HEAD: [Column; 5] = [JOB_ID, MODEL, RATE_HZ, SAMPLES, NOISE_SNR_DB];
+    pub const HEAD: [Column; 6] = [JOB_ID, MODEL, SENSOR_INDEX, RATE_HZ, SAMPLES, NOISE_SNR_DB];
     /// The per-stage columns, in schema order.
     pub const STAGE: [Column; 3] = [STAGE_GROUP, STAGE_FAULT, STAGE_FAULT_DEPTH];
     /// The columns after the per-stage ones.

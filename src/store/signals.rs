@@ -1,8 +1,10 @@
-//! The optional `signals` table: each ok job's time signals, one row per job and model, for
+//! The optional `signals` table: each ok job's time signals, one row per job, model and sensor
+//! (every sensor's row of a model follows the one before: sensor 0, 1, ...), for
 //! sweeps with `[output] signals = { rate, seconds, noise_snr_db, seed }`
 //! ([`crate::sweep::spec::SignalSpec`], [`crate::signal`]).
 //!
-//! `job_id uint64, model dict<string>, rate_hz float64, samples uint64, noise_snr_db float64`
+//! `job_id uint64, model dict<string>, sensor_index uint8` (the sensor of
+//! `sensor.angles_deg`, 0 with one sensor) `, rate_hz float64, samples uint64, noise_snr_db float64`
 //! (null without noise), the swept parameters' columns (the names and types of the `jobs`
 //! table's axis columns, e.g. `input_speed_hz float64`, `stage1_ring_teeth int64`; one whose
 //! name is a column of this table, `stageS_fault_depth`, is that column), per stage of the base gearbox `stageS_group dict<string>,
@@ -24,7 +26,9 @@ use super::schema::{dict, group_key, StageRow, GROUPS, MODELS};
 use crate::models::ModelKind;
 use crate::param::{ParamKind, ParamValue};
 use arrow_array::builder::{Float64Builder, ListBuilder};
-use arrow_array::{ArrayRef, Float64Array, Int32Array, RecordBatch, StringArray, UInt64Array};
+use arrow_array::{
+    ArrayRef, Float64Array, Int32Array, RecordBatch, StringArray, UInt64Array, UInt8Array,
+};
 use arrow_schema::{ArrowError, Field, Schema, SchemaRef};
 use std::sync::Arc;
 
@@ -82,6 +86,7 @@ pub struct StageLabel {
 pub struct SignalColumns {
     job_id: Vec<u64>,
     model: Vec<i32>,
+    sensor_index: Vec<u8>,
     rate_hz: Vec<f64>,
     samples: Vec<u64>,
     noise: Vec<Option<f64>>,
@@ -107,12 +112,13 @@ impl SignalColumns {
         self.sensor.iter().chain(&self.tach).map(Vec::len).sum()
     }
 
-    /// Appends a row.
+    /// Appends a row (of sensor `sensor_index`).
     #[allow(clippy::too_many_arguments)]
     pub fn push(
         &mut self,
         job_id: u64,
         model: ModelKind,
+        sensor_index: u8,
         rate_hz: f64,
         noise_snr_db: Option<f64>,
         params: Vec<ParamValue>,
@@ -123,6 +129,7 @@ impl SignalColumns {
         self.params.push(params);
         self.job_id.push(job_id);
         self.model.push(model.key());
+        self.sensor_index.push(sensor_index);
         self.rate_hz.push(rate_hz);
         self.samples.push(sensor.len() as u64);
         self.noise.push(noise_snr_db);
@@ -135,6 +142,7 @@ impl SignalColumns {
     pub fn truncate(&mut self, len: usize) {
         self.job_id.truncate(len);
         self.model.truncate(len);
+        self.sensor_index.truncate(len);
         self.rate_hz.truncate(len);
         self.samples.truncate(len);
         self.noise.truncate(len);
@@ -164,6 +172,7 @@ impl SignalColumns {
         let mut cols: Vec<ArrayRef> = vec![
             Arc::new(UInt64Array::from(c.job_id)),
             dict(Int32Array::from(c.model), MODELS)?,
+            Arc::new(UInt8Array::from(c.sensor_index)),
             Arc::new(Float64Array::from(c.rate_hz)),
             Arc::new(UInt64Array::from(c.samples)),
             Arc::new(Float64Array::from(c.noise)),

@@ -27,12 +27,13 @@ fn label_lines(
     asm: &Assembly,
     sol: &ContactSolution,
     ring: &[usize],
-) -> Vec<Line> {
+    paths: &SensorPath<'_>,
+    lines: &mut Vec<Line>,
+) {
     let list = LineList::lumped(d, range);
     let f0 = list.grid().base_hz;
     let lat = &sol.lattice;
     let np = lat.points();
-    let paths = SensorPath::of(d);
     let zr: Vec<i64> = d.stages.iter().map(|s| i64::from(s.ring_teeth)).collect();
     // theta_i in turns, per stage and planet.
     let theta: Vec<Vec<f64>> = paths
@@ -46,7 +47,6 @@ fn label_lines(
     let own_max = [lat.k_max() as i64, lat.l_max() as i64];
     let mut rows: HashMap<(usize, i64), WeightedRow> = HashMap::new();
     let mut alphas: HashMap<(usize, i64), Vec<f64>> = HashMap::new();
-    let mut lines = Vec::with_capacity(range.lumped_line_count(d.stages.len()));
     list.for_each(true, |t| {
         let st = t.stage as usize - 1;
         let big_j = own_max[st.min(1)];
@@ -90,13 +90,14 @@ fn label_lines(
         }
         lines.push(t.line(c, f0));
     });
-    lines
 }
 
 /// Sensor terms by frequency index modulo the carrier: (frequency index, contact, force).
 type Terms = HashMap<i64, Vec<(i64, usize, C64)>>;
 
-/// The sensor lines of the steady state `sol` (see the module docs). A lattice with an axis
+/// The sensor lines of the steady state `sol` (see the module docs), once per sensor: every
+/// line of sensor 0, then every line of sensor 1, ... (`Line::sensor`; one solve, read
+/// through each sensor's path). A lattice with an axis
 /// refined for a tooth fault (`z != [1, 1]`) is read by bin whatever `reading` says: the
 /// label reading has no refined axis, and the Newmark record's FFT reads bins too.
 pub(super) fn sensor_lines(
@@ -108,10 +109,21 @@ pub(super) fn sensor_lines(
     reading: Reading,
     z: [u32; 2],
 ) -> Vec<Line> {
-    match reading {
-        Reading::Label if z == [1, 1] => label_lines(d, range, asm, sol, ring),
-        _ => bin_lines(d, range, asm, sol, ring, z),
+    let mut lines = Vec::with_capacity(range.lumped_line_count(d.stages.len()) * d.sensors());
+    for j in 0..d.sensors() {
+        let paths = SensorPath::of_sensor(d, j);
+        let start = lines.len();
+        match reading {
+            Reading::Label if z == [1, 1] => {
+                label_lines(d, range, asm, sol, ring, &paths, &mut lines)
+            }
+            _ => bin_lines(d, range, asm, sol, ring, z, &paths, &mut lines),
+        }
+        for l in &mut lines[start..] {
+            l.sensor = j as u8;
+        }
     }
+    lines
 }
 
 /// The sensor lines by [`Reading::Bin`]: every ring-force term whose frequency lies a whole
@@ -125,7 +137,9 @@ fn bin_lines(
     sol: &ContactSolution,
     ring: &[usize],
     z: [u32; 2],
-) -> Vec<Line> {
+    paths: &SensorPath<'_>,
+    lines: &mut Vec<Line>,
+) {
     let list = LineList::lumped(d, range);
     let grid = list.grid();
     let f0 = grid.base_hz;
@@ -138,7 +152,6 @@ fn bin_lines(
             / i64::from(z[1].max(1)),
     ];
     let units_c = [grid.p, grid.r];
-    let paths = SensorPath::of(d);
     // Terms per stage keyed by their frequency index modulo the stage's carrier frequency.
     let mut terms: Vec<Terms> = vec![HashMap::new(); d.stages.len()];
     let np = sol.lattice.points();
@@ -193,7 +206,6 @@ fn bin_lines(
             }
         })
         .collect();
-    let mut lines = Vec::with_capacity(range.lumped_line_count(d.stages.len()));
     list.for_each(true, |t| {
         let st = t.stage as usize - 1;
         let path = &paths.stages[st];
@@ -211,7 +223,6 @@ fn bin_lines(
         }
         lines.push(t.line(c, f0));
     });
-    lines
 }
 
 /// Per planet and window order `q` (from `q0`), the sensor factor of [`bin_lines`], made on

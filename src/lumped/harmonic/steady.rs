@@ -29,11 +29,16 @@ impl SteadyState {
     /// stages (the static forces left out, as the Newmark record leaves them out). Its FFT
     /// over one period `1 / f0` is the lines by [`super::Reading::Bin`].
     pub fn sensor(&self, d: &Design, rate_hz: f64, count: usize) -> Vec<f64> {
+        self.sensor_of(d, 0, rate_hz, count)
+    }
+
+    /// [`SteadyState::sensor`] for sensor `sensor` of the design (`0..d.sensors()`).
+    pub fn sensor_of(&self, d: &Design, sensor: usize, rate_hz: f64, count: usize) -> Vec<f64> {
         let lat = &self.solution.lattice;
         let np = lat.points();
         let (kmax, lmax) = (lat.k_max() as i64, lat.l_max() as i64);
         let fm = self.base_hz;
-        let paths = crate::sensor::SensorPath::of(d);
+        let paths = crate::sensor::SensorPath::of_sensor(d, sensor);
         let points: Vec<(i64, i64, usize)> = lat.iter().collect();
         let mut out = vec![0.0; count];
         let mut z1 = vec![ZERO; (2 * kmax + 1) as usize];

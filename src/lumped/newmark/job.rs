@@ -61,7 +61,7 @@ pub struct Outcome {
     /// The time plan.
     pub plan: Plan,
     /// The sensor signal's steady state as recorded (for its time signal).
-    pub series: SensorSeries,
+    pub series: Vec<SensorSeries>,
 }
 
 /// Half-width of the interpolation kernel of [`SensorSeries::sample`], record steps.
@@ -225,56 +225,75 @@ pub fn run(d: &Design, range: &OutputRange) -> Result<Outcome, LumpedError> {
         nm.step(&mut state)?;
     }
     let t_rec = state.t;
-    let paths = SensorPath::of(d);
-    // One sensor signal per stage: the windowed ring forces of that stage's planets. Lines
-    // are read per stage, so a line of one stage is never mixed with a line of the other that
-    // falls on the same frequency (e.g. `21 fc1 = fp2 + fc2` in case 2).
+    // One run, one record, read through each sensor's path.
+    let sensors = d.sensors();
+    let all_paths: Vec<SensorPath<'_>> =
+        (0..sensors).map(|j| SensorPath::of_sensor(d, j)).collect();
+    // One sensor signal per sensor and stage: the windowed ring forces of that stage's
+    // planets. Lines are read per stage, so a line of one stage is never mixed with a line of
+    // the other that falls on the same frequency (e.g. `21 fc1 = fp2 + fc2` in case 2).
     let stages = d.stages.len();
     let steps = p.record_steps as usize;
-    let mut x = vec![vec![Complex64::new(0.0, 0.0); steps]; stages];
+    let mut xs_all = vec![vec![vec![Complex64::new(0.0, 0.0); steps]; stages]; sensors];
+    let mut forces = vec![0.0; ring.len()];
     for i in 0..steps {
         nm.step(&mut state)?;
         let t = state.t;
-        let mut acc = [0.0; 2];
         for (j, &m) in ring.iter().enumerate() {
             let cont = &asm.contacts[m];
-            let path = &paths.stages[cont.stage];
-            let force = nm.contact_stiffness()[m] * cont.deflection(&state.q) - static_force[j];
-            acc[cont.stage] += path.weight(cont.planet) * path.gain(cont.planet, t) * force;
+            forces[j] = nm.contact_stiffness()[m] * cont.deflection(&state.q) - static_force[j];
         }
-        for (st, xs) in x.iter_mut().enumerate() {
-            xs[i] = Complex64::new(acc[st], 0.0);
+        for (paths, x) in all_paths.iter().zip(&mut xs_all) {
+            let mut acc = [0.0; 2];
+            for (j, &m) in ring.iter().enumerate() {
+                let cont = &asm.contacts[m];
+                let path = &paths.stages[cont.stage];
+                acc[cont.stage] += path.weight(cont.planet) * path.gain(cont.planet, t) * forces[j];
+            }
+            for (st, xs) in x.iter_mut().enumerate() {
+                xs[i] = Complex64::new(acc[st], 0.0);
+            }
         }
     }
     // Both stages' samples, moved by whole periods to start at t = 0 (sample n is at
     // t_rec + (n + 1) dt = (transient + 1 + n) dt), for the time signal.
     let shift = ((p.transient_steps + 1) % steps.max(1) as u64) as usize;
-    let mut values = vec![0.0; steps];
-    for (n, v) in (0..steps).map(|n| (n, x.iter().map(|xs| xs[n].re).sum::<f64>())) {
-        values[(n + shift) % steps] = v;
-    }
-    let series = SensorSeries {
-        base_hz: 1.0 / (steps as f64 * p.dt),
-        dt: p.dt,
-        values,
-    };
+    let series = xs_all
+        .iter()
+        .map(|x| {
+            let mut values = vec![0.0; steps];
+            for (n, v) in (0..steps).map(|n| (n, x.iter().map(|xs| xs[n].re).sum::<f64>())) {
+                values[(n + shift) % steps] = v;
+            }
+            SensorSeries {
+                base_hz: 1.0 / (steps as f64 * p.dt),
+                dt: p.dt,
+                values,
+            }
+        })
+        .collect();
     // The samples sit at t_rec + (n + 1) dt: refer every bin to t = 0.
     let m = steps;
     let fft = FftPlanner::new().plan_fft_forward(m);
-    for xs in &mut x {
-        fft.process(xs);
-    }
     let list = LineList::lumped(d, range);
     let f0 = list.grid().base_hz;
     let t_first = t_rec + p.dt;
 
-    let mut lines = Vec::with_capacity(range.lumped_line_count(d.stages.len()));
-    list.for_each(true, |t| {
-        let idx = t.index;
-        let bin = x[t.stage as usize - 1][idx.rem_euclid(m as i64) as usize] / m as f64;
-        let c = bin * Complex64::from_polar(1.0, -TAU * idx as f64 * f0 * t_first);
-        lines.push(t.line(c, f0));
-    });
+    // Every line of sensor 0, then every line of sensor 1, ...
+    let mut lines = Vec::with_capacity(range.lumped_line_count(d.stages.len()) * sensors);
+    for (j, x) in xs_all.iter_mut().enumerate() {
+        for xs in x.iter_mut() {
+            fft.process(xs);
+        }
+        list.for_each(true, |t| {
+            let idx = t.index;
+            let bin = x[t.stage as usize - 1][idx.rem_euclid(m as i64) as usize] / m as f64;
+            let c = bin * Complex64::from_polar(1.0, -TAU * idx as f64 * f0 * t_first);
+            let mut line = t.line(c, f0);
+            line.sensor = j as u8;
+            lines.push(line);
+        });
+    }
     Ok(Outcome {
         lines,
         steps: nm.stats.steps,

@@ -93,6 +93,9 @@ fn run_models(
     for &m in ctx.models {
         match m {
             ModelKind::Phenomenological => {
+                if let Some(why) = crate::sensor::unsupported(&d) {
+                    return Err(JobError::new(JobErrorKind::Model(m), why));
+                }
                 let (lines, generation) =
                     ws.phenomenological
                         .lines(&d, &ctx.range, ctx.keep_cancelled);

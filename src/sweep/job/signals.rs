@@ -1,4 +1,5 @@
-//! A job's time signals (`[output] signals`): one `signals` row per model.
+//! A job's time signals (`[output] signals`): one `signals` row per model and sensor (sensor
+//! 0, 1, ... of each model in turn).
 
 use super::context::JobContext;
 use crate::gearbox::Design;
@@ -53,25 +54,33 @@ pub fn push(
         .filter(|_| d.has_fault());
     for &m in ctx.models {
         let signal = match (m, steady, series) {
-            (ModelKind::Lumped, Some(st), _) => Ok(st.sensor(d, sig.rate_hz, sig.samples)),
-            (ModelKind::Lumped, _, Some(series)) => Ok(series.sample(sig.rate_hz, sig.samples)),
-            _ => crate::signal::sensor(d, &ctx.range, m, sig.rate_hz, sig.samples),
+            (ModelKind::Lumped, Some(st), _) => Ok((0..d.sensors())
+                .map(|j| st.sensor_of(d, j, sig.rate_hz, sig.samples))
+                .collect()),
+            (ModelKind::Lumped, _, Some(series)) => Ok(series
+                .iter()
+                .map(|s| s.sample(sig.rate_hz, sig.samples))
+                .collect()),
+            _ => crate::signal::sensors(d, &ctx.range, m, sig.rate_hz, sig.samples),
         };
         match signal {
-            Ok(mut x) => {
-                if let Some(snr) = sig.noise_snr_db {
-                    crate::signal::add_noise(&mut x, snr, sig.seed, id, m);
+            Ok(channels) => {
+                for (j, mut x) in channels.into_iter().enumerate() {
+                    if let Some(snr) = sig.noise_snr_db {
+                        crate::signal::add_noise(&mut x, snr, sig.seed, id, m, j);
+                    }
+                    into.push(
+                        id,
+                        m,
+                        j as u8,
+                        sig.rate_hz,
+                        sig.noise_snr_db,
+                        row.params.clone(),
+                        labels.clone(),
+                        x,
+                        tach.clone(),
+                    );
                 }
-                into.push(
-                    id,
-                    m,
-                    sig.rate_hz,
-                    sig.noise_snr_db,
-                    row.params.clone(),
-                    labels.clone(),
-                    x,
-                    tach.clone(),
-                );
             }
             // No row for this model; the jobs row says why.
             Err(e) => {
