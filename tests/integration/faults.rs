@@ -428,10 +428,10 @@ fn a_faulty_lumped_signal_is_the_newmark_steady_state() {
     let d = single_stage_sun_fault(0.3);
     let o = gearsweep::lumped::newmark::run(&d, &range).unwrap();
     let m = o.plan.record_steps as usize;
-    let f0 = o.series.base_hz;
-    assert_eq!(o.series.values.len(), m);
+    let f0 = o.series[0].base_hz;
+    assert_eq!(o.series[0].values.len(), m);
     assert!((m as f64 * o.plan.dt * f0 - 1.0).abs() < 1e-12);
-    let x = o.series.sample(m as f64 * f0, m);
+    let x = o.series[0].sample(m as f64 * f0, m);
     let mut bins: Vec<Complex64> = x.iter().map(|&v| Complex64::new(v, 0.0)).collect();
     rustfft::FftPlanner::new()
         .plan_fft_forward(m)
@@ -460,7 +460,7 @@ fn a_faulty_lumped_signal_is_the_newmark_steady_state() {
     let peak = x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
     let rate = 20_000.0;
     let times: Vec<usize> = (0..40).map(|i| 1 + i * 997).collect();
-    let got = o.series.sample(rate, times.last().unwrap() + 1);
+    let got = o.series[0].sample(rate, times.last().unwrap() + 1);
     let mut worst_between = 0.0f64;
     for &n in &times {
         let t = n as f64 / rate;

@@ -25,6 +25,8 @@
 //! - [`lumped_numerics`]: the lumped numbers depend on the gearbox only.
 //! - [`lumped_statics`]: statics and geometry against closed forms.
 //! - [`params`]: `gearsweep params --toml` reads back as its preset.
+//! - [`paths`]: transfer paths (cosine, the stage gain, the fixed path's refusal) and
+//!   several sensors against the FFT of their signals and shifted designs.
 //! - [`phenomenological`]: the analytic model against independent computations.
 //! - [`plan`]: `gearsweep plan` against real runs: rows, bytes, time, hints.
 //! - [`plot`]: every figure rendered by the binary, parsed and counted.
@@ -55,6 +57,7 @@ mod lumped_modal_table;
 mod lumped_numerics;
 mod lumped_statics;
 mod params;
+mod paths;
 mod phenomenological;
 mod plan;
 mod plot;

@@ -411,7 +411,7 @@ fn the_lumped_signal_s_fft_equals_the_harmonic_balance_lines() {
     // of the lines at the default step, tests/lumped_harmonic.rs).
     let newmark = gearsweep::lumped::newmark::run(&faulty, &range)
         .unwrap()
-        .series
+        .series[0]
         .sample(rate, 4096);
     let (diff, peak) = common::worst_and_peak(&x, &newmark);
     eprintln!(

@@ -379,7 +379,7 @@ fn lumped_rows_for_every_design_and_resume_gives_every_row_once() {
     assert_eq!(rows[5].sensor, want);
     let newmark = gearsweep::lumped::newmark::run(&d, &s.output.range)
         .unwrap()
-        .series
+        .series[0]
         .sample(2000.0, 500);
     let (diff, peak) = common::worst_and_peak(&want, &newmark);
     assert!(diff < 1e-2 * peak, "{diff:e} of {peak:e}");
