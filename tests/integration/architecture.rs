@@ -27,6 +27,11 @@ const CHOICES: &[(&str, &[&str])] = &[
     ("gearbox/model.rs", &["auto", "paired", "common"]),
     ("gearbox/model.rs", &["carrier", "ring", "sun", "planet"]),
     ("gearbox/model.rs", &["as-given", "from-geometry"]),
+    (
+        "gearbox/model.rs",
+        &["window", "cosine", "fixed", "window+fixed"],
+    ),
+    ("gearbox/model.rs", &["radial", "tangential"]),
     ("gearbox/fault.rs", &["sun", "planet", "ring"]),
     (
         "sweep/design.rs",
