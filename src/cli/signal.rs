@@ -78,6 +78,9 @@ pub(super) fn run(a: &SignalArgs) -> Result<(), CliError> {
         ModelArg::Phenomenological => ModelKind::Phenomenological,
         ModelArg::Lumped => ModelKind::Lumped,
     };
+    if let Some(why) = crate::sensor::unsupported(&design) {
+        return Err(CliError::usage(why));
+    }
     let mut sensors = crate::signal::sensors(&design, &range, model, a.rate, count)
         .map_err(|e| CliError::failure(format!("--model {}: {e}", model.as_str())))?;
     if let Some(snr) = a.noise_snr_db {

@@ -34,6 +34,8 @@ pub struct CosinePath {
 /// about `1e-15` on `[0.5, 2]`, where [`CosinePath`] uses it).
 fn ln_gamma(x: f64) -> f64 {
     const G: f64 = 7.0;
+    // The published coefficients, as printed.
+    #[allow(clippy::excessive_precision)]
     const C: [f64; 9] = [
         0.999_999_999_999_809_93,
         676.520_368_121_885_1,

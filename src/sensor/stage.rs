@@ -58,7 +58,7 @@ impl<'d> StagePath<'d> {
         StagePath {
             stage,
             moving,
-            fixed: kind.has_fixed().then(|| settings.fixed_gain * gain),
+            fixed: kind.has_fixed().then_some(settings.fixed_gain * gain),
             gain,
             sensor,
             // Sensor 0 at offset 0 keeps the stage's angle bit for bit.

@@ -440,6 +440,9 @@ fn a_ring_tooth_anywhere_is_seen_through_the_cosine_path() {
     }
 }
 
+/// A model's lines of a design.
+type Run = fn(&Design, &OutputRange) -> Vec<Line>;
+
 /// `stageS.sensor_gain` scales everything the stage contributes, in both models: stage 2's
 /// lines times the gain, stage 1's unchanged bit for bit.
 #[test]
@@ -447,7 +450,7 @@ fn the_stage_gain_scales_its_stage_only() {
     let range = OutputRange::default();
     let base = design("feki2017-case1", &[]);
     let gained = design("feki2017-case1", &["stage2.sensor_gain=0.25"]);
-    let runs: [(&str, fn(&Design, &OutputRange) -> Vec<Line>); 2] = [
+    let runs: [(&str, Run); 2] = [
         ("phenomenological", |d, r| Model::new(d, r).spectrum(true)),
         ("lumped", |d, r| {
             gearsweep::lumped::solve(d, r).unwrap().lines

@@ -130,6 +130,7 @@ pub(super) fn sensor_lines(
 /// number of carrier orders from the line's is carried onto it by that window order. An
 /// axis refined for a tooth fault (`z > 1`) counts orders of `fm / z`, `Zr fc / z` in units
 /// of `f0` (a whole number: the grid is refined for the fault).
+#[allow(clippy::too_many_arguments)]
 fn bin_lines(
     d: &Design,
     range: &OutputRange,
