@@ -508,3 +508,81 @@ fn the_fixed_path_and_bad_settings_are_refused() {
         assert!(stderr(&o).contains(field), "{set}: {}", stderr(&o));
     }
 }
+
+/// A sweep's `signals` table holds one row per job, model and sensor, in sensor order, with
+/// `sensor_index`; each row is that sensor's signal computed directly for the job's design.
+#[test]
+fn the_signals_table_has_a_row_per_sensor() {
+    use arrow_array::cast::AsArray;
+    use arrow_array::types::{UInt64Type, UInt8Type};
+    let dir = fresh_dir("paths", "signals-table");
+    let spec = dir.join("s.toml");
+    std::fs::write(
+        &spec,
+        "base = \"feki2017-case1\"\nmodels = [\"phenomenological\", \"lumped\"]\n\
+         [gearbox]\nsensor.angles_deg = [0.0, 90.0]\nsensor.path = \"cosine\"\n\
+         [[axis]]\nparam = \"stage1.sensor_angle_deg\"\nvalues = [0.0, 25.0]\n\
+         [output]\nsignals = { rate = 4000.0, seconds = 0.05 }\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = gearsweep(&[
+        "run",
+        spec.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = gearsweep::sweep::Spec::load(&spec).unwrap();
+    let plan = gearsweep::sweep::Plan::new(&s);
+    let ctx = gearsweep::sweep::job::JobContext::new(&s, &plan);
+    let mut seen = Vec::new();
+    for b in common::parquet::read_batches(&out.join("signals")) {
+        for i in 0..b.num_rows() {
+            let job = b
+                .column_by_name("job_id")
+                .unwrap()
+                .as_primitive::<UInt64Type>()
+                .value(i);
+            let sensor = b
+                .column_by_name("sensor_index")
+                .unwrap()
+                .as_primitive::<UInt8Type>()
+                .value(i);
+            let d = b.column_by_name("model").unwrap().as_any_dictionary();
+            let model = d
+                .values()
+                .as_string::<i32>()
+                .value(d.normalized_keys()[i])
+                .to_string();
+            let x: Vec<f64> = b
+                .column_by_name("sensor")
+                .unwrap()
+                .as_list::<i32>()
+                .value(i)
+                .as_primitive::<arrow_array::types::Float64Type>()
+                .values()
+                .to_vec();
+            let design = gearsweep::sweep::job::design(&ctx, job).unwrap();
+            let kind = if model == "lumped" {
+                gearsweep::models::ModelKind::Lumped
+            } else {
+                gearsweep::models::ModelKind::Phenomenological
+            };
+            let want =
+                gearsweep::signal::sensors(&design, &s.output.range, kind, 4000.0, 200).unwrap();
+            let (worst, peak) = common::worst_and_peak(&want[sensor as usize], &x);
+            assert!(
+                worst <= 1e-12 * peak,
+                "job {job} {model} sensor {sensor}: {worst:e}"
+            );
+            seen.push((job, model, sensor));
+        }
+    }
+    seen.sort();
+    assert_eq!(seen.len(), 8, "{seen:?}");
+    for (n, (job, _, sensor)) in seen.iter().enumerate() {
+        assert_eq!((*job, *sensor as usize), ((n / 4) as u64, n % 2));
+    }
+}
