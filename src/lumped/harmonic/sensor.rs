@@ -27,12 +27,13 @@ fn label_lines(
     asm: &Assembly,
     sol: &ContactSolution,
     ring: &[usize],
-) -> Vec<Line> {
+    paths: &SensorPath<'_>,
+    lines: &mut Vec<Line>,
+) {
     let list = LineList::lumped(d, range);
     let f0 = list.grid().base_hz;
     let lat = &sol.lattice;
     let np = lat.points();
-    let paths = SensorPath::of(d);
     let zr: Vec<i64> = d.stages.iter().map(|s| i64::from(s.ring_teeth)).collect();
     // theta_i in turns, per stage and planet.
     let theta: Vec<Vec<f64>> = paths
@@ -46,7 +47,6 @@ fn label_lines(
     let own_max = [lat.k_max() as i64, lat.l_max() as i64];
     let mut rows: HashMap<(usize, i64), WeightedRow> = HashMap::new();
     let mut alphas: HashMap<(usize, i64), Vec<f64>> = HashMap::new();
-    let mut lines = Vec::with_capacity(range.lumped_line_count(d.stages.len()));
     list.for_each(true, |t| {
         let st = t.stage as usize - 1;
         let big_j = own_max[st.min(1)];
@@ -90,16 +90,16 @@ fn label_lines(
         }
         lines.push(t.line(c, f0));
     });
-    lines
 }
 
 /// Sensor terms by frequency index modulo the carrier: (frequency index, contact, force).
 type Terms = HashMap<i64, Vec<(i64, usize, C64)>>;
 
-/// The sensor lines of the steady state `sol` (see the module docs), each read alone (the
-/// sensor reading is [`read_sensor`]'s). A lattice with an axis refined for a tooth fault
-/// (`z != [1, 1]`) is read by bin whatever `reading` says: the label reading has no refined
-/// axis, and the Newmark record's FFT reads bins too.
+/// The sensor lines of the steady state `sol` (see the module docs), once per sensor: every
+/// line of sensor 0, then every line of sensor 1, ... (`Line::sensor`; one solve, read
+/// through each sensor's path). A lattice with an axis
+/// refined for a tooth fault (`z != [1, 1]`) is read by bin whatever `reading` says: the
+/// label reading has no refined axis, and the Newmark record's FFT reads bins too.
 pub(super) fn sensor_lines(
     d: &Design,
     range: &OutputRange,
@@ -109,24 +109,47 @@ pub(super) fn sensor_lines(
     reading: Reading,
     z: [u32; 2],
 ) -> Vec<Line> {
-    match reading {
-        Reading::Label if z == [1, 1] => label_lines(d, range, asm, sol, ring),
-        _ => {
-            let list = LineList::lumped(d, range);
-            let f0 = list.grid().base_hz;
-            let mut reader = BinReader::new(d, &list, asm, sol, ring, z);
-            let mut lines = Vec::with_capacity(range.lumped_line_count(d.stages.len()));
-            list.for_each(true, |t| {
-                lines.push(t.line(reader.stage_at(t.stage as usize - 1, t.index), f0));
-            });
-            lines
+    let mut lines = Vec::with_capacity(range.lumped_line_count(d.stages.len()) * d.sensors());
+    for j in 0..d.sensors() {
+        let paths = SensorPath::of_sensor(d, j);
+        let start = lines.len();
+        match reading {
+            Reading::Label if z == [1, 1] => {
+                label_lines(d, range, asm, sol, ring, &paths, &mut lines)
+            }
+            _ => bin_lines(d, range, asm, sol, ring, z, &paths, &mut lines),
+        }
+        for l in &mut lines[start..] {
+            l.sensor = j as u8;
         }
     }
+    lines
+}
+
+/// The sensor lines by [`Reading::Bin`] of one sensor (its `paths`), appended to `lines`:
+/// each line's stage read at its frequency ([`BinReader`]).
+#[allow(clippy::too_many_arguments)]
+fn bin_lines(
+    d: &Design,
+    range: &OutputRange,
+    asm: &Assembly,
+    sol: &ContactSolution,
+    ring: &[usize],
+    z: [u32; 2],
+    paths: &SensorPath<'_>,
+    lines: &mut Vec<Line>,
+) {
+    let list = LineList::lumped(d, range);
+    let f0 = list.grid().base_hz;
+    let mut reader = BinReader::new(d, paths.clone(), &list, asm, sol, ring, z);
+    list.for_each(true, |t| {
+        lines.push(t.line(reader.stage_at(t.stage as usize - 1, t.index), f0));
+    });
 }
 
 /// Fills the sensor reading of `lines` (the steady state's, [`sensor_lines`]): every
-/// ring-force term of both stages at each line's frequency, by bin ([`BinReader`]), as the
-/// Newmark record's FFT reads it.
+/// ring-force term of both stages at each line's frequency, by bin ([`BinReader`]) through
+/// the row's sensor, as the Newmark record's FFT reads it.
 pub(super) fn read_sensor(
     d: &Design,
     range: &OutputRange,
@@ -138,11 +161,12 @@ pub(super) fn read_sensor(
 ) {
     let list = LineList::lumped(d, range);
     let f0 = list.grid().base_hz;
-    let mut reader = BinReader::new(d, &list, asm, sol, ring, z);
-    crate::spectrum::read_sensor(lines, f0, |_, index| {
-        (0..d.stages.len())
-            .map(|st| reader.stage_at(st, index))
-            .sum()
+    let mut readers: Vec<BinReader> = (0..d.sensors())
+        .map(|j| BinReader::new(d, SensorPath::of_sensor(d, j), &list, asm, sol, ring, z))
+        .collect();
+    crate::spectrum::read_sensor(lines, f0, |sensor, index| {
+        let reader = &mut readers[usize::from(sensor)];
+        (0..d.stages.len()).map(|st| reader.stage_at(st, index)).sum()
     });
 }
 
@@ -165,6 +189,7 @@ struct BinReader<'d> {
 impl<'d> BinReader<'d> {
     fn new(
         d: &'d Design,
+        paths: SensorPath<'d>,
         list: &LineList,
         asm: &Assembly,
         sol: &ContactSolution,
@@ -181,7 +206,6 @@ impl<'d> BinReader<'d> {
                 / i64::from(z[1].max(1)),
         ];
         let units_c = [grid.p, grid.r];
-        let paths = SensorPath::of(d);
         let mut terms: Vec<Terms> = vec![HashMap::new(); d.stages.len()];
         let np = sol.lattice.points();
         for &m in ring {
