@@ -11,9 +11,13 @@
 //!   signal and its lines.
 //! - [`harmonic`]: the same job's lines by harmonic balance (periodic steady state in the
 //!   frequency domain, no time stepping).
+//! - [`fixed`]: the fixed transfer path, the ring body's acceleration at a sensor on the
+//!   housing in the inertial frame (the frame change both solvers read their ring motion
+//!   through).
 
 pub mod assembly;
 pub mod damping;
+pub mod fixed;
 pub mod harmonic;
 pub mod modes;
 pub mod newmark;

@@ -14,7 +14,7 @@ use super::operator::Operator;
 use super::pool;
 use super::sensor::sensor_lines;
 use super::stability::margin_of;
-use super::state::{ContactSolution, HbOutcome, Modal};
+use super::state::{ContactSolution, HbOutcome, Modal, RingModes};
 use super::steady::SteadyState;
 use crate::gearbox::Design;
 use crate::lumped::assembly::{Assembly, MeshKind};
@@ -306,6 +306,7 @@ fn steady_state_with(
         solution: sol,
         ring,
         base_hz,
+        ring_modes: RingModes::new(asm, &setup.sys.modes, modal),
     })
 }
 

@@ -73,6 +73,11 @@
 //! with [`fold_line`](crate::spectrum::fold_line), amplitude `2 |c|`, exactly as in
 //! [`super::newmark`].
 //!
+//! ## Fixed path
+//! The ring bodies' motion on the lattice, rebuilt from the contact solution through the
+//! modes, carried into the inertial frame at a sensor on the housing
+//! ([`fixed_lines`], [`fixed_signal`]; [`crate::lumped::fixed`]).
+//!
 //! ## Tooth faults
 //! A stage with a tooth fault ([`crate::gearbox::fault`]) has its dips every `Z` mesh periods
 //! (`Z` the faulty member's teeth: the sun's, the planet's, or the ring's, whose `fm / Zr` is
@@ -101,6 +106,7 @@
 mod complex;
 mod config;
 mod error;
+mod fixed;
 mod gmres;
 mod job;
 mod kernels;
@@ -115,6 +121,7 @@ mod steady;
 
 pub use config::{HbSettings, Reading};
 pub use error::HbError;
+pub use fixed::{fixed_lines, fixed_lines_by, fixed_signal};
 pub use job::{lines_on, run, run_with, solve_contacts, steady_state};
 pub use lattice::Lattice;
 pub use stability::parametric_margin;

@@ -93,6 +93,57 @@ pub(super) fn gamma(asm: &Assembly, m: usize, h: i64) -> C64 {
     C64::from_polar(c.k_mean * c.waveform.coefficient(h), ph)
 }
 
+/// What the ring bodies' motion is made from on a lattice ([`super::fixed_lines`]): the
+/// elastic modes' frequencies, damping, contact participations and load (as [`Modal`]), their
+/// shapes at each stage's ring DOFs `u, v, rho_z`, and the contacts' mean stiffness.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct RingModes {
+    /// `w_i`, rad/s.
+    pub(super) w: Vec<f64>,
+    /// `c_i`.
+    pub(super) c: Vec<f64>,
+    /// `a[i * r + m]`.
+    pub(super) a: Vec<f64>,
+    /// `phi_i . F`.
+    pub(super) f: Vec<f64>,
+    /// `shape[i * 3 S + 3 s + d]`: mode `i` at DOF `d` ([`crate::lumped::fixed::RING_DOFS`])
+    /// of stage `s`'s ring (`S` stages).
+    pub(super) shape: Vec<f64>,
+    /// Stages `S`.
+    pub(super) stages: usize,
+    /// Mean stiffness per contact.
+    pub(super) k_mean: Vec<f64>,
+}
+
+impl RingModes {
+    pub(super) fn new(asm: &Assembly, modes: &[Mode], modal: &Modal) -> RingModes {
+        use crate::lumped::assembly::BodyKind;
+        use crate::lumped::fixed::RING_DOFS;
+        let stages = asm.bodies.iter().map(|b| b.stage + 1).max().unwrap_or(1);
+        let rings: Vec<usize> = (0..stages)
+            .map(|s| asm.offset(s, BodyKind::Ring).expect("every stage has a ring"))
+            .collect();
+        let shape = modes
+            .iter()
+            .filter(|m| m.family != Family::Rigid)
+            .flat_map(|m| {
+                rings
+                    .iter()
+                    .flat_map(move |&o| RING_DOFS.iter().map(move |&dof| m.shape[o + dof]))
+            })
+            .collect();
+        RingModes {
+            w: modal.w.clone(),
+            c: modal.c.clone(),
+            a: modal.a.clone(),
+            f: modal.f.clone(),
+            shape,
+            stages,
+            k_mean: asm.contacts.iter().map(|c| c.k_mean).collect(),
+        }
+    }
+}
+
 /// Modal damping coefficient `c_i` of a mode.
 fn modal_damping(damping: &Damping, w: f64) -> f64 {
     match damping {

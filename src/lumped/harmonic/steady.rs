@@ -2,7 +2,7 @@
 //! lattice summed in time through each planet's window ([`SteadyState::sensor`]).
 
 use super::complex::{C64, ZERO};
-use super::state::{ContactSolution, HbOutcome};
+use super::state::{ContactSolution, HbOutcome, RingModes};
 use crate::gearbox::Design;
 use std::f64::consts::TAU;
 
@@ -19,6 +19,8 @@ pub struct SteadyState {
     /// The lattice's base frequencies (the mesh frequencies, or `fm / Z` on an axis refined
     /// for a tooth fault).
     pub(super) base_hz: [f64; 2],
+    /// What the ring bodies' motion is made from ([`super::fixed_lines`]).
+    pub(super) ring_modes: RingModes,
 }
 
 impl SteadyState {

@@ -9,7 +9,8 @@ use super::error::LumpedError;
 use super::state::{mean_static_solution, State};
 use super::step::Fast;
 use crate::gearbox::Design;
-use crate::lumped::assembly::MeshKind;
+use crate::lumped::assembly::{BodyKind, MeshKind};
+use crate::lumped::fixed::RING_DOFS;
 use crate::lumped::damping::{damping, elastic_hz, Damping};
 use crate::lumped::system::System;
 use crate::mesh::SAMPLES_PER_HARMONIC;
@@ -195,8 +196,38 @@ pub fn plan(d: &Design, sys: &System) -> Result<Plan, LumpedError> {
     })
 }
 
+/// The rings' carrier-frame motion over a Newmark record ([`run_fixed`]): per stage, the
+/// ring's `u`, `v`, `rho_z` ([`crate::lumped::fixed::RING_DOFS`]) at `t_n = n dt`,
+/// `n = 0..m` (one period `1 / f0`, moved by whole periods to start at `t = 0` as
+/// [`SensorSeries`] is), the static offset included.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RingRecord {
+    /// `f0`, Hz.
+    pub base_hz: f64,
+    /// The step, s.
+    pub dt: f64,
+    /// Per stage, its carrier frequency, Hz.
+    pub carrier_hz: Vec<f64>,
+    /// Per stage, `[u, v, rho_z]`, each `m` samples (m, base-circle m).
+    pub values: Vec<[Vec<f64>; 3]>,
+}
+
 /// Runs the lumped-parameter model of a design and returns its lines.
 pub fn run(d: &Design, range: &OutputRange) -> Result<Outcome, LumpedError> {
+    run_recording(d, range, false).map(|(o, _)| o)
+}
+
+/// [`run`], also recording the rings' motion for the fixed path
+/// ([`super::fixed_lines`]): the same integration, the same lines.
+pub fn run_fixed(d: &Design, range: &OutputRange) -> Result<(Outcome, RingRecord), LumpedError> {
+    run_recording(d, range, true).map(|(o, r)| (o, r.expect("recorded")))
+}
+
+fn run_recording(
+    d: &Design,
+    range: &OutputRange,
+    record_ring: bool,
+) -> Result<(Outcome, Option<RingRecord>), LumpedError> {
     // The one eigen decomposition of the job: the load, the plan and the static solution.
     let sys = System::new(d);
     let asm = &sys.assembly;
@@ -232,8 +263,26 @@ pub fn run(d: &Design, range: &OutputRange) -> Result<Outcome, LumpedError> {
     let stages = d.stages.len();
     let steps = p.record_steps as usize;
     let mut x = vec![vec![Complex64::new(0.0, 0.0); steps]; stages];
+    let ring_dofs: Vec<usize> = (0..stages)
+        .map(|s| asm.offset(s, BodyKind::Ring).expect("every stage has a ring"))
+        .collect();
+    let mut ring_values: Vec<[Vec<f64>; 3]> = if record_ring {
+        (0..stages)
+            .map(|_| [vec![0.0; steps], vec![0.0; steps], vec![0.0; steps]])
+            .collect()
+    } else {
+        Vec::new()
+    };
+    // Sample n of the record sits at (transient + 1 + n) dt: at `(n + shift) % steps` of a
+    // period started at t = 0.
+    let shift = ((p.transient_steps + 1) % steps.max(1) as u64) as usize;
     for i in 0..steps {
         nm.step(&mut state)?;
+        for (s, rv) in ring_values.iter_mut().enumerate() {
+            for (dof, v) in RING_DOFS.iter().zip(rv.iter_mut()) {
+                v[(i + shift) % steps] = state.q[ring_dofs[s] + dof];
+            }
+        }
         let t = state.t;
         let mut acc = [0.0; 2];
         for (j, &m) in ring.iter().enumerate() {
@@ -248,7 +297,6 @@ pub fn run(d: &Design, range: &OutputRange) -> Result<Outcome, LumpedError> {
     }
     // Both stages' samples, moved by whole periods to start at t = 0 (sample n is at
     // t_rec + (n + 1) dt = (transient + 1 + n) dt), for the time signal.
-    let shift = ((p.transient_steps + 1) % steps.max(1) as u64) as usize;
     let mut values = vec![0.0; steps];
     for (n, v) in (0..steps).map(|n| (n, x.iter().map(|xs| xs[n].re).sum::<f64>())) {
         values[(n + shift) % steps] = v;
@@ -275,12 +323,19 @@ pub fn run(d: &Design, range: &OutputRange) -> Result<Outcome, LumpedError> {
         let c = bin * Complex64::from_polar(1.0, -TAU * idx as f64 * f0 * t_first);
         lines.push(t.line(c, f0));
     });
-    Ok(Outcome {
+    let ring = record_ring.then(|| RingRecord {
+        base_hz: series.base_hz,
+        dt: p.dt,
+        carrier_hz: d.stages.iter().map(|s| s.carrier_hz).collect(),
+        values: ring_values,
+    });
+    let outcome = Outcome {
         lines,
         steps: nm.stats.steps,
         capacitance_fallbacks: nm.stats.capacitance_fallbacks,
         dof: n,
         plan: p,
         series,
-    })
+    };
+    Ok((outcome, ring))
 }

@@ -52,8 +52,16 @@
 //! is not mixed with a line of the other stage at the same frequency (the sensor sees their
 //! sum). `phasing` is the list's geometric factor.
 
+//!
+//! ## Fixed path
+//! [`run_fixed`] also records the rings' `u, v, rho_z` ([`RingRecord`]); [`fixed_lines`] and
+//! [`fixed_series`] carry each sample into the inertial frame at a sensor on the housing and
+//! differentiate the one-period record twice in the frequency domain
+//! ([`crate::lumped::fixed`]).
+
 mod config;
 mod error;
+mod fixed;
 mod job;
 mod kernels;
 mod state;
@@ -61,6 +69,10 @@ mod step;
 
 pub use config::NewmarkConfig;
 pub use error::{LumpedError, NewmarkError};
-pub use job::{plan, run, Outcome, Plan, SensorSeries, INTERP_HALF_WIDTH, TRANSIENT_DECAY_TIMES};
+pub use fixed::{fixed_lines, fixed_series};
+pub use job::{
+    plan, run, run_fixed, Outcome, Plan, RingRecord, SensorSeries, INTERP_HALF_WIDTH,
+    TRANSIENT_DECAY_TIMES,
+};
 pub use state::{mean_static_solution, next_time, static_solution, State};
 pub use step::{Fast, Plain, Stats};
