@@ -130,8 +130,18 @@ mod tests {
         let fc = 0.88;
         // (frequency Hz, U, V, P): coefficients of e^{j w t} (the real signal adds the mirror).
         let terms = [
-            (132.0, Complex64::new(1e-6, 2e-7), Complex64::new(-3e-7, 5e-7), Complex64::new(4e-7, -1e-7)),
-            (18.3, Complex64::new(-2e-6, 1e-6), Complex64::new(7e-7, 0.0), Complex64::new(0.0, 3e-7)),
+            (
+                132.0,
+                Complex64::new(1e-6, 2e-7),
+                Complex64::new(-3e-7, 5e-7),
+                Complex64::new(4e-7, -1e-7),
+            ),
+            (
+                18.3,
+                Complex64::new(-2e-6, 1e-6),
+                Complex64::new(7e-7, 0.0),
+                Complex64::new(0.0, 3e-7),
+            ),
         ];
         let theta = 0.7;
         let sample = |t: f64, which: usize| -> f64 {
@@ -146,11 +156,25 @@ mod tests {
         };
         for direction in [Direction::Radial, Direction::Tangential] {
             let x = |t: f64| {
-                inertial_sample(sample(t, 0), sample(t, 1), sample(t, 2), t, fc, theta, direction)
+                inertial_sample(
+                    sample(t, 0),
+                    sample(t, 1),
+                    sample(t, 2),
+                    t,
+                    fc,
+                    theta,
+                    direction,
+                )
             };
             // Centred 8th-order second derivative.
             let h = 1e-5;
-            let cs = [-1.0 / 560.0, 8.0 / 315.0, -1.0 / 5.0, 8.0 / 5.0, -205.0 / 72.0];
+            let cs = [
+                -1.0 / 560.0,
+                8.0 / 315.0,
+                -1.0 / 5.0,
+                8.0 / 5.0,
+                -205.0 / 72.0,
+            ];
             let second = |t: f64| {
                 let mut s = cs[4] * x(t);
                 for (i, c) in cs[..4].iter().enumerate() {
@@ -167,7 +191,8 @@ mod tests {
                 for (f, u, v, p) in &terms {
                     for (q, c) in inertial_terms(*u, *v, *p, theta, direction) {
                         let fi = f + q as f64 * fc;
-                        want += 2.0 * (acceleration(c, fi) * Complex64::from_polar(1.0, TAU * fi * t)).re;
+                        want += 2.0
+                            * (acceleration(c, fi) * Complex64::from_polar(1.0, TAU * fi * t)).re;
                     }
                 }
                 let got = second(t);
@@ -200,7 +225,11 @@ mod tests {
                 assert!(a.norm() < 1e-25, "{direction:?} q {q}: {a}");
                 if q == -1 {
                     // The displacement itself is the fixed offset: X radially, 0 tangentially.
-                    let want = if direction == Direction::Radial { x0 } else { 0.0 };
+                    let want = if direction == Direction::Radial {
+                        x0
+                    } else {
+                        0.0
+                    };
                     assert!((2.0 * c.re - want).abs() < 1e-20, "{direction:?}: {c}");
                 }
             }

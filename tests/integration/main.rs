@@ -16,6 +16,8 @@
 //! - [`diff`]: `gearsweep diff` on equal runs and on every kind of difference.
 //! - [`docs`]: the dataset and parameter docs list the code's tables; links resolve.
 //! - [`faults`]: local tooth faults against the time signal's FFT and closed forms.
+//! - [`fixed`]: the fixed transfer path (the ring's inertial acceleration) against Parker's
+//!   rule, Newmark and its time signals.
 //! - [`gearbox`]: kinematics, presets, assembly, overrides and validation.
 //! - [`help`]: every `--help` against the code.
 //! - [`interrupt`]: SIGINT, SIGTERM and SIGKILL during a run keep the finished jobs.
@@ -46,6 +48,7 @@ mod design;
 mod diff;
 mod docs;
 mod faults;
+mod fixed;
 mod gearbox;
 mod help;
 mod interrupt;

@@ -60,11 +60,7 @@ fn ring_motion(st: &SteadyState) -> Vec<[Vec<C64>; 3]> {
         }
         let w = TAU * (k as f64 * st.base_hz[0] + l as f64 * st.base_hz[1]);
         for i in 0..nm {
-            let mut y = if centre {
-                C64::new(rm.f[i], 0.0)
-            } else {
-                ZERO
-            };
+            let mut y = if centre { C64::new(rm.f[i], 0.0) } else { ZERO };
             for m in 0..r {
                 y -= rm.a[i * r + m] * g[m];
             }
@@ -165,7 +161,9 @@ pub fn fixed_lines_by(
             let s = t.stage as usize - 1;
             let (k, l) = if s == 0 { (t.k, t.l) } else { (t.l, t.k) };
             let c = match lat.index(k, l) {
-                Some(p) if t.q.abs() <= 1 && t.r == 0 => by_label[(s * np + p) * 3 + (t.q + 1) as usize],
+                Some(p) if t.q.abs() <= 1 && t.r == 0 => {
+                    by_label[(s * np + p) * 3 + (t.q + 1) as usize]
+                }
                 _ => ZERO,
             };
             lines.push(t.line(c, f0));

@@ -121,7 +121,10 @@ impl RingModes {
         use crate::lumped::fixed::RING_DOFS;
         let stages = asm.bodies.iter().map(|b| b.stage + 1).max().unwrap_or(1);
         let rings: Vec<usize> = (0..stages)
-            .map(|s| asm.offset(s, BodyKind::Ring).expect("every stage has a ring"))
+            .map(|s| {
+                asm.offset(s, BodyKind::Ring)
+                    .expect("every stage has a ring")
+            })
             .collect();
         let shape = modes
             .iter()

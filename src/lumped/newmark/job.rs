@@ -10,8 +10,8 @@ use super::state::{mean_static_solution, State};
 use super::step::Fast;
 use crate::gearbox::Design;
 use crate::lumped::assembly::{BodyKind, MeshKind};
-use crate::lumped::fixed::RING_DOFS;
 use crate::lumped::damping::{damping, elastic_hz, Damping};
+use crate::lumped::fixed::RING_DOFS;
 use crate::lumped::system::System;
 use crate::mesh::SAMPLES_PER_HARMONIC;
 use crate::sensor::SensorPath;
@@ -264,7 +264,10 @@ fn run_recording(
     let steps = p.record_steps as usize;
     let mut x = vec![vec![Complex64::new(0.0, 0.0); steps]; stages];
     let ring_dofs: Vec<usize> = (0..stages)
-        .map(|s| asm.offset(s, BodyKind::Ring).expect("every stage has a ring"))
+        .map(|s| {
+            asm.offset(s, BodyKind::Ring)
+                .expect("every stage has a ring")
+        })
         .collect();
     let mut ring_values: Vec<[Vec<f64>; 3]> = if record_ring {
         (0..stages)
