@@ -33,38 +33,7 @@
 use rustfft::num_complex::Complex64;
 use std::f64::consts::TAU;
 
-/// Which component of the ring's motion the fixed sensor reads.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Direction {
-    /// Along the outward radius through the sensor.
-    Radial,
-    /// Along the ring's circumference at the sensor, counter-clockwise seen from `+z` (the
-    /// ring's positive rotation; the carrier turns the other way).
-    Tangential,
-}
-
-/// One stage's fixed sensor: where it sits and how much of it the reading takes.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FixedStage {
-    /// The angle planet 1 turns through (in the carrier's direction) to reach the sensor after
-    /// `t = 0`, rad: the stage's `sensor_angle_rad` plus the sensor's own angle.
-    pub angle_rad: f64,
-    /// A gain on the stage's reading (1: the ring's acceleration in m/s^2).
-    pub gain: f64,
-}
-
-impl FixedStage {
-    /// Every stage of a design at its own `sensor_angle_deg`, gain 1.
-    pub fn of(d: &crate::gearbox::Design) -> Vec<FixedStage> {
-        d.stages
-            .iter()
-            .map(|s| FixedStage {
-                angle_rad: s.sensor_angle_rad,
-                gain: 1.0,
-            })
-            .collect()
-    }
-}
+pub use crate::sensor::fixed::{Direction, FixedStage};
 
 /// The ring DOFs the fixed path reads, in the body's 6 (`u`, `v`, `rho_z`).
 pub const RING_DOFS: [usize; 3] = [0, 1, 5];

@@ -19,6 +19,11 @@
 //! [`crate::spectrum::LineList`]'s, shared with the lumped model; this model supplies
 //! `alpha_q beta_k g_l e^{-j q theta_1}`.
 //!
+//! ## Fixed path
+//! [`fixed::fixed_lines`]: the planets' mesh vibration through the quasi-static rigid ring
+//! at a sensor on the housing ([`crate::sensor::fixed::QuasiStaticRing`]) instead of the
+//! moving window.
+//!
 //! ## Choices
 //! - `psi_i2` for stage-1 planet `i`: planet `i` of stage 2 (`paired`, the paper's reading,
 //!   needs `N1 = N2`) or 0 for all (`common`); `auto` picks `paired` when `N1 = N2` (applied
@@ -30,6 +35,7 @@
 //!   as `(1,-2), (1,1), (2,-1), (3,-3), (3,0), (3,3)`; the rule `(k Zr1 + q) mod 3 = 0` also
 //!   keeps `(2, 2)` (`2 * 152 + 2 = 306 = 3 * 102`), which the paper omits.
 
+pub mod fixed;
 mod model;
 pub mod synth;
 

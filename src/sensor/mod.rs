@@ -7,12 +7,16 @@
 //!   coefficients) and [`Path`], the paths a stage can have.
 //! - [`hann`]: the Hann lobe of width `window_factor Tc / N` (the paper's transmission
 //!   window), today's only path.
+//! - [`fixed`]: a sensor fixed to the housing: its [`fixed::Direction`], its place per stage
+//!   ([`fixed::FixedStage`]) and the quasi-static rigid ring the phenomenological model reads
+//!   it through ([`fixed::QuasiStaticRing`]).
 //! - [`stage`]: [`StagePath`] (one stage's path, its planets' weights and angles, the phase
 //!   reference) and [`SensorPath`] (every stage's).
 //!
 //! A new kind of path is a new type implementing [`TransferPath`] and a variant of [`Path`];
 //! the models read it through [`StagePath`] and need no change of their own.
 
+pub mod fixed;
 pub mod hann;
 pub mod path;
 pub mod stage;
