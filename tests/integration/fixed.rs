@@ -43,10 +43,20 @@ fn equally_spaced_planets_keep_only_the_lines_parkers_rule_allows() {
     for preset in ["feki2017-case1", "feki2017-case2"] {
         let d = design(preset, &[]);
         let st = harmonic::steady_state(&d, &range).unwrap();
+        let mut ms = Vec::new();
         let both: Vec<Vec<Line>> = DIRECTIONS
             .iter()
-            .map(|&dir| harmonic::fixed_lines(&d, &range, &st, &FixedStage::of(&d), dir))
+            .map(|&dir| {
+                let clock = std::time::Instant::now();
+                let lines = harmonic::fixed_lines(&d, &range, &st, &FixedStage::of(&d), dir);
+                ms.push(clock.elapsed().as_secs_f64() * 1e3);
+                lines
+            })
             .collect();
+        println!(
+            "{preset}: fixed lines in {:.2} ms (the ring's motion made on this first call), then {:.2} ms ({} lattice points)",
+            ms[0], ms[1], st.outcome.points
+        );
         for (direction, lines) in DIRECTIONS.into_iter().zip(&both) {
             for (si, s) in d.stages.iter().enumerate() {
                 let (zr, n) = (i64::from(s.ring_teeth), s.planets() as i64);

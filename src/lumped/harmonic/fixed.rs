@@ -20,6 +20,9 @@
 //! the FFT of a record reads it). The lines are those of the window path, in its order, so
 //! the two can be added row by row. Amplitude unit: m/s^2 (times [`FixedStage::gain`]).
 
+// Dense numerical kernels read best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
 use super::complex::{C64, ZERO};
 use super::config::Reading;
 use super::steady::SteadyState;
@@ -30,8 +33,12 @@ use std::collections::HashMap;
 use std::f64::consts::TAU;
 
 /// Per stage, the ring's carrier-frame coefficients `[u, v, rho_z]` at every lattice point
-/// (the whole lattice, `[stage][dof][point]`).
-fn ring_motion(st: &SteadyState) -> Vec<[Vec<C64>; 3]> {
+/// (the whole lattice, `[stage][dof][point]`), made once per steady state.
+fn ring_motion(st: &SteadyState) -> &[[Vec<C64>; 3]] {
+    st.ring_motion.get_or_init(|| make_ring_motion(st))
+}
+
+fn make_ring_motion(st: &SteadyState) -> Vec<[Vec<C64>; 3]> {
     let sol = &st.solution;
     let rm = &st.ring_modes;
     let lat = &sol.lattice;

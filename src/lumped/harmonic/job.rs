@@ -307,6 +307,7 @@ fn steady_state_with(
         ring,
         base_hz,
         ring_modes: RingModes::new(asm, &setup.sys.modes, modal),
+        ring_motion: std::sync::OnceLock::new(),
     })
 }
 

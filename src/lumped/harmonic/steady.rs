@@ -21,6 +21,9 @@ pub struct SteadyState {
     pub(super) base_hz: [f64; 2],
     /// What the ring bodies' motion is made from ([`super::fixed_lines`]).
     pub(super) ring_modes: RingModes,
+    /// The ring bodies' motion on the lattice, made on first use by the fixed path (the same
+    /// for every sensor angle and direction): `[stage][u, v, rho_z][point]`.
+    pub(super) ring_motion: std::sync::OnceLock<Vec<[Vec<C64>; 3]>>,
 }
 
 impl SteadyState {
