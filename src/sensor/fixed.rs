@@ -115,6 +115,7 @@ mod tests {
         let s = &d.stages[0];
         let alpha = s.geometry.pressure_rad;
         let kappa = s.ring.k_radial / s.ring.k_torsion;
+        eprintln!("case 1 stage 1: k_r / k_t = {kappa:.4}");
         for (direction, closed) in [
             (
                 Direction::Radial,
