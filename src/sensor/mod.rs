@@ -9,6 +9,9 @@
 //!   window; `sensor.path = "window"`, the default).
 //! - [`cosine`]: every planet seen all the time with gain `((1 + cos theta) / 2)^p`
 //!   (`sensor.path = "cosine"`).
+//! - [`fixed`]: a sensor fixed to the housing: its [`fixed::Direction`], its place per stage
+//!   ([`fixed::FixedStage`]) and the quasi-static rigid ring the phenomenological model reads
+//!   it through ([`fixed::QuasiStaticRing`]).
 //! - [`stage`]: [`StagePath`] (one stage's path to one sensor, its planets' weights and
 //!   angles, the phase reference, the stage's sensor gain, whether the path has a moving and
 //!   a fixed part) and [`SensorPath`] (every stage's, per sensor).
@@ -21,6 +24,7 @@
 //! the models read it through [`StagePath`] and need no change of their own.
 
 pub mod cosine;
+pub mod fixed;
 pub mod hann;
 pub mod path;
 pub mod stage;
