@@ -18,7 +18,7 @@ resume_or_redo() {
     if [ -n "$spec" ]; then
         hash=$(target/release/gearsweep plan "$spec" | sed -n 's/.*spec hash \([0-9a-f]*\).*/\1/p')
     fi
-    if [ -f "$dir/manifest.json" ] && ! grep -q '"format_version": *2\b' "$dir/manifest.json"; then
+    if [ -f "$dir/manifest.json" ] && ! grep -q '"format_version": *3\b' "$dir/manifest.json"; then
         echo "$dir: an older dataset format; computing it again" >&2
         echo --overwrite
     elif [ -n "$hash" ] && [ -f "$dir/manifest.json" ] && ! grep -q "\"$hash\"" "$dir/manifest.json"; then

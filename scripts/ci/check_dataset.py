@@ -30,6 +30,8 @@ def main(dataset: str, expect_jobs: int) -> None:
         "job_id": "uint64", "model": "category", "stage": "uint8", "group": "category",
         "k": "int32", "q": "int32", "l": "int32", "r": "int32", "freq_hz": "float64",
         "amplitude": "float64", "phase_rad": "float64", "phasing": "float64",
+        "sensor": "uint8", "sensor_amplitude": "float64", "sensor_phase_rad": "float64",
+        "shared": "uint16",
     }
     for col, dt in want.items():
         check(f"pandas sidebands.{col}", col in sb and str(sb[col].dtype) == dt,
@@ -44,6 +46,15 @@ def main(dataset: str, expect_jobs: int) -> None:
     check("groups are A-D", set(sb["group"].astype(str)) <= {"A", "B", "C", "D"})
     check("phasing in [0, 1]", sb["phasing"].between(0, 1 + 1e-12).all())
     check("lines belong to jobs", set(sb["job_id"]) <= set(jobs["job_id"]))
+    # The sensor reading: rows of one job, model and sensor at one frequency (1e-9 relative)
+    # share one reading and count each other.
+    key = sb[["job_id", "model", "sensor"]].astype(str).agg("|".join, axis=1)
+    fbin = np.round(np.log(sb["freq_hz"].clip(lower=1e-300)) / 1e-9).astype("int64").astype(str)
+    groups = sb.groupby(key + "|" + fbin, observed=True)
+    check("shared counts the rows at a frequency", (groups["shared"].transform("size") == sb["shared"]).all())
+    check("rows at a frequency read one value", (groups["sensor_amplitude"].transform("nunique") == 1).all())
+    check("the sensor reading is finite", np.isfinite(sb["sensor_amplitude"]).all()
+          and (sb["sensor_amplitude"] >= 0).all())
 
     psb = pl.read_parquet(f"{dataset}/sidebands/*.parquet")
     pj = pl.read_parquet(f"{dataset}/jobs/*.parquet")
@@ -79,7 +90,7 @@ def main(dataset: str, expect_jobs: int) -> None:
     meta = pq.ParquetFile(next(__import__("pathlib").Path(dataset, "sidebands").glob("*.parquet"))).metadata.metadata
     manifest = json.load(open(f"{dataset}/manifest.json"))
     check("footer spec hash", meta.get(b"gearsweep.spec_hash", b"").decode() == manifest["spec_hash"])
-    check("footer format version", meta.get(b"gearsweep.format_version") == b"2")
+    check("footer format version", meta.get(b"gearsweep.format_version") == b"3")
     # Units in the Arrow field metadata (docs/dataset.md), as pyarrow reads them back.
     import pathlib
     units, metas = {}, {}

@@ -30,12 +30,13 @@ def run(gs, *args):
 
 
 def lines_of(ds, model, stage, k, q, l):
-    """Amplitude of one line per job id (0 where the job has no row), and the job table."""
+    """The sensor's reading of one line per job id (what the dataset commands read by default;
+    0 where the job has no row), each job's strongest reading, and the job table."""
     jobs = pd.read_parquet(ds / "jobs").sort_values("job_id").reset_index(drop=True)
     sb = pd.read_parquet(ds / "sidebands")
     sel = sb[(sb.model == model) & (sb.stage == stage) & (sb.k == k) & (sb.q == q) & (sb.l == l)]
-    amp = sel.set_index("job_id")["amplitude"]
-    top = sb[sb.model == model].groupby("job_id")["amplitude"].max()
+    amp = sel.set_index("job_id")["sensor_amplitude"]
+    top = sb[sb.model == model].groupby("job_id")["sensor_amplitude"].max()
     a = jobs.job_id.map(amp).fillna(0.0).to_numpy()
     t = jobs.job_id.map(top).fillna(0.0).to_numpy()
     return jobs, a, t
