@@ -629,8 +629,9 @@ impl Model {
                     s.beta[t.k as usize - 1]
                 };
                 let aqb = alpha * beta;
+                // The same products in the same order as the rows always had (bit for bit).
+                let c = aqb * s.g(t.l) * (t.fault_amp * t.phasing_sum);
                 let common = s.g(t.l) * (t.fault_amp * t.phasing_sum);
-                let c = aqb * common;
                 // The row's class: every term of its carrier-frame order `n` (the sensor
                 // reads them all), on the positive-frequency side (conjugated with its orders
                 // negated).
