@@ -78,7 +78,7 @@ pub fn sensors(
     rate_hz: f64,
     count: usize,
 ) -> Result<Vec<Vec<f64>>, String> {
-    if let Some(why) = crate::sensor::unsupported(d) {
+    if let Some(why) = crate::sensor::route::signal_refusal(d) {
         return Err(why);
     }
     match model {

@@ -87,7 +87,7 @@ fn spectrum(a: &PlotSpectrumArgs) -> Result<(), CliError> {
             };
             let (design, source) = load_design(&g)?;
             let range = output_range(&a.range)?;
-            if let Some(why) = crate::sensor::unsupported(&design) {
+            if let Some(why) = crate::sensor::route::signal_refusal(&design) {
                 return Err(CliError::usage(why));
             }
             let mut series = Vec::new();

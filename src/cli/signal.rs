@@ -78,7 +78,7 @@ pub(super) fn run(a: &SignalArgs) -> Result<(), CliError> {
         ModelArg::Phenomenological => ModelKind::Phenomenological,
         ModelArg::Lumped => ModelKind::Lumped,
     };
-    if let Some(why) = crate::sensor::unsupported(&design) {
+    if let Some(why) = crate::sensor::route::signal_refusal(&design) {
         return Err(CliError::usage(why));
     }
     let mut sensors = crate::signal::sensors(&design, &range, model, a.rate, count)

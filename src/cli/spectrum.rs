@@ -6,7 +6,6 @@ use super::args::{GearboxArgs, RangeArgs, SpectrumArgs};
 use super::{emit, CliError};
 use crate::gearbox::{load, Design, FaultMember, Source};
 use crate::models::ModelKind;
-use crate::phenomenological::Model;
 use crate::spectrum::{Line, OutputRange};
 use crate::store::columns::amplitude_unit;
 
@@ -138,14 +137,17 @@ pub(super) fn run(a: &SpectrumArgs) -> Result<(), CliError> {
     }
     let (design, _) = load_design(&a.gearbox)?;
     let range = output_range(&a.range)?;
-    if let Some(why) = crate::sensor::unsupported(&design) {
-        return Err(CliError::usage(why));
+    if a.model.includes(ModelKind::Phenomenological) {
+        if let Some(why) = crate::sensor::route::phenomenological_refusal(&design) {
+            return Err(CliError::usage(why));
+        }
     }
     let mut sections = Vec::new();
     if a.model.includes(ModelKind::Phenomenological) {
         sections.push(Section {
             model: ModelKind::Phenomenological,
-            lines: Model::new(&design, &range).spectrum(a.all),
+            lines: crate::phenomenological::fixed::route(&design, &range, a.all)
+                .map_err(CliError::usage)?,
             note: String::new(),
         });
     }

@@ -8,6 +8,7 @@
 use super::harmonic::{self, HbError};
 use super::newmark::{LumpedError, SensorSeries};
 use crate::gearbox::{Design, LumpedMethod};
+use crate::sensor::route::{fixed_direction, route_fixed};
 use crate::spectrum::{Line, OutputRange};
 
 /// Why a lumped job failed, by method.
@@ -20,7 +21,7 @@ pub enum SolveError {
     #[error(transparent)]
     HarmonicBalance(#[from] HbError),
     /// The design's sensor path is one the model does not read yet
-    /// ([`crate::sensor::unsupported`]).
+    /// (not any more: the fixed part is routed, [`crate::sensor::route`]).
     #[error("{0}")]
     Sensor(String),
 }
@@ -51,6 +52,9 @@ pub struct Outcome {
     /// Newmark: the record, one per sensor, for its time signal (`None` by harmonic
     /// balance).
     pub series: Option<Vec<SensorSeries>>,
+    /// Newmark with a fixed sensor path: the rings' record (taken by [`solve`] to make the
+    /// fixed rows; `None` otherwise).
+    pub ring: Option<super::newmark::RingRecord>,
 }
 
 /// The least factor by which a tooth fault must lengthen the Newmark record (one period of
@@ -85,12 +89,90 @@ pub fn newmark_is_cheaper(d: &Design) -> Option<String> {
 /// orders ([`HbError::Fault`]: a lattice finer than
 /// [`harmonic::HbSettings::max_fault_points`]); the outcome's method and summary say so.
 pub fn solve(d: &Design, range: &OutputRange) -> Result<Outcome, SolveError> {
-    if let Some(why) = crate::sensor::unsupported(d) {
-        return Err(SolveError::Sensor(why));
+    if !d.sensor.path.has_fixed() {
+        return solve_moving(d, range);
     }
+    // The dynamics do not depend on the sensor: "fixed" solves with the window path's rows
+    // and replaces them.
+    let mut moving = d.clone();
+    if !d.sensor.path.has_moving() {
+        moving.sensor.path = crate::gearbox::SensorPathKind::Window;
+    }
+    let window = |o: &Outcome| d.sensor.path.has_moving().then(|| o.lines.clone());
+    let f0 = crate::spectrum::LineList::lumped(d, range).grid().base_hz;
+    let direction = fixed_direction(d);
+    let by_newmark = d.lumped.method == LumpedMethod::Newmark || newmark_is_cheaper(d).is_some();
+    let mut o = if by_newmark {
+        newmark_outcome(&moving, range, "", true)?
+    } else {
+        solve_moving(&moving, range)?
+    };
+    if o.steady.is_none() && o.ring.is_none() {
+        // The harmonic balance fell back to Newmark: run it again with the ring record.
+        let why = o.summary.split_once(':').map_or("", |(h, _)| h);
+        let why = why.trim_start_matches(char::is_alphabetic).to_string();
+        let n = newmark_outcome(&moving, range, &why, true)?;
+        o = n;
+    }
+    o.lines = if let Some(rec) = o.ring.take() {
+        // Newmark's rows are read by bin already.
+        route_fixed(d, f0, window(&o), |_, stages| {
+            let rows = super::newmark::fixed_lines(d, range, &rec, stages, direction);
+            (rows.clone(), Some(rows))
+        })
+    } else {
+        let st = o.steady.as_ref().expect("a harmonic balance");
+        route_fixed(d, f0, window(&o), |_, stages| {
+            let by = |r| harmonic::fixed_lines_by(d, range, st, stages, direction, r);
+            (
+                by(harmonic::Reading::Label),
+                Some(by(harmonic::Reading::Bin)),
+            )
+        })
+    };
+    Ok(o)
+}
+
+/// A Newmark job's outcome (`record`: with the rings' record for the fixed path).
+fn newmark_outcome(
+    d: &Design,
+    range: &OutputRange,
+    why: &str,
+    record: bool,
+) -> Result<Outcome, SolveError> {
+    let (o, ring) = if record {
+        let (o, r) = super::newmark::run_fixed(d, range)?;
+        (o, Some(r))
+    } else {
+        (super::newmark::run(d, range)?, None)
+    };
+    let mut out = Outcome {
+        summary: format!(
+            "newmark{why}: {} DOF, {} steps, dt = {:.4e} s, transient {} steps, record {} steps",
+            o.dof, o.steps, o.plan.dt, o.plan.transient_steps, o.plan.record_steps
+        ),
+        series: Some(o.series),
+        lines: o.lines,
+        method: LumpedMethod::Newmark,
+        dof: o.dof,
+        steps: o.steps,
+        capacitance_fallbacks: o.capacitance_fallbacks,
+        harmonics: None,
+        iterations: None,
+        residual: None,
+        steady: None,
+        ring: None,
+    };
+    out.ring = ring;
+    Ok(out)
+}
+
+/// [`solve`] of a design whose sensor path has no fixed part.
+fn solve_moving(d: &Design, range: &OutputRange) -> Result<Outcome, SolveError> {
     let newmark = |why: &str| -> Result<Outcome, SolveError> {
         let o = super::newmark::run(d, range)?;
         Ok(Outcome {
+            ring: None,
             summary: format!(
                 "newmark{why}: {} DOF, {} steps, dt = {:.4e} s, transient {} steps, record {} steps",
                 o.dof, o.steps, o.plan.dt, o.plan.transient_steps, o.plan.record_steps
@@ -139,6 +221,7 @@ pub fn solve(d: &Design, range: &OutputRange) -> Result<Outcome, SolveError> {
                 residual: Some(o.residual),
                 steady: Some(st),
                 series: None,
+                ring: None,
             })
         }
     }

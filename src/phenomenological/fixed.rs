@@ -64,6 +64,47 @@ pub fn fixed_lines(
     Some(lines)
 }
 
+/// The phenomenological rows of design `d` whatever its sensor path (`sensor.path`): the
+/// window or cosine rows ([`Model::spectrum`]) without a fixed part; with one, per sensor the
+/// fixed rows ([`fixed_lines`]) for `"fixed"`, the window rows plus the fixed rows (row by
+/// row, complex) for `"window+fixed"`, the sensor reading the window part's plus the fixed
+/// rows' sum by frequency (complete: the fixed path has orders `|q| <= 1` only). Without
+/// `keep_cancelled` the rows exactly zero are left out. `Err` (naming `sensor.path`) for a
+/// fixed part with a ring tooth fault ([`crate::sensor::route::phenomenological_refusal`]).
+pub fn route(d: &Design, range: &OutputRange, keep_cancelled: bool) -> Result<Vec<Line>, String> {
+    use crate::gearbox::SensorPathKind;
+    if !d.sensor.path.has_fixed() {
+        return Ok(Model::new(d, range).spectrum(keep_cancelled));
+    }
+    if let Some(why) = crate::sensor::route::phenomenological_refusal(d) {
+        return Err(why);
+    }
+    // The fixed lines swap the window factor of sensor 0 at the stage's own angle, gain 1.
+    let mut base = d.clone();
+    base.sensor.path = SensorPathKind::Window;
+    base.sensor.angles_deg = vec![0.0];
+    for s in &mut base.stages {
+        s.sensor_gain = 1.0;
+    }
+    let model = Model::new(&base, range);
+    let window = d
+        .sensor
+        .path
+        .has_moving()
+        .then(|| Model::new(d, range).spectrum(true));
+    let f0 = LineList::new(d, range).grid().base_hz;
+    let direction = crate::sensor::route::fixed_direction(d);
+    let mut rows = crate::sensor::route::route_fixed(d, f0, window, |_, stages| {
+        let rows = fixed_lines(&base, range, &model, stages, direction)
+            .expect("no ring fault (refused above)");
+        (rows, None)
+    });
+    if !keep_cancelled {
+        rows.retain(|l| l.amplitude != 0.0);
+    }
+    Ok(rows)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -27,9 +27,10 @@ pub mod cosine;
 pub mod fixed;
 pub mod hann;
 pub mod path;
+pub mod route;
 pub mod stage;
 
 pub use cosine::CosinePath;
 pub use hann::HannWindow;
 pub use path::{Path, TransferPath};
-pub use stage::{unsupported, SensorPath, StagePath};
+pub use stage::{SensorPath, StagePath};

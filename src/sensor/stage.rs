@@ -18,7 +18,6 @@
 use super::cosine::CosinePath;
 use super::hann::HannWindow;
 use super::path::{Path, TransferPath};
-use crate::choice::Choice;
 use crate::gearbox::{Design, SensorPathKind, SensorSettings, StageDesign};
 use rustfft::num_complex::Complex64;
 use std::f64::consts::TAU;
@@ -182,19 +181,4 @@ impl<'d> SensorPath<'d> {
                 .collect(),
         }
     }
-}
-
-/// Why a model cannot read design `d`'s sensor yet, if it cannot: a path with a fixed part
-/// (`"fixed"`, `"window+fixed"`) needs the ring's motion at the sensor, which no model reads
-/// yet. The message names the field and its value.
-pub fn unsupported(d: &Design) -> Option<String> {
-    let kind = d.sensor.path;
-    kind.has_fixed().then(|| {
-        format!(
-            "sensor.path = \"{}\": the fixed path (the ring's motion at the sensor) is not read by the models yet; use \"{}\" or \"{}\"",
-            kind.name(),
-            SensorPathKind::Window.name(),
-            SensorPathKind::Cosine.name()
-        )
-    })
 }

@@ -55,6 +55,7 @@ mod diff;
 mod docs;
 mod faults;
 mod fixed;
+mod fixed_route;
 mod gearbox;
 mod help;
 mod interrupt;

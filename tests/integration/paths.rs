@@ -2,7 +2,7 @@
 //! both models against the FFT of their time signals, a ring tooth seen through it anywhere
 //! on the ring, the stage gain, several sensors (equal planets: equal amplitudes at every
 //! sensor; sensor `j` is the design whose sensor angles are shifted by `angles_deg[j]`; the
-//! FFT of each written channel is that sensor's lines), and the fixed path's refusal.
+//! FFT of each written channel is that sensor's lines), and where the fixed path is refused.
 
 use crate::common;
 
@@ -473,28 +473,47 @@ fn the_stage_gain_scales_its_stage_only() {
     }
 }
 
-/// A path with a fixed part is refused by every model with the field and value named, and
-/// bad sensor settings are refused by validation.
+/// A path with a fixed part is refused where it is not routed (the phenomenological model
+/// with a ring tooth fault, `gearsweep signal`) with the field and value named, and bad
+/// sensor settings are refused by validation.
 #[test]
 fn the_fixed_path_and_bad_settings_are_refused() {
     for path in ["fixed", "window+fixed"] {
         let set = format!("sensor.path=\"{path}\"");
-        for model in ["phenomenological", "lumped"] {
-            let o = gearsweep(&[
-                "spectrum",
-                "--preset",
-                "feki2017-case1",
-                "--model",
-                model,
-                "--set",
-                &set,
-            ]);
-            assert_eq!(o.status.code(), Some(2), "{path} {model}");
-            let e = stderr(&o);
-            assert!(e.contains(&format!("sensor.path = \"{path}\"")), "{e}");
-        }
-        let d = design("feki2017-case1", &[&set]);
-        assert!(gearsweep::lumped::solve(&d, &OutputRange::default()).is_err());
+        let o = gearsweep(&[
+            "spectrum",
+            "--preset",
+            "feki2017-case1",
+            "--model",
+            "phenomenological",
+            "--set",
+            &set,
+            "--set",
+            "stage1.fault_member=\"ring\"",
+            "--set",
+            "stage1.fault_depth=0.1",
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{path}");
+        let e = stderr(&o);
+        assert!(e.contains(&format!("sensor.path = \"{path}\"")), "{e}");
+        assert_eq!(e.trim().lines().count(), 1, "{e}");
+        let dir = fresh_dir("paths", "fixed-signal");
+        let wav = dir.join("s.csv");
+        let o = gearsweep(&[
+            "signal",
+            "--preset",
+            "feki2017-case1",
+            "--set",
+            &set,
+            "--rate",
+            "1000",
+            "--seconds",
+            "0.01",
+            "--out",
+            wav.to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{path}");
+        assert!(stderr(&o).contains(&format!("sensor.path = \"{path}\"")));
     }
     for (set, field) in [
         ("sensor.angles_deg=[]", "sensor.angles_deg"),

@@ -166,7 +166,9 @@ pub(super) fn read_sensor(
         .collect();
     crate::spectrum::read_sensor(lines, f0, |sensor, index| {
         let reader = &mut readers[usize::from(sensor)];
-        (0..d.stages.len()).map(|st| reader.stage_at(st, index)).sum()
+        (0..d.stages.len())
+            .map(|st| reader.stage_at(st, index))
+            .sum()
     });
 }
 

@@ -39,7 +39,14 @@ impl PhenomenologicalRunner {
             self.lines_of.take();
             self.lines.clear();
             let model = Model::new_reusing(d, range, self.model.take());
-            model.spectrum_into(keep_cancelled, &mut self.lines);
+            if d.sensor.path.has_fixed() {
+                // The fixed path's rows (the caller refused what they cannot be).
+                if let Ok(rows) = crate::phenomenological::fixed::route(d, range, keep_cancelled) {
+                    self.lines = rows;
+                }
+            } else {
+                model.spectrum_into(keep_cancelled, &mut self.lines);
+            }
             self.model = Some(model);
             self.block.clear();
             self.block.extend_lines(&self.lines, |s| {

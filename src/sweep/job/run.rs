@@ -93,7 +93,7 @@ fn run_models(
     for &m in ctx.models {
         match m {
             ModelKind::Phenomenological => {
-                if let Some(why) = crate::sensor::unsupported(&d) {
+                if let Some(why) = crate::sensor::route::phenomenological_refusal(&d) {
                     return Err(JobError::new(JobErrorKind::Model(m), why));
                 }
                 let (lines, generation) =
