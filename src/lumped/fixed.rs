@@ -1,5 +1,5 @@
 //! The "fixed" transfer path: the ring body's acceleration at a sensor fixed to the housing,
-//! in the inertial frame (notes/fixed.md has the derivation).
+//! in the inertial frame (docs/models/sensor.md has the derivation).
 //!
 //! The lumped model is written in each stage's carrier frame: the ring's translation
 //! `(u, v)` is along the carrier axes, its rotation `rho_z` a base-circle displacement

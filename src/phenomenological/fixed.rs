@@ -1,5 +1,5 @@
 //! The phenomenological model's fixed path: each planet's mesh vibration seen through the
-//! quasi-static rigid ring ([`QuasiStaticRing`], notes/fixed.md) instead of the moving
+//! quasi-static rigid ring ([`QuasiStaticRing`], docs/models/sensor.md) instead of the moving
 //! window. The model has no ring dynamics, so this is the ring's quasi-static deflection at a
 //! sensor on the housing, in the model's own unit (a fraction of the mean mesh stiffness,
 //! times the gain's unit `cos(beta_b) / k_r` of force to radial deflection): not an

@@ -1,6 +1,6 @@
 //! The "fixed" path's shared pieces: which direction a sensor fixed to the housing reads
 //! ([`Direction`]), where it sits per stage ([`FixedStage`]), and the quasi-static rigid ring
-//! the phenomenological model reads it through ([`QuasiStaticRing`]; notes/fixed.md).
+//! the phenomenological model reads it through ([`QuasiStaticRing`]; docs/models/sensor.md).
 //!
 //! The lumped model's fixed path (the ring body's own motion carried into the inertial
 //! frame) is `crate::lumped::fixed`.

@@ -1,6 +1,6 @@
 //! The fixed part of a sensor path routed into a job's rows (`sensor.path = "fixed"`,
 //! `"window+fixed"`): the per-stage [`FixedStage`] of each sensor, and the row-by-row sum of
-//! the window and the fixed rows with the sensor reading of both (notes/route.md).
+//! the window and the fixed rows with the sensor reading of both (docs/models/sensor.md).
 
 use super::fixed::{Direction, FixedStage};
 use crate::choice::Choice;
@@ -115,7 +115,7 @@ pub fn route_fixed(
 
 /// Why the phenomenological model cannot read design `d`'s sensor, if it cannot: a fixed part
 /// (`"fixed"`, `"window+fixed"`) with a ring tooth fault, whose fixed-path counterpart is not
-/// derived (notes/fixed.md). One line naming `sensor.path`.
+/// derived (docs/models/sensor.md). One line naming `sensor.path`.
 pub fn phenomenological_refusal(d: &Design) -> Option<String> {
     use crate::gearbox::FaultMember;
     let ring = d.stages.iter().position(|s| {

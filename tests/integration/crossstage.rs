@@ -1,5 +1,5 @@
 //! The cross-stage lines `(stage S, k = 0, q, l > 0)`: the other stage's mesh order `l` seen
-//! through stage `S`'s ring forces and window, at `q fc_S + l fm'` (notes/crossstage.md).
+//! through stage `S`'s ring forces and window, at `q fc_S + l fm'` (docs/models/sensor.md).
 //! Checked against independent answers: the kinematic frequencies and the closed-form row
 //! counts, the planet phasing summed here, Newmark's FFT bins extrapolated to a zero step
 //! (stored, `tests/data/newmark/feki2017-case1-cross-stage.csv`), the FFT of the harmonic

@@ -187,7 +187,7 @@ fn default_output_omits_cancelled_lines_only() {
         .iter()
         .filter(|l| windowed(l))
         .all(|l| l.amplitude == 0.0));
-    // ... or zero by construction: the cross-stage lines k = 0 (beta_0 = 0, notes/crossstage.md).
+    // ... or zero by construction: the cross-stage lines k = 0 (beta_0 = 0, docs/models/sensor.md).
     assert!(all.iter().filter(|l| l.k == 0).all(|l| l.amplitude == 0.0));
     assert_eq!(
         kept.len(),
